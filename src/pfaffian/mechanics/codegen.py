@@ -1,0 +1,277 @@
+"""Turn sympy expressions into fast numeric kernels (the *compile* stage).
+
+Each :class:`Kernel` is a sympy matrix together with the named argument vectors it reads
+(``q``, ``eta``, ``t``, ``theta`` ...). :func:`generate_source` writes one Python module:
+common subexpressions are eliminated across the whole matrix, every entry becomes one line of
+scalar ``math`` code, and each kernel comes in two forms::
+
+    NAME_into(arg1, arg2, ..., out)   # writes into a preallocated array, no allocation
+    NAME(arg1, arg2, ...)             # allocates and returns the array (or a float)
+
+With the ``"numba"`` backend every function is decorated with ``numba.njit(cache=True)``,
+so the kernels can be called from other compiled code (the closed loop) and their machine
+code is cached on disk; the ``"python"`` backend runs the same source as plain Python.
+
+:func:`load_module` keeps generated modules in a cache directory keyed by a hash of the
+source, so a second process imports the module (and numba's cached machine code) instead of
+redoing any symbolic work. The directory is ``$PFAFFIAN_CACHE_DIR`` or
+``~/.cache/pfaffian``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import re
+import sys
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+from pfaffian.errors import ValidationError
+
+#: Bump when the generated code changes shape, so that old cache entries are not reused.
+CODEGEN_VERSION = "1"
+
+BACKENDS = ("numba", "python")
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """A matrix expression to compile, with its argument vectors.
+
+    Parameters
+    ----------
+    name : str
+        Function name in the generated module (a Python identifier).
+    arguments : tuple of (str, tuple of sympy.Symbol)
+        Ordered argument vectors: each is a name and the symbols read from its entries.
+    expression : sympy.Matrix
+        The value. A 1×1 matrix with ``scalar=True`` returns a float; a column vector
+        returns a 1-D array; anything else a 2-D array.
+    scalar : bool
+        Return a float instead of an array (1×1 expressions only).
+    """
+
+    name: str
+    arguments: tuple[tuple[str, tuple[sp.Symbol, ...]], ...]
+    expression: sp.Matrix
+    scalar: bool = False
+
+
+def cache_directory() -> Path:
+    """Directory of generated modules: ``$PFAFFIAN_CACHE_DIR`` or ``~/.cache/pfaffian``.
+
+    Returns
+    -------
+    pathlib.Path
+        The directory (created if missing).
+    """
+    root = os.environ.get("PFAFFIAN_CACHE_DIR") or str(Path.home() / ".cache" / "pfaffian")
+    path = Path(root) / "kernels"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+class _Printer(PythonCodePrinter):
+    """Python printer emitting ``math.*`` calls that numba compiles, floats for rationals."""
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        return repr(float(expr))
+
+    def _print_Half(self, expr: sp.Rational) -> str:
+        return "0.5"
+
+    def _print_sign(self, expr: sp.Expr) -> str:
+        arg = self._print(expr.args[0])
+        return f"(0.0 if {arg} == 0.0 else math.copysign(1.0, {arg}))"
+
+
+def _identifier(name: str, taken: set[str]) -> str:
+    base = re.sub(r"\W", "_", name) or "v"
+    if base[0].isdigit() or base in {"out", "math", "np", "jit"}:
+        base = "v_" + base
+    candidate, k = base, 1
+    while candidate in taken:
+        candidate, k = f"{base}_{k}", k + 1
+    taken.add(candidate)
+    return candidate
+
+
+def _kernel_source(kernel: Kernel, constants: Mapping[sp.Symbol, float]) -> str:
+    if not kernel.name.isidentifier():
+        raise ValidationError("kernel.name", f"{kernel.name!r} is not a Python identifier")
+    printer = _Printer({"fully_qualified_modules": True, "standard": "python3"})
+    taken: set[str] = set()
+    lines: list[str] = []
+    replacements: dict[sp.Symbol, sp.Symbol] = {}
+    arg_names = []
+    for arg_name, symbols in kernel.arguments:
+        arg_id = _identifier(arg_name, taken)
+        arg_names.append(arg_id)
+        for k, symbol in enumerate(symbols):
+            local = _identifier(symbol.name, taken)
+            replacements[symbol] = sp.Symbol(local, real=True)
+            lines.append(f"    {local} = {arg_id}[{k}]")
+    matrix = sp.Matrix(kernel.expression).xreplace({k: sp.Float(v) for k, v in constants.items()})
+    matrix = matrix.xreplace(replacements)
+    unknown = matrix.free_symbols - set(replacements.values())
+    if unknown:
+        names = ", ".join(sorted(str(s) for s in unknown))
+        raise ValidationError(
+            f"kernel {kernel.name}",
+            f"uses symbols that are neither arguments nor constants: {names}",
+        )
+    entries = list(matrix)
+    temporaries = sp.numbered_symbols("x_", real=True)
+    subexpressions, reduced = sp.cse(entries, symbols=temporaries, order="none")
+    for symbol, value in subexpressions:
+        lines.append(f"    {symbol} = {printer.doprint(value)}")
+    rows, cols = matrix.shape
+    header_args = ", ".join(arg_names)
+    if kernel.scalar:
+        if (rows, cols) != (1, 1):
+            raise ValidationError(f"kernel {kernel.name}", "scalar kernels must be 1×1")
+        body = "\n".join(lines)
+        return (
+            f"@jit\ndef {kernel.name}({header_args}):\n{body}\n"
+            f"    return float({printer.doprint(reduced[0])})\n"
+        )
+    vector = cols == 1
+    for index, value in enumerate(reduced):
+        target = f"out[{index}]" if vector else f"out[{index // cols}, {index % cols}]"
+        lines.append(f"    {target} = {printer.doprint(value)}")
+    body = "\n".join(lines) if lines else "    pass"
+    shape = f"({rows},)" if vector else f"({rows}, {cols})"
+    sep = ", " if header_args else ""
+    return (
+        f"@jit\ndef {kernel.name}_into({header_args}{sep}out):\n{body}\n\n\n"
+        f"@jit\ndef {kernel.name}({header_args}):\n"
+        f"    out = np.empty({shape})\n"
+        f"    {kernel.name}_into({header_args}{sep}out)\n"
+        f"    return out\n"
+    )
+
+
+def generate_source(
+    kernels: Sequence[Kernel],
+    constants: Mapping[sp.Symbol, float] | None = None,
+    extra: str = "",
+    title: str = "generated kernels",
+) -> str:
+    """Python source of a module holding the kernels.
+
+    Parameters
+    ----------
+    kernels : sequence of Kernel
+        What to compile.
+    constants : Mapping[sympy.Symbol, float], optional
+        Symbols replaced by numbers before code generation (baked-in parameters).
+    extra : str, optional
+        Further source appended verbatim (e.g. a compiled closed loop using the kernels).
+    title : str, optional
+        Text of the module docstring.
+
+    Returns
+    -------
+    str
+        The module source; it reads the global ``BACKEND`` set by :func:`load_module`.
+    """
+    constants = dict(constants or {})
+    parts = [
+        f'"""{title} (pfaffian codegen v{CODEGEN_VERSION}; do not edit)."""',
+        "import math",
+        "import numpy as np",
+        "",
+        "if BACKEND == 'numba':",
+        "    import numba",
+        "    jit = numba.njit(cache=True, error_model='numpy')",
+        "else:",
+        "    def jit(function):",
+        "        return function",
+        "",
+    ]
+    parts += [_kernel_source(k, constants) for k in kernels]
+    if extra:
+        parts.append(extra)
+    return "\n\n".join(parts) + "\n"
+
+
+def load_module(source: str, backend: str = "numba", cache: bool = True) -> ModuleType:
+    """Write ``source`` to the cache directory (atomically) and import it.
+
+    Parameters
+    ----------
+    source : str
+        Module source from :func:`generate_source`.
+    backend : {"numba", "python"}
+        Backend the module's ``jit`` decorator uses.
+    cache : bool, optional
+        Keep the file in the cache directory (``False``: a private temporary directory, so
+        numba caching is also disabled in effect).
+
+    Returns
+    -------
+    types.ModuleType
+        The imported module.
+    """
+    if backend not in BACKENDS:
+        raise ValidationError("backend", f"is {backend!r}", " or ".join(BACKENDS))
+    digest = hashlib.sha256(source.encode()).hexdigest()[:20]
+    module_name = f"pfaffian_kernels_{digest}_{backend}"
+    if module_name in sys.modules:
+        return sys.modules[module_name]
+    directory = cache_directory() if cache else Path(tempfile.mkdtemp(prefix="pfaffian-"))
+    path = directory / f"{module_name}.py"
+    text = f"BACKEND = {backend!r}\n" + source
+    if not path.exists() or path.read_text() != text:
+        fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
+        with os.fdopen(fd, "w") as handle:
+            handle.write(text)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(module_name, path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[module_name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def cached_source(key: str) -> str | None:
+    """Source stored under a description key by :func:`store_source`, if any.
+
+    Parameters
+    ----------
+    key : str
+        Hash of a model description (not of the source).
+
+    Returns
+    -------
+    str or None
+        The stored source, or ``None`` on a cache miss.
+    """
+    path = cache_directory() / f"source_{key[:32]}_v{CODEGEN_VERSION}.py.txt"
+    return path.read_text() if path.exists() else None
+
+
+def store_source(key: str, source: str) -> None:
+    """Store generated source under a description key (atomic write).
+
+    Parameters
+    ----------
+    key : str
+        Hash of the model description.
+    source : str
+        Generated module source.
+    """
+    directory = cache_directory()
+    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
+    with os.fdopen(fd, "w") as handle:
+        handle.write(source)
+    os.replace(tmp, directory / f"source_{key[:32]}_v{CODEGEN_VERSION}.py.txt")

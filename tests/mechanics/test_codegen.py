@@ -1,0 +1,97 @@
+"""Code generation: both backends, the description-keyed cache, invalidation, errors."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from pfaffian.errors import ValidationError
+from pfaffian.mechanics import codegen
+from pfaffian.mechanics.codegen import Kernel, generate_source, load_module
+from pfaffian.mechanics.numeric import compile_kernels
+from pfaffian.models.differential_drive import differential_drive
+
+a, b = sp.symbols("a b", real=True)
+k = sp.Symbol("k", positive=True)
+
+
+def test_backends_agree_and_into_writes_in_place():
+    kernels = [
+        Kernel(
+            "f",
+            (("x", (a, b)),),
+            sp.Matrix([[sp.sin(a) * k, sp.sign(b)], [a**2, sp.Rational(1, 3)]]),
+        ),
+        Kernel("g", (("x", (a, b)),), sp.Matrix([a * b]), scalar=True),
+    ]
+    source = generate_source(kernels, {k: 2.0})
+    fast = load_module(source, "numba")
+    plain = load_module(source, "python")
+    x = np.array([0.3, -2.0])
+    expected = np.array([[2 * np.sin(0.3), -1.0], [0.09, 1 / 3]])
+    np.testing.assert_allclose(fast.f(x), expected)
+    np.testing.assert_allclose(plain.f(x), expected)
+    out = np.zeros((2, 2))
+    fast.f_into(x, out)
+    np.testing.assert_allclose(out, expected)
+    assert fast.g(x) == pytest.approx(-0.6)
+    assert plain.g(np.array([0.0, 0.0])) == 0.0
+
+
+def test_unknown_symbol_is_an_error():
+    with pytest.raises(ValidationError, match="neither arguments nor constants"):
+        generate_source([Kernel("f", (("x", (a,)),), sp.Matrix([a * b]))])
+
+
+def test_bad_backend_and_name():
+    with pytest.raises(ValidationError, match="backend"):
+        load_module("x = 1\n", "fortran")
+    with pytest.raises(ValidationError, match="identifier"):
+        generate_source([Kernel("not a name", (), sp.Matrix([1]))])
+
+
+def test_cache_skips_derivation_on_second_compile():
+    calls = []
+
+    def build():
+        calls.append(1)
+        return [Kernel("h", (("x", (a,)),), sp.Matrix([a + 1]))], {}, {"coordinates": []}, ""
+
+    first = compile_kernels(("cache-test", 1), build)
+    second = compile_kernels(("cache-test", 1), build)
+    assert len(calls) == 1
+    assert second.source == first.source
+    compile_kernels(("cache-test", 2), build)  # a different key is a miss
+    assert len(calls) == 2
+
+
+def test_reduced_model_cache_hit_does_no_symbolic_work(monkeypatch):
+    differential_drive().numeric()  # make sure the entry exists
+    fresh = differential_drive()
+    monkeypatch.setattr(
+        type(fresh), "verify", lambda self: pytest.fail("derivation ran on a cache hit")
+    )
+    model = fresh.numeric()
+    assert model.report["holonomic"] == 1
+
+
+def test_parameter_change_invalidates_cache():
+    one = differential_drive().numeric()
+    other = differential_drive({"R": 0.2}).numeric()
+    assert one.source != other.source
+    q, eta = np.zeros(4), np.ones(2)
+    assert one.kinetic_energy(q, eta) != other.kinetic_energy(q, eta)
+
+
+def test_numeric_model_pickles():
+    import pickle
+
+    model = differential_drive().numeric()
+    clone = pickle.loads(pickle.dumps(model))
+    q = np.array([0.1, 0.2, 0.3, 0.4])
+    np.testing.assert_array_equal(clone.M_r(q), model.M_r(q))
+    assert clone.coordinate_names == ["x", "y", "phi_L", "phi_R"]
+
+
+def test_cache_directory_follows_environment(tmp_path, monkeypatch):
+    monkeypatch.setenv("PFAFFIAN_CACHE_DIR", str(tmp_path))
+    assert codegen.cache_directory() == tmp_path / "kernels"
