@@ -1,1 +1,28 @@
-"""pfaffian.control."""
+"""pfaffian.control: the optimal sliding-mode output tracker (Section IV of the paper).
+
+- :class:`OptimalSlidingManifold`: finite-horizon LQR gains and sliding variable
+  (eqs. 47–58, Appendix I); :func:`solve_tpbvp` is an independent cross-check.
+- :class:`SwitchingLaw`: switching control of Theorem 1 with optional boundary layer
+  (eqs. 59–62, 72, 102).
+- :class:`PseudoInverseAllocator`, :class:`WeightedPseudoInverseAllocator`: torque
+  allocation for :math:`B_r\\tau = b` (Remark 8).
+- :func:`uncertainty_ratio`, :func:`lambda_matrix`, :func:`sigma_e`,
+  :func:`sigma_from_uncertainty`, :func:`assumption_margins`: monitors of Assumptions 9
+  and 11.
+
+This package is pure numpy/scipy and does not import :mod:`pfaffian.mechanics`.
+"""
+
+from pfaffian.control.sliding_manifold import (
+    IllConditionedWarning,
+    OptimalSlidingManifold,
+    TPBVPSolution,
+    solve_tpbvp,
+)
+
+__all__ = [
+    "IllConditionedWarning",
+    "OptimalSlidingManifold",
+    "TPBVPSolution",
+    "solve_tpbvp",
+]
