@@ -19,10 +19,14 @@ from pfaffian.control.sliding_manifold import (
     TPBVPSolution,
     solve_tpbvp,
 )
+from pfaffian.control.switching import EPS1_MAX, SwitchingLaw, sat
 
 __all__ = [
+    "EPS1_MAX",
     "IllConditionedWarning",
     "OptimalSlidingManifold",
+    "SwitchingLaw",
     "TPBVPSolution",
+    "sat",
     "solve_tpbvp",
 ]
