@@ -13,6 +13,11 @@
 This package is pure numpy/scipy and does not import :mod:`pfaffian.mechanics`.
 """
 
+from pfaffian.control.allocation import (
+    Allocator,
+    PseudoInverseAllocator,
+    WeightedPseudoInverseAllocator,
+)
 from pfaffian.control.sliding_manifold import (
     IllConditionedWarning,
     OptimalSlidingManifold,
@@ -23,10 +28,13 @@ from pfaffian.control.switching import EPS1_MAX, SwitchingLaw, sat
 
 __all__ = [
     "EPS1_MAX",
+    "Allocator",
     "IllConditionedWarning",
     "OptimalSlidingManifold",
+    "PseudoInverseAllocator",
     "SwitchingLaw",
     "TPBVPSolution",
+    "WeightedPseudoInverseAllocator",
     "sat",
     "solve_tpbvp",
 ]
