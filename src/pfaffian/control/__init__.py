@@ -18,6 +18,14 @@ from pfaffian.control.allocation import (
     PseudoInverseAllocator,
     WeightedPseudoInverseAllocator,
 )
+from pfaffian.control.monitors import (
+    AssumptionMargins,
+    assumption_margins,
+    lambda_matrix,
+    sigma_e,
+    sigma_from_uncertainty,
+    uncertainty_ratio,
+)
 from pfaffian.control.sliding_manifold import (
     IllConditionedWarning,
     OptimalSlidingManifold,
@@ -29,12 +37,18 @@ from pfaffian.control.switching import EPS1_MAX, SwitchingLaw, sat
 __all__ = [
     "EPS1_MAX",
     "Allocator",
+    "AssumptionMargins",
     "IllConditionedWarning",
     "OptimalSlidingManifold",
     "PseudoInverseAllocator",
     "SwitchingLaw",
     "TPBVPSolution",
     "WeightedPseudoInverseAllocator",
+    "assumption_margins",
+    "lambda_matrix",
     "sat",
+    "sigma_e",
+    "sigma_from_uncertainty",
     "solve_tpbvp",
+    "uncertainty_ratio",
 ]
