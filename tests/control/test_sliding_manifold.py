@@ -291,7 +291,7 @@ def test_paper_initial_integral(paper: OptimalSlidingManifold) -> None:
         ({"tf": np.inf}, "tf", "0 < tf < inf"),
         ({"tf": True}, "tf", "0 < tf < inf"),
         ({"tf": "10"}, "tf", "0 < tf < inf"),
-        ({"tf": 1e-80}, "tf", "P(0) is invertible"),
+        ({"tf": 1e-80}, "tf", "longer horizon tf"),
         ({"tf": 1e6}, "tf", f"<= {MAX_SWEEP_STEPS}"),
     ],
 )
@@ -344,3 +344,10 @@ def test_gain_arrays_are_read_only(paper: OptimalSlidingManifold) -> None:
         paper.gain_matrix[0, 0] = 1.0
     with pytest.raises(ValueError, match="read-only"):
         paper.A_L[0, 0] = 1.0
+
+
+@pytest.mark.parametrize("tf", [1e-3, 1e-20])
+def test_short_horizon_tends_to_minimum_energy_gains(tf: float) -> None:
+    """As tf -> 0 the error cost is negligible: K -> [60/tf³, 36/tf², 9/tf] (minimum energy)."""
+    m = OptimalSlidingManifold(np.eye(1), np.eye(1), tf)
+    np.testing.assert_allclose(m.gain_matrix[0], [60 / tf**3, 36 / tf**2, 9 / tf], rtol=1e-4)

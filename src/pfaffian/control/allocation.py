@@ -135,7 +135,7 @@ class WeightedPseudoInverseAllocator(Allocator):
 
     @property
     def W(self) -> np.ndarray:
-        """numpy.ndarray, shape (s, s): The weight matrix (read-only)."""
+        """Weight matrix :math:`W`, shape (s, s), read-only."""
         return self._W
 
     def allocate(self, B_r: object, b: object) -> np.ndarray:

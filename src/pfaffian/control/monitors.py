@@ -222,7 +222,7 @@ def sigma_from_uncertainty(
 class AssumptionMargins(NamedTuple):
     """Margins of Assumptions 9 and 11; both must be positive for Theorem 1 to apply.
 
-    Attributes
+    Parameters
     ----------
     eps1_margin : float
         :math:`\\epsilon_1 - \\|F M_r^{-1}\\Delta M_r F^{-1}\\|_F` (dimensionless).

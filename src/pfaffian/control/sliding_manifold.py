@@ -173,27 +173,27 @@ class OptimalSlidingManifold:
     # ------------------------------------------------------------------ design data
     @property
     def b(self) -> int:
-        """int: Output dimension ``b``."""
+        """Output dimension ``b`` (int)."""
         return self._b
 
     @property
     def Kv(self) -> np.ndarray:
-        """numpy.ndarray, shape (b, b): Control weight :math:`K_v` of eq. (48) (read-only)."""
+        """Control weight :math:`K_v` of eq. (48), shape (b, b), read-only."""
         return self._Kv
 
     @property
     def Ke(self) -> np.ndarray:
-        """numpy.ndarray, shape (b, b): Error weight :math:`K_e` of eq. (48) (read-only)."""
+        """Error weight :math:`K_e` of eq. (48), shape (b, b), read-only."""
         return self._Ke
 
     @property
     def tf(self) -> float:
-        """float: Prescribed convergence time :math:`t_f`, s."""
+        """Prescribed convergence time :math:`t_f`, s (float)."""
         return self._tf
 
     @property
     def A_L(self) -> np.ndarray:
-        """numpy.ndarray, shape (6b, 6b): State/co-state matrix of eq. (52), Appendix I."""
+        """State/co-state matrix :math:`A_L` of eq. (52), Appendix I; shape (6b, 6b)."""
         return self._A_L
 
     def _build_A_L(self) -> np.ndarray:
@@ -230,12 +230,12 @@ class OptimalSlidingManifold:
 
     @property
     def cond_BLf12(self) -> float:
-        """float: 2-norm condition number of :math:`B_{Lf12}` (``inf`` on overflow)."""
+        """Condition number (2-norm) of :math:`B_{Lf12}`; ``inf`` on overflow (float)."""
         return self._transition[1]
 
     @property
     def B_Lf(self) -> np.ndarray:
-        """numpy.ndarray, shape (6b, 6b): Transition matrix :math:`\\exp(A_L t_f)`, eq. (53).
+        """Transition matrix :math:`B_{Lf} = \\exp(A_L t_f)` of eq. (53); shape (6b, 6b).
 
         Warns :class:`IllConditionedWarning` if ``cond_BLf12 > BLF12_COND_WARN``.
         """
@@ -247,27 +247,27 @@ class OptimalSlidingManifold:
 
     @property
     def B_Lf11(self) -> np.ndarray:
-        """numpy.ndarray, shape (3b, 3b): Block (1, 1) of :math:`B_{Lf}`, eq. (54)."""
+        """Block (1, 1) of :math:`B_{Lf}` in eq. (54); shape (3b, 3b)."""
         return self._block(0, 0)
 
     @property
     def B_Lf12(self) -> np.ndarray:
-        """numpy.ndarray, shape (3b, 3b): Block (1, 2) of :math:`B_{Lf}`, eq. (54)."""
+        """Block (1, 2) of :math:`B_{Lf}` in eq. (54); shape (3b, 3b)."""
         return self._block(0, 1)
 
     @property
     def B_Lf21(self) -> np.ndarray:
-        """numpy.ndarray, shape (3b, 3b): Block (2, 1) of :math:`B_{Lf}`, eq. (54)."""
+        """Block (2, 1) of :math:`B_{Lf}` in eq. (54); shape (3b, 3b)."""
         return self._block(1, 0)
 
     @property
     def B_Lf22(self) -> np.ndarray:
-        """numpy.ndarray, shape (3b, 3b): Block (2, 2) of :math:`B_{Lf}`, eq. (54)."""
+        """Block (2, 2) of :math:`B_{Lf}` in eq. (54); shape (3b, 3b)."""
         return self._block(1, 1)
 
     @property
     def det_BLf12(self) -> float:
-        """float: Determinant of :math:`B_{Lf12}` (Appendix I: 1.54e12 for the paper's case).
+        """Determinant of :math:`B_{Lf12}` (float; Appendix I: 1.54e12 for the paper's case).
 
         A determinant is not a measure of conditioning; see :attr:`cond_BLf12`.
         """
@@ -304,7 +304,8 @@ class OptimalSlidingManifold:
                 "tf",
                 f"the gain computation is numerically singular for tf = {self._tf:g} s "
                 f"(scaled condition number of P(0)^-1 is {cond:.3g})",
-                "a horizon tf for which P(0) is invertible, e.g. tf >= 1e-3 s for unit weights",
+                "a longer horizon tf, such that P(0)^-1 (entries ~ tf^5) does not underflow; "
+                "for unit weights tf > 1e-60 s",
             )
         P0 = np.linalg.solve(S, np.eye(n))
         P0 = 0.5 * (P0 + P0.T)
@@ -312,22 +313,22 @@ class OptimalSlidingManifold:
 
     @property
     def gain_matrix(self) -> np.ndarray:
-        """numpy.ndarray, shape (b, 3b): :math:`[K_I\\ K_p\\ K_d]` of eq. (56) (read-only)."""
+        """Gain matrix :math:`[K_I\\ K_p\\ K_d]` of eq. (56), shape (b, 3b), read-only."""
         return self._gain_matrix
 
     @property
     def K_I(self) -> np.ndarray:
-        """numpy.ndarray, shape (b, b): Integral gain :math:`K_I^*` of eq. (56), s⁻³."""
+        """Integral gain :math:`K_I^*` of eq. (56), s⁻³; shape (b, b)."""
         return self._gain_matrix[:, : self._b]
 
     @property
     def K_p(self) -> np.ndarray:
-        """numpy.ndarray, shape (b, b): Proportional gain :math:`K_p^*` of eq. (56), s⁻²."""
+        """Proportional gain :math:`K_p^*` of eq. (56), s⁻²; shape (b, b)."""
         return self._gain_matrix[:, self._b : 2 * self._b]
 
     @property
     def K_d(self) -> np.ndarray:
-        """numpy.ndarray, shape (b, b): Derivative gain :math:`K_d^*` of eq. (56), s⁻¹."""
+        """Derivative gain :math:`K_d^*` of eq. (56), s⁻¹; shape (b, b)."""
         return self._gain_matrix[:, 2 * self._b :]
 
     # ------------------------------------------------------------------ closed loop
@@ -505,7 +506,7 @@ class OptimalSlidingManifold:
 class TPBVPSolution:
     """Solution of the two-point boundary-value problem of Problem 2 (eqs. 47–52).
 
-    Attributes
+    Parameters
     ----------
     t : numpy.ndarray, shape (n,)
         Mesh times, s, from 0 to ``tf``.
@@ -539,8 +540,9 @@ def solve_tpbvp(
 ) -> TPBVPSolution:
     """Solve Problem 2 as a boundary-value problem, independently of the transition matrix.
 
-    Integrates the necessary conditions (47), (50), (51) written out channel by channel,
-    :math:`\\dot{\\int e} = e`, :math:`\\dot e = \\dot e`, :math:`\\ddot e = v`,
+    Integrates the necessary conditions (47), (50), (51) written out block by block, with
+    :math:`p = [p_1, p_2, p_3]` split like :math:`y_e`:
+    :math:`\\tfrac{d}{dt}[\\int e,\\ e,\\ \\dot e] = [e,\\ \\dot e,\\ v]`,
     :math:`v = -K_v^{-1} p_3`, :math:`\\dot p_1 = 0`, :math:`\\dot p_2 = -K_e e - p_1`,
     :math:`\\dot p_3 = -p_2`, with :func:`scipy.integrate.solve_bvp` and the split boundary
     values :math:`y_e(0) = y_{e0}`, :math:`y_e(t_f) = 0` (co-state free at both ends). It

@@ -99,7 +99,7 @@ class SwitchingLaw:
 
     @property
     def k0(self) -> float:
-        """float: Constant :math:`k_0 = \\epsilon_1/(1-\\epsilon_1)` of eq. (60)."""
+        """Constant :math:`k_0 = \\epsilon_1/(1-\\epsilon_1)` of eq. (60) (float)."""
         return self.eps1 / (1.0 - self.eps1)
 
     def alpha(self, v_eq: object) -> float:
