@@ -52,14 +52,22 @@ __all__ = [
 ]
 
 
-def _uncertainty_term(F: object, M_r: object, delta_M_r: object) -> np.ndarray:
-    """Return :math:`F M_r^{-1}\\Delta M_r F^{-1}` after validation and singularity checks."""
+def _validated_mass_terms(
+    F: object, M_r: object, delta_M_r: object
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Validate F, M_r, ΔM_r (square, common size, finite) and check F, M_r invertible."""
     F_arr = check.square_matrix(F, "F")
     size = F_arr.shape[0]
     M = check.square_matrix(M_r, "M_r", size)
     dM = check.square_matrix(delta_M_r, "delta_M_r", size)
     check.check_invertible(F_arr, "decoupling matrix F")
     check.check_invertible(M, "reduced mass matrix M_r")
+    return F_arr, M, dM
+
+
+def _uncertainty_term(F: object, M_r: object, delta_M_r: object) -> np.ndarray:
+    """Return :math:`F M_r^{-1}\\Delta M_r F^{-1}` after validation and singularity checks."""
+    F_arr, M, dM = _validated_mass_terms(F, M_r, delta_M_r)
     left = F_arr @ np.linalg.solve(M, dM)
     return np.linalg.solve(F_arr.T, left.T).T
 
@@ -204,17 +212,13 @@ def sigma_from_uncertainty(
     SingularityError
         If ``F`` or ``M_r`` is numerically singular.
     """
-    F_arr = check.square_matrix(F, "F")
+    F_arr, M, dM = _validated_mass_terms(F, M_r, delta_M_r)
     size = F_arr.shape[0]
-    M = check.square_matrix(M_r, "M_r", size)
-    dM = check.square_matrix(delta_M_r, "delta_M_r", size)
     dC = check.square_matrix(delta_C_r, "delta_C_r", size)
     w_arr = check.vector(w, "w", size)
     eta_arr = check.vector(eta, "eta", size)
     dg = check.vector(delta_g_r, "delta_g_r", size)
     dist = check.vector(varpi_r, "varpi_r", size)
-    check.check_invertible(F_arr, "decoupling matrix F")
-    check.check_invertible(M, "reduced mass matrix M_r")
     force = dM @ np.linalg.solve(F_arr, w_arr) - dC @ eta_arr - dg + dist
     return F_arr @ np.linalg.solve(M, force)
 
