@@ -1,1 +1,54 @@
-"""pfaffian.control."""
+"""pfaffian.control: the optimal sliding-mode output tracker (Section IV of the paper).
+
+- :class:`OptimalSlidingManifold`: finite-horizon LQR gains and sliding variable
+  (eqs. 47–58, Appendix I); :func:`solve_tpbvp` is an independent cross-check.
+- :class:`SwitchingLaw`: switching control of Theorem 1 with optional boundary layer
+  (eqs. 59–62, 72, 102).
+- :class:`PseudoInverseAllocator`, :class:`WeightedPseudoInverseAllocator`: torque
+  allocation for :math:`B_r\\tau = b` (Remark 8).
+- :func:`uncertainty_ratio`, :func:`lambda_matrix`, :func:`sigma_e`,
+  :func:`sigma_from_uncertainty`, :func:`assumption_margins`: monitors of Assumptions 9
+  and 11.
+
+This package is pure numpy/scipy and does not import :mod:`pfaffian.mechanics`.
+"""
+
+from pfaffian.control.allocation import (
+    Allocator,
+    PseudoInverseAllocator,
+    WeightedPseudoInverseAllocator,
+)
+from pfaffian.control.monitors import (
+    AssumptionMargins,
+    assumption_margins,
+    lambda_matrix,
+    sigma_e,
+    sigma_from_uncertainty,
+    uncertainty_ratio,
+)
+from pfaffian.control.sliding_manifold import (
+    IllConditionedWarning,
+    OptimalSlidingManifold,
+    TPBVPSolution,
+    solve_tpbvp,
+)
+from pfaffian.control.switching import EPS1_MAX, SwitchingLaw, sat
+
+__all__ = [
+    "EPS1_MAX",
+    "Allocator",
+    "AssumptionMargins",
+    "IllConditionedWarning",
+    "OptimalSlidingManifold",
+    "PseudoInverseAllocator",
+    "SwitchingLaw",
+    "TPBVPSolution",
+    "WeightedPseudoInverseAllocator",
+    "assumption_margins",
+    "lambda_matrix",
+    "sat",
+    "sigma_e",
+    "sigma_from_uncertainty",
+    "solve_tpbvp",
+    "uncertainty_ratio",
+]
