@@ -132,7 +132,7 @@ def test_lyapunov_inequality_71_per_component(
     """V̇_i / (Λ⁻¹)_ii <= -|s_i| β0 (1 - √2 k0) wherever |s_i| >= κ (eqs. 71, 73).
 
     ṡ = ë + K_d ė + K_p e + K_I ∫e = Λ⁻¹(v_eq + v_s + σ_e) - v_eq, from eqs. (45), (55),
-    (58); eq. (64) prints "+ v_eq" (docs/errata-control.md). The bound holds for either
+    (58); eq. (64) prints "+ v_eq" (docs/errata.md, C1). The bound holds for either
     sign, since the proof only uses |v_eq,i| <= ‖v_eq‖; both are checked.
     """
     law = SwitchingLaw(eps1, eps2, beta0, kappa)

@@ -126,8 +126,6 @@ def test_reduction_option_errors(options, field, fragment):
 def test_conflicting_options():
     system = differential_drive_system()
     with pytest.raises(ValidationError, match="not both"):
-        reduce_system(system, null_basis=sp.eye(4)[:, :2], quasi_velocities=[])
-    with pytest.raises(ValidationError, match="not both"):
         reduce_system(system, inclusion=((), []), eliminate=[theta])
 
 

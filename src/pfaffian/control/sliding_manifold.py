@@ -129,7 +129,7 @@ class OptimalSlidingManifold:
 
     whose nonzero pattern for ``b = 2`` and diagonal weights is exactly Appendix I.
     (Eq. (49) as printed lacks the ½; it would give :math:`v^* = -\\tfrac12 K_v^{-1}B^Tp`,
-    contradicting eq. (51). The gains are the same either way, see ``docs/errata-control.md``.)
+    contradicting eq. (51). The gains are the same either way, see ``docs/errata.md, C3``.)
 
     **Gains.** From :math:`y_e(t_f) = B_{Lf11} y_e(0) + B_{Lf12} p(0) = 0`,
     :math:`p(0) = -B_{Lf12}^{-1} B_{Lf11} y_e(0)`, hence eq. (56),

@@ -37,7 +37,19 @@ from sympy.printing.pycode import PythonCodePrinter
 from pfaffian.errors import ValidationError
 
 #: Bump when the generated code changes shape, so that old cache entries are not reused.
-CODEGEN_VERSION = "1"
+CODEGEN_VERSION = "2"
+
+
+def _derivation_code_hash() -> str:
+    """Hash of the sources of ``pfaffian.mechanics``: a change there invalidates the cache."""
+    digest = hashlib.sha256(CODEGEN_VERSION.encode())
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+#: Part of every description key (see :func:`cached_source`).
+DERIVATION_CODE_HASH = _derivation_code_hash()
 
 BACKENDS = ("numba", "python")
 
@@ -50,8 +62,9 @@ class Kernel:
     ----------
     name : str
         Function name in the generated module (a Python identifier).
-    arguments : tuple of (str, tuple of sympy.Symbol)
-        Ordered argument vectors: each is a name and the symbols read from its entries.
+    arguments : tuple of (str, tuple of sympy.Symbol or sympy.Symbol)
+        Ordered arguments: a name and the symbols read from the entries of a vector, or a
+        name and one symbol for a scalar argument (such as the time t).
     expression : sympy.Matrix
         The value. A 1×1 matrix with ``scalar=True`` returns a float; a column vector
         returns a 1-D array; anything else a 2-D array.
@@ -60,7 +73,7 @@ class Kernel:
     """
 
     name: str
-    arguments: tuple[tuple[str, tuple[sp.Symbol, ...]], ...]
+    arguments: tuple[tuple[str, tuple[sp.Symbol, ...] | sp.Symbol], ...]
     expression: sp.Matrix
     scalar: bool = False
 
@@ -115,6 +128,9 @@ def _kernel_source(kernel: Kernel, constants: Mapping[sp.Symbol, float]) -> str:
     for arg_name, symbols in kernel.arguments:
         arg_id = _identifier(arg_name, taken)
         arg_names.append(arg_id)
+        if isinstance(symbols, sp.Symbol):  # a scalar argument such as the time t
+            replacements[symbols] = sp.Symbol(arg_id, real=True)
+            continue
         for k, symbol in enumerate(symbols):
             local = _identifier(symbol.name, taken)
             replacements[symbol] = sp.Symbol(local, real=True)
@@ -246,6 +262,9 @@ def load_module(source: str, backend: str = "numba", cache: bool = True) -> Modu
 def cached_source(key: str) -> str | None:
     """Source stored under a description key by :func:`store_source`, if any.
 
+    Entries are also keyed by :data:`DERIVATION_CODE_HASH`, so editing the derivation code
+    invalidates them.
+
     Parameters
     ----------
     key : str
@@ -256,8 +275,12 @@ def cached_source(key: str) -> str | None:
     str or None
         The stored source, or ``None`` on a cache miss.
     """
-    path = cache_directory() / f"source_{key[:32]}_v{CODEGEN_VERSION}.py.txt"
+    path = _source_path(key)
     return path.read_text() if path.exists() else None
+
+
+def _source_path(key: str) -> Path:
+    return cache_directory() / f"source_{key[:32]}_{DERIVATION_CODE_HASH}.py.txt"
 
 
 def store_source(key: str, source: str) -> None:
@@ -274,4 +297,4 @@ def store_source(key: str, source: str) -> None:
     fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
     with os.fdopen(fd, "w") as handle:
         handle.write(source)
-    os.replace(tmp, directory / f"source_{key[:32]}_v{CODEGEN_VERSION}.py.txt")
+    os.replace(tmp, _source_path(key))

@@ -18,13 +18,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from fractions import Fraction
 
 import mpmath
 import numpy as np
 import sympy as sp
 
-from pfaffian.mechanics.sampling import SamplePoints, numeric_rank
+from pfaffian.mechanics.sampling import SamplePoints, numeric_rank, rational_point
 
 #: Decimal digits used for the exact-point rank decision.
 CERTIFY_DIGITS = 60
@@ -193,13 +192,7 @@ def certified_rank_at_rational_point(
     int
         The rank at that point.
     """
-    rng = np.random.default_rng(seed)
-    subs: dict[sp.Symbol, sp.Rational] = {
-        q: sp.Rational(int(rng.integers(-900, 900)), 1000) for q in coordinates
-    }
-    for key, value in parameters.items():
-        frac = Fraction(value).limit_denominator(10**6)
-        subs[key] = sp.Rational(frac.numerator, frac.denominator)
+    subs = rational_point(coordinates, parameters, seed)
     matrix = sp.Matrix.hstack(*[sp.Matrix(c) for c in columns])
     with mpmath.workdps(CERTIFY_DIGITS):
         entries = [

@@ -38,8 +38,14 @@ from pfaffian.mechanics.holonomic import (
     solve_inclusion,
 )
 from pfaffian.mechanics.lie import Closure, certified_rank_at_rational_point, involutive_closure
-from pfaffian.mechanics.sampling import SamplePoints, max_abs_at, numeric_rank
+from pfaffian.mechanics.sampling import (
+    SamplePoints,
+    max_abs_at,
+    numeric_rank,
+    vanishes_identically,
+)
 from pfaffian.mechanics.system import ConstrainedSystem, fingerprint
+from pfaffian.mechanics.uncertainty import Uncertainty, uncertainty_kernels
 
 if TYPE_CHECKING:
     from pfaffian.mechanics.numeric import NumericModel
@@ -69,13 +75,28 @@ def pivot_columns(values: np.ndarray) -> list[int]:
     return chosen
 
 
+#: Expressions with more operations than this are left as the solver returns them: sympy's
+#: trigonometric simplification is exponential in practice on large expressions.
+SIMPLIFY_MAX_OPS = 400
+
+
+def _tidy(expression: sp.Expr) -> sp.Expr:
+    """Cancel and trigsimp small expressions (removes removable singularities such as sin/sin)."""
+    if sp.count_ops(expression) > SIMPLIFY_MAX_OPS:
+        return expression
+    return sp.trigsimp(sp.cancel(expression))
+
+
 def null_space_basis(
     matrix: sp.MatrixBase,
     independent: Sequence[int],
 ) -> sp.Matrix:
     """Basis of ker A that is the identity on the chosen independent velocities.
 
-    The dependent velocities are solved from A q̇ = 0: q̇_D = −A_D⁻¹ A_I q̇_I.
+    The dependent velocities are solved from A q̇ = 0: q̇_D = −A_D⁻¹ A_I q̇_I. Entries up to
+    :data:`SIMPLIFY_MAX_OPS` operations are simplified; larger ones are kept as solved, and
+    may then carry removable singularities (where a pivot of the elimination vanishes): give
+    the basis explicitly (``null_basis=``) for such systems, it is verified.
 
     Parameters
     ----------
@@ -93,7 +114,7 @@ def null_space_basis(
     dependent = [j for j in range(n) if j not in independent]
     A_dep = matrix.extract(list(range(matrix.rows)), dependent)
     A_ind = matrix.extract(list(range(matrix.rows)), list(independent))
-    solved = A_dep.LUsolve(-A_ind).applyfunc(lambda e: sp.trigsimp(sp.cancel(e)))
+    solved = A_dep.LUsolve(-A_ind).applyfunc(_tidy)
     N = sp.zeros(n, len(independent))
     for row, j in enumerate(dependent):
         N[j, :] = solved[row, :]
@@ -198,7 +219,9 @@ class ReducedSystem:
     quasi_velocities : sequence of sympy.Symbol or None
         Velocity symbols of the restricted coordinates chosen as η.
     null_basis : matrix-like or None
-        N(q) given by the user (verified, A N = 0 and full rank); η are then ``eta_k``.
+        N(q) given by the user (verified, A N = 0 and full rank). With ``quasi_velocities``
+        the η are those velocities (N must then be the identity on their rows); otherwise
+        they are named ``eta_k``.
     full_null_basis : matrix-like or None
         N̂(q̂) given by the user (verified, Â N̂ = 0 and full rank).
     output : sequence of sympy.Expr or None
@@ -229,10 +252,6 @@ class ReducedSystem:
         self._given_full_null_basis = full_null_basis
         self._output = None if output is None else sp.Matrix(list(output))
         self._detect = detect
-        if null_basis is not None and quasi_velocities is not None:
-            raise ValidationError(
-                "quasi_velocities", "give either quasi_velocities or null_basis, not both"
-            )
         if inclusion is not None and eliminate is not None:
             raise ValidationError("eliminate", "give either inclusion or eliminate, not both")
 
@@ -451,7 +470,7 @@ class ReducedSystem:
 
     @cached_property
     def _constraint_rows_on_Q(self) -> sp.Matrix:
-        return (self._on_Q(self.system.constraints) * self.J).applyfunc(sp.simplify)
+        return self._on_Q(self.system.constraints) * self.J
 
     @cached_property
     def E(self) -> sp.Matrix:
@@ -491,27 +510,21 @@ class ReducedSystem:
                     "null_basis", f"has shape {N.rows}×{N.cols}", f"{self.n}×{self.n - self.m}"
                 )
             self._check_null_basis("null_basis", A, N, points)
-            eta = tuple(sp.Symbol(f"eta_{k + 1}", real=True) for k in range(N.cols))
-            return N, eta
+            if self._quasi_velocities is None:
+                return N, tuple(sp.Symbol(f"eta_{k + 1}", real=True) for k in range(N.cols))
+            index = self._velocity_indices(self._quasi_velocities)
+            if N.extract(index, list(range(N.cols))) != sp.eye(N.cols):
+                raise ValidationError(
+                    "null_basis",
+                    "its rows of the named quasi-velocities are not the identity",
+                    "N[rows of quasi_velocities, :] = I, so that η are those velocities",
+                )
+            return N, self._quasi_velocities
         if self._quasi_velocities is None:
             dependent = pivot_columns(points.evaluate(A))
             independent = [j for j in range(self.n) if j not in dependent]
         else:
-            index = {v: k for k, v in enumerate(self.velocities)}
-            unknown = [v for v in self._quasi_velocities if v not in index]
-            if unknown:
-                raise ValidationError(
-                    "quasi_velocities",
-                    f"{unknown} are not velocities of the restricted coordinates",
-                    f"a choice among {list(self.velocities)}",
-                )
-            if len(self._quasi_velocities) != self.n - self.m:
-                raise ValidationError(
-                    "quasi_velocities",
-                    f"has {len(self._quasi_velocities)} entries",
-                    f"n − m = {self.n - self.m}",
-                )
-            independent = [index[v] for v in self._quasi_velocities]
+            independent = self._velocity_indices(self._quasi_velocities)
             rest = [j for j in range(self.n) if j not in independent]
             if any(numeric_rank(v[:, rest]) < self.m for v in points.evaluate(A)):
                 raise ValidationError(
@@ -522,6 +535,22 @@ class ReducedSystem:
         N = null_space_basis(A, independent)
         self._check_null_basis("quasi_velocities", A, N, points)
         return N, tuple(self.velocities[j] for j in independent)
+
+    def _velocity_indices(self, chosen: Sequence[sp.Symbol]) -> list[int]:
+        """Positions of chosen quasi-velocities among q̇, validated."""
+        index = {v: k for k, v in enumerate(self.velocities)}
+        unknown = [v for v in chosen if v not in index]
+        if unknown:
+            raise ValidationError(
+                "quasi_velocities",
+                f"{unknown} are not velocities of the restricted coordinates",
+                f"a choice among {list(self.velocities)}",
+            )
+        if len(chosen) != self.n - self.m:
+            raise ValidationError(
+                "quasi_velocities", f"has {len(chosen)} entries", f"n − m = {self.n - self.m}"
+            )
+        return [index[v] for v in chosen]
 
     @property
     def N(self) -> sp.Matrix:
@@ -667,12 +696,16 @@ class ReducedSystem:
                 f"Â J has {self.m} independent rows on Q but the closure implies m = r − p = {m}",
                 "consistent holonomic constraints",
             )
-        residual = (self.A * self.N).applyfunc(sp.simplify)
-        if residual != sp.zeros(*residual.shape):
+        if not vanishes_identically(self.A * self.N, self.coordinates, self.system.parameters):
             raise ValidationError("null_basis", "A N is not identically zero", "A N = 0")
         return classification
 
-    def numeric(self, backend: str = "numba", cache: bool = True) -> NumericModel:
+    def numeric(
+        self,
+        backend: str = "numba",
+        cache: bool = True,
+        uncertainty: Uncertainty | None = None,
+    ) -> NumericModel:
         """Compile the reduced model to numeric kernels (see :mod:`pfaffian.mechanics.numeric`).
 
         Parameters
@@ -681,6 +714,9 @@ class ReducedSystem:
             Compiled (numba ``njit``) or plain-Python scalar code from the same source.
         cache : bool
             Load from / store to the on-disk kernel cache.
+        uncertainty : Uncertainty, optional
+            Also compile the uncertain terms (``delta_M_r``, ``delta_bias``, ...), see
+            :func:`pfaffian.mechanics.uncertainty.uncertainty_kernels`.
 
         Returns
         -------
@@ -689,7 +725,15 @@ class ReducedSystem:
         """
         from pfaffian.mechanics.numeric import compile_reduced_system
 
-        return compile_reduced_system(self, backend=backend, cache=cache)
+        if uncertainty is None:
+            return compile_reduced_system(self, backend=backend, cache=cache)
+        return compile_reduced_system(
+            self,
+            backend=backend,
+            cache=cache,
+            extra_kernels=uncertainty_kernels(uncertainty),
+            extra_key=(uncertainty.fingerprint,),
+        )
 
 
 def reduce_system(system: ConstrainedSystem, **options: object) -> ReducedSystem:

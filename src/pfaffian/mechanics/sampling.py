@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 import sympy as sp
@@ -173,3 +174,81 @@ def max_abs_at(points: SamplePoints, matrix: sp.MatrixBase) -> float:
     """
     values = points.evaluate(matrix)
     return float(np.max(np.abs(values))) if values.size else 0.0
+
+
+def rational_point(
+    symbols: Sequence[sp.Symbol],
+    parameters: Mapping[sp.Symbol, float],
+    seed: int,
+) -> dict[sp.Symbol, sp.Rational]:
+    """An exact rational point: symbols uniform in (−0.9, 0.9), parameters rationalised.
+
+    Parameters
+    ----------
+    symbols : sequence of sympy.Symbol
+        Variables to place at random rationals with denominator 1000.
+    parameters : Mapping[sympy.Symbol, float]
+        Parameter values, replaced by the nearest rational with denominator ≤ 10⁶.
+    seed : int
+        Seed of the point.
+
+    Returns
+    -------
+    dict
+        Substitution mapping every symbol and parameter to an exact rational.
+    """
+    rng = np.random.default_rng(seed)
+    point: dict[sp.Symbol, sp.Rational] = {
+        s: sp.Rational(int(rng.integers(-900, 900)), 1000) for s in symbols
+    }
+    for key, value in parameters.items():
+        frac = Fraction(value).limit_denominator(10**6)
+        point[key] = sp.Rational(frac.numerator, frac.denominator)
+    return point
+
+
+def vanishes_identically(
+    matrix: sp.MatrixBase,
+    symbols: Sequence[sp.Symbol],
+    parameters: Mapping[sp.Symbol, float],
+    trials: int = 3,
+    digits: int = 50,
+) -> bool:
+    """Whether every entry of an expression is identically zero.
+
+    Each entry is evaluated with sympy's adaptive-precision ``evalf`` at ``trials`` exact
+    random rational points; it counts as zero where ``|value| < 10^(−digits/2)``. Where
+    symbolic simplification of large trigonometric expressions is too slow to be usable,
+    this decides the identity with a false-positive probability that is negligible (an
+    analytic function that is not identically zero vanishes at random points with
+    probability zero) and a numeric margin of about 25 digits.
+
+    Parameters
+    ----------
+    matrix : sympy.MatrixBase
+        The expressions.
+    symbols : sequence of sympy.Symbol
+        Their variables.
+    parameters : Mapping[sympy.Symbol, float]
+        Parameter values.
+    trials : int, optional
+        Number of random points.
+    digits : int, optional
+        Working precision in decimal digits.
+
+    Returns
+    -------
+    bool
+        ``True`` if every entry vanished at every point.
+    """
+    entries = [e for e in sp.Matrix(matrix) if e != 0]
+    if not entries:
+        return True
+    threshold = sp.Float(10) ** (-(digits // 2))
+    for trial in range(trials):
+        point = rational_point(symbols, parameters, seed=1000 + trial)
+        for entry in entries:
+            value = sp.N(entry.xreplace(point), digits)
+            if abs(value) > threshold:
+                return False
+    return True

@@ -222,13 +222,14 @@ class ConstrainedSystem:
 
         if potential is not None and potential_forces is not None:
             raise ValidationError("potential", "give at most one of potential and potential_forces")
+        #: V(q̂) in J, or ``None`` when only ĝ was given.
+        self.potential: sp.Expr | None
         if potential_forces is not None:
+            self.potential = None
             self.potential_forces = as_matrix(potential_forces, "potential_forces", (n, 1))
-        elif potential is not None:
-            V = sp.sympify(potential)
-            self.potential_forces = sp.Matrix([V.diff(q) for q in self.coordinates])
         else:
-            self.potential_forces = sp.zeros(n, 1)
+            self.potential = sp.S.Zero if potential is None else sp.sympify(potential)
+            self.potential_forces = sp.Matrix([self.potential.diff(q) for q in self.coordinates])
 
         self.constraints = as_matrix(constraints, "constraints", (None, n))
         self.inputs = as_matrix(inputs, "inputs", (n, None))
@@ -300,6 +301,7 @@ class ConstrainedSystem:
             self.coordinates,
             self.velocities,
             self.mass_matrix,
+            self.potential,
             self.potential_forces,
             self.constraints,
             self.inputs,

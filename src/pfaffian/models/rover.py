@@ -1,0 +1,381 @@
+"""The six-wheel type (1,1) lunar rover of the paper (Sec. V, Table I, Appendix II).
+
+Built only from the public core: the kinetic energy of the main body and the six wheels, the
+Pfaffian rows from the kinematics of each wheel's contact (rolling and no lateral slip), the
+Ackermann relation between the steering angles, the inputs (eight joint torques) and the
+look-ahead output. The core derives M̂, Ĉ, the involutive closure (dimension 7), the
+holonomic constraints (Ackermann and eq. 83), J, E, A, N, M_r, C_r, B_r, F and w.
+
+Coordinates (eq. 74): q̂ = [x_b, y_b, θ, ψ_s, δ_s, ψ_1, ψ_2, ψ_3, ψ_4, ψ_p, δ_p]; restricted
+q = [x_b, y_b, ψ_s, ψ_1, ψ_2, ψ_p, δ_p] and η = [ψ̇_p, δ̇_p] (eqs 84–86). Inputs
+τ = [τ_ψs, τ_δs, τ_1, τ_2, τ_3, τ_4, τ_ψp, τ_δp] (N·m), eq. (77).
+
+Wheel positions in the body frame (x forward, y to port): front (L, ±c), centre (0, ±c),
+rear (−L0, ±c). ψ_p/ψ_s spin the port/starboard front wheels, ψ_1/ψ_2 the port/starboard
+centre wheels and ψ_3/ψ_4 the port/starboard rear wheels. The rear wheels skid sideways
+(no lateral constraint there), as in the paper.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields
+
+import sympy as sp
+
+from pfaffian.errors import ValidationError
+from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
+
+x_b, y_b, theta, psi_s, delta_s = sp.symbols("x_b y_b theta psi_s delta_s", real=True)
+psi_1, psi_2, psi_3, psi_4, psi_p, delta_p = sp.symbols(
+    "psi_1 psi_2 psi_3 psi_4 psi_p delta_p", real=True
+)
+#: q̂ of eq. (74).
+FULL_COORDINATES = (x_b, y_b, theta, psi_s, delta_s, psi_1, psi_2, psi_3, psi_4, psi_p, delta_p)
+FULL_VELOCITIES = tuple(sp.Symbol(f"{q.name}_dot", real=True) for q in FULL_COORDINATES)
+_VELOCITY = dict(zip(FULL_COORDINATES, FULL_VELOCITIES, strict=True))
+#: q of eq. (84).
+RESTRICTED_COORDINATES = (x_b, y_b, psi_s, psi_1, psi_2, psi_p, delta_p)
+
+L, L0, c, R_w, l = sp.symbols("L L_0 c R_w l", positive=True)
+x_cm, y_cm = sp.symbols("x_cm y_cm", real=True)
+m_r, m_w, J_r, J_wy, J_wz = sp.symbols("m_r m_w J_r J_wy J_wz", positive=True)
+
+#: Names of the torques, in the order of τ (eq. 77).
+TORQUE_NAMES = (
+    "tau_psi_s",
+    "tau_delta_s",
+    "tau_1",
+    "tau_2",
+    "tau_3",
+    "tau_4",
+    "tau_psi_p",
+    "tau_delta_p",
+)
+
+
+@dataclass(frozen=True)
+class RoverParameters:
+    """Kinematic and inertial parameters of the rover (Table I).
+
+    Parameters
+    ----------
+    L : float
+        Longitudinal distance from the centre axle to the front axle, m.
+    L0 : float
+        Longitudinal distance from the centre axle to the rear axle, m.
+    c : float
+        Half the lateral distance between the wheels, m.
+    R_w : float
+        Wheel radius, m.
+    l : float
+        Look-ahead distance of the output point ahead of the port front wheel, m (eq. 87).
+    x_cm : float
+        Longitudinal position of the main body's centre of mass in the body frame, m.
+    y_cm : float
+        Lateral position of the main body's centre of mass in the body frame, m.
+    m_r : float
+        Mass of the main body, kg.
+    m_w : float
+        Mass of one wheel, kg.
+    J_r : float
+        Yaw inertia of the main body about its centre of mass, kg·m².
+    J_wy : float
+        Spin inertia of a wheel about its axle, kg·m².
+    J_wz : float
+        Inertia of a wheel about the vertical axis, kg·m².
+    """
+
+    L: float = 1.0
+    L0: float = 0.5
+    c: float = 0.5
+    R_w: float = 0.3
+    l: float = 1.0
+    x_cm: float = 0.25
+    y_cm: float = 0.0
+    m_r: float = 600.0
+    m_w: float = 40.0
+    J_r: float = 450.0
+    J_wy: float = 1.3
+    J_wz: float = 1.0
+
+    def __post_init__(self) -> None:
+        units = {"m_r": "kg", "m_w": "kg", "J_r": "kg·m²", "J_wy": "kg·m²", "J_wz": "kg·m²"}
+        for item in fields(self):
+            value = getattr(self, item.name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ValidationError(f"rover.{item.name}", f"is {value!r}", "a real number")
+            if not math.isfinite(value):
+                raise ValidationError(f"rover.{item.name}", f"is {value}", "a finite number")
+            if item.name not in ("x_cm", "y_cm") and value <= 0:
+                unit = units.get(item.name, "m")
+                raise ValidationError(f"rover.{item.name}", f"is {value} {unit}", f"> 0 {unit}")
+
+    def symbol_values(self) -> dict[sp.Symbol, float]:
+        """Values keyed by the model's sympy symbols.
+
+        Returns
+        -------
+        dict
+            ``{L: 1.0, L_0: 0.5, ...}``.
+        """
+        symbols = {
+            "L": L, "L0": L0, "c": c, "R_w": R_w, "l": l, "x_cm": x_cm, "y_cm": y_cm,
+            "m_r": m_r, "m_w": m_w, "J_r": J_r, "J_wy": J_wy, "J_wz": J_wz,
+        }  # fmt: skip
+        return {symbols[k]: float(v) for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, float]) -> RoverParameters:
+        """Build from a mapping, rejecting unknown keys.
+
+        Parameters
+        ----------
+        values : Mapping[str, float]
+            Field names and values; missing fields take the Table I values.
+
+        Returns
+        -------
+        RoverParameters
+            The validated parameters.
+        """
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValidationError(
+                f"rover.{unknown[0]}", "is not a rover parameter", ", ".join(sorted(known))
+            )
+        return cls(**dict(values))
+
+
+#: Table I of the paper.
+PAPER_PARAMETERS = RoverParameters()
+
+
+def ackermann(delta: sp.Expr) -> sp.Expr:
+    """Ackermann map δ_s = f_A(δ_p) of eq. (76).
+
+    Parameters
+    ----------
+    delta : sympy.Expr
+        Port front steering angle δ_p, rad.
+
+    Returns
+    -------
+    sympy.Expr
+        Starboard front steering angle, rad: atan(tan δ_p / (1 + 2c tan δ_p / L)).
+    """
+    return sp.atan(sp.tan(delta) / (1 + 2 * c * sp.tan(delta) / L))
+
+
+def _rotation(angle: sp.Expr) -> sp.Matrix:
+    return sp.Matrix([[sp.cos(angle), -sp.sin(angle)], [sp.sin(angle), sp.cos(angle)]])
+
+
+def body_point_velocity(a: sp.Expr, b: sp.Expr) -> sp.Matrix:
+    """Inertial velocity of the body-frame point (a, b) (m/s), linear in q̂̇.
+
+    Parameters
+    ----------
+    a, b : sympy.Expr
+        Body-frame coordinates of the point, m.
+
+    Returns
+    -------
+    sympy.Matrix
+        2-vector v_b + θ̇ ẑ × R(θ)(a, b).
+    """
+    r = _rotation(theta) * sp.Matrix([a, b])
+    v = _VELOCITY
+    return sp.Matrix([v[x_b], v[y_b]]) + v[theta] * sp.Matrix([-r[1], r[0]])
+
+
+#: Wheels: (body x, body y, spin coordinate, steering angle or None).
+WHEELS = (
+    (L, c, psi_p, delta_p),
+    (L, -c, psi_s, delta_s),
+    (0, c, psi_1, None),
+    (0, -c, psi_2, None),
+    (-L0, c, psi_3, None),
+    (-L0, -c, psi_4, None),
+)
+
+
+def _row(velocity_expression: sp.Expr) -> list[sp.Expr]:
+    """Coefficients of q̂̇ in an expression linear in the velocities (one Pfaffian row)."""
+    return [sp.expand(velocity_expression).coeff(v) for v in FULL_VELOCITIES]
+
+
+def constraint_rows() -> sp.Matrix:
+    """Pfaffian rows Â (r = 9) derived from the contact kinematics, in the order of eq. (75).
+
+    Row 1: Ackermann, d(δ_s − f_A(δ_p)). Row 2: no lateral slip at the port front wheel.
+    Row 3: no lateral slip at the centre axle (both centre wheels give the same row,
+    Remark 11). Rows 4–9: rolling without longitudinal slip of the port front, starboard
+    front, and centre and rear wheels (ψ_1 … ψ_4).
+
+    Returns
+    -------
+    sympy.Matrix
+        9×11 matrix Â(q̂).
+    """
+    v = _VELOCITY
+    ackermann_row = [0] * 11
+    ackermann_row[FULL_COORDINATES.index(delta_s)] = 1
+    ackermann_row[FULL_COORDINATES.index(delta_p)] = -sp.diff(ackermann(delta_p), delta_p)
+    rows = [ackermann_row]
+
+    def heading(steer: sp.Expr | None) -> tuple[sp.Matrix, sp.Matrix]:
+        angle = theta + (steer if steer is not None else 0)
+        return (
+            sp.Matrix([sp.cos(angle), sp.sin(angle)]),
+            sp.Matrix([-sp.sin(angle), sp.cos(angle)]),
+        )
+
+    a, b, _, steer = WHEELS[0]
+    forward, lateral = heading(steer)
+    rows.append(_row((body_point_velocity(a, b).T * lateral)[0, 0]))
+    forward, lateral = heading(None)
+    rows.append(_row((body_point_velocity(0, c).T * lateral)[0, 0]))
+    for a, b, spin, steer in (WHEELS[0], WHEELS[1], *WHEELS[2:]):
+        forward, _ = heading(steer)
+        rows.append(_row((body_point_velocity(a, b).T * forward)[0, 0] - R_w * v[spin]))
+    return sp.Matrix(rows)
+
+
+def kinetic_energy() -> sp.Expr:
+    """Kinetic energy of the main body and the six wheels (J).
+
+    Body: ½m_r|v_cm|² + ½J_r θ̇². Each wheel: ½m_w|v|² + ½J_wy ψ̇² + ½J_wz (θ̇ + δ̇)², with
+    δ the wheel's steering angle (zero for the centre and rear wheels).
+
+    Returns
+    -------
+    sympy.Expr
+        T(q̂, q̂̇).
+    """
+    v = _VELOCITY
+    speed2 = lambda vec: (vec.T * vec)[0, 0]  # noqa: E731
+    T = m_r * speed2(body_point_velocity(x_cm, y_cm)) / 2 + J_r * v[theta] ** 2 / 2
+    for a, b, spin, steer in WHEELS:
+        yaw = v[theta] + (v[steer] if steer is not None else 0)
+        T += m_w * speed2(body_point_velocity(a, b)) / 2 + J_wy * v[spin] ** 2 / 2
+        T += J_wz * yaw**2 / 2
+    return T
+
+
+def input_matrix() -> sp.Matrix:
+    """B̂ = [0₈ₓ₃ I₈]ᵀ (eq. 77): a torque on each spin and steering joint.
+
+    Returns
+    -------
+    sympy.Matrix
+        11×8 matrix.
+    """
+    B = sp.zeros(11, 8)
+    B[3:, :] = sp.eye(8)
+    return B
+
+
+def look_ahead_output() -> sp.Matrix:
+    """Output y: the point l ahead of the port front wheel along its heading (eq. 87), m.
+
+    Returns
+    -------
+    sympy.Matrix
+        2-vector over q̂.
+    """
+    centre = sp.Matrix([x_b, y_b]) + _rotation(theta) * sp.Matrix([L, c])
+    return centre + l * sp.Matrix([sp.cos(theta + delta_p), sp.sin(theta + delta_p)])
+
+
+def rover_system(params: RoverParameters | None = None) -> ConstrainedSystem:
+    """The unrestricted rover, eq. (2) with eqs (74)–(77).
+
+    Parameters
+    ----------
+    params : RoverParameters, optional
+        Parameters (default: Table I).
+
+    Returns
+    -------
+    ConstrainedSystem
+        n̂ = 11, r = 9, s = 8.
+    """
+    params = PAPER_PARAMETERS if params is None else params
+    return ConstrainedSystem(
+        FULL_COORDINATES,
+        velocities=FULL_VELOCITIES,
+        kinetic_energy=kinetic_energy(),
+        constraints=constraint_rows(),
+        inputs=input_matrix(),
+        parameters=params.symbol_values(),
+        name="six-wheel lunar rover",
+    )
+
+
+def inclusion_map() -> sp.Matrix:
+    """ι_Q(q) of eq. (84): θ = R_w(ψ_2 − ψ_1)/(2c), δ_s = f_A(δ_p), ψ_3 = ψ_1, ψ_4 = ψ_2.
+
+    Returns
+    -------
+    sympy.Matrix
+        11 expressions in the restricted coordinates.
+    """
+    return sp.Matrix(
+        [x_b, y_b, R_w / (2 * c) * (psi_2 - psi_1), psi_s, ackermann(delta_p),
+         psi_1, psi_2, psi_1, psi_2, psi_p, delta_p]
+    )  # fmt: skip
+
+
+def quasi_velocity_basis() -> sp.Matrix:
+    """N(q) of eq. (86) with η = [ψ̇_p, δ̇_p] and θ, δ_s from ι_Q.
+
+    Returns
+    -------
+    sympy.Matrix
+        7×2 matrix; verified by the core (A N ≡ 0).
+    """
+    th = R_w / (2 * c) * (psi_2 - psi_1)
+    ds = ackermann(delta_p)
+    forward = R_w / L * (L * sp.cos(delta_p) + c * sp.sin(delta_p))
+    N41 = sp.sin(delta_p) * (2 * c / L * sp.cos(ds) + sp.sin(ds)) + sp.cos(delta_p) * sp.cos(ds)
+    return sp.Matrix(
+        [
+            [forward * sp.cos(th), 0],
+            [forward * sp.sin(th), 0],
+            [N41, 0],
+            [sp.cos(delta_p), 0],
+            [2 * c / L * sp.sin(delta_p) + sp.cos(delta_p), 0],
+            [1, 0],
+            [0, 1],
+        ]
+    )
+
+
+def lunar_rover(params: RoverParameters | None = None) -> ReducedSystem:
+    """The reduced lunar rover with the look-ahead output (Sec. V).
+
+    The Ackermann relation is given as a holonomic constraint (sympy finds no real closed
+    form of the integral of its row); the three constraints of eq. (83) are detected from
+    the rows of Â. ι_Q (eq. 84) and N (eq. 86) are given as in the paper and verified.
+
+    Parameters
+    ----------
+    params : RoverParameters, optional
+        Parameters (default: Table I).
+
+    Returns
+    -------
+    ReducedSystem
+        ``lunar_rover().numeric()`` compiles it.
+    """
+    return reduce_system(
+        rover_system(params),
+        holonomic=[delta_s - ackermann(delta_p)],
+        inclusion=(RESTRICTED_COORDINATES, inclusion_map()),
+        quasi_velocities=[_VELOCITY[psi_p], _VELOCITY[delta_p]],
+        null_basis=quasi_velocity_basis(),
+        output=list(look_ahead_output()),
+    )

@@ -1,0 +1,143 @@
+"""Plants: the true dynamics that a simulation integrates (eqs 8 and 35).
+
+A plant maps (t, q, η, τ) to (q̇, η̇). :class:`NominalPlant` is eq. (8); :class:`UncertainPlant`
+is eq. (35): (M_r + ΔM_r) η̇ = B_r τ − (C_r + ΔC_r) η − g_r − Δg_r + ϖ_r, with the uncertain
+terms from a model compiled with an uncertainty. The controller never sees a plant: it holds
+the nominal model only (Assumption 8, perfect sensing of the state).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pfaffian.errors import ValidationError
+from pfaffian.mechanics.numeric import NumericModel
+
+
+class NominalPlant:
+    """The nominal reduced dynamics, eq. (8).
+
+    Parameters
+    ----------
+    model : NumericModel
+        Compiled reduced model.
+    """
+
+    def __init__(self, model: NumericModel) -> None:
+        self.model = model
+
+    def mass_and_bias(
+        self, t: float, q: np.ndarray, eta: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """True mass matrix and bias at a state.
+
+        Parameters
+        ----------
+        t : float
+            Time, s (unused by the nominal plant).
+        q : numpy.ndarray
+            Restricted coordinates.
+        eta : numpy.ndarray
+            Quasi-velocities.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (M_r, C_r η + g_r).
+        """
+        return self.model.M_r(q), self.model.bias(q, eta)
+
+    def acceleration(self, t: float, q: np.ndarray, eta: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """η̇ for given torques.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : numpy.ndarray
+            Restricted coordinates.
+        eta : numpy.ndarray
+            Quasi-velocities.
+        tau : numpy.ndarray
+            Input torques/forces (s entries), N·m or N.
+
+        Returns
+        -------
+        numpy.ndarray
+            η̇.
+        """
+        mass, bias = self.mass_and_bias(t, q, eta)
+        return np.linalg.solve(mass, self.model.B_r(q) @ tau - bias)
+
+    def derivative(self, t: float, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """ẋ = [N η; η̇] for x = [q, η] (eq. 9).
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        x : numpy.ndarray
+            State [q, η].
+        tau : numpy.ndarray
+            Inputs.
+
+        Returns
+        -------
+        numpy.ndarray
+            ẋ.
+        """
+        n = self.model.n
+        q, eta = x[:n], x[n:]
+        return np.concatenate([self.model.N(q) @ eta, self.acceleration(t, q, eta, tau)])
+
+
+class UncertainPlant(NominalPlant):
+    """The uncertain reduced dynamics, eq. (35).
+
+    Parameters
+    ----------
+    model : NumericModel
+        Model compiled with an uncertainty (has ``delta_M_r`` and ``delta_bias``).
+    theta : numpy.ndarray, optional
+        Uncertainty parameter vector (default: the model's defaults).
+    """
+
+    def __init__(self, model: NumericModel, theta: np.ndarray | None = None) -> None:
+        super().__init__(model)
+        if "delta_M_r" not in model.metadata["kernels"]:
+            raise ValidationError("plant", "the model was compiled without an uncertainty")
+        names = model.metadata["uncertainty_parameters"]
+        self.theta = (
+            np.array(model.metadata["uncertainty_defaults"], dtype=float)
+            if theta is None
+            else np.asarray(theta, dtype=float)
+        )
+        if self.theta.shape != (len(names),):
+            raise ValidationError(
+                "plant.theta", f"has shape {self.theta.shape}", f"({len(names)},): {names}"
+            )
+
+    def mass_and_bias(
+        self, t: float, q: np.ndarray, eta: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """True mass matrix M_r + ΔM_r and bias (C_r + ΔC_r)η + g_r + Δg_r − ϖ_r.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q : numpy.ndarray
+            Restricted coordinates.
+        eta : numpy.ndarray
+            Quasi-velocities.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (mass, bias).
+        """
+        m = self.model
+        return (
+            m.M_r(q) + m.delta_M_r(q, t, self.theta),
+            m.bias(q, eta) + m.delta_bias(q, eta, t, self.theta),
+        )
