@@ -264,6 +264,7 @@ def compile_reduced_system(
             "quasi_velocities": [str(s) for s in reduced.quasi_velocities],
             "full_coordinates": [str(s) for s in system.coordinates],
             "inputs": system.n_inputs,
+            "input_names": list(system.input_names),
             "report": report_of(reduced),
         }
         extra = ""

@@ -162,6 +162,8 @@ class ConstrainedSystem:
         Symbols for q̂̇; default ``<coordinate>_dot``.
     name : str, optional
         Human-readable name.
+    input_names : sequence of str, optional
+        Names of the inputs τ (default ``tau_1`` ... ``tau_s``).
     coordinate_ranges : Mapping[sympy.Symbol, tuple of float], optional
         Sampling interval per coordinate for the numeric checks (default (−1, 1)).
     samples : int, optional
@@ -189,6 +191,7 @@ class ConstrainedSystem:
         parameters: Mapping[sp.Symbol, float] | None = None,
         velocities: Sequence[sp.Symbol] | None = None,
         name: str = "system",
+        input_names: Sequence[str] | None = None,
         coordinate_ranges: Mapping[sp.Symbol, tuple[float, float]] | None = None,
         samples: int = 6,
     ) -> None:
@@ -238,6 +241,17 @@ class ConstrainedSystem:
             if disturbance_directions is None
             else as_matrix(disturbance_directions, "disturbance_directions", (n, None))
         )
+        self.input_names = (
+            tuple(f"tau_{k + 1}" for k in range(self.inputs.cols))
+            if input_names is None
+            else tuple(input_names)
+        )
+        if len(self.input_names) != self.inputs.cols:
+            raise ValidationError(
+                "input_names",
+                f"has {len(self.input_names)} names",
+                f"{self.inputs.cols}, one per input",
+            )
         self.coordinate_ranges = dict(coordinate_ranges or {})
         self._samples = samples
         self._check_free_symbols()
@@ -306,6 +320,7 @@ class ConstrainedSystem:
             self.constraints,
             self.inputs,
             self.disturbance_directions,
+            self.input_names,
             sorted((str(k), v) for k, v in self.parameters.items()),
         )
 

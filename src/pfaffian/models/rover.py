@@ -312,6 +312,7 @@ def rover_system(params: RoverParameters | None = None) -> ConstrainedSystem:
         inputs=input_matrix(),
         parameters=params.symbol_values(),
         name="six-wheel lunar rover",
+        input_names=TORQUE_NAMES,
     )
 
 

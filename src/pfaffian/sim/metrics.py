@@ -1,0 +1,304 @@
+"""Performance metrics of a tracking run: a small typed record with units.
+
+Definitions (steady state means t ≥ ``steady_state_start_s``, default 15 s):
+
+* position error – distance between the actual and desired position of the frame origin
+  (the ``position`` coordinates of the full configuration, e.g. x_b, y_b), m: max and RMS;
+* output error – ‖y − y_d‖, m: max and RMS;
+* angle errors – max |e| of chosen full coordinates (θ, δ_p, δ_s for the rover), rad;
+* peak torques – max |τ| per named group of inputs (front, centre, rear, steering), N·m;
+* chattering – each torque minus its first-order low-pass (corner ``chattering_corner_hz``,
+  default 20 Hz, above the unbalanced wheel's ≤ 10 Hz and the payload's 0.05 Hz): RMS of that
+  high-pass part (``chattering_Nm``) and its peak (``chattering_peak_Nm``), worst channel;
+* convergence – first time ‖e‖ ≤ ``convergence_tolerance_m``, and the settling time after
+  which it stays there (``None`` if it never does), s;
+* circling speed – mean speed of the frame origin for t ≥ ``speed_window_start_s``, m/s;
+* sliding – fraction of steady-state samples with every |s_i| ≤ κ (boundary layer);
+* assumptions – fraction of samples where Assumption 9 (‖FM_r⁻¹ΔM_rF⁻¹‖_F < ε₁) and
+  Assumption 11 (‖σ_e‖ < ε₂) held, and their worst margins.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.signal import lfilter
+
+from pfaffian.errors import ValidationError
+from pfaffian.sim.result import SimulationResult
+
+#: Units of the scalar metrics.
+UNITS: dict[str, str] = {
+    "max_position_error_m": "m",
+    "rms_position_error_m": "m",
+    "max_output_error_m": "m",
+    "rms_output_error_m": "m",
+    "max_angle_error_rad": "rad",
+    "peak_torque_Nm": "N·m",
+    "peak_wheel_torque_Nm": "N·m",
+    "peak_steering_torque_Nm": "N·m",
+    "chattering_Nm": "N·m",
+    "chattering_peak_Nm": "N·m",
+    "convergence_time_s": "s",
+    "settling_time_s": "s",
+    "circling_speed_mps": "m/s",
+    "boundary_layer_fraction": "1",
+    "assumption9_fraction": "1",
+    "assumption11_fraction": "1",
+    "min_eps1_margin": "1",
+    "min_eps2_margin": "m/s²",
+    "wall_s": "s",
+    "steps": "1",
+}
+
+
+@dataclass(frozen=True)
+class MetricSpec:
+    """Which signals the metrics read, and their windows and thresholds.
+
+    Parameters
+    ----------
+    position : tuple of str
+        Full coordinates forming the position of the frame origin.
+    angles : tuple of str
+        Full coordinates whose max |error| is reported.
+    torque_groups : dict of str to tuple of str
+        Named groups of inputs for the peak torques; groups named ``"steering"`` count as
+        steering, the others as wheels.
+    steady_state_start_s : float
+        Start of the steady-state window, s.
+    convergence_tolerance_m : float
+        Output-error threshold for the convergence and settling times, m.
+    chattering_corner_hz : float
+        Corner frequency of the high-pass that isolates chattering, Hz.
+    speed_window_start_s : float
+        Start of the window of the circling speed, s.
+    kappa : float or None
+        Boundary-layer width (None: no boundary-layer metric).
+    eps1 : float
+        Assumption 9 bound.
+    eps2 : float
+        Assumption 11 bound, m/s².
+    """
+
+    position: tuple[str, ...] = ("x_b", "y_b")
+    angles: tuple[str, ...] = ()
+    torque_groups: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    steady_state_start_s: float = 15.0
+    convergence_tolerance_m: float = 0.05
+    chattering_corner_hz: float = 20.0
+    speed_window_start_s: float = 100.0
+    kappa: float | None = None
+    eps1: float = 0.31
+    eps2: float = 1.0
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Metrics of one run (units in :data:`UNITS`; ``None`` where a window is empty).
+
+    Parameters
+    ----------
+    max_position_error_m, rms_position_error_m : float
+        Steady-state position error of the frame origin.
+    max_output_error_m, rms_output_error_m : float
+        Steady-state output error.
+    max_angle_error_rad : dict of str to float
+        Steady-state max |error| per angle.
+    peak_torque_Nm : dict of str to float
+        Steady-state peak |τ| per torque group.
+    peak_wheel_torque_Nm, peak_steering_torque_Nm : float
+        Largest peak over the wheel groups and the steering group.
+    chattering_Nm, chattering_peak_Nm : float
+        RMS and peak of the high-pass part of the torques (worst channel), steady state.
+    convergence_time_s : float or None
+        First time the output error is within tolerance.
+    settling_time_s : float or None
+        Time after which it stays within tolerance.
+    circling_speed_mps : float or None
+        Mean speed of the frame origin in the circling window.
+    boundary_layer_fraction : float or None
+        Steady-state fraction of samples inside the boundary layer.
+    assumption9_fraction, assumption11_fraction : float
+        Fractions of all samples where the assumptions held.
+    min_eps1_margin, min_eps2_margin : float
+        Worst margins over the run.
+    wall_s : float
+        Wall time of the integration loop, s.
+    steps : int
+        Number of integration steps.
+    """
+
+    max_position_error_m: float | None
+    rms_position_error_m: float | None
+    max_output_error_m: float | None
+    rms_output_error_m: float | None
+    max_angle_error_rad: dict[str, float | None]
+    peak_torque_Nm: dict[str, float | None]
+    peak_wheel_torque_Nm: float | None
+    peak_steering_torque_Nm: float | None
+    chattering_Nm: float | None
+    chattering_peak_Nm: float | None
+    convergence_time_s: float | None
+    settling_time_s: float | None
+    circling_speed_mps: float | None
+    boundary_layer_fraction: float | None
+    assumption9_fraction: float
+    assumption11_fraction: float
+    min_eps1_margin: float
+    min_eps2_margin: float
+    wall_s: float
+    steps: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-compatible dictionary (``units`` included).
+
+        Returns
+        -------
+        dict
+            The metrics and a ``units`` entry.
+        """
+        return {**asdict(self), "units": UNITS}
+
+    def to_json(self) -> str:
+        """JSON text of :meth:`to_dict`.
+
+        Returns
+        -------
+        str
+            Indented JSON.
+        """
+        return json.dumps(self.to_dict(), indent=2)
+
+
+def _max(values: np.ndarray) -> float | None:
+    return float(np.max(values)) if values.size else None
+
+
+def _rms(values: np.ndarray) -> float | None:
+    return float(np.sqrt(np.mean(values**2))) if values.size else None
+
+
+def high_pass(signal: np.ndarray, dt_s: float, corner_hz: float) -> np.ndarray:
+    """First-order high-pass along axis 0: the signal minus its low-pass.
+
+    The low-pass is ℓ_k = ℓ_{k−1} + a (x_k − ℓ_{k−1}) with a = dt/(dt + 1/(2π f_c)) and
+    ℓ₀ = x₀ (so a constant signal has no high-pass part).
+
+    Parameters
+    ----------
+    signal : numpy.ndarray
+        Samples at spacing ``dt_s``, time along the first axis.
+    dt_s : float
+        Sample spacing, s.
+    corner_hz : float
+        Corner frequency f_c, Hz.
+
+    Returns
+    -------
+    numpy.ndarray
+        The high-pass part, same shape.
+    """
+    a = dt_s / (dt_s + 1 / (2 * math.pi * corner_hz))
+    initial = ((1 - a) * signal[0])[np.newaxis, ...]
+    low, _ = lfilter([a], [1, a - 1], signal, axis=0, zi=initial)
+    return signal - low
+
+
+def compute_metrics(
+    result: SimulationResult, spec: MetricSpec, wall_s: float, steps: int
+) -> Metrics:
+    """Metrics of a run from its log (log every step for exact values).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The logged run.
+    spec : MetricSpec
+        What to measure.
+    wall_s : float
+        Wall time of the loop, s.
+    steps : int
+        Number of integration steps.
+
+    Returns
+    -------
+    Metrics
+        The record.
+    """
+    t = result.time
+    if t.size < 2:
+        raise ValidationError("simulation.steps", "too few logged samples for metrics", "≥ 2")
+    dt = float(t[1] - t[0])
+    steady = t >= spec.steady_state_start_s
+    full_names = result.names["full_coordinate"]
+    missing = [n for n in (*spec.position, *spec.angles) if n not in full_names]
+    if missing:
+        raise ValidationError(
+            "metrics.position", f"unknown coordinates {missing}", ", ".join(full_names)
+        )
+    idx = [full_names.index(n) for n in spec.position]
+    q_full, q_full_d = result["q_full"], result["q_full_desired"]
+    position_error = np.linalg.norm(q_full[:, idx] - q_full_d[:, idx], axis=1)
+    output_error = np.linalg.norm(result["e"], axis=1)
+    angles = {
+        name: _max(
+            np.abs(result.component("q_full", name) - result.component("q_full_desired", name))[
+                steady
+            ]
+        )
+        for name in spec.angles
+    }
+    tau = result["tau"]
+    inputs = result.names["input"]
+    peaks: dict[str, float | None] = {}
+    for group, members in spec.torque_groups.items():
+        columns = [inputs.index(m) for m in members]
+        peaks[group] = _max(np.abs(tau[steady][:, columns]))
+    wheel = [v for k, v in peaks.items() if k != "steering" and v is not None]
+    hp = high_pass(tau, dt, spec.chattering_corner_hz)[steady]
+    chatter_rms = float(np.max(np.sqrt(np.mean(hp**2, axis=0)))) if hp.size else None
+    within = output_error <= spec.convergence_tolerance_m
+    convergence = float(t[np.argmax(within)]) if within.any() else None
+    outside = np.nonzero(~within)[0]
+    if not outside.size:
+        settling = float(t[0])
+    elif outside[-1] == t.size - 1:
+        settling = None
+    else:
+        settling = float(t[outside[-1] + 1])
+    speed_window = t >= spec.speed_window_start_s
+    speed = None
+    if speed_window.any():
+        v = np.gradient(q_full[:, idx], dt, axis=0)
+        speed = float(np.mean(np.linalg.norm(v, axis=1)[speed_window]))
+    layer = None
+    if spec.kappa is not None and steady.any():
+        layer = float(np.mean(np.all(np.abs(result["s"][steady]) <= spec.kappa, axis=1)))
+    ratio, sigma = result["uncertainty_ratio"], result["sigma_e_norm"]
+    return Metrics(
+        max_position_error_m=_max(position_error[steady]),
+        rms_position_error_m=_rms(position_error[steady]),
+        max_output_error_m=_max(output_error[steady]),
+        rms_output_error_m=_rms(output_error[steady]),
+        max_angle_error_rad=angles,
+        peak_torque_Nm=peaks,
+        peak_wheel_torque_Nm=max(wheel) if wheel else None,
+        peak_steering_torque_Nm=peaks.get("steering"),
+        chattering_Nm=chatter_rms,
+        chattering_peak_Nm=_max(np.abs(hp)),
+        convergence_time_s=convergence,
+        settling_time_s=settling,
+        circling_speed_mps=speed,
+        boundary_layer_fraction=layer,
+        assumption9_fraction=float(np.mean(ratio < spec.eps1)),
+        assumption11_fraction=float(np.mean(sigma < spec.eps2)),
+        min_eps1_margin=float(np.min(spec.eps1 - ratio)),
+        min_eps2_margin=float(np.min(spec.eps2 - sigma)),
+        wall_s=float(wall_s),
+        steps=int(steps),
+    )

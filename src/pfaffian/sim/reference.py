@@ -1,0 +1,267 @@
+"""Reference trajectories: quasi-velocity commands, the desired state and output.
+
+The paper generates its reference from commands for the quasi-velocities (Remark 13): the
+desired configuration follows the nominal kinematics q̇_d = N(q_d) η_d(t) from q_d(0), and the
+desired output and its derivatives follow from the model:
+
+    y_d = h(q_d),  ẏ_d = F(q_d) η_d,  ÿ_d = w(q_d, η_d) + F(q_d) η̇_d      (eqs 20–24)
+
+The command laws are plain functions of t (evaluated, never integrated). The desired
+configuration is integrated once, with RK4 on a grid twice as fine as the simulation step, and
+stored in a :class:`ReferenceTable`; simulations look samples up by index (Euler uses every
+second sample, RK4 also the midpoints), so the reference cannot drift and both simulation
+paths see bit-identical references.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pfaffian.errors import ValidationError
+from pfaffian.mechanics.numeric import NumericModel
+
+
+def smoothstep(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Quintic smooth step S(x) = 10x³ − 15x⁴ + 6x⁵ on [0, 1], and its two derivatives.
+
+    S is 0 for x ≤ 0 and 1 for x ≥ 1, with zero first and second derivatives at both ends, so
+    a steering command built from it has continuous angle, rate and acceleration.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Argument (clipped to [0, 1]).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (S, S′, S″).
+    """
+    x = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
+    value = x**3 * (10 - 15 * x + 6 * x**2)
+    slope = 30 * x**2 * (1 - x) ** 2
+    curvature = 60 * x * (1 - x) * (1 - 2 * x)
+    return value, slope, curvature
+
+
+@dataclass(frozen=True)
+class FigureEightCommand:
+    """Commands for a car-like η = [wheel spin rate, steering rate]: accelerate, steer twice.
+
+    This is the shape of the paper's commands (Sec. V-A, Fig. 3, Remark 13). The wheel's
+    rolling speed R_w η₁ ramps at ``acceleration_mps2`` until ``acceleration_time_s`` and then
+    stays constant. The steering angle (whose rate is η₂) moves smoothly (quintic step of
+    duration ``ramp_s``) to ``first_steer_rad`` at ``first_steer_time_s`` and to
+    ``second_steer_rad`` at ``second_steer_time_s``. The paper gives no steering values;
+    :func:`pfaffian.experiments.paper.figure_eight_steering` derives them from its statements.
+
+    Parameters
+    ----------
+    wheel_radius_m : float
+        R_w, m (to convert the rolling speed into ψ̇_p).
+    acceleration_mps2 : float
+        Forward acceleration of the port front wheel, m/s² (paper: 0.18).
+    acceleration_time_s : float
+        Duration of the acceleration, s (paper: 100).
+    first_steer_time_s : float
+        Start of the first steering manoeuvre, s (paper: 10).
+    first_steer_rad : float
+        δ_p after it, rad.
+    second_steer_time_s : float
+        Start of the second manoeuvre, s (paper: 40).
+    second_steer_rad : float
+        δ_p after it, rad (opposite sign, larger magnitude).
+    ramp_s : float
+        Duration of each steering transition, s.
+    """
+
+    wheel_radius_m: float
+    acceleration_mps2: float = 0.18
+    acceleration_time_s: float = 100.0
+    first_steer_time_s: float = 10.0
+    first_steer_rad: float = 0.0
+    second_steer_time_s: float = 40.0
+    second_steer_rad: float = 0.0
+    ramp_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        positive = ("wheel_radius_m", "acceleration_time_s", "ramp_s")
+        for name in positive:
+            value = getattr(self, name)
+            if not math.isfinite(value) or value <= 0:
+                raise ValidationError(f"reference.{name}", f"is {value}", "> 0")
+        for name in ("first_steer_rad", "second_steer_rad"):
+            value = getattr(self, name)
+            if not math.isfinite(value) or abs(value) >= math.pi / 2:
+                raise ValidationError(f"reference.{name}", f"is {value}", "|δ| < π/2 rad")
+        if not 0 <= self.first_steer_time_s < self.second_steer_time_s:
+            raise ValidationError(
+                "reference.second_steer_time_s",
+                f"is {self.second_steer_time_s} with the first at {self.first_steer_time_s}",
+                "0 ≤ first_steer_time_s < second_steer_time_s",
+            )
+
+    def steering(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """δ_p,d(t) and its first two derivatives.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times, s.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (δ, δ̇, δ̈) in rad, rad/s, rad/s².
+        """
+        t = np.asarray(t, dtype=float)
+        angle = np.zeros_like(t)
+        rate = np.zeros_like(t)
+        accel = np.zeros_like(t)
+        steps = (
+            (self.first_steer_time_s, self.first_steer_rad),
+            (self.second_steer_time_s, self.second_steer_rad - self.first_steer_rad),
+        )
+        for start, change in steps:
+            value, slope, curvature = smoothstep((t - start) / self.ramp_s)
+            angle += change * value
+            rate += change * slope / self.ramp_s
+            accel += change * curvature / self.ramp_s**2
+        return angle, rate, accel
+
+    def eta(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Commanded quasi-velocities η_d = [ψ̇_p, δ̇_p] and their rates.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times, s.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (η_d, η̇_d), each of shape ``(len(t), 2)``.
+        """
+        t = np.asarray(t, dtype=float)
+        a, T, R = self.acceleration_mps2, self.acceleration_time_s, self.wheel_radius_m
+        spin = a * np.minimum(t, T) / R
+        spin_rate = np.where(t < T, a / R, 0.0)
+        _, steer_rate, steer_accel = self.steering(t)
+        return np.column_stack([spin, steer_rate]), np.column_stack([spin_rate, steer_accel])
+
+
+@dataclass(frozen=True)
+class ReferenceTable:
+    """Desired state and output sampled on a uniform grid (spacing half the simulation step).
+
+    Parameters
+    ----------
+    spacing_s : float
+        Grid spacing h, s; sample j is at t = j·h.
+    q : numpy.ndarray
+        Desired restricted coordinates, ``(samples, n)``.
+    eta : numpy.ndarray
+        Commanded quasi-velocities, ``(samples, n − m)``.
+    y : numpy.ndarray
+        Desired output y_d, ``(samples, b)``.
+    y_dot : numpy.ndarray
+        ẏ_d, ``(samples, b)``.
+    y_ddot : numpy.ndarray
+        ÿ_d, ``(samples, b)``.
+    """
+
+    spacing_s: float
+    q: np.ndarray
+    eta: np.ndarray
+    y: np.ndarray
+    y_dot: np.ndarray
+    y_ddot: np.ndarray
+
+    @property
+    def samples(self) -> int:
+        """Number of samples."""
+        return self.q.shape[0]
+
+    @property
+    def time(self) -> np.ndarray:
+        """Sample times, s."""
+        return np.arange(self.samples) * self.spacing_s
+
+    def at(self, index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(y_d, ẏ_d, ÿ_d) at a sample index.
+
+        Parameters
+        ----------
+        index : int
+            Sample index (t = index · spacing_s).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            The output reference at that sample.
+        """
+        return self.y[index], self.y_dot[index], self.y_ddot[index]
+
+
+def reference_table(
+    model: NumericModel,
+    command: FigureEightCommand,
+    q0: np.ndarray,
+    dt_s: float,
+    steps: int,
+) -> ReferenceTable:
+    """Integrate the nominal kinematics under the commands and tabulate the reference.
+
+    RK4 with step h = dt_s/2 (so that the table holds every Euler sample and every RK4
+    midpoint); the commands are evaluated exactly at the RK4 stages.
+
+    Parameters
+    ----------
+    model : NumericModel
+        Nominal model with an output.
+    command : FigureEightCommand
+        Quasi-velocity commands (any object with an ``eta(t)`` method of the same form).
+    q0 : numpy.ndarray
+        Desired initial restricted coordinates q_d(0).
+    dt_s : float
+        Simulation step, s.
+    steps : int
+        Number of simulation steps (the table covers ``steps · dt_s`` seconds).
+
+    Returns
+    -------
+    ReferenceTable
+        2·steps + 1 samples.
+    """
+    if not (math.isfinite(dt_s) and dt_s > 0):
+        raise ValidationError("simulation.dt_s", f"is {dt_s}", "> 0 s")
+    if steps < 1:
+        raise ValidationError("simulation.steps", f"is {steps}", "≥ 1")
+    h = dt_s / 2
+    count = 2 * steps + 1
+    times = np.arange(count) * h
+    mid = times[:-1] + h / 2
+    eta, eta_dot = command.eta(times)
+    eta_mid, _ = command.eta(mid)
+    q = np.empty((count, model.n))
+    q[0] = q0
+    N = model.N
+    for j in range(count - 1):
+        x = q[j]
+        k1 = N(x) @ eta[j]
+        k2 = N(x + h / 2 * k1) @ eta_mid[j]
+        k3 = N(x + h / 2 * k2) @ eta_mid[j]
+        k4 = N(x + h * k3) @ eta[j + 1]
+        q[j + 1] = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    y = np.empty((count, model.n_eta))
+    y_dot = np.empty_like(y)
+    y_ddot = np.empty_like(y)
+    for j in range(count):
+        F = model.F(q[j])
+        y[j] = model.output(q[j])
+        y_dot[j] = F @ eta[j]
+        y_ddot[j] = model.w(q[j], eta[j]) + F @ eta_dot[j]
+    return ReferenceTable(h, q, eta, y, y_dot, y_ddot)

@@ -1,0 +1,192 @@
+"""Simulation results: named time series, with xarray, netCDF and CSV conversion.
+
+:class:`SimulationResult` stores what a run logged (every ``log_every``-th step) as arrays
+with named components. ``to_dataset()`` gives an :class:`xarray.Dataset` with dimensions
+``time`` and one component dimension per signal family; ``to_netcdf`` and ``to_csv`` write
+files atomically (temporary file, then rename).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: Signal families: array name → (component-dimension name, unit).
+SIGNALS: dict[str, tuple[str, str]] = {
+    "q": ("coordinate", "m or rad"),
+    "eta": ("quasi_velocity", "rad/s (model units)"),
+    "q_full": ("full_coordinate", "m or rad"),
+    "q_desired": ("coordinate", "m or rad"),
+    "q_full_desired": ("full_coordinate", "m or rad"),
+    "y": ("output", "m"),
+    "y_desired": ("output", "m"),
+    "e": ("output", "m"),
+    "e_dot": ("output", "m/s"),
+    "s": ("output", "m/s"),
+    "v_eq": ("output", "m/s^2"),
+    "v_s": ("output", "m/s^2"),
+    "tau": ("input", "N m"),
+}
+SCALARS: dict[str, str] = {
+    "beta": "m/s^2",
+    "uncertainty_ratio": "1",
+    "sigma_e_norm": "m/s^2",
+}
+
+
+@dataclass
+class SimulationResult:
+    """Logged time series of one closed-loop run.
+
+    Parameters
+    ----------
+    time : numpy.ndarray
+        Log times, s (length T).
+    series : dict of str to numpy.ndarray
+        Arrays named in :data:`SIGNALS` (shape ``(T, k)``) and :data:`SCALARS` (shape ``(T,)``).
+    names : dict of str to list of str
+        Component names per component dimension (``coordinate``, ``full_coordinate``,
+        ``quasi_velocity``, ``output``, ``input``).
+    attributes : dict
+        Run description (controller, integrator, dt_s, scenario name, ...).
+    """
+
+    time: np.ndarray
+    series: dict[str, np.ndarray]
+    names: dict[str, list[str]]
+    attributes: dict[str, Any] = field(default_factory=dict)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        if key == "time":
+            return self.time
+        return self.series[key]
+
+    def component(self, signal: str, name: str) -> np.ndarray:
+        """One component of a signal family, e.g. ``component("q_full", "theta")``.
+
+        Parameters
+        ----------
+        signal : str
+            Signal family (key of :data:`SIGNALS`).
+        name : str
+            Component name.
+
+        Returns
+        -------
+        numpy.ndarray
+            The time series.
+        """
+        dimension = SIGNALS[signal][0]
+        return self.series[signal][:, self.names[dimension].index(name)]
+
+    def to_dataset(self) -> Any:
+        """The result as an :class:`xarray.Dataset`.
+
+        Returns
+        -------
+        xarray.Dataset
+            Variables per signal with ``units`` attributes; run attributes on the dataset.
+        """
+        import xarray as xr
+
+        variables = {}
+        for key, values in self.series.items():
+            if key in SIGNALS:
+                dimension, unit = SIGNALS[key]
+                variables[key] = (("time", dimension), values, {"units": unit})
+            else:
+                variables[key] = (("time",), values, {"units": SCALARS.get(key, "")})
+        coords = {"time": ("time", self.time, {"units": "s"})}
+        coords.update({dim: (dim, list(names)) for dim, names in self.names.items()})
+        attrs = {
+            k: (v if isinstance(v, int | float | str) else str(v))
+            for k, v in self.attributes.items()
+        }
+        return xr.Dataset(variables, coords=coords, attrs=attrs)
+
+    def to_netcdf(self, path: str | os.PathLike[str]) -> Path:
+        """Write a netCDF file atomically.
+
+        Parameters
+        ----------
+        path : path-like
+            Destination.
+
+        Returns
+        -------
+        pathlib.Path
+            The written path.
+        """
+        target = Path(path)
+        with _AtomicPath(target) as tmp:
+            self.to_dataset().to_netcdf(tmp)
+        return target
+
+    def to_csv(self, path: str | os.PathLike[str]) -> Path:
+        """Write a CSV file (one column per component, ``signal[component]``) atomically.
+
+        Parameters
+        ----------
+        path : path-like
+            Destination.
+
+        Returns
+        -------
+        pathlib.Path
+            The written path.
+        """
+        columns = ["time"]
+        data = [self.time[:, None]]
+        for key, values in self.series.items():
+            if values.ndim == 1:
+                columns.append(key)
+                data.append(values[:, None])
+            else:
+                components = self.names[SIGNALS[key][0]]
+                columns += [f"{key}[{c}]" for c in components]
+                data.append(values)
+        target = Path(path)
+        with _AtomicPath(target) as tmp:
+            np.savetxt(tmp, np.hstack(data), delimiter=",", header=",".join(columns), comments="")
+        return target
+
+
+class _AtomicPath:
+    """Context manager yielding a temporary path that is renamed to ``target`` on success."""
+
+    def __init__(self, target: Path) -> None:
+        self.target = target
+
+    def __enter__(self) -> str:
+        self.target.parent.mkdir(parents=True, exist_ok=True)
+        fd, self.tmp = tempfile.mkstemp(dir=self.target.parent, suffix=".part")
+        os.close(fd)
+        return self.tmp
+
+    def __exit__(self, kind: object, *_: object) -> None:
+        if kind is None:
+            os.replace(self.tmp, self.target)
+        elif os.path.exists(self.tmp):
+            os.remove(self.tmp)
+
+
+def stack_logs(rows: Sequence[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """Stack per-step log dictionaries into arrays.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        One dict per logged step with the same keys.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Arrays with time as the first axis.
+    """
+    return {key: np.array([row[key] for row in rows]) for key in rows[0]}

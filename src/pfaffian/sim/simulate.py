@@ -1,0 +1,239 @@
+"""The closed loop in plain Python: plant, tracker, reference, integrator, logging.
+
+This is the reference path – built from the modular objects (:class:`UncertainPlant`,
+:class:`~pfaffian.control.tracker.OutputTracker`, :class:`ReferenceTable`) and readable
+step by step. It is the oracle for the compiled loop (:mod:`pfaffian.sim.compiled`).
+
+The integrated state is z = [q, η, ∫e, ∫∫e]: the controller's integral states are
+integrated with the plant by the same rule (Euler as in the paper, or RK4), so the
+controller is the continuous-time law of Sec. IV sampled at the integrator's stages. With
+Euler the torque is held over each step (zero-order hold at dt). Every ``log_every``-th step
+the stage-one evaluation is logged, together with the assumption monitors, which use the
+true plant (known in simulation only).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from pfaffian.control.tracker import OutputTracker
+from pfaffian.errors import PfaffianError, ValidationError
+from pfaffian.sim.plant import NominalPlant
+from pfaffian.sim.reference import ReferenceTable
+from pfaffian.sim.result import SimulationResult, stack_logs
+
+INTEGRATORS = ("euler", "rk4")
+
+
+class SimulationDivergedError(PfaffianError):
+    """The state became non-finite or left the admissible region.
+
+    Parameters
+    ----------
+    time_s : float
+        Time at which it happened, s.
+    detail : str
+        What was observed.
+    """
+
+    def __init__(self, time_s: float, detail: str) -> None:
+        self.time_s = time_s
+        super().__init__(f"simulation diverged at t = {time_s:.4f} s: {detail}")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Integration settings.
+
+    Parameters
+    ----------
+    dt_s : float
+        Step, s (paper: 1e-3).
+    steps : int
+        Number of steps.
+    integrator : str
+        ``"euler"`` (paper) or ``"rk4"``.
+    log_every : int
+        Log every ``log_every``-th step (1: every step).
+    """
+
+    dt_s: float = 1e-3
+    steps: int = 1000
+    integrator: str = "euler"
+    log_every: int = 1
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.dt_s) and 0 < self.dt_s <= 0.1):
+            raise ValidationError("simulation.dt_s", f"is {self.dt_s}", "0 < dt_s ≤ 0.1 s")
+        if int(self.steps) != self.steps or self.steps < 2:
+            raise ValidationError("simulation.steps", f"is {self.steps}", "an integer ≥ 2")
+        if self.integrator not in INTEGRATORS:
+            raise ValidationError(
+                "simulation.integrator", f"is {self.integrator!r}", " or ".join(INTEGRATORS)
+            )
+        if int(self.log_every) != self.log_every or not 1 <= self.log_every <= self.steps:
+            raise ValidationError(
+                "simulation.log_every", f"is {self.log_every}", "1 ≤ log_every ≤ steps"
+            )
+
+    @property
+    def duration_s(self) -> float:
+        """Simulated time, s."""
+        return self.dt_s * self.steps
+
+
+def simulate(
+    plant: NominalPlant,
+    tracker: OutputTracker,
+    reference: ReferenceTable,
+    q0: np.ndarray,
+    eta0: np.ndarray,
+    settings: Settings,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[SimulationResult, float]:
+    """Run the closed loop.
+
+    Parameters
+    ----------
+    plant : NominalPlant
+        The true dynamics (nominal or uncertain).
+    tracker : OutputTracker
+        The controller (holds the nominal model only).
+    reference : ReferenceTable
+        Reference sampled at spacing ``settings.dt_s / 2``.
+    q0 : numpy.ndarray
+        Initial restricted coordinates.
+    eta0 : numpy.ndarray
+        Initial quasi-velocities.
+    settings : Settings
+        Step, length, integrator and logging.
+    progress : callable, optional
+        Called as ``progress(step, steps)`` every 1 % of the run.
+
+    Returns
+    -------
+    result : SimulationResult
+        The logged run.
+    wall_s : float
+        Wall time of the loop, s.
+
+    Raises
+    ------
+    SimulationDivergedError
+        If the state becomes non-finite.
+    ValidationError
+        If the reference is too short or its spacing does not match.
+    """
+    model = tracker.model
+    n, b = model.n, tracker.b
+    dt = settings.dt_s
+    if not math.isclose(reference.spacing_s, dt / 2, rel_tol=1e-12):
+        raise ValidationError("reference", f"spacing {reference.spacing_s} s", f"dt/2 = {dt / 2} s")
+    if reference.samples < 2 * settings.steps + 1:
+        raise ValidationError(
+            "reference",
+            f"has {reference.samples} samples",
+            f"≥ 2·steps + 1 = {2 * settings.steps + 1}",
+        )
+    y_d0, y_dot_d0, _ = reference.at(0)
+    int_e0, int2_e0 = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
+    z = np.concatenate([q0, eta0, int_e0, int2_e0])
+
+    def split(state: np.ndarray) -> tuple[np.ndarray, ...]:
+        return state[:n], state[n : n + b], state[n + b : n + 2 * b], state[n + 2 * b :]
+
+    def derivative(index: int, state: np.ndarray) -> tuple[np.ndarray, object]:
+        q, eta, int_e, int2_e = split(state)
+        y_d, y_dot_d, y_ddot_d = reference.at(index)
+        sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
+        eta_dot = plant.acceleration(index * reference.spacing_s, q, eta, sample.tau)
+        return np.concatenate([model.N(q) @ eta, eta_dot, sample.e, int_e]), sample
+
+    logs = []
+    log_times = []
+    every = max(settings.steps // 100, 1)
+    start = time.perf_counter()
+    for k in range(settings.steps + 1):
+        t = k * dt
+        dz, sample = derivative(2 * k, z)
+        if k % settings.log_every == 0:
+            log_times.append(t)
+            logs.append(_log_row(plant, tracker, reference, t, 2 * k, z, dz, sample))
+        if k == settings.steps:
+            break
+        if settings.integrator == "euler":
+            z = z + dt * dz
+        else:
+            k2, _ = derivative(2 * k + 1, z + dt / 2 * dz)
+            k3, _ = derivative(2 * k + 1, z + dt / 2 * k2)
+            k4, _ = derivative(2 * k + 2, z + dt * k3)
+            z = z + dt / 6 * (dz + 2 * k2 + 2 * k3 + k4)
+        if not np.all(np.isfinite(z)):
+            raise SimulationDivergedError(t + dt, "non-finite state")
+        if progress is not None and k % every == 0:
+            progress(k, settings.steps)
+    wall = time.perf_counter() - start
+    series = stack_logs(logs)
+    names = {
+        "coordinate": model.coordinate_names,
+        "full_coordinate": model.full_coordinate_names,
+        "quasi_velocity": model.quasi_velocity_names,
+        "output": [f"y_{k + 1}" for k in range(b)],
+        "input": list(model.metadata["input_names"]),
+    }
+    attributes = {
+        "controller": tracker.kind,
+        "integrator": settings.integrator,
+        "dt_s": dt,
+        "steps": settings.steps,
+        "log_every": settings.log_every,
+        "model": model.metadata.get("name", ""),
+    }
+    return SimulationResult(np.array(log_times), series, names, attributes), wall
+
+
+def _log_row(
+    plant: NominalPlant,
+    tracker: OutputTracker,
+    reference: ReferenceTable,
+    t: float,
+    index: int,
+    z: np.ndarray,
+    dz: np.ndarray,
+    sample: object,
+) -> dict[str, np.ndarray]:
+    """One log row, with the monitors of Assumptions 9 and 11 (true plant known)."""
+    model = tracker.model
+    n, b = model.n, tracker.b
+    q, eta = z[:n], z[n : n + b]
+    eta_dot = dz[n : n + b]
+    F, M_r = model.F(q), model.M_r(q)
+    true_mass, _ = plant.mass_and_bias(t, q, eta)
+    Lambda = np.eye(b) + F @ np.linalg.solve(M_r, (true_mass - M_r) @ np.linalg.inv(F))
+    y_ddot = model.w(q, eta) + F @ eta_dot
+    _, _, y_ddot_d = reference.at(index)
+    sigma_e = Lambda @ y_ddot - sample.u + (np.eye(b) - Lambda) @ y_ddot_d  # type: ignore[attr-defined]
+    q_d = reference.q[index]
+    return {
+        "q": q,
+        "eta": eta,
+        "q_full": model.full_coordinates(q),
+        "q_desired": q_d,
+        "q_full_desired": model.full_coordinates(q_d),
+        "y": model.output(q),
+        "y_desired": reference.y[index],
+        "e": sample.e,  # type: ignore[attr-defined]
+        "e_dot": sample.e_dot,  # type: ignore[attr-defined]
+        "s": sample.s,  # type: ignore[attr-defined]
+        "v_eq": sample.v_eq,  # type: ignore[attr-defined]
+        "v_s": sample.v_s,  # type: ignore[attr-defined]
+        "tau": sample.tau,  # type: ignore[attr-defined]
+        "beta": np.float64(sample.beta),  # type: ignore[attr-defined]
+        "uncertainty_ratio": np.float64(np.linalg.norm(Lambda - np.eye(b))),
+        "sigma_e_norm": np.float64(np.linalg.norm(sigma_e)),
+    }
