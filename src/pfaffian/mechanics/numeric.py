@@ -153,6 +153,74 @@ def report_of(reduced: ReducedSystem) -> dict[str, Any]:
     }
 
 
+#: Batch routines over the kernels, appended to every generated module (no allocation per
+#: sample; compiled with the kernels by the numba backend).
+BATCH_SOURCE = """
+@jit
+def kinematics_rk4(q0, eta, eta_mid, h, out):
+    # RK4 for q' = N(q) eta(t) on a uniform grid; eta at the nodes, eta_mid at midpoints.
+    n = q0.shape[0]
+    k = eta.shape[1]
+    Nq = np.empty((n, k))
+    x = np.empty(n)
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    out[0, :] = q0
+    for j in range(out.shape[0] - 1):
+        for stage in range(4):
+            if stage == 0:
+                for i in range(n):
+                    x[i] = out[j, i]
+            elif stage == 3:
+                for i in range(n):
+                    x[i] = out[j, i] + h * k3[i]
+            else:
+                prev = k1 if stage == 1 else k2
+                for i in range(n):
+                    x[i] = out[j, i] + 0.5 * h * prev[i]
+            N_into(x, Nq)
+            target = k1 if stage == 0 else (k2 if stage == 1 else (k3 if stage == 2 else k4))
+            for i in range(n):
+                acc = 0.0
+                for c in range(k):
+                    if stage == 0:
+                        e = eta[j, c]
+                    elif stage == 3:
+                        e = eta[j + 1, c]
+                    else:
+                        e = eta_mid[j, c]
+                    acc += Nq[i, c] * e
+                target[i] = acc
+        for i in range(n):
+            out[j + 1, i] = out[j, i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+"""
+
+OUTPUT_BATCH_SOURCE = """
+@jit
+def output_table(q, eta, eta_dot, y, y_dot, y_ddot):
+    # y = h(q), y' = F eta, y'' = w + F eta' at every row.
+    b = y.shape[1]
+    F = np.empty((b, b))
+    w = np.empty(b)
+    yk = np.empty(b)
+    for j in range(q.shape[0]):
+        output_into(q[j], yk)
+        F_into(q[j], F)
+        w_into(q[j], eta[j], w)
+        for i in range(b):
+            y[j, i] = yk[i]
+            acc1 = 0.0
+            acc2 = 0.0
+            for c in range(b):
+                acc1 += F[i, c] * eta[j, c]
+                acc2 += F[i, c] * eta_dot[j, c]
+            y_dot[j, i] = acc1
+            y_ddot[j, i] = w[i] + acc2
+"""
+
+
 def standard_kernels(reduced: ReducedSystem) -> list[Kernel]:
     """The kernels every reduced model has (see the module docstring).
 
@@ -267,11 +335,12 @@ def compile_reduced_system(
             "input_names": list(system.input_names),
             "report": report_of(reduced),
         }
-        extra = ""
+        extra = BATCH_SOURCE + (OUTPUT_BATCH_SOURCE if reduced._output is not None else "")
         if extra_kernels is not None:
-            more, more_meta, extra = extra_kernels(reduced)
+            more, more_meta, more_source = extra_kernels(reduced)
             kernels += more
             metadata.update(more_meta)
+            extra += more_source
         return kernels, system.parameters, metadata, extra
 
     return compile_kernels((reduced.fingerprint, *extra_key), build, backend, cache)

@@ -247,21 +247,9 @@ def reference_table(
     eta, eta_dot = command.eta(times)
     eta_mid, _ = command.eta(mid)
     q = np.empty((count, model.n))
-    q[0] = q0
-    N = model.N
-    for j in range(count - 1):
-        x = q[j]
-        k1 = N(x) @ eta[j]
-        k2 = N(x + h / 2 * k1) @ eta_mid[j]
-        k3 = N(x + h / 2 * k2) @ eta_mid[j]
-        k4 = N(x + h * k3) @ eta[j + 1]
-        q[j + 1] = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    model.module.kinematics_rk4(np.asarray(q0, dtype=float), eta, eta_mid, h, q)
     y = np.empty((count, model.n_eta))
     y_dot = np.empty_like(y)
     y_ddot = np.empty_like(y)
-    for j in range(count):
-        F = model.F(q[j])
-        y[j] = model.output(q[j])
-        y_dot[j] = F @ eta[j]
-        y_ddot[j] = model.w(q[j], eta[j]) + F @ eta_dot[j]
+    model.module.output_table(q, eta, eta_dot, y, y_dot, y_ddot)
     return ReferenceTable(h, q, eta, y, y_dot, y_ddot)

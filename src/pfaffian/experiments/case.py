@@ -1,0 +1,237 @@
+"""Assemble and run one case: a scenario with a controller choice.
+
+:func:`build_case` turns a :class:`~pfaffian.experiments.scenario.Scenario` into the objects
+of the pipeline — the rover's compiled model with its uncertainty, the uncertain plant, the
+tracker (OPID or ORS), the reference table, the initial state and the settings — and
+:func:`run_case` simulates it and computes the metrics.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
+from pfaffian.control.tracker import OutputTracker
+from pfaffian.errors import ValidationError
+from pfaffian.experiments.scenario import Scenario
+from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.models.rover import RoverParameters, lunar_rover
+from pfaffian.models.rover_uncertainty import PAPER_UNCERTAINTY, rover_uncertainty
+from pfaffian.sim.metrics import MetricSpec, Metrics, compute_metrics
+from pfaffian.sim.plant import UncertainPlant
+from pfaffian.sim.reference import FigureEightCommand, ReferenceTable, reference_table
+from pfaffian.sim.result import SimulationResult
+from pfaffian.sim.simulate import Settings, simulate
+
+CONTROLLERS = ("opid", "ors")
+
+#: The rover's torque groups (eq. 77 order) for the peak-torque metrics (Fig. 5 rows).
+ROVER_TORQUE_GROUPS = {
+    "front": ("tau_psi_s", "tau_psi_p"),
+    "centre": ("tau_1", "tau_2"),
+    "rear": ("tau_3", "tau_4"),
+    "steering": ("tau_delta_s", "tau_delta_p"),
+}
+ROVER_ANGLES = ("theta", "delta_p", "delta_s")
+
+
+@lru_cache(maxsize=8)
+def rover_model(params: RoverParameters, variant: str) -> NumericModel:
+    """The compiled rover with an uncertainty variant (cached per process and on disk).
+
+    Parameters
+    ----------
+    params : RoverParameters
+        Rover parameters.
+    variant : str
+        ``"paper"`` or ``"derived"``.
+
+    Returns
+    -------
+    NumericModel
+        Nominal and uncertain kernels; the uncertainty parameters are runtime values.
+    """
+    reduced = lunar_rover(params)
+    return reduced.numeric(uncertainty=rover_uncertainty(reduced.system, variant))
+
+
+@dataclass
+class Case:
+    """Everything one simulation needs.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Where the values came from.
+    controller : str
+        ``"opid"`` or ``"ors"``.
+    model : NumericModel
+        Compiled model (nominal + uncertainty kernels).
+    plant : UncertainPlant
+        The true dynamics.
+    tracker : OutputTracker
+        The controller.
+    reference : ReferenceTable
+        Desired state and output.
+    q0 : numpy.ndarray
+        Initial restricted coordinates.
+    eta0 : numpy.ndarray
+        Initial quasi-velocities.
+    settings : Settings
+        Integration settings.
+    spec : MetricSpec
+        Metric definitions.
+    """
+
+    scenario: Scenario
+    controller: str
+    model: NumericModel
+    plant: UncertainPlant
+    tracker: OutputTracker
+    reference: ReferenceTable
+    q0: np.ndarray
+    eta0: np.ndarray
+    settings: Settings
+    spec: MetricSpec
+
+
+def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndarray:
+    """The runtime uncertainty parameters in the model's order.
+
+    Parameters
+    ----------
+    model : NumericModel
+        Compiled uncertain model.
+    values : dict
+        Parameter name → value (names of :data:`PAPER_UNCERTAINTY`).
+
+    Returns
+    -------
+    numpy.ndarray
+        The vector ``theta``.
+    """
+    return np.array([values[name] for name in model.metadata["uncertainty_parameters"]])
+
+
+def build_case(scenario: Scenario, controller: str) -> Case:
+    """Assemble a case.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario.
+    controller : str
+        ``"opid"`` (optimal PID, v = v_eq) or ``"ors"`` (optimal robust sliding mode).
+
+    Returns
+    -------
+    Case
+        The assembled case.
+
+    Raises
+    ------
+    ValidationError
+        For an unknown controller.
+    """
+    if controller not in CONTROLLERS:
+        raise ValidationError("controller", f"is {controller!r}", " or ".join(CONTROLLERS))
+    params = scenario.rover
+    unc = scenario.section("uncertainty")
+    model = rover_model(params, unc.pop("variant"))
+    plant = UncertainPlant(model, uncertainty_vector(model, {**PAPER_UNCERTAINTY, **unc}))
+    ctl = scenario.section("controller")
+    manifold = OptimalSlidingManifold(np.diag(ctl["Kv"]), np.diag(ctl["Ke"]), ctl["tf_s"])
+    switching = (
+        SwitchingLaw(ctl["eps1"], ctl["eps2"], ctl["beta0"], ctl["kappa"])
+        if controller == "ors"
+        else None
+    )
+    tracker = OutputTracker(model, manifold, switching)
+    sim = scenario.section("simulation")
+    steps = round(sim["duration_s"] / sim["dt_s"])
+    settings = Settings(sim["dt_s"], steps, sim["integrator"], sim["log_every"])
+    ref = scenario.section("reference")
+    command = FigureEightCommand(
+        params.R_w,
+        ref["acceleration_mps2"],
+        ref["acceleration_time_s"],
+        ref["first_steer_time_s"],
+        ref["first_steer_rad"],
+        ref["second_steer_time_s"],
+        ref["second_steer_rad"],
+        ref["ramp_s"],
+    )
+    q_d0 = np.zeros(model.n)
+    names = model.coordinate_names
+    q_d0[names.index("x_b")] = -params.L - params.l
+    q_d0[names.index("y_b")] = -params.c
+    table = reference_table(model, command, q_d0, settings.dt_s, settings.steps)
+    q0 = q_d0.copy()
+    q0[names.index("y_b")] += ref["initial_lateral_offset_m"]
+    met = scenario.section("metrics")
+    spec = MetricSpec(
+        position=("x_b", "y_b"),
+        angles=ROVER_ANGLES,
+        torque_groups=ROVER_TORQUE_GROUPS,
+        steady_state_start_s=met["steady_state_start_s"],
+        convergence_tolerance_m=met["convergence_tolerance_m"],
+        chattering_corner_hz=met["chattering_corner_hz"],
+        speed_window_start_s=met["speed_window_start_s"],
+        kappa=ctl["kappa"] if controller == "ors" else None,
+        eps1=ctl["eps1"],
+        eps2=ctl["eps2"],
+    )
+    return Case(
+        scenario,
+        controller,
+        model,
+        plant,
+        tracker,
+        table,
+        q0,
+        np.zeros(model.n_eta),
+        settings,
+        spec,
+    )
+
+
+def run_case(
+    case: Case, progress: Callable[[int, int], None] | None = None
+) -> tuple[SimulationResult, Metrics]:
+    """Simulate a case on the reference (plain-Python) path and compute its metrics.
+
+    The metrics need every step, so the loop logs every step and the result is decimated to
+    ``log_every`` afterwards.
+
+    Parameters
+    ----------
+    case : Case
+        The assembled case.
+    progress : callable, optional
+        ``progress(step, steps)``.
+
+    Returns
+    -------
+    result : SimulationResult
+        Logged every ``settings.log_every`` steps.
+    metrics : Metrics
+        Computed from every step.
+    """
+    settings = case.settings
+    full = Settings(settings.dt_s, settings.steps, settings.integrator, 1)
+    result, wall = simulate(
+        case.plant, case.tracker, case.reference, case.q0, case.eta0, full, progress
+    )
+    metrics = compute_metrics(result, case.spec, wall, settings.steps)
+    every = settings.log_every
+    decimated = SimulationResult(
+        result.time[::every],
+        {k: v[::every] for k, v in result.series.items()},
+        result.names,
+        {**result.attributes, "log_every": every, "scenario": case.scenario.name},
+    )
+    return decimated, metrics

@@ -1,0 +1,306 @@
+"""Scenario files (TOML): every value of an experiment, validated field by field.
+
+A scenario has the sections ``[rover]`` (Table I), ``[uncertainty]`` (variant and time-law
+parameters), ``[controller]``, ``[reference]``, ``[simulation]`` and ``[metrics]``, plus the
+top-level keys ``name`` and ``description``. Missing keys take the paper's values; unknown
+keys and sections are errors. Every error is a :class:`~pfaffian.errors.ValidationError`
+naming the field (``controller.eps1``) and the allowed range, so that the command line can
+print one line and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pfaffian.control.switching import EPS1_MAX
+from pfaffian.errors import ValidationError
+from pfaffian.models.rover import PAPER_PARAMETERS, RoverParameters
+from pfaffian.models.rover_uncertainty import PAPER_UNCERTAINTY, VARIANTS
+from pfaffian.sim.simulate import INTEGRATORS
+
+
+@dataclass(frozen=True)
+class Field:
+    """Schema of one scenario value.
+
+    Parameters
+    ----------
+    kind : str
+        ``"float"``, ``"int"``, ``"str"`` or ``"pair"`` (two positive floats: a diagonal).
+    default : object
+        Value when the key is missing.
+    allowed : str
+        Human-readable allowed range, used in error messages.
+    check : callable
+        Predicate on the converted value.
+    """
+
+    kind: str
+    default: Any
+    allowed: str
+    check: Callable[[Any], bool]
+
+
+def _real(default: float, allowed: str, check: Callable[[float], bool]) -> Field:
+    return Field("float", default, allowed, check)
+
+
+def _positive(default: float, unit: str) -> Field:
+    return _real(default, f"> 0 {unit}".strip(), lambda v: v > 0)
+
+
+def _choice(default: str, choices: tuple[str, ...]) -> Field:
+    return Field("str", default, " | ".join(choices), lambda v: v in choices)
+
+
+def _rover_fields() -> dict[str, Field]:
+    fields: dict[str, Field] = {}
+    for name, value in vars(PAPER_PARAMETERS).items():
+        if name in ("x_cm", "y_cm"):
+            fields[name] = _real(value, "finite, m", math.isfinite)
+        else:
+            fields[name] = _positive(
+                value, "kg" if name.startswith("m_") else ("kg·m²" if name.startswith("J") else "m")
+            )
+    return fields
+
+
+def _uncertainty_fields() -> dict[str, Field]:
+    fields = {"variant": _choice("paper", VARIANTS)}
+    for name, value in PAPER_UNCERTAINTY.items():
+        fields[name] = _real(value, "finite", math.isfinite)
+    return fields
+
+
+SCHEMA: dict[str, dict[str, Field]] = {
+    "rover": _rover_fields(),
+    "uncertainty": _uncertainty_fields(),
+    "controller": {
+        "Kv": Field("pair", [1.0, 1.0], "two numbers > 0 (diagonal of K_v)", lambda v: min(v) > 0),
+        "Ke": Field("pair", [1.0, 1.0], "two numbers > 0 (diagonal of K_e)", lambda v: min(v) > 0),
+        "tf_s": _real(10.0, "0 < tf_s ≤ 1000 s", lambda v: 0 < v <= 1000),
+        "eps1": _real(0.31, f"0 < eps1 < 1/(1+√2) = {EPS1_MAX:.4f}", lambda v: 0 < v < EPS1_MAX),
+        "eps2": _positive(1.0, "m/s²"),
+        "kappa": _positive(0.55, "m/s"),
+        "beta0": _positive(1e-4, "m/s²"),
+        "initial_integral": _choice("integral", ("integral", "double_integral")),
+    },
+    "reference": {
+        "acceleration_mps2": _positive(0.18, "m/s²"),
+        "acceleration_time_s": _positive(100.0, "s"),
+        "first_steer_time_s": _real(10.0, "≥ 0 s", lambda v: v >= 0),
+        "first_steer_rad": _real(0.0472, "|δ| < π/2 rad", lambda v: abs(v) < math.pi / 2),
+        "second_steer_time_s": _real(40.0, "≥ 0 s", lambda v: v >= 0),
+        "second_steer_rad": _real(-0.0528, "|δ| < π/2 rad", lambda v: abs(v) < math.pi / 2),
+        "ramp_s": _positive(2.0, "s"),
+        "initial_lateral_offset_m": _real(0.5, "|offset| ≤ 10 m", lambda v: abs(v) <= 10),
+    },
+    "simulation": {
+        "dt_s": _real(1e-3, "0 < dt_s ≤ 0.01 s", lambda v: 0 < v <= 0.01),
+        "duration_s": _real(120.0, "0 < duration_s ≤ 3600 s", lambda v: 0 < v <= 3600),
+        "integrator": _choice("euler", INTEGRATORS),
+        "log_every": Field("int", 10, "integer ≥ 1", lambda v: v >= 1),
+    },
+    "metrics": {
+        "steady_state_start_s": _real(15.0, "≥ 0 s", lambda v: v >= 0),
+        "convergence_tolerance_m": _positive(0.05, "m"),
+        "chattering_corner_hz": _positive(20.0, "Hz"),
+        "speed_window_start_s": _real(100.0, "≥ 0 s", lambda v: v >= 0),
+    },
+}
+TOP_LEVEL = {"name", "description"}
+
+
+def _convert(section: str, key: str, value: Any, field: Field) -> Any:
+    where = f"{section}.{key}"
+    if field.kind == "str":
+        if not isinstance(value, str):
+            raise ValidationError(where, f"is {value!r}", field.allowed)
+        converted: Any = value
+    elif field.kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ValidationError(where, f"is {value!r}, not an integer", field.allowed)
+        converted = value
+    elif field.kind == "pair":
+        if (
+            not isinstance(value, list)
+            or len(value) != 2
+            or any(isinstance(v, bool) or not isinstance(v, int | float) for v in value)
+        ):
+            raise ValidationError(where, f"is {value!r}", field.allowed)
+        converted = [float(v) for v in value]
+        if not all(math.isfinite(v) for v in converted):
+            raise ValidationError(where, f"is {value!r}", field.allowed)
+    else:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValidationError(where, f"is {value!r}, not a number", field.allowed)
+        converted = float(value)
+        if not math.isfinite(converted):
+            raise ValidationError(where, f"is {value!r}", field.allowed)
+    if not field.check(converted):
+        raise ValidationError(where, f"is {value!r}", field.allowed)
+    return converted
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario.
+
+    Parameters
+    ----------
+    name : str
+        Short name.
+    description : str
+        What it is.
+    values : dict
+        Section → key → validated value (defaults filled in).
+    """
+
+    name: str
+    description: str
+    values: dict[str, dict[str, Any]]
+
+    def section(self, name: str) -> dict[str, Any]:
+        """One section's values.
+
+        Parameters
+        ----------
+        name : str
+            Section name.
+
+        Returns
+        -------
+        dict
+            Key → value.
+        """
+        return dict(self.values[name])
+
+    @property
+    def rover(self) -> RoverParameters:
+        """The rover parameters."""
+        return RoverParameters.from_mapping(self.values["rover"])
+
+    def with_changes(self, changes: Mapping[str, Mapping[str, Any]]) -> Scenario:
+        """A copy with some values replaced (validated again).
+
+        Parameters
+        ----------
+        changes : Mapping
+            Section → key → new value.
+
+        Returns
+        -------
+        Scenario
+            The modified scenario.
+        """
+        raw: dict[str, Any] = {"name": self.name, "description": self.description}
+        for section, values in self.values.items():
+            raw[section] = {**values, **dict(changes.get(section, {}))}
+        unknown = set(changes) - set(self.values)
+        if unknown:
+            raise ValidationError(
+                sorted(unknown)[0], "is not a scenario section", ", ".join(SCHEMA)
+            )
+        return parse_scenario(raw)
+
+
+def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario:
+    """Validate a scenario mapping (as read from TOML).
+
+    Parameters
+    ----------
+    raw : Mapping
+        Top-level keys and sections.
+    source : str, optional
+        Where it came from (for the default name).
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Raises
+    ------
+    ValidationError
+        On an unknown section or key, a wrong type, or a value out of range.
+    """
+    for key, value in raw.items():
+        if key in TOP_LEVEL:
+            if not isinstance(value, str):
+                raise ValidationError(key, f"is {value!r}", "a string")
+        elif key not in SCHEMA:
+            raise ValidationError(
+                key, "is not a scenario section or key", ", ".join([*TOP_LEVEL, *SCHEMA])
+            )
+        elif not isinstance(value, Mapping):
+            raise ValidationError(key, "must be a table ([section])")
+    values: dict[str, dict[str, Any]] = {}
+    for section, fields in SCHEMA.items():
+        given = dict(raw.get(section, {}))
+        unknown = sorted(set(given) - set(fields))
+        if unknown:
+            raise ValidationError(
+                f"{section}.{unknown[0]}", "is not a known key", ", ".join(fields)
+            )
+        values[section] = {
+            key: _convert(section, key, given[key], field) if key in given else field.default
+            for key, field in fields.items()
+        }
+    reference = values["reference"]
+    if reference["second_steer_time_s"] <= reference["first_steer_time_s"]:
+        raise ValidationError(
+            "reference.second_steer_time_s",
+            f"is {reference['second_steer_time_s']}, not after first_steer_time_s",
+            "> first_steer_time_s",
+        )
+    simulation = values["simulation"]
+    steps = round(simulation["duration_s"] / simulation["dt_s"])
+    if steps < 2:
+        raise ValidationError("simulation.duration_s", "is shorter than two steps", "≥ 2·dt_s")
+    if simulation["log_every"] > steps:
+        raise ValidationError("simulation.log_every", f"exceeds the {steps} steps", f"≤ {steps}")
+    RoverParameters.from_mapping(values["rover"])
+    uncertainty = values["uncertainty"]
+    for mean, amp in (("m_u_mean", "m_u_amplitude"), ("I_zl_mean", "I_zl_amplitude")):
+        if uncertainty[mean] < abs(uncertainty[amp]):
+            raise ValidationError(
+                f"uncertainty.{amp}", f"|{uncertainty[amp]}| exceeds {mean}", f"≤ {mean}"
+            )
+    return Scenario(
+        str(raw.get("name", Path(source).stem)), str(raw.get("description", "")), values
+    )
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Raises
+    ------
+    ValidationError
+        If the file is missing, is not valid TOML, or a value is invalid.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise ValidationError("scenario", f"cannot read {path} ({error.strerror})") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ValidationError("scenario", f"{path} is not valid TOML: {error}") from None
+    return parse_scenario(raw, str(path))
