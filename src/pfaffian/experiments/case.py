@@ -21,7 +21,8 @@ from pfaffian.experiments.scenario import Scenario
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.models.rover import RoverParameters, lunar_rover
 from pfaffian.models.rover_uncertainty import PAPER_UNCERTAINTY, rover_uncertainty
-from pfaffian.sim.metrics import MetricSpec, Metrics, compute_metrics
+from pfaffian.sim.compiled import compile_plant_model, run_compiled
+from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.reference import FigureEightCommand, ReferenceTable, reference_table
 from pfaffian.sim.result import SimulationResult
@@ -56,7 +57,7 @@ def rover_model(params: RoverParameters, variant: str) -> NumericModel:
         Nominal and uncertain kernels; the uncertainty parameters are runtime values.
     """
     reduced = lunar_rover(params)
-    return reduced.numeric(uncertainty=rover_uncertainty(reduced.system, variant))
+    return compile_plant_model(reduced, rover_uncertainty(reduced.system, variant))
 
 
 @dataclass
@@ -199,20 +200,26 @@ def build_case(scenario: Scenario, controller: str) -> Case:
     )
 
 
-def run_case(
-    case: Case, progress: Callable[[int, int], None] | None = None
-) -> tuple[SimulationResult, Metrics]:
-    """Simulate a case on the reference (plain-Python) path and compute its metrics.
+ENGINES = ("compiled", "reference")
 
-    The metrics need every step, so the loop logs every step and the result is decimated to
-    ``log_every`` afterwards.
+
+def run_case(
+    case: Case,
+    engine: str = "compiled",
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[SimulationResult, Metrics]:
+    """Simulate a case and compute its metrics.
 
     Parameters
     ----------
     case : Case
         The assembled case.
+    engine : {"compiled", "reference"}
+        The compiled loop (:mod:`pfaffian.sim.compiled`, metrics accumulated inside the loop)
+        or the plain-Python reference path (:func:`pfaffian.sim.simulate.simulate`, which logs
+        every step for the metrics and is decimated to ``log_every`` afterwards).
     progress : callable, optional
-        ``progress(step, steps)``.
+        ``progress(step, steps)`` (reference engine only; the compiled loop runs in one call).
 
     Returns
     -------
@@ -221,7 +228,15 @@ def run_case(
     metrics : Metrics
         Computed from every step.
     """
+    if engine not in ENGINES:
+        raise ValidationError("engine", f"is {engine!r}", " or ".join(ENGINES))
     settings = case.settings
+    if engine == "compiled":
+        result, metrics = run_compiled(
+            case.plant, case.tracker, case.reference, case.q0, case.eta0, settings, case.spec
+        )
+        result.attributes["scenario"] = case.scenario.name
+        return result, metrics
     full = Settings(settings.dt_s, settings.steps, settings.integrator, 1)
     result, wall = simulate(
         case.plant, case.tracker, case.reference, case.q0, case.eta0, full, progress
@@ -232,6 +247,11 @@ def run_case(
         result.time[::every],
         {k: v[::every] for k, v in result.series.items()},
         result.names,
-        {**result.attributes, "log_every": every, "scenario": case.scenario.name},
+        {
+            **result.attributes,
+            "log_every": every,
+            "scenario": case.scenario.name,
+            "engine": "reference",
+        },
     )
     return decimated, metrics

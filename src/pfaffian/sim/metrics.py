@@ -274,7 +274,7 @@ def compute_metrics(
     speed_window = t >= spec.speed_window_start_s
     speed = None
     if speed_window.any():
-        v = np.gradient(q_full[:, idx], dt, axis=0)
+        v = result["q_full_dot"][:, idx]
         speed = float(np.mean(np.linalg.norm(v, axis=1)[speed_window]))
     layer = None
     if spec.kappa is not None and steady.any():

@@ -24,6 +24,7 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "q_full": ("full_coordinate", "m or rad"),
     "q_desired": ("coordinate", "m or rad"),
     "q_full_desired": ("full_coordinate", "m or rad"),
+    "q_full_dot": ("full_coordinate", "m/s or rad/s"),
     "y": ("output", "m"),
     "y_desired": ("output", "m"),
     "e": ("output", "m"),

@@ -225,6 +225,7 @@ def _log_row(
         "q_full": model.full_coordinates(q),
         "q_desired": q_d,
         "q_full_desired": model.full_coordinates(q_d),
+        "q_full_dot": model.full_velocities(q, eta),
         "y": model.output(q),
         "y_desired": reference.y[index],
         "e": sample.e,  # type: ignore[attr-defined]

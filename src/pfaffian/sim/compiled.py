@@ -1,0 +1,341 @@
+"""The compiled closed loop: one numba function over the whole horizon.
+
+:func:`compile_plant_model` generates, for a reduced system and an uncertainty, a module
+holding the nominal kernels, the uncertain kernels and the closed-loop template
+(:mod:`pfaffian.sim.loop_template`) – all scalar code compiled together by numba and cached
+on disk, so a warm process neither derives nor compiles anything.
+
+:func:`run_compiled` takes the same modular objects as the reference path
+(:func:`pfaffian.sim.simulate.simulate`) – plant, tracker, reference table, settings,
+metric spec – packs their numbers into arrays, runs the loop, and returns the same
+:class:`~pfaffian.sim.result.SimulationResult` and :class:`~pfaffian.sim.metrics.Metrics`.
+The loop allocates nothing per step, logs every ``log_every``-th step and accumulates
+the metrics that need every step inside the loop. :func:`run_batch` runs many cases of one
+model in one call without recompiling.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from pfaffian.control.tracker import OutputTracker
+from pfaffian.errors import SingularityError, ValidationError
+from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.mechanics.reduction import ReducedSystem
+from pfaffian.mechanics.uncertainty import Uncertainty, uncertainty_kernels
+from pfaffian.sim.metrics import Metrics, MetricSpec
+from pfaffian.sim.plant import UncertainPlant
+from pfaffian.sim.reference import ReferenceTable
+from pfaffian.sim.result import SimulationResult
+from pfaffian.sim.simulate import Settings, SimulationDivergedError
+
+#: Source of the loop, appended to the generated module.
+LOOP_SOURCE = (Path(__file__).parent / "loop_template.py").read_text()
+
+# Must match the M_* constants of the template.
+_FIXED = 15
+_STATUS = {1: "non-finite state", 2: "singular decoupling or mass matrix"}
+
+
+def compile_plant_model(
+    reduced: ReducedSystem,
+    uncertainty: Uncertainty,
+    backend: str = "numba",
+    cache: bool = True,
+) -> NumericModel:
+    """Compile nominal kernels, uncertain kernels and the closed loop into one module.
+
+    Parameters
+    ----------
+    reduced : ReducedSystem
+        The nominal reduction (with an output).
+    uncertainty : Uncertainty
+        The uncertain terms of the true plant.
+    backend : {"numba", "python"}
+        Code backend (the python backend runs the loop interpreted: slow, for debugging).
+    cache : bool
+        Use the disk cache.
+
+    Returns
+    -------
+    NumericModel
+        Kernels of :mod:`pfaffian.mechanics.numeric` and :mod:`pfaffian.mechanics.uncertainty`
+        plus ``closed_loop`` and ``make_workspace``.
+    """
+    from pfaffian.mechanics.numeric import compile_reduced_system
+    from pfaffian.mechanics.system import fingerprint
+
+    more = uncertainty_kernels(uncertainty)
+
+    def build(red: object) -> tuple[list, dict, str]:
+        kernels, metadata, source = more(red)
+        return kernels, {**metadata, "closed_loop": True}, source + "\n\n" + LOOP_SOURCE
+
+    return compile_reduced_system(
+        reduced,
+        backend=backend,
+        cache=cache,
+        extra_kernels=build,
+        extra_key=(uncertainty.fingerprint, fingerprint(LOOP_SOURCE)),
+    )
+
+
+def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
+    model = tracker.model
+    if plant.model is not model:
+        raise ValidationError("plant", "the plant and the tracker must share one compiled model")
+    if not model.metadata.get("closed_loop"):
+        raise ValidationError(
+            "model", "was not compiled with the closed loop (compile_plant_model)"
+        )
+    return model
+
+
+def run_compiled(
+    plant: UncertainPlant,
+    tracker: OutputTracker,
+    reference: ReferenceTable,
+    q0: np.ndarray,
+    eta0: np.ndarray,
+    settings: Settings,
+    spec: MetricSpec,
+) -> tuple[SimulationResult, Metrics]:
+    """Run one case in the compiled loop.
+
+    Parameters
+    ----------
+    plant : UncertainPlant
+        True dynamics (its model must come from :func:`compile_plant_model`).
+    tracker : OutputTracker
+        Controller on the same model, with the default pseudo-inverse allocator.
+    reference : ReferenceTable
+        Reference at spacing ``settings.dt_s / 2``.
+    q0 : numpy.ndarray
+        Initial restricted coordinates.
+    eta0 : numpy.ndarray
+        Initial quasi-velocities.
+    settings : Settings
+        Step, length, integrator, logging decimation.
+    spec : MetricSpec
+        Metric definitions.
+
+    Returns
+    -------
+    result : SimulationResult
+        Logged every ``settings.log_every`` steps.
+    metrics : Metrics
+        Accumulated at every step inside the loop.
+
+    Raises
+    ------
+    SimulationDivergedError
+        If the state became non-finite.
+    SingularityError
+        If F or the true mass matrix became singular.
+    """
+    model = _check(plant, tracker)
+    module = model.module
+    n, b, s = model.n, model.n_eta, model.n_inputs
+    dt, steps = settings.dt_s, settings.steps
+    if not math.isclose(reference.spacing_s, dt / 2, rel_tol=1e-12) or (
+        reference.samples < 2 * steps + 1
+    ):
+        raise ValidationError("reference", "does not cover the run at spacing dt/2")
+    y_d0, y_dot_d0, _ = reference.at(0)
+    int_e0, int2_e0 = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
+    z0 = np.concatenate([q0, eta0, int_e0, int2_e0]).astype(float)
+    manifold, law = tracker.manifold, tracker.switching
+    switching = (
+        np.zeros(5)
+        if law is None
+        else np.array([1.0, law.eps1, law.eps2, law.beta0, law.kappa if law.kappa else 0.0])
+    )
+    if law is not None and law.kappa is None:
+        raise ValidationError("switching.kappa", "the compiled loop needs a boundary layer", "> 0")
+    full_names = model.full_coordinate_names
+    position = np.array([full_names.index(p) for p in spec.position], dtype=np.int64)
+    angles = np.array([full_names.index(a) for a in spec.angles], dtype=np.int64)
+    a = dt / (dt + 1 / (2 * math.pi * spec.chattering_corner_hz))
+    metric_params = np.array(
+        [
+            spec.steady_state_start_s,
+            spec.convergence_tolerance_m,
+            a,
+            spec.speed_window_start_s,
+            spec.kappa if spec.kappa is not None else -1.0,
+            spec.eps1,
+            spec.eps2,
+        ]
+    )
+    rows = steps // settings.log_every + 1
+    nfull = len(full_names)
+    logs = {
+        "t": np.empty(rows),
+        "z": np.empty((rows, n + b)),
+        "full": np.empty((rows, nfull)),
+        "full_d": np.empty((rows, nfull)),
+        "full_dot": np.empty((rows, nfull)),
+        "y": np.empty((rows, b)),
+        "yd": np.empty((rows, b)),
+        "sample": np.empty((rows, 5, b)),
+        "tau": np.empty((rows, s)),
+        "scalars": np.empty((rows, 3)),
+    }
+    metrics = np.zeros(_FIXED + len(angles) + 3 * s)
+    ws = module.make_workspace(n, b, s, nfull)
+    start = time.perf_counter()
+    status = module.closed_loop(
+        z0, plant.theta, reference.y, reference.y_dot, reference.y_ddot, reference.q,
+        manifold.K_I, manifold.K_p, manifold.K_d, switching, dt, steps,
+        settings.integrator == "rk4", settings.log_every, position, angles, metric_params, ws,
+        logs["t"], logs["z"], logs["full"], logs["full_d"], logs["full_dot"], logs["y"], logs["yd"],
+        logs["sample"], logs["tau"], logs["scalars"], metrics,
+    )  # fmt: skip
+    wall = time.perf_counter() - start
+    if status == 1:
+        raise SimulationDivergedError(float(metrics[14]), _STATUS[1])
+    if status == 2:
+        raise SingularityError("closed loop", f"{_STATUS[2]} at t = {metrics[14]:.4f} s")
+    result = _result(model, tracker, settings, logs, reference)
+    return result, _metrics(metrics, spec, model, steps, wall, dt)
+
+
+def _result(
+    model: NumericModel,
+    tracker: OutputTracker,
+    settings: Settings,
+    logs: dict[str, np.ndarray],
+    reference: ReferenceTable,
+) -> SimulationResult:
+    n, b = model.n, model.n_eta
+    every = settings.log_every
+    sample = logs["sample"]
+    series = {
+        "q": logs["z"][:, :n],
+        "eta": logs["z"][:, n:],
+        "q_full": logs["full"],
+        "q_desired": reference.q[: 2 * settings.steps + 1 : 2 * every],
+        "q_full_desired": logs["full_d"],
+        "q_full_dot": logs["full_dot"],
+        "y": logs["y"],
+        "y_desired": logs["yd"],
+        "e": sample[:, 0],
+        "e_dot": sample[:, 1],
+        "s": sample[:, 2],
+        "v_eq": sample[:, 3],
+        "v_s": sample[:, 4],
+        "tau": logs["tau"],
+        "beta": logs["scalars"][:, 0],
+        "uncertainty_ratio": logs["scalars"][:, 1],
+        "sigma_e_norm": logs["scalars"][:, 2],
+    }
+    names = {
+        "coordinate": model.coordinate_names,
+        "full_coordinate": model.full_coordinate_names,
+        "quasi_velocity": model.quasi_velocity_names,
+        "output": [f"y_{k + 1}" for k in range(b)],
+        "input": list(model.metadata["input_names"]),
+    }
+    attributes = {
+        "controller": tracker.kind,
+        "integrator": settings.integrator,
+        "dt_s": settings.dt_s,
+        "steps": settings.steps,
+        "log_every": every,
+        "model": model.metadata.get("name", ""),
+        "engine": "compiled",
+    }
+    return SimulationResult(logs["t"], series, names, attributes)
+
+
+def _metrics(
+    acc: np.ndarray, spec: MetricSpec, model: NumericModel, steps: int, wall: float, dt: float
+) -> Metrics:
+    count = acc[4]
+    total = steps + 1
+    nangles = len(spec.angles)
+    s = model.n_inputs
+    inputs = list(model.metadata["input_names"])
+    peaks = acc[_FIXED + nangles : _FIXED + nangles + s]
+    hp_rms = (
+        np.sqrt(acc[_FIXED + nangles + s : _FIXED + nangles + 2 * s] / count) if count else None
+    )
+    hp_peak = acc[_FIXED + nangles + 2 * s : _FIXED + nangles + 3 * s]
+    groups = {
+        name: (float(max(peaks[inputs.index(m)] for m in members)) if count else None)
+        for name, members in spec.torque_groups.items()
+    }
+    wheel = [v for k, v in groups.items() if k != "steering" and v is not None]
+    last_outside = int(acc[6])
+    if last_outside < 0:
+        settling: float | None = 0.0
+    elif last_outside == steps:
+        settling = None
+    else:
+        settling = (last_outside + 1) * dt
+    return Metrics(
+        max_position_error_m=float(acc[0]) if count else None,
+        rms_position_error_m=float(np.sqrt(acc[1] / count)) if count else None,
+        max_output_error_m=float(acc[2]) if count else None,
+        rms_output_error_m=float(np.sqrt(acc[3] / count)) if count else None,
+        max_angle_error_rad={
+            name: (float(acc[_FIXED + i]) if count else None) for i, name in enumerate(spec.angles)
+        },
+        peak_torque_Nm=groups,
+        peak_wheel_torque_Nm=max(wheel) if wheel else None,
+        peak_steering_torque_Nm=groups.get("steering"),
+        chattering_Nm=float(np.max(hp_rms)) if hp_rms is not None else None,
+        chattering_peak_Nm=float(np.max(hp_peak)) if count else None,
+        convergence_time_s=float(acc[5]) if acc[5] >= 0 else None,
+        settling_time_s=settling,
+        circling_speed_mps=float(acc[7] / acc[8]) if acc[8] else None,
+        boundary_layer_fraction=(
+            float(acc[9] / count) if spec.kappa is not None and count else None
+        ),
+        assumption9_fraction=float(acc[10] / total),
+        assumption11_fraction=float(acc[11] / total),
+        min_eps1_margin=float(acc[12]),
+        min_eps2_margin=float(acc[13]),
+        wall_s=wall,
+        steps=steps,
+    )
+
+
+def run_batch(
+    cases: Sequence[
+        tuple[
+            UncertainPlant,
+            OutputTracker,
+            ReferenceTable,
+            np.ndarray,
+            np.ndarray,
+            Settings,
+            MetricSpec,
+        ]
+    ],
+) -> list[tuple[SimulationResult, Metrics] | Exception]:
+    """Run many cases of compiled models in one call (no recompilation between cases).
+
+    Parameters
+    ----------
+    cases : sequence of tuple
+        Arguments of :func:`run_compiled` per case.
+
+    Returns
+    -------
+    list
+        Per case, the ``(result, metrics)`` pair or the exception it raised (a failing case
+        does not stop the batch).
+    """
+    outcomes: list[tuple[SimulationResult, Metrics] | Exception] = []
+    for case in cases:
+        try:
+            outcomes.append(run_compiled(*case))
+        except (SimulationDivergedError, SingularityError, ValidationError) as error:
+            outcomes.append(error)
+    return outcomes
