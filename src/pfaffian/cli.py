@@ -1,20 +1,37 @@
 """The ``pfaffian`` command line.
 
 Human output and progress go to stderr, machine-readable output (``--json``) to stdout.
-Exit status: 0 on success, 2 on bad input (one line on stderr naming the field).
+Exit status: 0 on success, 2 on bad input (one line on stderr naming the field), 1 when a
+run fails (divergence, singular matrix).
+
+Examples::
+
+    pfaffian compare scenarios/paper.toml --out results/paper
+    pfaffian simulate scenarios/paper.toml --controller ors --json
+    pfaffian gains --kv 1 1 --ke 1 1 --tf 10 --json
+    pfaffian analyze rover --json
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
 
 from pfaffian.errors import PfaffianError, ValidationError
 
 Command = Callable[[argparse.Namespace], int]
 
 
+def _say(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+# --------------------------------------------------------------------------- demo
 def _demo(args: argparse.Namespace) -> int:
     import sympy as sp
 
@@ -22,7 +39,7 @@ def _demo(args: argparse.Namespace) -> int:
 
     reduced = differential_drive()
     classification = reduced.verify()
-    print("Differential-drive robot, q̂ = [x, y, θ, φ_L, φ_R]", file=sys.stderr)
+    _say("Differential-drive robot, q̂ = [x, y, θ, φ_L, φ_R]")
     print(classification.summary())
     print(f"\nη = {list(reduced.quasi_velocities)}")
     for name in ("N", "M_r", "C_r", "B_r"):
@@ -32,6 +49,152 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- gains
+def _gains(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from pfaffian.control import OptimalSlidingManifold
+
+    if len(args.kv) != len(args.ke):
+        raise ValidationError(
+            "--ke", f"has {len(args.ke)} values, --kv {len(args.kv)}", "equal lengths"
+        )
+    manifold = OptimalSlidingManifold(np.diag(args.kv), np.diag(args.ke), args.tf)
+    record = {
+        "K_I": manifold.K_I.tolist(),
+        "K_p": manifold.K_p.tolist(),
+        "K_d": manifold.K_d.tolist(),
+        "det_BLf12": float(manifold.det_BLf12),
+        "cond_BLf12": float(manifold.cond_BLf12),
+        "closed_loop_poles": [
+            [float(z.real), float(z.imag)] for z in np.linalg.eigvals(manifold.closed_loop_matrix())
+        ],
+        "hurwitz": manifold.is_hurwitz(),
+    }
+    if args.json:
+        print(json.dumps(record))
+    else:
+        diag = lambda m: ", ".join(f"{m[i][i]:.6g}" for i in range(len(m)))  # noqa: E731
+        print(f"K_I = diag({diag(record['K_I'])})")
+        print(f"K_p = diag({diag(record['K_p'])})")
+        print(f"K_d = diag({diag(record['K_d'])})")
+        print(f"det(B_Lf12) = {record['det_BLf12']:.6g}, cond = {record['cond_BLf12']:.4g}")
+    return 0
+
+
+# --------------------------------------------------------------------------- simulate
+def _metrics_record(metrics: Any) -> dict[str, Any]:
+    return metrics.to_dict()
+
+
+def _write_run(directory: Path, label: str, result: Any, metrics: Any) -> None:
+    result.to_netcdf(directory / f"{label}.nc")
+    result.to_csv(directory / f"{label}.csv")
+    (directory / f"{label}_metrics.json").write_text(metrics.to_json() + "\n")
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from pfaffian.experiments.case import build_case, run_case
+    from pfaffian.experiments.outputs import atomic_directory
+
+    scenario = _load(args)
+    started = time.perf_counter()
+    case = build_case(scenario, args.controller)
+    _say(
+        f"{scenario.name}: {args.controller.upper()}, {case.settings.steps} steps of {case.settings.dt_s} s ({args.engine})"
+    )
+    result, metrics = run_case(case, args.engine, _progress_bar(case.settings.steps, args.engine))
+    _say(f"loop {metrics.wall_s:.3f} s, whole command {time.perf_counter() - started:.2f} s")
+    if args.out:
+        with atomic_directory(args.out) as work:
+            _write_run(work, args.controller, result, metrics)
+        _say(f"wrote {args.out}")
+    if args.json:
+        print(json.dumps(_metrics_record(metrics)))
+    else:
+        for key in (
+            "max_position_error_m",
+            "rms_position_error_m",
+            "max_output_error_m",
+            "chattering_Nm",
+        ):
+            _say(f"  {key} = {getattr(metrics, key)}")
+    return 0
+
+
+def _progress_bar(steps: int, engine: str) -> Callable[[int, int], None] | None:
+    if engine != "reference" or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    bar = tqdm(total=steps, unit="step", file=sys.stderr, leave=False)
+
+    def update(step: int, total: int) -> None:
+        bar.update(step - bar.n)
+        if step >= total - max(total // 100, 1):
+            bar.close()
+
+    return update
+
+
+def _load(args: argparse.Namespace) -> Any:
+    from pfaffian.experiments.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if getattr(args, "duration", None) is not None:
+        scenario = scenario.with_changes({"simulation": {"duration_s": args.duration}})
+    return scenario
+
+
+# --------------------------------------------------------------------------- compare
+#: The paper's reported numbers (Sec. V-A), for the comparison table.
+PAPER_VALUES = {
+    "OPID": {"max_position_error_m": 0.2, "circling_speed_mps": 17.5, "convergence_time_s": 10.0},
+    "ORS": {
+        "max_position_error_m": 0.02,
+        "chattering_peak_Nm": 5.0,
+        "circling_speed_mps": 17.5,
+        "convergence_time_s": 10.0,
+    },
+}
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from pfaffian.experiments.case import build_case, run_case
+    from pfaffian.experiments.outputs import atomic_directory
+    from pfaffian.plotting import comparison_figures, metrics_table, save_figure
+
+    scenario = _load(args)
+    started = time.perf_counter()
+    results, metrics = {}, {}
+    for controller in ("opid", "ors"):
+        case = build_case(scenario, controller)
+        label = controller.upper()
+        _say(f"{scenario.name}: {label} ({case.settings.steps} steps, {args.engine})")
+        results[label], metrics[label] = run_case(
+            case, args.engine, _progress_bar(case.settings.steps, args.engine)
+        )
+        _say(f"  loop {metrics[label].wall_s:.3f} s")
+    table = metrics_table(metrics, PAPER_VALUES)
+    with atomic_directory(args.out) as work:
+        for label in results:
+            _write_run(work, label.lower(), results[label], metrics[label])
+        (work / "metrics.md").write_text(table + "\n")
+        (work / "metrics.json").write_text(
+            json.dumps({k: _metrics_record(v) for k, v in metrics.items()}, indent=2) + "\n"
+        )
+        figures = comparison_figures(results, case.spec, tf_s=scenario.values["controller"]["tf_s"])
+        for stem, figure in figures.items():
+            save_figure(figure, work / "figures", stem)
+    _say(f"wrote {args.out} in {time.perf_counter() - started:.1f} s")
+    if args.json:
+        print(json.dumps({k: _metrics_record(v) for k, v in metrics.items()}))
+    else:
+        print(table)
+    return 0
+
+
+# --------------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``pfaffian`` command.
 
@@ -43,8 +206,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="pfaffian",
         description="Robust optimal output-tracking control of constrained mechanical systems.",
+        epilog="Run 'pfaffian COMMAND --help' for the options and examples of a command.",
     )
     commands = parser.add_subparsers(dest="command", required=True)
+
     demo = commands.add_parser(
         "demo",
         help="classify and reduce the differential-drive example",
@@ -52,6 +217,46 @@ def build_parser() -> argparse.ArgumentParser:
         "reduced equations. Example: pfaffian demo",
     )
     demo.set_defaults(handler=_demo)
+
+    gains = commands.add_parser(
+        "gains",
+        help="optimal sliding-manifold gains (eqs 47-58)",
+        description="Gains [K_I K_p K_d] of the finite-horizon LQR with split boundary values. "
+        "Example: pfaffian gains --kv 1 1 --ke 1 1 --tf 10 --json",
+    )
+    gains.add_argument("--kv", type=float, nargs="+", default=[1.0, 1.0], help="diagonal of K_v")
+    gains.add_argument("--ke", type=float, nargs="+", default=[1.0, 1.0], help="diagonal of K_e")
+    gains.add_argument("--tf", type=float, default=10.0, help="horizon t_f, s")
+    gains.add_argument("--json", action="store_true", help="JSON on stdout")
+    gains.set_defaults(handler=_gains)
+
+    for name, handler, text in (
+        ("simulate", _simulate, "run one controller on a scenario"),
+        ("compare", _compare, "run OPID and ORS, write figures, results and a metrics table"),
+    ):
+        sub = commands.add_parser(
+            name,
+            help=text,
+            description=f"{text[0].upper()}{text[1:]}. Example: pfaffian {name} "
+            f"scenarios/paper.toml{' --controller ors' if name == 'simulate' else ''} --out results/paper",
+        )
+        sub.add_argument("scenario", help="scenario TOML file")
+        if name == "simulate":
+            sub.add_argument("--controller", choices=("opid", "ors"), required=True)
+            sub.add_argument("--out", help="folder for the result files (written atomically)")
+        else:
+            sub.add_argument(
+                "--out", required=True, help="folder for the outputs (written atomically)"
+            )
+        sub.add_argument(
+            "--engine",
+            choices=("compiled", "reference"),
+            default="compiled",
+            help="compiled loop (default) or the plain-Python reference path",
+        )
+        sub.add_argument("--duration", type=float, help="override simulation.duration_s, s")
+        sub.add_argument("--json", action="store_true", help="metrics as JSON on stdout")
+        sub.set_defaults(handler=handler)
     return parser
 
 
@@ -66,7 +271,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        Exit status: 0 on success, 2 on bad input.
+        Exit status: 0 on success, 2 on bad input, 1 on a failed run.
     """
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -79,6 +284,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except PfaffianError as error:
         print(f"pfaffian: error: {error}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("pfaffian: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

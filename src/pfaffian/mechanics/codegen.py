@@ -117,15 +117,21 @@ def _identifier(name: str, taken: set[str]) -> str:
     return candidate
 
 
-def _kernel_source(kernel: Kernel, constants: Mapping[sp.Symbol, float]) -> str:
-    if not kernel.name.isidentifier():
-        raise ValidationError("kernel.name", f"{kernel.name!r} is not a Python identifier")
+def _body(
+    name: str,
+    arguments: Sequence[tuple[str, tuple[sp.Symbol, ...] | sp.Symbol]],
+    outputs: Sequence[tuple[str, sp.MatrixBase]],
+    constants: Mapping[sp.Symbol, float],
+) -> tuple[list[str], list[str], list[str]]:
+    """Argument names, body lines and one final expression per output entry (shared cse)."""
+    if not name.isidentifier():
+        raise ValidationError("kernel.name", f"{name!r} is not a Python identifier")
     printer = _Printer({"fully_qualified_modules": True, "standard": "python3"})
-    taken: set[str] = set()
+    taken: set[str] = {out for out, _ in outputs}
     lines: list[str] = []
     replacements: dict[sp.Symbol, sp.Symbol] = {}
     arg_names = []
-    for arg_name, symbols in kernel.arguments:
+    for arg_name, symbols in arguments:
         arg_id = _identifier(arg_name, taken)
         arg_names.append(arg_id)
         if isinstance(symbols, sp.Symbol):  # a scalar argument such as the time t
@@ -135,36 +141,46 @@ def _kernel_source(kernel: Kernel, constants: Mapping[sp.Symbol, float]) -> str:
             local = _identifier(symbol.name, taken)
             replacements[symbol] = sp.Symbol(local, real=True)
             lines.append(f"    {local} = {arg_id}[{k}]")
-    matrix = sp.Matrix(kernel.expression).xreplace({k: sp.Float(v) for k, v in constants.items()})
-    matrix = matrix.xreplace(replacements)
-    unknown = matrix.free_symbols - set(replacements.values())
-    if unknown:
-        names = ", ".join(sorted(str(s) for s in unknown))
-        raise ValidationError(
-            f"kernel {kernel.name}",
-            f"uses symbols that are neither arguments nor constants: {names}",
-        )
-    entries = list(matrix)
+    numbers = {k: sp.Float(v) for k, v in constants.items()}
+    entries: list[sp.Expr] = []
+    targets: list[str] = []
+    for out, expression in outputs:
+        matrix = sp.Matrix(expression).xreplace(numbers).xreplace(replacements)
+        unknown = matrix.free_symbols - set(replacements.values())
+        if unknown:
+            names = ", ".join(sorted(str(s) for s in unknown))
+            raise ValidationError(
+                f"kernel {name}",
+                f"uses symbols that are neither arguments nor constants: {names}",
+            )
+        cols = matrix.cols
+        for index, value in enumerate(matrix):
+            entries.append(value)
+            targets.append(
+                f"{out}[{index}]" if cols == 1 else f"{out}[{index // cols}, {index % cols}]"
+            )
     temporaries = sp.numbered_symbols("x_", real=True)
     subexpressions, reduced = sp.cse(entries, symbols=temporaries, order="none")
     for symbol, value in subexpressions:
         lines.append(f"    {symbol} = {printer.doprint(value)}")
-    rows, cols = matrix.shape
+    finals = [printer.doprint(value) for value in reduced]
+    lines += [f"    {target} = {value}" for target, value in zip(targets, finals, strict=True)]
+    return arg_names, lines, finals
+
+
+def _kernel_source(kernel: Kernel, constants: Mapping[sp.Symbol, float]) -> str:
+    rows, cols = sp.Matrix(kernel.expression).shape
+    arg_names, lines, finals = _body(
+        kernel.name, kernel.arguments, [("out", kernel.expression)], constants
+    )
     header_args = ", ".join(arg_names)
     if kernel.scalar:
         if (rows, cols) != (1, 1):
             raise ValidationError(f"kernel {kernel.name}", "scalar kernels must be 1×1")
-        body = "\n".join(lines)
-        return (
-            f"@jit\ndef {kernel.name}({header_args}):\n{body}\n"
-            f"    return float({printer.doprint(reduced[0])})\n"
-        )
-    vector = cols == 1
-    for index, value in enumerate(reduced):
-        target = f"out[{index}]" if vector else f"out[{index // cols}, {index % cols}]"
-        lines.append(f"    {target} = {printer.doprint(value)}")
+        body = "\n".join(lines[:-1])
+        return f"@jit\ndef {kernel.name}({header_args}):\n{body}\n    return float({finals[0]})\n"
     body = "\n".join(lines) if lines else "    pass"
-    shape = f"({rows},)" if vector else f"({rows}, {cols})"
+    shape = f"({rows},)" if cols == 1 else f"({rows}, {cols})"
     sep = ", " if header_args else ""
     return (
         f"@jit\ndef {kernel.name}_into({header_args}{sep}out):\n{body}\n\n\n"
@@ -175,8 +191,37 @@ def _kernel_source(kernel: Kernel, constants: Mapping[sp.Symbol, float]) -> str:
     )
 
 
+@dataclass(frozen=True)
+class JointKernel:
+    """Several matrices computed by one function with common subexpressions shared.
+
+    Generates ``NAME(arg1, ..., out_1, ..., out_k)`` writing every output; used where a
+    compiled loop needs many model terms at the same state (one call, trigonometric
+    functions of the state evaluated once).
+
+    Parameters
+    ----------
+    name : str
+        Function name.
+    arguments : tuple of (str, tuple of sympy.Symbol or sympy.Symbol)
+        As for :class:`Kernel`.
+    outputs : tuple of (str, sympy.Matrix)
+        Output array names (the function's trailing parameters) and their values.
+    """
+
+    name: str
+    arguments: tuple[tuple[str, tuple[sp.Symbol, ...] | sp.Symbol], ...]
+    outputs: tuple[tuple[str, sp.Matrix], ...]
+
+
+def _joint_source(kernel: JointKernel, constants: Mapping[sp.Symbol, float]) -> str:
+    arg_names, lines, _ = _body(kernel.name, kernel.arguments, kernel.outputs, constants)
+    params = ", ".join([*arg_names, *(out for out, _ in kernel.outputs)])
+    return f"@jit\ndef {kernel.name}({params}):\n" + "\n".join(lines) + "\n"
+
+
 def generate_source(
-    kernels: Sequence[Kernel],
+    kernels: Sequence[Kernel | JointKernel],
     constants: Mapping[sp.Symbol, float] | None = None,
     extra: str = "",
     title: str = "generated kernels",
@@ -185,7 +230,7 @@ def generate_source(
 
     Parameters
     ----------
-    kernels : sequence of Kernel
+    kernels : sequence of Kernel or JointKernel
         What to compile.
     constants : Mapping[sympy.Symbol, float], optional
         Symbols replaced by numbers before code generation (baked-in parameters).
@@ -213,7 +258,10 @@ def generate_source(
         "        return function",
         "",
     ]
-    parts += [_kernel_source(k, constants) for k in kernels]
+    parts += [
+        _joint_source(k, constants) if isinstance(k, JointKernel) else _kernel_source(k, constants)
+        for k in kernels
+    ]
     if extra:
         parts.append(extra)
     return "\n\n".join(parts) + "\n"

@@ -335,6 +335,63 @@ def reduce_uncertainty(reduced: object, uncertainty: Uncertainty) -> ReducedUnce
     )
 
 
+def uncertain_kernel_list(
+    reduced: object, uncertainty: Uncertainty, terms: ReducedUncertainty
+) -> list[Kernel]:
+    """The uncertain kernels (see :func:`uncertainty_kernels`) for reduced terms.
+
+    Parameters
+    ----------
+    reduced : ReducedSystem
+        The nominal reduction.
+    uncertainty : Uncertainty
+        The uncertain terms over q̂.
+    terms : ReducedUncertainty
+        Their reduction, from :func:`reduce_uncertainty`.
+
+    Returns
+    -------
+    list of Kernel
+        ``delta_M_r``, ``delta_bias`` and, if Lagrangian, ``total_energy`` and
+        ``external_power``.
+    """
+    q = ("q", reduced.coordinates)  # type: ignore[attr-defined]
+    eta_symbols = reduced.quasi_velocities  # type: ignore[attr-defined]
+    eta = ("eta", eta_symbols)
+    t = ("t", uncertainty.time)
+    theta = ("theta", tuple(uncertainty.parameters))
+    kernels = [
+        Kernel("delta_M_r", (q, t, theta), terms.delta_M_r),
+        Kernel("delta_bias", (q, eta, t, theta), terms.delta_bias(eta_symbols)),
+    ]
+    if uncertainty.is_lagrangian:
+        system = uncertainty.system
+        to_velocities = dict(zip(system.velocities, reduced.full_velocities, strict=True))  # type: ignore[attr-defined]
+        on_Q = reduced._on_Q  # type: ignore[attr-defined]
+        h = on_Q(sp.Matrix([uncertainty.energy_function])).xreplace(to_velocities)
+        if system.potential is None:
+            raise ValidationError(
+                "potential_forces",
+                "the energy identity needs the nominal potential V, not only ĝ",
+                "give `potential=` to ConstrainedSystem",
+            )
+        nominal_V = on_Q(sp.Matrix([system.potential]))
+        power = on_Q(
+            sp.Matrix(
+                [
+                    uncertainty.explicit_time_power
+                    + (uncertainty.disturbance_force.T * sp.Matrix(system.velocities))[0, 0]
+                ]
+            )
+        ).xreplace(to_velocities)
+        total = sp.Matrix([reduced.kinetic_energy]) + nominal_V + h  # type: ignore[attr-defined]
+        kernels += [
+            Kernel("total_energy", (q, eta, t, theta), total, scalar=True),
+            Kernel("external_power", (q, eta, t, theta), power, scalar=True),
+        ]
+    return kernels
+
+
 def uncertainty_kernels(
     uncertainty: Uncertainty,
 ) -> object:
@@ -359,40 +416,7 @@ def uncertainty_kernels(
 
     def build(reduced: object) -> tuple[list[Kernel], dict, str]:
         terms = reduce_uncertainty(reduced, uncertainty)
-        q = ("q", reduced.coordinates)  # type: ignore[attr-defined]
-        eta_symbols = reduced.quasi_velocities  # type: ignore[attr-defined]
-        eta = ("eta", eta_symbols)
-        t = ("t", uncertainty.time)
-        theta = ("theta", tuple(uncertainty.parameters))
-        kernels = [
-            Kernel("delta_M_r", (q, t, theta), terms.delta_M_r),
-            Kernel("delta_bias", (q, eta, t, theta), terms.delta_bias(eta_symbols)),
-        ]
-        if uncertainty.is_lagrangian:
-            system = uncertainty.system
-            to_velocities = dict(zip(system.velocities, reduced.full_velocities, strict=True))  # type: ignore[attr-defined]
-            on_Q = reduced._on_Q  # type: ignore[attr-defined]
-            h = on_Q(sp.Matrix([uncertainty.energy_function])).xreplace(to_velocities)
-            if system.potential is None:
-                raise ValidationError(
-                    "potential_forces",
-                    "the energy identity needs the nominal potential V, not only ĝ",
-                    "give `potential=` to ConstrainedSystem",
-                )
-            nominal_V = on_Q(sp.Matrix([system.potential]))
-            power = on_Q(
-                sp.Matrix(
-                    [
-                        uncertainty.explicit_time_power
-                        + (uncertainty.disturbance_force.T * sp.Matrix(system.velocities))[0, 0]
-                    ]
-                )
-            ).xreplace(to_velocities)
-            total = sp.Matrix([reduced.kinetic_energy]) + nominal_V + h  # type: ignore[attr-defined]
-            kernels += [
-                Kernel("total_energy", (q, eta, t, theta), total, scalar=True),
-                Kernel("external_power", (q, eta, t, theta), power, scalar=True),
-            ]
+        kernels = uncertain_kernel_list(reduced, uncertainty, terms)
         metadata = {
             "uncertainty": uncertainty.name,
             "uncertainty_parameters": [str(s) for s in uncertainty.parameters],

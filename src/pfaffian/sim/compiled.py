@@ -25,9 +25,14 @@ import numpy as np
 
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import SingularityError, ValidationError
+from pfaffian.mechanics.codegen import JointKernel
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.mechanics.reduction import ReducedSystem
-from pfaffian.mechanics.uncertainty import Uncertainty, uncertainty_kernels
+from pfaffian.mechanics.uncertainty import (
+    Uncertainty,
+    reduce_uncertainty,
+    uncertain_kernel_list,
+)
 from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.reference import ReferenceTable
@@ -70,11 +75,36 @@ def compile_plant_model(
     from pfaffian.mechanics.numeric import compile_reduced_system
     from pfaffian.mechanics.system import fingerprint
 
-    more = uncertainty_kernels(uncertainty)
-
-    def build(red: object) -> tuple[list, dict, str]:
-        kernels, metadata, source = more(red)
-        return kernels, {**metadata, "closed_loop": True}, source + "\n\n" + LOOP_SOURCE
+    def build(red: ReducedSystem) -> tuple[list, dict, str]:
+        terms = reduce_uncertainty(red, uncertainty)
+        kernels: list = uncertain_kernel_list(red, uncertainty, terms)
+        eta = red.quasi_velocities
+        arguments = (
+            ("q", red.coordinates),
+            ("eta", eta),
+            ("t", uncertainty.time),
+            ("theta", tuple(uncertainty.parameters)),
+        )
+        outputs = (
+            ("y", red.output),
+            ("F", red.F),
+            ("w", red.w),
+            ("M", red.M_r),
+            ("bias", red.bias),
+            ("B", red.B_r),
+            ("dM", terms.delta_M_r),
+            ("dbias", terms.delta_bias(eta)),
+            ("N", red.N),
+        )
+        kernels.append(JointKernel("loop_terms", arguments, outputs))
+        metadata = {
+            "uncertainty": uncertainty.name,
+            "uncertainty_parameters": [str(p) for p in uncertainty.parameters],
+            "uncertainty_defaults": list(uncertainty.parameters.values()),
+            "lagrangian_uncertainty": uncertainty.is_lagrangian,
+            "closed_loop": True,
+        }
+        return kernels, metadata, LOOP_SOURCE
 
     return compile_reduced_system(
         reduced,
@@ -188,14 +218,19 @@ def run_compiled(
     }
     metrics = np.zeros(_FIXED + len(angles) + 3 * s)
     ws = module.make_workspace(n, b, s, nfull)
+
+    def loop(length: int) -> int:
+        return module.closed_loop(
+            z0, plant.theta, reference.y, reference.y_dot, reference.y_ddot, reference.q,
+            manifold.K_I, manifold.K_p, manifold.K_d, switching, dt, length,
+            settings.integrator == "rk4", settings.log_every, position, angles, metric_params,
+            ws, logs["t"], logs["z"], logs["full"], logs["full_d"], logs["full_dot"], logs["y"],
+            logs["yd"], logs["sample"], logs["tau"], logs["scalars"], metrics,
+        )  # fmt: skip
+
+    loop(0)  # compile or load the machine code outside the timed run
     start = time.perf_counter()
-    status = module.closed_loop(
-        z0, plant.theta, reference.y, reference.y_dot, reference.y_ddot, reference.q,
-        manifold.K_I, manifold.K_p, manifold.K_d, switching, dt, steps,
-        settings.integrator == "rk4", settings.log_every, position, angles, metric_params, ws,
-        logs["t"], logs["z"], logs["full"], logs["full_d"], logs["full_dot"], logs["y"], logs["yd"],
-        logs["sample"], logs["tau"], logs["scalars"], metrics,
-    )  # fmt: skip
+    status = loop(steps)
     wall = time.perf_counter() - start
     if status == 1:
         raise SimulationDivergedError(float(metrics[14]), _STATUS[1])

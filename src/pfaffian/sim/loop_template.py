@@ -1,12 +1,12 @@
-# ruff: noqa: F821
+# ruff: noqa: F821, RUF059
 """Template of the compiled closed loop, appended verbatim to a model's generated module.
 
 This file is not imported: :mod:`pfaffian.sim.compiled` reads its source and appends it to
 the kernels generated for a model with an uncertainty (``pfaffian.mechanics.codegen``), where
-``jit``, ``np``, ``math`` and the kernels ``M_r_into``, ``bias_into``, ``B_r_into``,
-``N_into``, ``F_into``, ``w_into``, ``output_into``, ``full_coordinates_into``,
-``full_velocities_into``, ``delta_M_r_into`` and ``delta_bias_into`` are defined. Nothing
-here is model-specific: sizes come from the arrays.
+``jit``, ``np``, ``math`` and the kernels ``loop_terms`` (output, F, w, M_r, bias, B_r,
+ΔM_r, Δbias and N at one state, with shared subexpressions), ``full_coordinates_into`` and
+``full_velocities_into`` are defined. Nothing here is model-specific: sizes come from the
+arrays.
 
 The loop implements exactly the algorithm of :func:`pfaffian.sim.simulate.simulate` with
 :class:`pfaffian.control.tracker.OutputTracker` and the metrics of
@@ -23,7 +23,7 @@ import collections
 #: Work arrays of one closed loop, allocated once by make_workspace.
 Workspace = collections.namedtuple(
     "Workspace",
-    "q eta int_e int2_e y F w M bias B mu force G work dM dbias acc Mt N col X Finv Lam full "
+    "q eta int_e int2_e y F w M bias B mu force G work dM dbias eta_dot Mt N col X Finv Lam full "
     "full_d velocity",
 )
 
@@ -115,28 +115,49 @@ def closed_loop_stage(
     # sample rows: 0 e, 1 e_dot, 2 s, 3 v_eq, 4 v_s, 5 u, 6 [beta, ...]; sample_tau: torques.
     # switching = [enabled, eps1, eps2, beta0, kappa]; monitor (if monitor[0] > 0) gets
     # [1, ratio, sigma_e_norm] from the true plant. Returns a status code.
-    n = ws.q.shape[0]
-    b = ws.eta.shape[0]
+    (
+        q,
+        eta,
+        int_e,
+        int2_e,
+        y,
+        F,
+        w,
+        M,
+        bias,
+        B,
+        mu,
+        force,
+        G,
+        work,
+        dM,
+        dbias,
+        eta_dot,
+        Mt,
+        N,
+        col,
+        X,
+        Finv,
+        Lam,
+        full,
+        full_d,
+        velocity,
+    ) = ws
+    n = q.shape[0]
+    b = eta.shape[0]
     ninputs = sample_tau.shape[0]
     for i in range(n):
-        ws.q[i] = z[i]
+        q[i] = z[i]
     for i in range(b):
-        ws.eta[i] = z[n + i]
-        ws.int_e[i] = z[n + b + i]
-        ws.int2_e[i] = z[n + 2 * b + i]
-    q = ws.q
-    eta = ws.eta
-    output_into(q, ws.y)
-    F_into(q, ws.F)
-    w_into(q, eta, ws.w)
-    M_r_into(q, ws.M)
-    bias_into(q, eta, ws.bias)
-    B_r_into(q, ws.B)
+        eta[i] = z[n + i]
+        int_e[i] = z[n + b + i]
+        int2_e[i] = z[n + 2 * b + i]
+    loop_terms(q, eta, t, theta, y, F, w, M, bias, B, dM, dbias, N)
     for i in range(b):
         acc = 0.0
         for j in range(b):
-            acc += ws.F[i, j] * eta[j]
-        sample[0, i] = ws.y[i] - ref_y[index, i]
+            acc += F[i, j] * eta[j]
+        sample[0, i] = y[i] - ref_y[index, i]
         sample[1, i] = acc - ref_yd[index, i]
     # equivalent control (55) and sliding variable (58)
     norm = 0.0
@@ -144,8 +165,8 @@ def closed_loop_stage(
         veq = 0.0
         s = sample[1, i]
         for j in range(b):
-            veq -= KI[i, j] * ws.int_e[j] + Kp[i, j] * sample[0, j] + Kd[i, j] * sample[1, j]
-            s += Kd[i, j] * sample[0, j] + Kp[i, j] * ws.int_e[j] + KI[i, j] * ws.int2_e[j]
+            veq -= KI[i, j] * int_e[j] + Kp[i, j] * sample[0, j] + Kd[i, j] * sample[1, j]
+            s += Kd[i, j] * sample[0, j] + Kp[i, j] * int_e[j] + KI[i, j] * int2_e[j]
         sample[3, i] = veq
         sample[2, i] = s
         norm += veq * veq
@@ -168,49 +189,46 @@ def closed_loop_stage(
             vs = -beta * x
         sample[4, i] = vs
         sample[5, i] = ref_ydd[index, i] + sample[3, i] + vs
-        ws.mu[i] = sample[5, i] - ws.w[i]
-    if not solve_in_place(ws.F, ws.mu, ws.work):
+        mu[i] = sample[5, i] - w[i]
+    if not solve_in_place(F, mu, work):
         return 2
     # required generalized force b = bias + M_r mu (11), minimum-norm allocation
     for i in range(b):
-        acc = ws.bias[i]
+        acc = bias[i]
         for j in range(b):
-            acc += ws.M[i, j] * ws.mu[j]
-        ws.force[i] = acc
+            acc += M[i, j] * mu[j]
+        force[i] = acc
         for j in range(b):
             acc2 = 0.0
             for c in range(ninputs):
-                acc2 += ws.B[i, c] * ws.B[j, c]
-            ws.G[i, j] = acc2
-    if not solve_in_place(ws.G, ws.force, ws.work):
+                acc2 += B[i, c] * B[j, c]
+            G[i, j] = acc2
+    if not solve_in_place(G, force, work):
         return 2
     for c in range(ninputs):
         acc = 0.0
         for i in range(b):
-            acc += ws.B[i, c] * ws.force[i]
+            acc += B[i, c] * force[i]
         sample_tau[c] = acc
     # true plant (35)
-    delta_M_r_into(q, t, theta, ws.dM)
-    delta_bias_into(q, eta, t, theta, ws.dbias)
     for i in range(b):
-        acc = -ws.bias[i] - ws.dbias[i]
+        acc = -bias[i] - dbias[i]
         for c in range(ninputs):
-            acc += ws.B[i, c] * sample_tau[c]
-        ws.acc[i] = acc
+            acc += B[i, c] * sample_tau[c]
+        eta_dot[i] = acc
         for j in range(b):
-            ws.Mt[i, j] = ws.M[i, j] + ws.dM[i, j]
-    if not solve_in_place(ws.Mt, ws.acc, ws.work):
+            Mt[i, j] = M[i, j] + dM[i, j]
+    if not solve_in_place(Mt, eta_dot, work):
         return 2
-    N_into(q, ws.N)
     for i in range(n):
         acc = 0.0
         for j in range(b):
-            acc += ws.N[i, j] * eta[j]
+            acc += N[i, j] * eta[j]
         dz[i] = acc
     for i in range(b):
-        dz[n + i] = ws.acc[i]
+        dz[n + i] = eta_dot[i]
         dz[n + b + i] = sample[0, i]
-        dz[n + 2 * b + i] = ws.int_e[i]
+        dz[n + 2 * b + i] = int_e[i]
     if monitor[0] > 0.0:
         closed_loop_monitors(ws, ref_ydd, index, sample, monitor)
     return 0
@@ -219,39 +237,67 @@ def closed_loop_stage(
 @jit
 def closed_loop_monitors(ws, ref_ydd, index, sample, monitor):
     # Assumption 9 ratio ||F M_r^-1 dM_r F^-1||_F and ||sigma_e|| (45) with the true plant.
-    b = ws.eta.shape[0]
+    (
+        q,
+        eta,
+        int_e,
+        int2_e,
+        y,
+        F,
+        w,
+        M,
+        bias,
+        B,
+        mu,
+        force,
+        G,
+        work,
+        dM,
+        dbias,
+        eta_dot,
+        Mt,
+        N,
+        col,
+        X,
+        Finv,
+        Lam,
+        full,
+        full_d,
+        velocity,
+    ) = ws
+    b = eta.shape[0]
     # X = M_r^-1 dM_r (column by column), Finv = F^-1, L = F X Finv
     for j in range(b):
         for i in range(b):
-            ws.col[i] = ws.dM[i, j]
-        solve_in_place(ws.M, ws.col, ws.work)
+            col[i] = dM[i, j]
+        solve_in_place(M, col, work)
         for i in range(b):
-            ws.X[i, j] = ws.col[i]
+            X[i, j] = col[i]
         for i in range(b):
-            ws.col[i] = 1.0 if i == j else 0.0
-        solve_in_place(ws.F, ws.col, ws.work)
+            col[i] = 1.0 if i == j else 0.0
+        solve_in_place(F, col, work)
         for i in range(b):
-            ws.Finv[i, j] = ws.col[i]
+            Finv[i, j] = col[i]
     ratio = 0.0
     for i in range(b):
         for j in range(b):
             acc = 0.0
             for r in range(b):
                 for c in range(b):
-                    acc += ws.F[i, r] * ws.X[r, c] * ws.Finv[c, j]
-            ws.Lam[i, j] = acc + (1.0 if i == j else 0.0)
+                    acc += F[i, r] * X[r, c] * Finv[c, j]
+            Lam[i, j] = acc + (1.0 if i == j else 0.0)
             ratio += acc * acc
     # y'' = w + F eta' (exact); sigma_e = Lam y'' - u + (I - Lam) y''_d
     for i in range(b):
-        acc = ws.w[i]
+        acc = w[i]
         for j in range(b):
-            acc += ws.F[i, j] * ws.acc[j]
-        ws.col[i] = acc
+            acc += F[i, j] * eta_dot[j]
+        col[i] = acc
     sig = 0.0
     for i in range(b):
         acc = -sample[5, i] + ref_ydd[index, i]
         for j in range(b):
-            acc += ws.Lam[i, j] * (ws.col[j] - ref_ydd[index, j])
+            acc += Lam[i, j] * (col[j] - ref_ydd[index, j])
         sig += acc * acc
     monitor[1] = math.sqrt(ratio)
     monitor[2] = math.sqrt(sig)
