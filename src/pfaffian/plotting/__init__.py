@@ -1,1 +1,27 @@
-"""pfaffian.plotting."""
+"""pfaffian.plotting: the figures of a run or a controller comparison, and a metrics table.
+
+One function per figure, each returning a detached :class:`matplotlib.figure.Figure` (no
+pyplot state, safe with the Agg backend): :func:`reference_figure` (paper Fig. 3),
+:func:`error_figure` (Fig. 4), :func:`torque_figure` (Fig. 5), :func:`path_figure`,
+:func:`sliding_figure`, :func:`monitor_figure`; :func:`comparison_figures` builds them all.
+:func:`save_figure` writes PNG and SVG atomically; :func:`metrics_table` is markdown.
+"""
+
+from pfaffian.plotting.comparison import STEMS, comparison_figures
+from pfaffian.plotting.diagnostics import monitor_figure, path_figure, sliding_figure
+from pfaffian.plotting.files import save_figure
+from pfaffian.plotting.paper import error_figure, reference_figure, torque_figure
+from pfaffian.plotting.tables import metrics_table
+
+__all__ = [
+    "STEMS",
+    "comparison_figures",
+    "error_figure",
+    "metrics_table",
+    "monitor_figure",
+    "path_figure",
+    "reference_figure",
+    "save_figure",
+    "sliding_figure",
+    "torque_figure",
+]
