@@ -225,8 +225,10 @@ def error_figure(
             axes[0].axvline(tf_s, color="0.35", linestyle="--", linewidth=0.9)
             axes[0].set_ylabel(f"({letters[r]}) {symbol(name)} error ({unit})")
             axes[1].set_title("peak: " + ", ".join(peaks) + f" {unit}", loc="left", fontsize=8)
+            axes[1].set_ylabel(f"error ({unit})")
             if zoomed:
                 axes[2].set_title(f"peak: {zoomed} {zoom_peak:.3g} {unit}", loc="left", fontsize=8)
+                axes[2].set_ylabel(f"error ({unit})")
             last = r == len(rows) - 1
             for ax in axes:
                 if last:
