@@ -127,8 +127,7 @@ def path_figure(
             axes["c"].set_title("(c) no steady-state samples", loc="left")
         else:
             axes["c"].set_title(
-                f"(c) close-up, t = {worst_t:.4g} ± {close_up_s:g} s: largest\n"
-                f"error {worst_err:.3g} m (dots: positions at {worst_t:.4g} s)",
+                f"(c) close-up at t = {worst_t:.4g} s\nlargest error {worst_err:.3g} m",
                 loc="left",
             )
         handles, labels = axes["a"].get_legend_handles_labels()
