@@ -100,8 +100,10 @@ def _simulate(args: argparse.Namespace) -> int:
     scenario = _load(args)
     started = time.perf_counter()
     case = build_case(scenario, args.controller)
+    settings = case.settings
     _say(
-        f"{scenario.name}: {args.controller.upper()}, {case.settings.steps} steps of {case.settings.dt_s} s ({args.engine})"
+        f"{scenario.name}: {args.controller.upper()}, {settings.steps} steps of "
+        f"{settings.dt_s} s ({args.engine})"
     )
     result, metrics = run_case(case, args.engine, _progress_bar(case.settings.steps, args.engine))
     _say(f"loop {metrics.wall_s:.3f} s, whole command {time.perf_counter() - started:.2f} s")
@@ -234,11 +236,10 @@ def build_parser() -> argparse.ArgumentParser:
         ("simulate", _simulate, "run one controller on a scenario"),
         ("compare", _compare, "run OPID and ORS, write figures, results and a metrics table"),
     ):
+        example = f"pfaffian {name} scenarios/paper.toml"
+        example += " --controller ors --json" if name == "simulate" else " --out results/paper"
         sub = commands.add_parser(
-            name,
-            help=text,
-            description=f"{text[0].upper()}{text[1:]}. Example: pfaffian {name} "
-            f"scenarios/paper.toml{' --controller ors' if name == 'simulate' else ''} --out results/paper",
+            name, help=text, description=f"{text[0].upper()}{text[1:]}. Example: {example}"
         )
         sub.add_argument("scenario", help="scenario TOML file")
         if name == "simulate":

@@ -241,7 +241,7 @@ def run_case(
     result, wall = simulate(
         case.plant, case.tracker, case.reference, case.q0, case.eta0, full, progress
     )
-    metrics = compute_metrics(result, case.spec, wall, settings.steps)
+    metrics = compute_metrics(result, case.spec, wall, settings.steps, settings.log_every)
     every = settings.log_every
     decimated = SimulationResult(
         result.time[::every],

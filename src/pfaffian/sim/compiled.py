@@ -10,7 +10,8 @@ on disk, so a warm process neither derives nor compiles anything.
 metric spec – packs their numbers into arrays, runs the loop, and returns the same
 :class:`~pfaffian.sim.result.SimulationResult` and :class:`~pfaffian.sim.metrics.Metrics`.
 The loop allocates nothing per step, logs every ``log_every``-th step and accumulates
-the metrics that need every step inside the loop. :func:`run_batch` runs many cases of one
+the metrics that need every step inside the loop; the assumption monitors (which need the
+true plant's Λ and σ_e) run on the logged steps. :func:`run_batch` runs many cases of one
 model in one call without recompiling.
 """
 
@@ -237,7 +238,7 @@ def run_compiled(
     if status == 2:
         raise SingularityError("closed loop", f"{_STATUS[2]} at t = {metrics[14]:.4f} s")
     result = _result(model, tracker, settings, logs, reference)
-    return result, _metrics(metrics, spec, model, steps, wall, dt)
+    return result, _metrics(metrics, spec, model, steps, wall, dt, settings.log_every)
 
 
 def _result(
@@ -289,10 +290,16 @@ def _result(
 
 
 def _metrics(
-    acc: np.ndarray, spec: MetricSpec, model: NumericModel, steps: int, wall: float, dt: float
+    acc: np.ndarray,
+    spec: MetricSpec,
+    model: NumericModel,
+    steps: int,
+    wall: float,
+    dt: float,
+    log_every: int,
 ) -> Metrics:
     count = acc[4]
-    total = steps + 1
+    logged = steps // log_every + 1
     nangles = len(spec.angles)
     s = model.n_inputs
     inputs = list(model.metadata["input_names"])
@@ -332,8 +339,8 @@ def _metrics(
         boundary_layer_fraction=(
             float(acc[9] / count) if spec.kappa is not None and count else None
         ),
-        assumption9_fraction=float(acc[10] / total),
-        assumption11_fraction=float(acc[11] / total),
+        assumption9_fraction=float(acc[10] / logged),
+        assumption11_fraction=float(acc[11] / logged),
         min_eps1_margin=float(acc[12]),
         min_eps2_margin=float(acc[13]),
         wall_s=wall,

@@ -350,7 +350,7 @@ def closed_loop(
     row = 0
     for k in range(steps + 1):
         t = k * dt
-        monitor[0] = 1.0
+        monitor[0] = 1.0 if k % log_every == 0 else 0.0
         status = closed_loop_stage(
             t, 2 * k, z, theta, ref_y, ref_yd, ref_ydd, KI, Kp, Kd, switching, ws, dz, tau,
             sample, monitor,
@@ -380,12 +380,13 @@ def closed_loop(
                 lowpass[c] = tau[c]
             else:
                 lowpass[c] += a * (tau[c] - lowpass[c])
-        if monitor[1] < metric_params[5]:
-            metrics[M_A9_COUNT] += 1.0
-        if monitor[2] < metric_params[6]:
-            metrics[M_A11_COUNT] += 1.0
-        metrics[M_MIN_EPS1] = min(metrics[M_MIN_EPS1], metric_params[5] - monitor[1])
-        metrics[M_MIN_EPS2] = min(metrics[M_MIN_EPS2], metric_params[6] - monitor[2])
+        if monitor[0] > 0.0:  # the monitors run on the logged steps
+            if monitor[1] < metric_params[5]:
+                metrics[M_A9_COUNT] += 1.0
+            if monitor[2] < metric_params[6]:
+                metrics[M_A11_COUNT] += 1.0
+            metrics[M_MIN_EPS1] = min(metrics[M_MIN_EPS1], metric_params[5] - monitor[1])
+            metrics[M_MIN_EPS2] = min(metrics[M_MIN_EPS2], metric_params[6] - monitor[2])
         if t >= steady_start:
             metrics[M_STEADY_COUNT] += 1.0
             metrics[M_POS_MAX] = max(metrics[M_POS_MAX], pos)

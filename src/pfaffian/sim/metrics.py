@@ -14,8 +14,9 @@ Definitions (steady state means t ≥ ``steady_state_start_s``, default 15 s):
   which it stays there (``None`` if it never does), s;
 * circling speed – mean speed of the frame origin for t ≥ ``speed_window_start_s``, m/s;
 * sliding – fraction of steady-state samples with every |s_i| ≤ κ (boundary layer);
-* assumptions – fraction of samples where Assumption 9 (‖FM_r⁻¹ΔM_rF⁻¹‖_F < ε₁) and
-  Assumption 11 (‖σ_e‖ < ε₂) held, and their worst margins.
+* assumptions – fraction of the monitored samples (every ``log_every``-th step) where
+  Assumption 9 (‖FM_r⁻¹ΔM_rF⁻¹‖_F < ε₁) and Assumption 11 (‖σ_e‖ < ε₂) held, and their
+  worst margins.
 """
 
 from __future__ import annotations
@@ -210,7 +211,11 @@ def high_pass(signal: np.ndarray, dt_s: float, corner_hz: float) -> np.ndarray:
 
 
 def compute_metrics(
-    result: SimulationResult, spec: MetricSpec, wall_s: float, steps: int
+    result: SimulationResult,
+    spec: MetricSpec,
+    wall_s: float,
+    steps: int,
+    monitor_every: int = 1,
 ) -> Metrics:
     """Metrics of a run from its log (log every step for exact values).
 
@@ -224,6 +229,9 @@ def compute_metrics(
         Wall time of the loop, s.
     steps : int
         Number of integration steps.
+    monitor_every : int, optional
+        Use every ``monitor_every``-th sample for the assumption statistics (the compiled
+        loop evaluates the monitors on its logged steps only).
 
     Returns
     -------
@@ -279,7 +287,8 @@ def compute_metrics(
     layer = None
     if spec.kappa is not None and steady.any():
         layer = float(np.mean(np.all(np.abs(result["s"][steady]) <= spec.kappa, axis=1)))
-    ratio, sigma = result["uncertainty_ratio"], result["sigma_e_norm"]
+    ratio = result["uncertainty_ratio"][::monitor_every]
+    sigma = result["sigma_e_norm"][::monitor_every]
     return Metrics(
         max_position_error_m=_max(position_error[steady]),
         rms_position_error_m=_rms(position_error[steady]),
