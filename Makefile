@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/pfaffian demo
+	$(VENV)/bin/pfaffian compare scenarios/paper.toml --out results/paper
 
 test: $(STAMP)
 	$(PY) -m ruff check src tests benchmarks

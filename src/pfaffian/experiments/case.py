@@ -181,6 +181,7 @@ def build_case(scenario: Scenario, controller: str) -> Case:
         steady_state_start_s=met["steady_state_start_s"],
         convergence_tolerance_m=met["convergence_tolerance_m"],
         chattering_corner_hz=met["chattering_corner_hz"],
+        chattering_exclusions=((ref["acceleration_time_s"], ref["acceleration_time_s"] + 1.0),),
         speed_window_start_s=met["speed_window_start_s"],
         kappa=ctl["kappa"] if controller == "ors" else None,
         eps1=ctl["eps1"],

@@ -109,7 +109,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
     "metrics": {
         "steady_state_start_s": _real(15.0, "≥ 0 s", lambda v: v >= 0),
         "convergence_tolerance_m": _positive(0.05, "m"),
-        "chattering_corner_hz": _positive(20.0, "Hz"),
+        "chattering_corner_hz": _positive(1.0, "Hz"),
         "speed_window_start_s": _real(100.0, "≥ 0 s", lambda v: v >= 0),
     },
 }

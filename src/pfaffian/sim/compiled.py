@@ -44,7 +44,7 @@ from pfaffian.sim.simulate import Settings, SimulationDivergedError
 LOOP_SOURCE = (Path(__file__).parent / "loop_template.py").read_text()
 
 # Must match the M_* constants of the template.
-_FIXED = 15
+_FIXED = 16
 _STATUS = {1: "non-finite state", 2: "singular decoupling or mass matrix"}
 
 
@@ -203,6 +203,7 @@ def run_compiled(
             spec.eps2,
         ]
     )
+    exclusions = np.array(spec.chattering_exclusions, dtype=float).reshape(-1, 2)
     rows = steps // settings.log_every + 1
     nfull = len(full_names)
     logs = {
@@ -225,7 +226,7 @@ def run_compiled(
             z0, plant.theta, reference.y, reference.y_dot, reference.y_ddot, reference.q,
             manifold.K_I, manifold.K_p, manifold.K_d, switching, dt, length,
             settings.integrator == "rk4", settings.log_every, position, angles, metric_params,
-            ws, logs["t"], logs["z"], logs["full"], logs["full_d"], logs["full_dot"], logs["y"],
+            exclusions, ws, logs["t"], logs["z"], logs["full"], logs["full_d"], logs["full_dot"], logs["y"],
             logs["yd"], logs["sample"], logs["tau"], logs["scalars"], metrics,
         )  # fmt: skip
 
@@ -304,9 +305,9 @@ def _metrics(
     s = model.n_inputs
     inputs = list(model.metadata["input_names"])
     peaks = acc[_FIXED + nangles : _FIXED + nangles + s]
-    hp_rms = (
-        np.sqrt(acc[_FIXED + nangles + s : _FIXED + nangles + 2 * s] / count) if count else None
-    )
+    chatter_count = acc[15]
+    hp_sum = acc[_FIXED + nangles + s : _FIXED + nangles + 2 * s]
+    hp_rms = np.sqrt(hp_sum / chatter_count) if chatter_count else None
     hp_peak = acc[_FIXED + nangles + 2 * s : _FIXED + nangles + 3 * s]
     groups = {
         name: (float(max(peaks[inputs.index(m)] for m in members)) if count else None)
@@ -332,7 +333,7 @@ def _metrics(
         peak_wheel_torque_Nm=max(wheel) if wheel else None,
         peak_steering_torque_Nm=groups.get("steering"),
         chattering_Nm=float(np.max(hp_rms)) if hp_rms is not None else None,
-        chattering_peak_Nm=float(np.max(hp_peak)) if count else None,
+        chattering_peak_Nm=float(np.max(hp_peak)) if chatter_count else None,
         convergence_time_s=float(acc[5]) if acc[5] >= 0 else None,
         settling_time_s=settling,
         circling_speed_mps=float(acc[7] / acc[8]) if acc[8] else None,

@@ -59,9 +59,9 @@ M_A11_COUNT = 11
 M_MIN_EPS1 = 12
 M_MIN_EPS2 = 13
 M_FAIL_TIME = 14
-M_FIXED = (
-    15  # then: angle maxima, torque peaks (s), high-pass sum of squares (s), high-pass peaks (s)
-)
+M_CHATTER_COUNT = 15
+# From M_FIXED on: angle maxima, torque peaks (s), high-pass sums of squares (s), peaks (s).
+M_FIXED = 16
 
 
 @jit
@@ -306,7 +306,7 @@ def closed_loop_monitors(ws, ref_ydd, index, sample, monitor):
 @jit
 def closed_loop(
     z0, theta, ref_y, ref_yd, ref_ydd, ref_q, KI, Kp, Kd, switching, dt, steps, rk4,
-    log_every, position, angles, metric_params, ws, log_t, log_z, log_full, log_full_d,
+    log_every, position, angles, metric_params, exclusions, ws, log_t, log_z, log_full, log_full_d,
     log_full_dot, log_y, log_yd, log_sample, log_tau, log_scalars, metrics,
 ):  # fmt: skip
     # The whole horizon. z = [q, eta, int_e, int2_e]; reference tables sampled at dt/2.
@@ -396,11 +396,18 @@ def closed_loop(
             for i in range(nangles):
                 d = abs(full[angles[i]] - full_d[angles[i]])
                 metrics[off_angles + i] = max(metrics[off_angles + i], d)
+            chatter = True
+            for r in range(exclusions.shape[0]):
+                if exclusions[r, 0] <= t < exclusions[r, 1]:
+                    chatter = False
+            if chatter:
+                metrics[M_CHATTER_COUNT] += 1.0
             for c in range(ninputs):
                 metrics[off_peaks + c] = max(metrics[off_peaks + c], abs(tau[c]))
-                hp = tau[c] - lowpass[c]
-                metrics[off_hp + c] += hp * hp
-                metrics[off_hpmax + c] = max(metrics[off_hpmax + c], abs(hp))
+                if chatter:
+                    hp = tau[c] - lowpass[c]
+                    metrics[off_hp + c] += hp * hp
+                    metrics[off_hpmax + c] = max(metrics[off_hpmax + c], abs(hp))
             if kappa > 0.0:
                 inside = True
                 for i in range(b):

@@ -8,8 +8,11 @@ Definitions (steady state means t ≥ ``steady_state_start_s``, default 15 s):
 * angle errors – max |e| of chosen full coordinates (θ, δ_p, δ_s for the rover), rad;
 * peak torques – max |τ| per named group of inputs (front, centre, rear, steering), N·m;
 * chattering – each torque minus its first-order low-pass (corner ``chattering_corner_hz``,
-  default 20 Hz, above the unbalanced wheel's ≤ 10 Hz and the payload's 0.05 Hz): RMS of that
-  high-pass part (``chattering_Nm``) and its peak (``chattering_peak_Nm``), worst channel;
+  default 1 Hz: above the payload's 0.05 Hz motion and the speed ramp, below the wheel-rate
+  oscillations of 3–10 Hz that the switching law amplifies): RMS of that high-pass part
+  (``chattering_Nm``) and its peak amplitude (``chattering_peak_Nm``), worst channel, over
+  the steady state minus the ``chattering_exclusions`` windows (intervals after a step in
+  the reference acceleration, whose torque step is not chattering);
 * convergence – first time ‖e‖ ≤ ``convergence_tolerance_m``, and the settling time after
   which it stays there (``None`` if it never does), s;
 * circling speed – mean speed of the frame origin for t ≥ ``speed_window_start_s``, m/s;
@@ -76,6 +79,8 @@ class MetricSpec:
         Output-error threshold for the convergence and settling times, m.
     chattering_corner_hz : float
         Corner frequency of the high-pass that isolates chattering, Hz.
+    chattering_exclusions : tuple of (float, float)
+        Time windows [start, end) (s) left out of the chattering statistics.
     speed_window_start_s : float
         Start of the window of the circling speed, s.
     kappa : float or None
@@ -91,7 +96,8 @@ class MetricSpec:
     torque_groups: dict[str, tuple[str, ...]] = field(default_factory=dict)
     steady_state_start_s: float = 15.0
     convergence_tolerance_m: float = 0.05
-    chattering_corner_hz: float = 20.0
+    chattering_corner_hz: float = 1.0
+    chattering_exclusions: tuple[tuple[float, float], ...] = ()
     speed_window_start_s: float = 100.0
     kappa: float | None = None
     eps1: float = 0.31
@@ -268,7 +274,10 @@ def compute_metrics(
         columns = [inputs.index(m) for m in members]
         peaks[group] = _max(np.abs(tau[steady][:, columns]))
     wheel = [v for k, v in peaks.items() if k != "steering" and v is not None]
-    hp = high_pass(tau, dt, spec.chattering_corner_hz)[steady]
+    chatter_window = steady.copy()
+    for start, end in spec.chattering_exclusions:
+        chatter_window &= ~((t >= start) & (t < end))
+    hp = high_pass(tau, dt, spec.chattering_corner_hz)[chatter_window]
     chatter_rms = float(np.max(np.sqrt(np.mean(hp**2, axis=0)))) if hp.size else None
     within = output_error <= spec.convergence_tolerance_m
     convergence = float(t[np.argmax(within)]) if within.any() else None
