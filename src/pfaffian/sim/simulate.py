@@ -95,6 +95,7 @@ def simulate(
     eta0: np.ndarray,
     settings: Settings,
     progress: Callable[[int, int], None] | None = None,
+    integral_states: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[SimulationResult, float]:
     """Run the closed loop.
 
@@ -114,6 +115,9 @@ def simulate(
         Step, length, integrator and logging.
     progress : callable, optional
         Called as ``progress(step, steps)`` every 1 % of the run.
+    integral_states : tuple of numpy.ndarray, optional
+        Initial (∫e, ∫∫e); by default those that start the motion on the sliding manifold
+        (Remark 9).
 
     Returns
     -------
@@ -141,8 +145,9 @@ def simulate(
             f"≥ 2·steps + 1 = {2 * settings.steps + 1}",
         )
     y_d0, y_dot_d0, _ = reference.at(0)
-    int_e0, int2_e0 = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
-    z = np.concatenate([q0, eta0, int_e0, int2_e0])
+    if integral_states is None:
+        integral_states = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
+    z = np.concatenate([q0, eta0, *integral_states])
 
     def split(state: np.ndarray) -> tuple[np.ndarray, ...]:
         return state[:n], state[n : n + b], state[n + b : n + 2 * b], state[n + 2 * b :]

@@ -1,0 +1,69 @@
+"""The compiled loop against the plain-Python reference path (issue 6)."""
+
+import numpy as np
+import pytest
+
+from pfaffian.errors import ValidationError
+from pfaffian.experiments.case import build_case, run_case
+from pfaffian.sim.compiled import run_batch, run_compiled
+from pfaffian.sim.plant import UncertainPlant
+from pfaffian.sim.simulate import Settings
+
+SIGNALS = ("q", "eta", "tau", "s", "e", "e_dot", "v_eq", "v_s", "beta", "uncertainty_ratio", "sigma_e_norm")
+
+
+def relative_gap(a, b):
+    return np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300)
+
+
+@pytest.mark.parametrize("integrator", ["euler", "rk4"])
+@pytest.mark.parametrize("controller", ["ors", "opid"])
+def test_compiled_matches_reference_path(short_scenario, integrator, controller):
+    scenario = short_scenario.with_changes({"simulation": {"integrator": integrator}})
+    case = build_case(scenario, controller)
+    compiled, m_compiled = run_case(case, "compiled")
+    reference, m_reference = run_case(case, "reference")
+    assert compiled.attributes["engine"] == "compiled"
+    for key in SIGNALS:
+        assert relative_gap(compiled[key], reference[key]) < 1e-9, key
+    a, b = m_compiled.to_dict(), m_reference.to_dict()
+    for key in ("max_output_error_m", "chattering_Nm", "chattering_peak_Nm", "min_eps1_margin"):
+        if b[key] is not None:
+            assert a[key] == pytest.approx(b[key], rel=1e-9), key
+    assert a["convergence_time_s"] == b["convergence_time_s"]
+
+
+def test_decimated_log_and_metrics_from_every_step(short_scenario):
+    every = short_scenario.with_changes({"simulation": {"log_every": 1}})
+    sparse = short_scenario.with_changes({"simulation": {"log_every": 50}})
+    dense_result, dense_metrics = run_case(build_case(every, "ors"))
+    sparse_result, sparse_metrics = run_case(build_case(sparse, "ors"))
+    assert sparse_result.time.size == 5000 // 50 + 1
+    np.testing.assert_allclose(sparse_result["q"], dense_result["q"][::50], rtol=1e-12, atol=1e-15)
+    # metrics that need every step do not depend on the log decimation
+    assert sparse_metrics.chattering_Nm == pytest.approx(dense_metrics.chattering_Nm, rel=1e-12)
+    assert sparse_metrics.convergence_time_s == dense_metrics.convergence_time_s
+
+
+def test_batch_runs_many_uncertainty_draws(ors_case):
+    case = ors_case
+    names = case.model.metadata["uncertainty_parameters"]
+    settings = Settings(case.settings.dt_s, 3000, "euler", 100)
+    batch = []
+    for mass in (0.0, 150.0, 300.0):
+        theta = case.plant.theta.copy()
+        theta[names.index("m_l")] = mass
+        plant = UncertainPlant(case.model, theta)
+        batch.append((plant, case.tracker, case.reference, case.q0, case.eta0, settings, case.spec))
+    outcomes = run_batch(batch)
+    errors = [metrics.max_output_error_m for _, metrics in outcomes]
+    assert len(set(errors)) == 3
+    lone = run_compiled(*batch[1])[1]
+    assert lone.max_output_error_m == errors[1]
+
+
+def test_compiled_loop_needs_the_shared_model(ors_case):
+    other = UncertainPlant(ors_case.model)
+    other.model = object()
+    with pytest.raises(ValidationError, match="share one compiled model"):
+        run_compiled(other, ors_case.tracker, ors_case.reference, ors_case.q0, ors_case.eta0, ors_case.settings, ors_case.spec)
