@@ -5,7 +5,8 @@ of mass lies a distance ``a`` ahead of the contact point along the heading. One 
 the contact point cannot move sideways. No constraint is holonomic (the closure has full
 dimension 3). Inputs: a forward force at the contact point (N) and a yaw torque (N·m).
 The quasi-velocities are the forward speed v (m/s) and the yaw rate ω (rad/s), given through
-an explicit null-space basis.
+an explicit null-space basis. The output is the point a distance l ahead of the contact point
+along the heading; its decoupling matrix has det F = l.
 """
 
 from __future__ import annotations
@@ -17,11 +18,12 @@ import sympy as sp
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
 
 x, y, theta = sp.symbols("x y theta", real=True)
-m, I_c, a = sp.symbols("m I_c a", positive=True)
+m, I_c, a, l = sp.symbols("m I_c a l", positive=True)
 
 #: Default parameters: mass m (kg), inertia I_c about the centre of mass (kg·m²), offset a
-#: of the centre of mass ahead of the contact point (m).
-DEFAULT_PARAMETERS: dict[str, float] = {"m": 2.0, "I_c": 0.3, "a": 0.4}
+#: of the centre of mass ahead of the contact point (m), look-ahead distance l of the output
+#: point (m).
+DEFAULT_PARAMETERS: dict[str, float] = {"m": 2.0, "I_c": 0.3, "a": 0.4, "l": 0.5}
 
 
 def chaplygin_sleigh_system(parameters: Mapping[str, float] | None = None) -> ConstrainedSystem:
@@ -30,7 +32,7 @@ def chaplygin_sleigh_system(parameters: Mapping[str, float] | None = None) -> Co
     Parameters
     ----------
     parameters : Mapping[str, float], optional
-        Values for ``m`` (kg), ``I_c`` (kg·m²) and ``a`` (m).
+        Values for ``m`` (kg), ``I_c`` (kg·m²), ``a`` and ``l`` (m).
 
     Returns
     -------
@@ -38,7 +40,7 @@ def chaplygin_sleigh_system(parameters: Mapping[str, float] | None = None) -> Co
         Coordinates [x, y, θ], one constraint row, two inputs.
     """
     values = {**DEFAULT_PARAMETERS, **dict(parameters or {})}
-    symbols = {"m": m, "I_c": I_c, "a": a}
+    symbols = {"m": m, "I_c": I_c, "a": a, "l": l}
     xd, yd, thd = sp.symbols("x_dot y_dot theta_dot", real=True)
     v_cm = sp.Matrix([xd - a * thd * sp.sin(theta), yd + a * thd * sp.cos(theta)])
     T = (m * (v_cm.T * v_cm)[0, 0] + I_c * thd**2) / 2
@@ -54,13 +56,29 @@ def chaplygin_sleigh_system(parameters: Mapping[str, float] | None = None) -> Co
     )
 
 
-def chaplygin_sleigh(parameters: Mapping[str, float] | None = None) -> ReducedSystem:
+def look_ahead_output() -> sp.Matrix:
+    """Output y: the point a distance l ahead of the contact point along the heading, m.
+
+    Returns
+    -------
+    sympy.Matrix
+        2-vector [x + l cos θ, y + l sin θ].
+    """
+    return sp.Matrix([x + l * sp.cos(theta), y + l * sp.sin(theta)])
+
+
+def chaplygin_sleigh(
+    parameters: Mapping[str, float] | None = None, *, look_ahead: bool = True
+) -> ReducedSystem:
     """The reduced Chaplygin sleigh with η = [v, ω].
 
     Parameters
     ----------
     parameters : Mapping[str, float], optional
         See :func:`chaplygin_sleigh_system`.
+    look_ahead : bool, optional
+        Give the look-ahead output (:func:`look_ahead_output`); ``False`` reduces the
+        system without an output.
 
     Returns
     -------
@@ -68,4 +86,8 @@ def chaplygin_sleigh(parameters: Mapping[str, float] | None = None) -> ReducedSy
         The reduction, q = [x, y, θ].
     """
     N = sp.Matrix([[sp.cos(theta), 0], [sp.sin(theta), 0], [0, 1]])
-    return reduce_system(chaplygin_sleigh_system(parameters), null_basis=N)
+    return reduce_system(
+        chaplygin_sleigh_system(parameters),
+        null_basis=N,
+        output=list(look_ahead_output()) if look_ahead else None,
+    )

@@ -4,7 +4,9 @@ q̂ = [x, y, θ, φ_L, φ_R]: position of the axle midpoint (m), heading (rad) a
 angles of the left and right wheels (rad). Three Pfaffian rows: no lateral slip of the axle,
 and rolling without slip of each wheel. One combination of the rolling rows is integrable,
 θ − (R/2c)(φ_R − φ_L) = 0 (compare the rover's eq. 79), the other two rows are
-nonholonomic. Inputs are the two wheel torques.
+nonholonomic. Inputs are the two wheel torques. The output is the look-ahead point, a
+distance l ahead of the axle midpoint along the heading (the analogue of the rover's eq. 87);
+its decoupling matrix has det F = R² l / (2c), so the robot is input–output linearizable.
 """
 
 from __future__ import annotations
@@ -16,11 +18,11 @@ import sympy as sp
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
 
 x, y, theta, phi_L, phi_R = sp.symbols("x y theta phi_L phi_R", real=True)
-R, c, d, m, I_z, I_w = sp.symbols("R c d m I_z I_w", positive=True)
+R, c, d, m, I_z, I_w, l = sp.symbols("R c d m I_z I_w l", positive=True)
 
 #: Default parameter values: wheel radius R, half track c and offset d of the centre of mass
 #: ahead of the axle (m), mass m (kg), yaw inertia I_z about the centre of mass and wheel
-#: spin inertia I_w (kg·m²).
+#: spin inertia I_w (kg·m²), look-ahead distance l of the output point (m).
 DEFAULT_PARAMETERS: dict[str, float] = {
     "R": 0.1,
     "c": 0.25,
@@ -28,6 +30,7 @@ DEFAULT_PARAMETERS: dict[str, float] = {
     "m": 10.0,
     "I_z": 0.5,
     "I_w": 0.02,
+    "l": 0.3,
 }
 
 
@@ -37,8 +40,8 @@ def differential_drive_system(parameters: Mapping[str, float] | None = None) -> 
     Parameters
     ----------
     parameters : Mapping[str, float], optional
-        Values for ``R``, ``c``, ``d`` (m), ``m`` (kg), ``I_z``, ``I_w`` (kg·m²); missing
-        entries take :data:`DEFAULT_PARAMETERS`.
+        Values for ``R``, ``c``, ``d``, ``l`` (m), ``m`` (kg), ``I_z``, ``I_w`` (kg·m²);
+        missing entries take :data:`DEFAULT_PARAMETERS`.
 
     Returns
     -------
@@ -46,7 +49,7 @@ def differential_drive_system(parameters: Mapping[str, float] | None = None) -> 
         Coordinates [x, y, θ, φ_L, φ_R], three constraint rows, two wheel-torque inputs.
     """
     values = {**DEFAULT_PARAMETERS, **dict(parameters or {})}
-    symbols = {"R": R, "c": c, "d": d, "m": m, "I_z": I_z, "I_w": I_w}
+    symbols = {"R": R, "c": c, "d": d, "m": m, "I_z": I_z, "I_w": I_w, "l": l}
     q = (x, y, theta, phi_L, phi_R)
     xd, yd, thd, pld, prd = sp.symbols("x_dot y_dot theta_dot phi_L_dot phi_R_dot", real=True)
     v_cm = sp.Matrix([xd - d * thd * sp.sin(theta), yd + d * thd * sp.cos(theta)])
@@ -70,7 +73,20 @@ def differential_drive_system(parameters: Mapping[str, float] | None = None) -> 
     )
 
 
-def differential_drive(parameters: Mapping[str, float] | None = None) -> ReducedSystem:
+def look_ahead_output() -> sp.Matrix:
+    """Output y: the point a distance l ahead of the axle midpoint along the heading, m.
+
+    Returns
+    -------
+    sympy.Matrix
+        2-vector [x + l cos θ, y + l sin θ] over q̂.
+    """
+    return sp.Matrix([x + l * sp.cos(theta), y + l * sp.sin(theta)])
+
+
+def differential_drive(
+    parameters: Mapping[str, float] | None = None, *, look_ahead: bool = True
+) -> ReducedSystem:
     """The reduced differential-drive robot, η = [φ̇_L, φ̇_R].
 
     The holonomic constraint is detected (not given) and θ is eliminated, so the restricted
@@ -80,6 +96,9 @@ def differential_drive(parameters: Mapping[str, float] | None = None) -> Reduced
     ----------
     parameters : Mapping[str, float], optional
         See :func:`differential_drive_system`.
+    look_ahead : bool, optional
+        Give the look-ahead output (:func:`look_ahead_output`); ``False`` reduces the
+        system without an output.
 
     Returns
     -------
@@ -92,4 +111,5 @@ def differential_drive(parameters: Mapping[str, float] | None = None) -> Reduced
         system,
         eliminate=[theta],
         quasi_velocities=[velocity[phi_L], velocity[phi_R]],
+        output=list(look_ahead_output()) if look_ahead else None,
     )
