@@ -159,6 +159,66 @@ def _ad_label(i: int, j: int) -> str:
     return f"ad_f{power} G_{j + 1}"
 
 
+def nested_distributions(
+    f: sp.MatrixBase,
+    G: sp.MatrixBase,
+    coordinates: tuple[sp.Symbol, ...],
+    states: np.ndarray,
+    max_k: int | None = None,
+) -> tuple[list[DistributionTest], list[int]]:
+    """Build and test F_1, F_2, … of eq. (16) for ẋ = f(x) + G(x) u at sample states.
+
+    Parameters
+    ----------
+    f : sympy.MatrixBase
+        Drift over ``coordinates`` (parameters substituted).
+    G : sympy.MatrixBase
+        Input matrix over ``coordinates``.
+    coordinates : tuple of sympy.Symbol
+        The state x.
+    states : numpy.ndarray
+        Sample states, shape ``(k, len(coordinates))``.
+    max_k : int, optional
+        Largest k (default: the state dimension).
+
+    Returns
+    -------
+    tuple
+        ``(tests, pivot_columns)``: one :class:`DistributionTest` per F_k built (stopping at
+        the first failure or at full rank) and the 0-based pivot columns of G.
+    """
+    x = tuple(coordinates)
+    n_x = len(x)
+    G = sp.Matrix(G)
+    G_values = CompiledColumns(list(G), x)(states).real.reshape(len(states), n_x, G.cols)
+    pivots = _pivot_columns(G_values)
+    tests: list[DistributionTest] = []
+    current = [G.col(j) for j in pivots]
+    labels: list[str] = []
+    compiled: list[CompiledColumns] = []
+    for k in range(1, (max_k or n_x) + 1):
+        labels += [_ad_label(k - 1, j) for j in pivots]
+        compiled += [CompiledColumns(list(c), x) for c in current]
+        basis_values = np.stack([c(states).real for c in compiled], axis=1)
+        ranks = [row_rank(v) for v in basis_values]
+        failing = None
+        for a in range(len(compiled)):
+            for b in range(a + 1, len(compiled)):
+                value = bracket_at(compiled[a], compiled[b], states)
+                extended = np.concatenate([basis_values, value[:, None, :]], axis=1)
+                if any(row_rank(e) > r for e, r in zip(extended, ranks, strict=True)):
+                    failing = f"[{labels[a]}, {labels[b]}]"
+                    break
+            if failing:
+                break
+        test = DistributionTest(k, list(labels), ranks, failing is None, failing)
+        tests.append(test)
+        if not test.involutive or not test.constant_rank or min(ranks) == n_x:
+            break
+        current = [bracket(f, c, x) for c in current]
+    return tests, pivots
+
+
 def feedback_linearizability(
     reduced: ReducedSystem,
     samples: int = 8,
@@ -188,39 +248,11 @@ def feedback_linearizability(
         ``failed == "F_2 is not involutive"``.
     """
     points = state_samples(reduced, samples, seed)
-    states = points.moving
-    x = reduced.state
-    n_x = len(x)
     values = numeric_parameters(reduced)
     f = reduced.f.xreplace(values)
     G = reduced.G.xreplace(values)
     reach = reachability_result or reachability(reduced, samples, seed)
-    G_values = CompiledColumns(list(G), x)(states).real.reshape(len(states), n_x, G.cols)
-    pivots = _pivot_columns(G_values)
-    result = FeedbackLinearizability(reach, pivot_columns=pivots, state_dimension=n_x)
-    current = [G.col(j) for j in pivots]
-    symbolic: list[sp.Matrix] = []
-    labels: list[str] = []
-    compiled: list[CompiledColumns] = []
-    for k in range(1, (max_k or n_x) + 1):
-        symbolic += current
-        labels += [_ad_label(k - 1, j) for j in pivots]
-        compiled += [CompiledColumns(list(c), x) for c in current]
-        basis_values = np.stack([c(states).real for c in compiled], axis=1)
-        ranks = [row_rank(v) for v in basis_values]
-        failing = None
-        for a in range(len(compiled)):
-            for b in range(a + 1, len(compiled)):
-                value = bracket_at(compiled[a], compiled[b], states)
-                extended = np.concatenate([basis_values, value[:, None, :]], axis=1)
-                if any(row_rank(e) > r for e, r in zip(extended, ranks, strict=True)):
-                    failing = f"[{labels[a]}, {labels[b]}]"
-                    break
-            if failing:
-                break
-        test = DistributionTest(k, list(labels), ranks, failing is None, failing)
-        result.tests.append(test)
-        if not test.involutive or not test.constant_rank or min(ranks) == n_x:
-            break
-        current = [bracket(f, c, x) for c in current]
-    return result
+    tests, pivots = nested_distributions(f, G, tuple(reduced.state), points.moving, max_k)
+    return FeedbackLinearizability(
+        reach, tests=tests, pivot_columns=pivots, state_dimension=len(reduced.state)
+    )
