@@ -38,7 +38,7 @@ from pfaffian.mechanics.sampling import RANK_RTOL
 COMPLEX_STEP = 1e-20
 
 #: A covector whose norm is below this fraction of the largest one in the same set is zero.
-ZERO_ROW_RTOL = 1e-10
+ZERO_ROW_RTOL = 1e-12
 
 #: Two reduced row-echelon bases agree (the null space is constant) within this tolerance.
 CONSTANT_ATOL = 1e-8

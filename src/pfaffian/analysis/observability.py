@@ -369,6 +369,9 @@ def observability(
         if order > 0 and not next_frontier:
             moving_exact = True
             moving_reason = f"no Lie derivative of order {order} raised the rank (invariant)"
+        elif generic == n_x:
+            moving_exact = True
+            moving_reason = f"full rank {n_x} (every state is observable)"
         elif symmetric and generic + annihilator.shape[0] == n_x:
             moving_exact = True
             moving_reason = (

@@ -347,6 +347,7 @@ def straight_reference(
         If ``speed`` is zero or not finite, or the straight motion is not unique (the null
         space of N^z(q_ref) is not one-dimensional).
     """
+    require_output(reduced)
     if not np.isfinite(speed) or speed == 0:
         raise ValidationError("speed", f"is {speed}", "a non-zero finite speed, m/s")
     _, functions = _internal_functions(reduced, internal)
