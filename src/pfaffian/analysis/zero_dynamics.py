@@ -30,8 +30,10 @@ N^z(q_d) (so ż = 0: heading and steering stay constant), scaled so that |ẏ_d|
 internal coordinates (a change of coordinates at fixed y conjugates A_z).
 
 For the rover at q_d = 0 (θ = δ_p = 0) and speed v of the look-ahead point:
-A_z = [[0, v/L], [−v/l, −v(L + l)/(l L)]] in (θ, δ_p): trace −v(L + l)/(lL), determinant
-v²/(lL) > 0, so stable for v > 0 and unstable for v < 0 (the paper's claim, after [30]).
+A_z = [[0, v/L], [−v/l, −v(L + l)/(l L)]] in (θ, δ_p), whose characteristic polynomial
+(λ + v/L)(λ + v/l) gives the eigenvalues −v/L and −v/l: stable for v > 0 and unstable for
+v < 0 (the paper's claim, after [30]). With Table I (L = l = 1 m) the eigenvalue −v is double
+and A_z is not diagonalisable, so the computed pair carries a ~1e-8 splitting.
 """
 
 from __future__ import annotations
