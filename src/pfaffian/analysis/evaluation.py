@@ -58,6 +58,7 @@ NON_ANALYTIC = (
     sp.floor,
     sp.ceiling,
     sp.Heaviside,
+    sp.atan2,
 )
 
 

@@ -77,6 +77,23 @@ CONSTRUCTIONS: tuple[str, ...] = ("drift", "drift_and_inputs")
 SYMMETRY_RTOL = 1e-9
 
 
+def has_output(reduced: ReducedSystem) -> bool:
+    """Whether an output y = h(q) was given to ``reduce_system``.
+
+    Parameters
+    ----------
+    reduced : ReducedSystem
+        The system.
+
+    Returns
+    -------
+    bool
+        ``True`` if output-dependent analyses apply.
+    """
+    # The core has no public flag yet (NumericModel reads the same attribute).
+    return getattr(reduced, "_output", None) is not None
+
+
 def require_output(reduced: ReducedSystem) -> sp.Matrix:
     """The output h(q) of a reduced system, or a clear error if it has none.
 
@@ -95,7 +112,7 @@ def require_output(reduced: ReducedSystem) -> sp.Matrix:
     ValidationError
         With field ``output`` if no output was given to ``reduce_system``.
     """
-    if getattr(reduced, "_output", None) is None:
+    if not has_output(reduced):
         raise ValidationError(
             "output",
             f"the model {reduced.system.name!r} has no output y = h(q), needed for "
