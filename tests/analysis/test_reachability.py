@@ -52,5 +52,5 @@ def test_unreachable_toy_system():
     g = sp.Matrix([1, 0])
     distribution = invariant_distribution([g], [sp.zeros(2, 1), g], (x1, x2), states, ["g"],
                                           ["f", "g"])  # fmt: skip
-    assert distribution.ranks == [1] * 4
+    assert distribution.numeric_ranks == [1] * 4
     assert not Reachability(distribution, 2).reachable

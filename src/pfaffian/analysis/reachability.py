@@ -30,6 +30,7 @@ from pfaffian.analysis.evaluation import (
     state_samples,
 )
 from pfaffian.analysis.fields import bracket
+from pfaffian.mechanics.lie import Closure
 from pfaffian.mechanics.reduction import ReducedSystem
 
 
@@ -52,38 +53,6 @@ def partially_linearized_fields(reduced: ReducedSystem) -> tuple[sp.Matrix, sp.M
     return f1, G1
 
 
-@dataclass
-class InvariantDistribution:
-    """A distribution built by brackets, with its ranks at the sample states.
-
-    Parameters
-    ----------
-    basis : list of sympy.Matrix
-        Vector fields spanning it (generators first).
-    labels : list of str
-        A name for each basis field, e.g. ``"G1_1"``, ``"[f1,G1_1]"``.
-    ranks : list of int
-        Rank at each sample state.
-    ambient_dimension : int
-        Dimension of the state space.
-    """
-
-    basis: list[sp.Matrix]
-    labels: list[str]
-    ranks: list[int]
-    ambient_dimension: int
-
-    @property
-    def generic_rank(self) -> int:
-        """The largest rank over the sample states."""
-        return max(self.ranks)
-
-    @property
-    def constant_rank(self) -> bool:
-        """Whether the rank is the same at every sample state."""
-        return min(self.ranks) == max(self.ranks)
-
-
 def _ranks(columns: list[np.ndarray]) -> list[int]:
     """Rank at each state of stacked field values (each entry has shape (k, n))."""
     stacked = np.stack(columns, axis=1)
@@ -98,7 +67,7 @@ def invariant_distribution(
     labels: Sequence[str],
     field_labels: Sequence[str],
     max_rounds: int = 10,
-) -> InvariantDistribution:
+) -> Closure:
     """Smallest involutive distribution containing the generators and invariant under fields.
 
     Parameters
@@ -120,8 +89,9 @@ def invariant_distribution(
 
     Returns
     -------
-    InvariantDistribution
-        The basis with its ranks at the states.
+    Closure
+        The basis with its labels and ranks at the states (``numeric_ranks``; no
+        certification).
     """
     n = len(coordinates)
     basis = [sp.Matrix(g) for g in generators]
@@ -170,7 +140,7 @@ def invariant_distribution(
         if not added or min(ranks) == n:
             break
         newest = added
-    return InvariantDistribution(basis, names, ranks, n)
+    return Closure(basis, names, ranks, n)
 
 
 @dataclass
@@ -179,25 +149,24 @@ class Reachability:
 
     Parameters
     ----------
-    distribution : InvariantDistribution
+    distribution : Closure
         H₀ with its basis labels and ranks at the sample states.
     state_dimension : int
         2n − m.
     """
 
-    distribution: InvariantDistribution
-
+    distribution: Closure
     state_dimension: int
 
     @property
     def ranks(self) -> list[int]:
         """dim H₀ at each sample state."""
-        return self.distribution.ranks
+        return self.distribution.numeric_ranks
 
     @property
     def generic_rank(self) -> int:
         """dim H₀ (largest over the samples)."""
-        return self.distribution.generic_rank
+        return self.distribution.numeric_dimension
 
     @property
     def reachable(self) -> bool:
