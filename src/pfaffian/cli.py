@@ -82,6 +82,20 @@ def _gains(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- analyze
+def _analyze(args: argparse.Namespace) -> int:
+    from pfaffian.analysis import analysis_report
+    from pfaffian.models import model_by_name
+
+    report = analysis_report(model_by_name(args.model), samples=args.samples, seed=args.seed)
+    if args.json:
+        print(json.dumps(report))
+    else:
+        for key, value in report.items():
+            print(f"{key}: {value}")
+    return 0
+
+
 # --------------------------------------------------------------------------- simulate
 def _metrics_record(metrics: Any) -> dict[str, Any]:
     return metrics.to_dict()
@@ -231,6 +245,20 @@ def build_parser() -> argparse.ArgumentParser:
     gains.add_argument("--tf", type=float, default=10.0, help="horizon t_f, s")
     gains.add_argument("--json", action="store_true", help="JSON on stdout")
     gains.set_defaults(handler=_gains)
+
+    from pfaffian.models import MODELS
+
+    analyze = commands.add_parser(
+        "analyze",
+        help="control analysis of a shipped model (Sec. III)",
+        description="Reachability, feedback linearizability, input-output linearization, "
+        "observability and zero dynamics of a model. Example: pfaffian analyze rover --json",
+    )
+    analyze.add_argument("model", choices=sorted(MODELS), help="shipped model")
+    analyze.add_argument("--samples", type=int, default=8, help="random sample states")
+    analyze.add_argument("--seed", type=int, default=0, help="seed of the sample states")
+    analyze.add_argument("--json", action="store_true", help="JSON on stdout")
+    analyze.set_defaults(handler=_analyze)
 
     for name, handler, text in (
         ("simulate", _simulate, "run one controller on a scenario"),

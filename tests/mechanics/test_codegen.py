@@ -1,5 +1,7 @@
 """Code generation: both backends, the description-keyed cache, invalidation, errors."""
 
+import uuid
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -56,11 +58,12 @@ def test_cache_skips_derivation_on_second_compile():
         calls.append(1)
         return [Kernel("h", (("x", (a,)),), sp.Matrix([a + 1]))], {}, {"coordinates": []}, ""
 
-    first = compile_kernels(("cache-test", 1), build)
-    second = compile_kernels(("cache-test", 1), build)
+    key = uuid.uuid4().hex  # fresh even with a persistent PFAFFIAN_CACHE_DIR
+    first = compile_kernels(("cache-test", key, 1), build)
+    second = compile_kernels(("cache-test", key, 1), build)
     assert len(calls) == 1
     assert second.source == first.source
-    compile_kernels(("cache-test", 2), build)  # a different key is a miss
+    compile_kernels(("cache-test", key, 2), build)  # a different key is a miss
     assert len(calls) == 2
 
 

@@ -10,7 +10,10 @@ from pfaffian.experiments.scenario import load_scenario
 def short_scenario():
     """The paper scenario shortened to 5 s (steady state from 2 s), logged at every step."""
     return load_scenario("scenarios/paper.toml").with_changes(
-        {"simulation": {"duration_s": 5.0, "log_every": 1}, "metrics": {"steady_state_start_s": 2.0}}
+        {
+            "simulation": {"duration_s": 5.0, "log_every": 1},
+            "metrics": {"steady_state_start_s": 2.0},
+        }
     )
 
 

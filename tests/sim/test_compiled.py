@@ -9,7 +9,19 @@ from pfaffian.sim.compiled import run_batch, run_compiled
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.simulate import Settings
 
-SIGNALS = ("q", "eta", "tau", "s", "e", "e_dot", "v_eq", "v_s", "beta", "uncertainty_ratio", "sigma_e_norm")
+SIGNALS = (
+    "q",
+    "eta",
+    "tau",
+    "s",
+    "e",
+    "e_dot",
+    "v_eq",
+    "v_s",
+    "beta",
+    "uncertainty_ratio",
+    "sigma_e_norm",
+)
 
 
 def relative_gap(a, b):
@@ -66,4 +78,12 @@ def test_compiled_loop_needs_the_shared_model(ors_case):
     other = UncertainPlant(ors_case.model)
     other.model = object()
     with pytest.raises(ValidationError, match="share one compiled model"):
-        run_compiled(other, ors_case.tracker, ors_case.reference, ors_case.q0, ors_case.eta0, ors_case.settings, ors_case.spec)
+        run_compiled(
+            other,
+            ors_case.tracker,
+            ors_case.reference,
+            ors_case.q0,
+            ors_case.eta0,
+            ors_case.settings,
+            ors_case.spec,
+        )

@@ -226,8 +226,8 @@ def run_compiled(
             z0, plant.theta, reference.y, reference.y_dot, reference.y_ddot, reference.q,
             manifold.K_I, manifold.K_p, manifold.K_d, switching, dt, length,
             settings.integrator == "rk4", settings.log_every, position, angles, metric_params,
-            exclusions, ws, logs["t"], logs["z"], logs["full"], logs["full_d"], logs["full_dot"], logs["y"],
-            logs["yd"], logs["sample"], logs["tau"], logs["scalars"], metrics,
+            exclusions, ws, logs["t"], logs["z"], logs["full"], logs["full_d"], logs["full_dot"],
+            logs["y"], logs["yd"], logs["sample"], logs["tau"], logs["scalars"], metrics,
         )  # fmt: skip
 
     loop(0)  # compile or load the machine code outside the timed run

@@ -1,0 +1,125 @@
+"""The pfaffian command: exit codes, JSON keys, files, atomic outputs (issues 4 and 5)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from pfaffian import cli
+from pfaffian.experiments import outputs
+
+SHORT = ["--duration", "2"]
+
+
+def run(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "pfaffian.cli", *args], capture_output=True, text=True, check=False
+    )
+
+
+def test_gains_json():
+    done = run("gains", "--kv", "1", "1", "--ke", "1", "1", "--tf", "10", "--json")
+    assert done.returncode == 0
+    record = json.loads(done.stdout)
+    assert set(record) >= {"K_I", "K_p", "K_d", "det_BLf12"}
+    assert record["K_p"][0][0] == pytest.approx(1.1961, abs=1e-4)
+    assert record["det_BLf12"] == pytest.approx(1.547e12, rel=1e-3)
+
+
+def test_simulate_json_keys_and_files(tmp_path):
+    out = tmp_path / "run"
+    done = run(
+        "simulate",
+        "scenarios/paper.toml",
+        "--controller",
+        "ors",
+        "--out",
+        str(out),
+        "--json",
+        *SHORT,
+    )
+    assert done.returncode == 0, done.stderr
+    record = json.loads(done.stdout)
+    for key in (
+        "max_position_error_m", "rms_position_error_m", "max_output_error_m",
+        "rms_output_error_m", "peak_wheel_torque_Nm", "peak_steering_torque_Nm",
+        "chattering_Nm", "wall_s", "steps",
+    ):  # fmt: skip
+        assert key in record
+    assert record["steps"] == 2000
+    assert {p.name for p in out.iterdir()} == {"ors.nc", "ors.csv", "ors_metrics.json", "COMPLETE"}
+
+
+def test_bad_scenario_exits_2_with_one_line(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[controller]\neps1 = 0.9\n")
+    done = run("simulate", str(bad), "--controller", "ors")
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "controller.eps1" in lines[0] and "Traceback" not in done.stderr
+    unknown = tmp_path / "unknown.toml"
+    unknown.write_text("[simulation]\nsteps = 3\n")
+    assert run("simulate", str(unknown), "--controller", "opid").returncode == 2
+
+
+def test_compare_writes_figures_and_table(tmp_path):
+    out = tmp_path / "paper"
+    done = run("compare", "scenarios/paper.toml", "--out", str(out), "--duration", "3")
+    assert done.returncode == 0, done.stderr
+    assert "| metric |" in done.stdout
+    names = {p.name for p in (out / "figures").iterdir()}
+    for stem in (
+        "fig3_reference",
+        "fig4_errors",
+        "fig5_torques",
+        "path",
+        "sliding_ors",
+        "monitors",
+    ):
+        assert {f"{stem}.png", f"{stem}.svg"} <= names
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert set(metrics) == {"OPID", "ORS"}
+    assert (out / "COMPLETE").exists()
+
+
+def test_interrupted_run_leaves_no_complete_folder(tmp_path, monkeypatch):
+    """A crash while writing results leaves neither the target folder nor a temporary one."""
+    out = tmp_path / "crashed"
+
+    def explode(*_args, **_kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "_write_run", explode)
+    status = cli.main(
+        ["simulate", "scenarios/paper.toml", "--controller", "opid", "--out", str(out), *SHORT]
+    )
+    assert status == 130
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_existing_folder_is_replaced_only_when_complete(tmp_path):
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "old.txt").write_text("old")
+    with pytest.raises(RuntimeError), outputs.atomic_directory(out) as work:
+        (work / "new.txt").write_text("new")
+        raise RuntimeError("crash")
+    assert (out / "old.txt").exists()
+    with outputs.atomic_directory(out) as work:
+        (work / "new.txt").write_text("new")
+    assert {p.name for p in out.iterdir()} == {"new.txt", "COMPLETE"}
+    assert [p.name for p in tmp_path.iterdir()] == ["results"]
+
+
+def test_analyze_json_keys():
+    done = run("analyze", "differential-drive", "--json")
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    assert report["reachability_rank"] == 6 and report["holonomic"] == 1
+    assert report["zero_dynamics"]["forward"] == "stable"
+
+
+def test_unknown_controller_is_rejected_by_argparse():
+    assert run("simulate", "scenarios/paper.toml", "--controller", "pid").returncode == 2
