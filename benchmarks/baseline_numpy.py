@@ -17,9 +17,9 @@ import numpy as np
 import sympy as sp
 
 from pfaffian.experiments.case import Case
+from pfaffian.mechanics.uncertainty import reduce_uncertainty
 from pfaffian.models.rover import lunar_rover
 from pfaffian.models.rover_uncertainty import rover_uncertainty
-from pfaffian.mechanics.uncertainty import reduce_uncertainty
 
 
 class NumpyRoverLoop:

@@ -32,7 +32,6 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from baseline_numpy import NumpyRoverLoop  # noqa: E402
-
 from pfaffian.experiments.case import build_case, run_case  # noqa: E402
 from pfaffian.experiments.scenario import load_scenario  # noqa: E402
 from pfaffian.sim.compiled import run_batch  # noqa: E402
@@ -120,8 +119,10 @@ def main() -> None:
         theta = case.plant.theta.copy()
         theta[names.index("m_l")] = rng.uniform(0, 300)
         theta[names.index("friction")] = rng.uniform(0, 200)
-        batch.append((UncertainPlant(case.model, theta), case.tracker, case.reference, case.q0, case.eta0,
-                      case.settings, case.spec))  # fmt: skip
+        plant = UncertainPlant(case.model, theta)
+        batch.append(
+            (plant, case.tracker, case.reference, case.q0, case.eta0, case.settings, case.spec)
+        )
     start = time.perf_counter()
     outcomes = run_batch(batch)
     batch_wall = time.perf_counter() - start
