@@ -118,6 +118,20 @@ def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndar
     return np.array([values[name] for name in model.metadata["uncertainty_parameters"]])
 
 
+def _manoeuvre_windows(ref: dict[str, float]) -> tuple[tuple[float, float], ...]:
+    """Windows after each change of the commands, left out of the chattering metric.
+
+    The torque responses to the steering manoeuvres (ramp plus 1 s) and to the end of the
+    acceleration (1 s) are transients of the reference, not chattering.
+    """
+    settle = ref["ramp_s"] + 1.0
+    return (
+        (ref["first_steer_time_s"], ref["first_steer_time_s"] + settle),
+        (ref["second_steer_time_s"], ref["second_steer_time_s"] + settle),
+        (ref["acceleration_time_s"], ref["acceleration_time_s"] + 1.0),
+    )
+
+
 def build_case(scenario: Scenario, controller: str) -> Case:
     """Assemble a case.
 
@@ -181,7 +195,7 @@ def build_case(scenario: Scenario, controller: str) -> Case:
         steady_state_start_s=met["steady_state_start_s"],
         convergence_tolerance_m=met["convergence_tolerance_m"],
         chattering_corner_hz=met["chattering_corner_hz"],
-        chattering_exclusions=((ref["acceleration_time_s"], ref["acceleration_time_s"] + 1.0),),
+        chattering_exclusions=_manoeuvre_windows(ref),
         speed_window_start_s=met["speed_window_start_s"],
         kappa=ctl["kappa"] if controller == "ors" else None,
         eps1=ctl["eps1"],

@@ -11,8 +11,9 @@ Definitions (steady state means t ≥ ``steady_state_start_s``, default 15 s):
   default 1 Hz: above the payload's 0.05 Hz motion and the speed ramp, below the wheel-rate
   oscillations of 3–10 Hz that the switching law amplifies): RMS of that high-pass part
   (``chattering_Nm``) and its peak amplitude (``chattering_peak_Nm``), worst channel, over
-  the steady state minus the ``chattering_exclusions`` windows (intervals after a step in
-  the reference acceleration, whose torque step is not chattering);
+  the steady state minus the ``chattering_exclusions`` windows (intervals after a change of
+  the commands – a steering manoeuvre, the end of the acceleration – whose torque transient
+  is not chattering);
 * convergence – first time ‖e‖ ≤ ``convergence_tolerance_m``, and the settling time after
   which it stays there (``None`` if it never does), s;
 * circling speed – mean speed of the frame origin for t ≥ ``speed_window_start_s``, m/s;
