@@ -13,9 +13,8 @@ from pfaffian.analysis.evaluation import (
     row_rank,
     state_samples,
 )
-from pfaffian.analysis.fields import bracket, lie_derivative
 from pfaffian.errors import ValidationError
-from pfaffian.mechanics.lie import lie_bracket
+from pfaffian.mechanics.lie import lie_bracket, lie_derivative
 
 
 @pytest.fixture(scope="module")
@@ -49,11 +48,12 @@ def test_names_that_are_not_identifiers_fall_back_to_lambdify():
     np.testing.assert_allclose(compiled(np.array([[3.0], [2.0]])), [[9.0, 1.0], [4.0, 1.0]])
 
 
-def test_bracket_matches_core_and_complex_step(drive, drive_fields):
+def test_bracket_matches_textbook_formula_and_complex_step(drive, drive_fields):
     f, G = drive_fields
     x = drive.state
-    ours = bracket(f, G.col(0), x)
-    core = lie_bracket(f, G.col(0), x)
+    g = G.col(0)
+    ours = lie_bracket(f, g, x)
+    core = g.jacobian(sp.Matrix(x)) * f - f.jacobian(sp.Matrix(x)) * g  # eq. (14), plainly
     states = state_samples(drive, 5, 4).moving
     np.testing.assert_allclose(
         CompiledColumns(list(ours), x)(states), CompiledColumns(list(core), x)(states), atol=1e-12

@@ -11,8 +11,9 @@ from pfaffian.analysis.evaluation import (
     row_rank,
     state_samples,
 )
-from pfaffian.analysis.fields import covector_lie_derivative, lie_derivative
+from pfaffian.analysis.fields import covector_lie_derivative
 from pfaffian.errors import ValidationError
+from pfaffian.mechanics.lie import lie_derivative
 
 #: eq. (93): the annihilator at moving states, columns over x = [q, η].
 EQ_93 = np.array(

@@ -25,9 +25,9 @@ from pfaffian.analysis.evaluation import (
     numeric_parameters,
     state_samples,
 )
-from pfaffian.analysis.fields import lie_derivative
 from pfaffian.analysis.observability import require_output
 from pfaffian.errors import SingularityError, ValidationError
+from pfaffian.mechanics.lie import lie_derivative
 from pfaffian.mechanics.reduction import SIMPLIFY_MAX_OPS, ReducedSystem
 
 #: F counts as singular when its 2-norm condition number exceeds this (the same threshold

@@ -16,7 +16,7 @@ Construction details (each exact on the open set where the ranks are locally con
   greedily from the left where they raise the rank at every sample). If G_j = Σ c_jp G_p
   then ad_f G_j = Σ c_jp ad_f G_p + (L_f c_jp) G_p, and inductively ad_f^i G_j lies in the
   span of ad_f^l G_p for l ≤ i, so F_k = span{ad_f^i G_p}.
-* ad_f^i G_p is built symbolically (:func:`pfaffian.analysis.fields.bracket`); the
+* ad_f^i G_p is built symbolically (:func:`pfaffian.mechanics.lie.lie_bracket`); the
   involutivity test brackets [X_a, X_b] of basis fields are evaluated numerically by the
   complex step (exact to rounding), and F_k is involutive at a state when no bracket raises
   its rank there.
@@ -36,8 +36,8 @@ from pfaffian.analysis.evaluation import (
     row_rank,
     state_samples,
 )
-from pfaffian.analysis.fields import bracket
 from pfaffian.analysis.reachability import Reachability, reachability
+from pfaffian.mechanics.lie import lie_bracket
 from pfaffian.mechanics.reduction import ReducedSystem
 
 
@@ -215,7 +215,7 @@ def nested_distributions(
         tests.append(test)
         if not test.involutive or not test.constant_rank or min(ranks) == n_x:
             break
-        current = [bracket(f, c, x) for c in current]
+        current = [lie_bracket(f, c, x) for c in current]
     return tests, pivots
 
 

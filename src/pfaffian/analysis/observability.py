@@ -65,8 +65,8 @@ from pfaffian.analysis.evaluation import (
     singular_gap,
     state_samples,
 )
-from pfaffian.analysis.fields import lie_derivative
 from pfaffian.errors import ValidationError
+from pfaffian.mechanics.lie import lie_derivative
 from pfaffian.mechanics.reduction import ReducedSystem
 
 Construction = Literal["drift", "drift_and_inputs"]
@@ -75,23 +75,6 @@ CONSTRUCTIONS: tuple[str, ...] = ("drift", "drift_and_inputs")
 #: A directional derivative below this (relative to the field's size, at least 1) is zero
 #: in the symmetry and spray checks.
 SYMMETRY_RTOL = 1e-9
-
-
-def has_output(reduced: ReducedSystem) -> bool:
-    """Whether an output y = h(q) was given to ``reduce_system``.
-
-    Parameters
-    ----------
-    reduced : ReducedSystem
-        The system.
-
-    Returns
-    -------
-    bool
-        ``True`` if output-dependent analyses apply.
-    """
-    # The core has no public flag yet (NumericModel reads the same attribute).
-    return getattr(reduced, "_output", None) is not None
 
 
 def require_output(reduced: ReducedSystem) -> sp.Matrix:
@@ -112,7 +95,7 @@ def require_output(reduced: ReducedSystem) -> sp.Matrix:
     ValidationError
         With field ``output`` if no output was given to ``reduce_system``.
     """
-    if not has_output(reduced):
+    if not reduced.has_output:
         raise ValidationError(
             "output",
             f"the model {reduced.system.name!r} has no output y = h(q), needed for "

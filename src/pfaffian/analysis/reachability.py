@@ -29,8 +29,7 @@ from pfaffian.analysis.evaluation import (
     row_rank,
     state_samples,
 )
-from pfaffian.analysis.fields import bracket
-from pfaffian.mechanics.lie import Closure
+from pfaffian.mechanics.lie import Closure, lie_bracket
 from pfaffian.mechanics.reduction import ReducedSystem
 
 
@@ -125,7 +124,7 @@ def invariant_distribution(
                 if key in examined:
                     continue
                 examined.add(key)
-                if consider(bracket(v, basis[j], coordinates), f"[{v_name},{names[j]}]"):
+                if consider(lie_bracket(v, basis[j], coordinates), f"[{v_name},{names[j]}]"):
                     added.append(len(basis) - 1)
             for i in range(len(basis)):
                 if min(ranks) == n or i == j:
@@ -135,7 +134,9 @@ def invariant_distribution(
                 if key in examined:
                     continue
                 examined.add(key)
-                if consider(bracket(basis[a], basis[b], coordinates), f"[{names[a]},{names[b]}]"):
+                if consider(
+                    lie_bracket(basis[a], basis[b], coordinates), f"[{names[a]},{names[b]}]"
+                ):
                     added.append(len(basis) - 1)
         if not added or min(ranks) == n:
             break

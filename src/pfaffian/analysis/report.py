@@ -25,7 +25,7 @@ from pfaffian.analysis.io_linearization import (
     relative_degree,
 )
 from pfaffian.analysis.linearizability import FeedbackLinearizability, feedback_linearizability
-from pfaffian.analysis.observability import Observability, has_output, observability
+from pfaffian.analysis.observability import Observability, observability
 from pfaffian.analysis.reachability import Reachability, reachability
 from pfaffian.analysis.zero_dynamics import (
     ZeroDynamics,
@@ -195,7 +195,7 @@ def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAn
         reachability=reach,
         linearizability=feedback_linearizability(reduced, samples, seed, reachability_result=reach),
     )
-    if not has_output(reduced):
+    if not reduced.has_output:
         reason = "the model has no output y = h(q) (output= was not given to reduce_system)"
         for key in (
             "relative_degree", "det_F", "output_acceleration_residual",

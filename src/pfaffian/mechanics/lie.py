@@ -29,6 +29,37 @@ from pfaffian.mechanics.sampling import SamplePoints, numeric_rank, rational_poi
 CERTIFY_DIGITS = 60
 
 
+def lie_derivative(phi: sp.Expr, v: sp.MatrixBase, coordinates: Sequence[sp.Symbol]) -> sp.Expr:
+    """Lie derivative of a function along a vector field, L_v φ = Σᵢ (∂φ/∂xᵢ) vᵢ (eq. 20).
+
+    Terms where vᵢ = 0 or φ does not depend on xᵢ are skipped, which keeps the derivatives of
+    large drifts (the rover's has rows of ~10⁴ operations) cheap.
+
+    Parameters
+    ----------
+    phi : sympy.Expr
+        The function φ(x).
+    v : sympy.MatrixBase
+        Column vector field over ``coordinates``.
+    coordinates : sequence of sympy.Symbol
+        The coordinates x.
+
+    Returns
+    -------
+    sympy.Expr
+        L_v φ (exactly ``0`` when φ does not depend on any coordinate along which v is
+        non-zero).
+    """
+    phi = sp.sympify(phi)
+    free = phi.free_symbols
+    terms = [
+        sp.diff(phi, x) * vi
+        for x, vi in zip(coordinates, sp.Matrix(v), strict=True)
+        if vi != 0 and x in free
+    ]
+    return sp.Add(*terms) if terms else sp.S.Zero
+
+
 def lie_bracket(f: sp.MatrixBase, g: sp.MatrixBase, coordinates: Sequence[sp.Symbol]) -> sp.Matrix:
     """Lie bracket of two vector fields, eq. (14): [f, g] = (∂g/∂x) f − (∂f/∂x) g.
 
@@ -44,8 +75,13 @@ def lie_bracket(f: sp.MatrixBase, g: sp.MatrixBase, coordinates: Sequence[sp.Sym
     sympy.Matrix
         The bracket, a column vector field.
     """
-    x = sp.Matrix(coordinates)
-    return sp.Matrix(g).jacobian(x) * sp.Matrix(f) - sp.Matrix(f).jacobian(x) * sp.Matrix(g)
+    f, g = sp.Matrix(f), sp.Matrix(g)
+    return sp.Matrix(
+        [
+            lie_derivative(g[i], f, coordinates) - lie_derivative(f[i], g, coordinates)
+            for i in range(f.rows)
+        ]
+    )
 
 
 @dataclass

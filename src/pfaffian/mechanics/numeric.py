@@ -249,7 +249,7 @@ def standard_kernels(reduced: ReducedSystem) -> list[Kernel]:
         Kernel("constraint_residual", (q, eta), residual),
         Kernel("kinetic_energy", (q, eta), sp.Matrix([reduced.kinetic_energy]), scalar=True),
     ]
-    if reduced._output is not None:
+    if reduced.has_output:
         kernels += [
             Kernel("output", (q,), reduced.output),
             Kernel("F", (q,), reduced.F),
@@ -335,7 +335,7 @@ def compile_reduced_system(
             "input_names": list(system.input_names),
             "report": report_of(reduced),
         }
-        extra = BATCH_SOURCE + (OUTPUT_BATCH_SOURCE if reduced._output is not None else "")
+        extra = BATCH_SOURCE + (OUTPUT_BATCH_SOURCE if reduced.has_output else "")
         if extra_kernels is not None:
             more, more_meta, more_source = extra_kernels(reduced)
             kernels += more

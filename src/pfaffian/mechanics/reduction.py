@@ -652,6 +652,11 @@ class ReducedSystem:
         return sp.Matrix.vstack(sp.zeros(self.n, self.system.n_inputs), self.M_r.LUsolve(self.B_r))
 
     # ------------------------------------------------------------------ output
+    @property
+    def has_output(self) -> bool:
+        """Whether an output function was given (so F and w exist)."""
+        return self._output is not None
+
     @cached_property
     def output(self) -> sp.Matrix:
         """y = h(q), the output (eq. 18), with ι_Q substituted."""

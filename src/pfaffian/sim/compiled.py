@@ -38,7 +38,12 @@ from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult
-from pfaffian.sim.simulate import Settings, SimulationDivergedError
+from pfaffian.sim.simulate import (
+    Settings,
+    SimulationDivergedError,
+    component_names,
+    run_attributes,
+)
 
 #: Source of the loop, appended to the generated module.
 LOOP_SOURCE = (Path(__file__).parent / "loop_template.py").read_text()
@@ -249,7 +254,7 @@ def _result(
     logs: dict[str, np.ndarray],
     reference: ReferenceTable,
 ) -> SimulationResult:
-    n, b = model.n, model.n_eta
+    n = model.n
     every = settings.log_every
     sample = logs["sample"]
     series = {
@@ -271,22 +276,8 @@ def _result(
         "uncertainty_ratio": logs["scalars"][:, 1],
         "sigma_e_norm": logs["scalars"][:, 2],
     }
-    names = {
-        "coordinate": model.coordinate_names,
-        "full_coordinate": model.full_coordinate_names,
-        "quasi_velocity": model.quasi_velocity_names,
-        "output": [f"y_{k + 1}" for k in range(b)],
-        "input": list(model.metadata["input_names"]),
-    }
-    attributes = {
-        "controller": tracker.kind,
-        "integrator": settings.integrator,
-        "dt_s": settings.dt_s,
-        "steps": settings.steps,
-        "log_every": every,
-        "model": model.metadata.get("name", ""),
-        "engine": "compiled",
-    }
+    attributes = {**run_attributes(tracker, settings), "engine": "compiled"}
+    names = component_names(model)
     return SimulationResult(logs["t"], series, names, attributes)
 
 

@@ -23,6 +23,7 @@ import numpy as np
 
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import PfaffianError, ValidationError
+from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.sim.plant import NominalPlant
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult, stack_logs
@@ -184,22 +185,56 @@ def simulate(
             progress(k, settings.steps)
     wall = time.perf_counter() - start
     series = stack_logs(logs)
-    names = {
+    names = component_names(model)
+    attributes = {**run_attributes(tracker, settings), "engine": "reference"}
+    return SimulationResult(np.array(log_times), series, names, attributes), wall
+
+
+def component_names(model: NumericModel) -> dict[str, list[str]]:
+    """Component names of a result's signal families for a model.
+
+    Parameters
+    ----------
+    model : NumericModel
+        The compiled model.
+
+    Returns
+    -------
+    dict
+        ``coordinate``, ``full_coordinate``, ``quasi_velocity``, ``output`` and ``input`` names.
+    """
+    return {
         "coordinate": model.coordinate_names,
         "full_coordinate": model.full_coordinate_names,
         "quasi_velocity": model.quasi_velocity_names,
-        "output": [f"y_{k + 1}" for k in range(b)],
+        "output": [f"y_{k + 1}" for k in range(model.n_eta)],
         "input": list(model.metadata["input_names"]),
     }
-    attributes = {
+
+
+def run_attributes(tracker: OutputTracker, settings: Settings) -> dict[str, object]:
+    """Description of a run stored with its result.
+
+    Parameters
+    ----------
+    tracker : OutputTracker
+        The controller.
+    settings : Settings
+        The integration settings.
+
+    Returns
+    -------
+    dict
+        Controller, integrator, step, length, log decimation and model name.
+    """
+    return {
         "controller": tracker.kind,
         "integrator": settings.integrator,
-        "dt_s": dt,
+        "dt_s": settings.dt_s,
         "steps": settings.steps,
         "log_every": settings.log_every,
-        "model": model.metadata.get("name", ""),
+        "model": tracker.model.metadata.get("name", ""),
     }
-    return SimulationResult(np.array(log_times), series, names, attributes), wall
 
 
 def _log_row(
