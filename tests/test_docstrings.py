@@ -14,14 +14,11 @@ from numpydoc.validate import validate
 import pfaffian
 
 CHECKED = {"GL08", "SS01", "PR01", "PR02"}
-#: Source templates appended to generated modules; not importable on their own.
-TEMPLATES = {"pfaffian.sim.loop_template"}
+
 
 
 def public_objects():
     for info in pkgutil.walk_packages(pfaffian.__path__, "pfaffian."):
-        if info.name in TEMPLATES:
-            continue
         module = importlib.import_module(info.name)
         for name, obj in vars(module).items():
             if name.startswith("_") or getattr(obj, "__module__", None) != module.__name__:

@@ -16,8 +16,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -29,6 +32,43 @@ Command = Callable[[argparse.Namespace], int]
 
 def _say(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
+
+
+def _finite(value: Any) -> Any:
+    """JSON-safe copy: non-finite floats become ``None`` (JSON has no NaN or Infinity)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
+
+
+def _json(value: Any) -> str:
+    return json.dumps(_finite(value), allow_nan=False)
+
+
+def _output_folder(value: str | None) -> Path | None:
+    """Check ``--out`` before any work is done: a creatable folder, not a file, not '.'."""
+    if value is None:
+        return None
+    if not value.strip():
+        raise ValidationError("out", "is empty", "a folder path")
+    path = Path(value).expanduser().resolve()
+    if path == Path.cwd().resolve() or path == path.parent:
+        raise ValidationError("out", f"{value!r} is the current or root folder", "a sub-folder")
+    if path.exists() and not path.is_dir():
+        raise ValidationError("out", f"{value} exists and is not a folder", "a folder path")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ValidationError(
+            "out", f"cannot create {path.parent} ({error.strerror})", "a writable location"
+        ) from None
+    if not os.access(path.parent, os.W_OK):
+        raise ValidationError("out", f"{path.parent} is not writable", "a writable location")
+    return path
 
 
 # --------------------------------------------------------------------------- demo
@@ -72,7 +112,7 @@ def _gains(args: argparse.Namespace) -> int:
         "hurwitz": manifold.is_hurwitz(),
     }
     if args.json:
-        print(json.dumps(record))
+        print(_json(record))
     else:
         diag = lambda m: ", ".join(f"{m[i][i]:.6g}" for i in range(len(m)))  # noqa: E731
         print(f"K_I = diag({diag(record['K_I'])})")
@@ -89,7 +129,7 @@ def _analyze(args: argparse.Namespace) -> int:
 
     report = analysis_report(model_by_name(args.model), samples=args.samples, seed=args.seed)
     if args.json:
-        print(json.dumps(report))
+        print(_json(report))
     else:
         for key, value in report.items():
             print(f"{key}: {value}")
@@ -112,6 +152,7 @@ def _simulate(args: argparse.Namespace) -> int:
     from pfaffian.experiments.outputs import atomic_directory
 
     scenario = _load(args)
+    out = _output_folder(args.out)
     started = time.perf_counter()
     case = build_case(scenario, args.controller)
     settings = case.settings
@@ -121,12 +162,12 @@ def _simulate(args: argparse.Namespace) -> int:
     )
     result, metrics = run_case(case, args.engine, _progress_bar(case.settings.steps, args.engine))
     _say(f"loop {metrics.wall_s:.3f} s, whole command {time.perf_counter() - started:.2f} s")
-    if args.out:
-        with atomic_directory(args.out) as work:
+    if out is not None:
+        with atomic_directory(out) as work:
             _write_run(work, args.controller, result, metrics)
-        _say(f"wrote {args.out}")
+        _say(f"wrote {out}")
     if args.json:
-        print(json.dumps(_metrics_record(metrics)))
+        print(_json(_metrics_record(metrics)))
     else:
         for key in (
             "max_position_error_m",
@@ -181,6 +222,7 @@ def _compare(args: argparse.Namespace) -> int:
     from pfaffian.plotting import comparison_figures, metrics_table, save_figure
 
     scenario = _load(args)
+    out = _output_folder(args.out)
     started = time.perf_counter()
     results, metrics = {}, {}
     for controller in ("opid", "ors"):
@@ -192,19 +234,20 @@ def _compare(args: argparse.Namespace) -> int:
         )
         _say(f"  loop {metrics[label].wall_s:.3f} s")
     table = metrics_table(metrics, PAPER_VALUES)
-    with atomic_directory(args.out) as work:
+    with atomic_directory(out) as work:
         for label in results:
             _write_run(work, label.lower(), results[label], metrics[label])
         (work / "metrics.md").write_text(table + "\n")
         (work / "metrics.json").write_text(
-            json.dumps({k: _metrics_record(v) for k, v in metrics.items()}, indent=2) + "\n"
+            json.dumps(_finite({k: _metrics_record(v) for k, v in metrics.items()}), indent=2)
+            + "\n"
         )
         figures = comparison_figures(results, case.spec, tf_s=scenario.values["controller"]["tf_s"])
         for stem, figure in figures.items():
             save_figure(figure, work / "figures", stem)
-    _say(f"wrote {args.out} in {time.perf_counter() - started:.1f} s")
+    _say(f"wrote {out} in {time.perf_counter() - started:.1f} s")
     if args.json:
-        print(json.dumps({k: _metrics_record(v) for k, v in metrics.items()}))
+        print(_json({k: _metrics_record(v) for k, v in metrics.items()}))
     else:
         print(table)
     return 0
@@ -305,6 +348,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     handler: Command = args.handler
+    warnings.formatwarning = _one_line_warning
     try:
         return handler(args)
     except ValidationError as error:
@@ -319,6 +363,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # stdout closed early (e.g. piped into head)
         sys.stderr.close()
         return 0
+    except OSError as error:  # writing results failed (disk full, permissions)
+        print(
+            f"pfaffian: error: {error.strerror or error}: {error.filename or ''}", file=sys.stderr
+        )
+        return 1
+
+
+def _one_line_warning(
+    message: Warning | str, category: type[Warning], *_args: object, **_kwargs: object
+) -> str:
+    return f"pfaffian: warning: {category.__name__}: {message}\n"
 
 
 if __name__ == "__main__":  # pragma: no cover

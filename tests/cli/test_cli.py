@@ -12,6 +12,17 @@ from pfaffian.experiments import outputs
 SHORT = ["--duration", "2"]
 
 
+@pytest.fixture(scope="module")
+def short(tmp_path_factory):
+    """A 3 s version of the paper scenario whose steady state starts at 1.5 s."""
+    path = tmp_path_factory.mktemp("scenario") / "short.toml"
+    text = open("scenarios/paper.toml").read()
+    text = text.replace("duration_s = 120.0", "duration_s = 3.0")
+    text = text.replace("steady_state_start_s = 15.0", "steady_state_start_s = 1.5")
+    path.write_text(text)
+    return str(path)
+
+
 def run(*args):
     return subprocess.run(
         [sys.executable, "-m", "pfaffian.cli", *args], capture_output=True, text=True, check=False
@@ -27,18 +38,9 @@ def test_gains_json():
     assert record["det_BLf12"] == pytest.approx(1.547e12, rel=1e-3)
 
 
-def test_simulate_json_keys_and_files(tmp_path):
+def test_simulate_json_keys_and_files(tmp_path, short):
     out = tmp_path / "run"
-    done = run(
-        "simulate",
-        "scenarios/paper.toml",
-        "--controller",
-        "ors",
-        "--out",
-        str(out),
-        "--json",
-        *SHORT,
-    )
+    done = run("simulate", short, "--controller", "ors", "--out", str(out), "--json")
     assert done.returncode == 0, done.stderr
     record = json.loads(done.stdout)
     for key in (
@@ -47,7 +49,9 @@ def test_simulate_json_keys_and_files(tmp_path):
         "chattering_Nm", "wall_s", "steps",
     ):  # fmt: skip
         assert key in record
-    assert record["steps"] == 2000
+    assert record["steps"] == 3000
+    for key in ("max_position_error_m", "rms_output_error_m", "chattering_Nm"):
+        assert 0 < record[key] < 1, key
     assert {p.name for p in out.iterdir()} == {"ors.nc", "ors.csv", "ors_metrics.json", "COMPLETE"}
 
 
@@ -63,9 +67,9 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path):
     assert run("simulate", str(unknown), "--controller", "opid").returncode == 2
 
 
-def test_compare_writes_figures_and_table(tmp_path):
+def test_compare_writes_figures_and_table(tmp_path, short):
     out = tmp_path / "paper"
-    done = run("compare", "scenarios/paper.toml", "--out", str(out), "--duration", "3")
+    done = run("compare", short, "--out", str(out))
     assert done.returncode == 0, done.stderr
     assert "| metric |" in done.stdout
     names = {p.name for p in (out / "figures").iterdir()}
@@ -83,7 +87,7 @@ def test_compare_writes_figures_and_table(tmp_path):
     assert (out / "COMPLETE").exists()
 
 
-def test_interrupted_run_leaves_no_complete_folder(tmp_path, monkeypatch):
+def test_interrupted_run_leaves_no_complete_folder(tmp_path, monkeypatch, short):
     """A crash while writing results leaves neither the target folder nor a temporary one."""
     out = tmp_path / "crashed"
 
@@ -91,12 +95,32 @@ def test_interrupted_run_leaves_no_complete_folder(tmp_path, monkeypatch):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(cli, "_write_run", explode)
-    status = cli.main(
-        ["simulate", "scenarios/paper.toml", "--controller", "opid", "--out", str(out), *SHORT]
-    )
+    status = cli.main(["simulate", short, "--controller", "opid", "--out", str(out)])
     assert status == 130
     assert not out.exists()
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["--out", ""], "out: is empty"),
+        (["--out", "."], "current or root folder"),
+        (SHORT, "metrics.steady_state_start_s"),
+    ],
+)
+def test_bad_options_exit_2_before_running(args, fragment):
+    done = run("simulate", "scenarios/paper.toml", "--controller", "ors", *args)
+    assert done.returncode == 2
+    assert fragment in done.stderr and "Traceback" not in done.stderr
+
+
+def test_json_never_contains_nan():
+    done = run("gains", "--tf", "1000", "--json")
+    assert done.returncode == 0
+    assert "Infinity" not in done.stdout and "NaN" not in done.stdout
+    json.loads(done.stdout)
+    assert all(line.startswith("pfaffian: warning:") for line in done.stderr.splitlines())
 
 
 def test_existing_folder_is_replaced_only_when_complete(tmp_path):

@@ -84,6 +84,9 @@ class OutputTracker:
         Switching law; ``None`` gives OPID, otherwise ORS.
     allocator : Allocator, optional
         Torque allocation for B_r τ = b (default: minimum-norm pseudo-inverse).
+    initial_integral : {"integral", "double_integral"}, optional
+        Which error integral starts the motion on the manifold (Remark 9), see
+        :meth:`OptimalSlidingManifold.initial_integral_states`.
 
     Raises
     ------
@@ -97,6 +100,7 @@ class OutputTracker:
         manifold: OptimalSlidingManifold,
         switching: SwitchingLaw | None = None,
         allocator: Allocator | None = None,
+        initial_integral: str = "integral",
     ) -> None:
         if not model.has_output:
             raise ValidationError("model", "has no output; reduce it with output=...")
@@ -110,6 +114,11 @@ class OutputTracker:
         self.manifold = manifold
         self.switching = switching
         self.allocator = allocator or PseudoInverseAllocator()
+        if initial_integral not in ("integral", "double_integral"):
+            raise ValidationError(
+                "initial_integral", f"is {initial_integral!r}", '"integral" or "double_integral"'
+            )
+        self.initial_integral = initial_integral
 
     @property
     def kind(self) -> str:
@@ -145,7 +154,7 @@ class OutputTracker:
         m = self.model
         e0 = m.output(q) - y_d
         e_dot0 = m.F(q) @ eta - y_dot_d
-        return self.manifold.initial_integral_states(e0, e_dot0)
+        return self.manifold.initial_integral_states(e0, e_dot0, self.initial_integral)
 
     def evaluate(
         self,

@@ -165,7 +165,7 @@ def build_case(scenario: Scenario, controller: str) -> Case:
         if controller == "ors"
         else None
     )
-    tracker = OutputTracker(model, manifold, switching)
+    tracker = OutputTracker(model, manifold, switching, initial_integral=ctl["initial_integral"])
     sim = scenario.section("simulation")
     steps = round(sim["duration_s"] / sim["dt_s"])
     settings = Settings(sim["dt_s"], steps, sim["integrator"], sim["log_every"])

@@ -262,6 +262,13 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
     steps = round(simulation["duration_s"] / simulation["dt_s"])
     if steps < 2:
         raise ValidationError("simulation.duration_s", "is shorter than two steps", "≥ 2·dt_s")
+    if values["metrics"]["steady_state_start_s"] >= simulation["duration_s"]:
+        raise ValidationError(
+            "metrics.steady_state_start_s",
+            f"is {values['metrics']['steady_state_start_s']} s, not before the end of the run "
+            f"at {simulation['duration_s']} s (the steady-state metrics would be empty)",
+            "< simulation.duration_s",
+        )
     if simulation["log_every"] > steps:
         raise ValidationError("simulation.log_every", f"exceeds the {steps} steps", f"≤ {steps}")
     RoverParameters.from_mapping(values["rover"])

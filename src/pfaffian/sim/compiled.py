@@ -2,7 +2,7 @@
 
 :func:`compile_plant_model` generates, for a reduced system and an uncertainty, a module
 holding the nominal kernels, the uncertain kernels and the closed-loop template
-(:mod:`pfaffian.sim.loop_template`) – all scalar code compiled together by numba and cached
+(``pfaffian/sim/closed_loop.py.tmpl``) – all scalar code compiled together by numba and cached
 on disk, so a warm process neither derives nor compiles anything.
 
 :func:`run_compiled` takes the same modular objects as the reference path
@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pfaffian.control.allocation import PseudoInverseAllocator
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.mechanics.codegen import JointKernel
@@ -45,8 +46,12 @@ from pfaffian.sim.simulate import (
     run_attributes,
 )
 
+#: Source of this module: it defines the kernels of the compiled model, so it is part of the
+#: cache key (with the loop template and the derivation code of pfaffian.mechanics).
+_BUILD_SOURCE = Path(__file__).read_text()
+
 #: Source of the loop, appended to the generated module.
-LOOP_SOURCE = (Path(__file__).parent / "loop_template.py").read_text()
+LOOP_SOURCE = (Path(__file__).parent / "closed_loop.py.tmpl").read_text()
 
 # Must match the M_* constants of the template.
 _FIXED = 16
@@ -117,12 +122,19 @@ def compile_plant_model(
         backend=backend,
         cache=cache,
         extra_kernels=build,
-        extra_key=(uncertainty.fingerprint, fingerprint(LOOP_SOURCE)),
+        extra_key=(uncertainty.fingerprint, fingerprint(LOOP_SOURCE), fingerprint(_BUILD_SOURCE)),
     )
 
 
 def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
     model = tracker.model
+    if type(tracker.allocator) is not PseudoInverseAllocator:
+        raise ValidationError(
+            "tracker.allocator",
+            f"is {type(tracker.allocator).__name__}; the compiled loop implements the "
+            "minimum-norm allocation only",
+            "PseudoInverseAllocator, or run the reference engine",
+        )
     if plant.model is not model:
         raise ValidationError("plant", "the plant and the tracker must share one compiled model")
     if not model.metadata.get("closed_loop"):

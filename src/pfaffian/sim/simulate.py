@@ -154,10 +154,16 @@ def simulate(
         return state[:n], state[n : n + b], state[n + b : n + 2 * b], state[n + 2 * b :]
 
     def derivative(index: int, state: np.ndarray) -> tuple[np.ndarray, object]:
+        t = index * reference.spacing_s
+        if not np.all(np.isfinite(state)):
+            raise SimulationDivergedError(t, "non-finite state")
         q, eta, int_e, int2_e = split(state)
         y_d, y_dot_d, y_ddot_d = reference.at(index)
-        sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
-        eta_dot = plant.acceleration(index * reference.spacing_s, q, eta, sample.tau)
+        try:
+            sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
+        except ValidationError as error:  # an internal non-finite value, not bad user input
+            raise SimulationDivergedError(t, f"controller failed: {error}") from None
+        eta_dot = plant.acceleration(t, q, eta, sample.tau)
         return np.concatenate([model.N(q) @ eta, eta_dot, sample.e, int_e]), sample
 
     logs = []
