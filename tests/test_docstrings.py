@@ -16,7 +16,6 @@ import pfaffian
 CHECKED = {"GL08", "SS01", "PR01", "PR02"}
 
 
-
 def public_objects():
     for info in pkgutil.walk_packages(pfaffian.__path__, "pfaffian."):
         module = importlib.import_module(info.name)

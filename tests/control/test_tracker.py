@@ -27,7 +27,10 @@ NO_UNCERTAINTY = {
 @pytest.fixture(scope="module")
 def scenario():
     return load_scenario("scenarios/paper.toml").with_changes(
-        {"simulation": {"duration_s": 3.0, "integrator": "rk4", "log_every": 1}}
+        {
+            "simulation": {"duration_s": 3.0, "integrator": "rk4", "log_every": 1},
+            "metrics": {"steady_state_start_s": 1.0},
+        }
     )
 
 

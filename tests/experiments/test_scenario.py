@@ -97,3 +97,23 @@ def test_with_changes_revalidates(paper):
         paper.with_changes({"controller": {"kappa": 0.0}})
     with pytest.raises(ValidationError, match="not a scenario section"):
         paper.with_changes({"plant": {"x": 1}})
+
+
+def test_defaults_are_the_paper_scenario(paper):
+    defaults = parse_scenario({})
+    assert defaults.values == paper.values
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [("m_l", -1.0), ("friction", 1e9), ("m_u_frequency", 1e300), ("R_u", -0.1)],
+)
+def test_uncertainty_ranges(key, value):
+    with pytest.raises(ValidationError) as info:
+        parse_scenario({"uncertainty": {key: value}})
+    assert info.value.field == f"uncertainty.{key}"
+
+
+def test_reference_acceleration_is_bounded():
+    with pytest.raises(ValidationError, match="10 m/s²"):
+        parse_scenario({"reference": {"acceleration_mps2": 1e6}})

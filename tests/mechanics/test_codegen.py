@@ -98,3 +98,10 @@ def test_numeric_model_pickles():
 def test_cache_directory_follows_environment(tmp_path, monkeypatch):
     monkeypatch.setenv("PFAFFIAN_CACHE_DIR", str(tmp_path))
     assert codegen.cache_directory() == tmp_path / "kernels"
+
+
+def test_symbol_names_that_are_keywords_or_builtins():
+    lam, flt, rng = sp.symbols("lambda float range", real=True)
+    kernel = Kernel("f", (("x", (lam, flt, rng)),), sp.Matrix([lam + 2 * flt + 3 * rng]))
+    module = load_module(generate_source([kernel]), "python")
+    np.testing.assert_allclose(module.f(np.array([1.0, 2.0, 3.0])), [14.0])

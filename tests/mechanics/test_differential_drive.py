@@ -151,3 +151,25 @@ def test_numeric_model_matches_symbolic(drive, drive_model):
         np.testing.assert_allclose(
             drive_model.kinetic_energy(q, eta), float(drive.kinetic_energy.xreplace(subs))
         )
+
+
+@pytest.mark.parametrize(
+    ("options", "fragment"),
+    [
+        (dict(output=[sp.Symbol("x", real=True)]), "components"),
+        (dict(output=[sp.Symbol("zz") + phi_L, phi_R]), "without a value"),
+    ],
+)
+def test_output_errors(options, fragment):
+    reduced = reduce_system(differential_drive_system(), eliminate=[theta], **options)
+    with pytest.raises(ValidationError, match=fragment) as info:
+        reduced.F
+    assert info.value.field == "output"
+
+
+def test_reduce_system_rejects_unknown_options_and_string_outputs():
+    with pytest.raises(ValidationError, match="not an option") as info:
+        reduce_system(differential_drive_system(), foo=1)
+    assert info.value.field == "foo"
+    with pytest.raises(ValidationError, match="string"):
+        reduce_system(differential_drive_system(), output="x")

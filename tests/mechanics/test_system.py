@@ -150,3 +150,22 @@ def test_bad_coordinates(coordinates, fragment):
     with pytest.raises(ValidationError, match=fragment) as info:
         ConstrainedSystem(coordinates, **UNICYCLE)
     assert info.value.field == "coordinates"
+
+
+@pytest.mark.parametrize(
+    ("changes", "field"),
+    [
+        (dict(samples=0), "samples"),
+        (dict(samples=2.5), "samples"),
+        (dict(coordinate_ranges={th: (1.0, -1.0)}), "coordinate_ranges.theta"),
+        (dict(coordinate_ranges={th: "wide"}), "coordinate_ranges.theta"),
+        (dict(coordinate_ranges={sp.Symbol("z"): (0, 1)}), "coordinate_ranges.z"),
+        (dict(parameters={sp.Symbol("k"): "abc"}), "parameters.k"),
+        (dict(input_names="ab"), "input_names"),
+        (dict(input_names=("a", "b", "c")), "input_names"),
+    ],
+)
+def test_option_errors_name_the_field(changes, field):
+    with pytest.raises(ValidationError) as info:
+        make(**changes)
+    assert info.value.field == field

@@ -85,5 +85,9 @@ def results():
 @pytest.fixture(scope="session")
 def spec():
     return MetricSpec(
-        angles=("theta", "delta_p", "delta_s"), torque_groups=GROUPS, kappa=0.55, eps1=0.31
+        position=("x_b", "y_b"),
+        angles=("theta", "delta_p", "delta_s"),
+        torque_groups=GROUPS,
+        kappa=0.55,
+        eps1=0.31,
     )

@@ -87,3 +87,44 @@ def test_compiled_loop_needs_the_shared_model(ors_case):
             ors_case.settings,
             ors_case.spec,
         )
+
+
+def test_compiled_loop_refuses_other_allocators(ors_case):
+    from pfaffian.control import WeightedPseudoInverseAllocator
+    from pfaffian.control.tracker import OutputTracker
+
+    c = ors_case
+    weighted = OutputTracker(
+        c.model,
+        c.tracker.manifold,
+        c.tracker.switching,
+        WeightedPseudoInverseAllocator(np.eye(8) * 2),
+    )
+    with pytest.raises(ValidationError, match="minimum-norm allocation only") as info:
+        run_compiled(c.plant, weighted, c.reference, c.q0, c.eta0, c.settings, c.spec)
+    assert info.value.field == "tracker.allocator"
+
+
+def test_initial_integral_choice_reaches_both_engines(short_scenario):
+    double = short_scenario.with_changes({"controller": {"initial_integral": "double_integral"}})
+    a = run_case(build_case(short_scenario, "opid"))[1]
+    b = run_case(build_case(double, "opid"))[1]
+    c = run_case(build_case(double, "opid"), "reference")[1]
+    assert a.max_output_error_m != b.max_output_error_m
+    assert b.max_output_error_m == pytest.approx(c.max_output_error_m, rel=1e-9)
+
+
+@pytest.mark.parametrize("engine", ["compiled", "reference"])
+@pytest.mark.parametrize("integrator", ["euler", "rk4"])
+def test_divergence_is_reported_as_divergence(short_scenario, engine, integrator):
+    from pfaffian.sim.simulate import SimulationDivergedError
+
+    # Euler/RK4 at dt = 10 ms with very stiff gains (K_e = 1e6) is numerically unstable
+    wild = short_scenario.with_changes(
+        {
+            "controller": {"Ke": [1e6, 1e6]},
+            "simulation": {"integrator": integrator, "dt_s": 0.01},
+        }
+    )
+    with pytest.raises(SimulationDivergedError, match="diverged"):
+        run_case(build_case(wild, "ors"), engine)

@@ -70,10 +70,38 @@ def _rover_fields() -> dict[str, Field]:
     return fields
 
 
+#: Physical ranges of the uncertainty parameters: (low, high, unit).
+UNCERTAINTY_RANGES: dict[str, tuple[float, float, str]] = {
+    "m_l": (0.0, 1e5, "kg"),
+    "x_l_amplitude": (0.0, 10.0, "m"),
+    "x_l_frequency": (0.0, 1e3, "rad/s"),
+    "y_l_amplitude": (0.0, 10.0, "m"),
+    "y_l_frequency": (0.0, 1e3, "rad/s"),
+    "I_zl_mean": (0.0, 1e5, "kg·m²"),
+    "I_zl_amplitude": (0.0, 1e5, "kg·m²"),
+    "I_zl_frequency": (0.0, 1e3, "rad/s"),
+    "m_u_mean": (0.0, 1e3, "kg"),
+    "m_u_amplitude": (0.0, 1e3, "kg"),
+    "m_u_frequency": (0.0, 1e3, "rad/s"),
+    "R_u": (0.0, 10.0, "m"),
+    "friction": (0.0, 1e6, "N"),
+    "g_u": (0.0, 100.0, "m/s²"),
+    "x_l_rate_printed": (-100.0, 100.0, "m/s"),
+    "y_l_rate_printed": (-100.0, 100.0, "m/s"),
+    "I_zl_rate_printed": (-1e5, 1e5, "kg·m²/s"),
+    "m_u_rate_printed": (-1e3, 1e3, "kg/s"),
+}
+
+
+def _bounded(default: float, low: float, high: float, unit: str) -> Field:
+    return _real(default, f"{low:g} ≤ value ≤ {high:g} {unit}", lambda v: low <= v <= high)
+
+
 def _uncertainty_fields() -> dict[str, Field]:
     fields = {"variant": _choice("paper", VARIANTS)}
     for name, value in PAPER_UNCERTAINTY.items():
-        fields[name] = _real(value, "finite", math.isfinite)
+        low, high, unit = UNCERTAINTY_RANGES[name]
+        fields[name] = _bounded(value, low, high, unit)
     return fields
 
 
@@ -91,12 +119,12 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "initial_integral": _choice("integral", ("integral", "double_integral")),
     },
     "reference": {
-        "acceleration_mps2": _positive(0.18, "m/s²"),
+        "acceleration_mps2": _bounded(0.18, 1e-6, 10.0, "m/s²"),
         "acceleration_time_s": _positive(100.0, "s"),
         "first_steer_time_s": _real(10.0, "≥ 0 s", lambda v: v >= 0),
-        "first_steer_rad": _real(0.0472, "|δ| < π/2 rad", lambda v: abs(v) < math.pi / 2),
+        "first_steer_rad": _real(0.047225, "|δ| < π/2 rad", lambda v: abs(v) < math.pi / 2),
         "second_steer_time_s": _real(40.0, "≥ 0 s", lambda v: v >= 0),
-        "second_steer_rad": _real(-0.0528, "|δ| < π/2 rad", lambda v: abs(v) < math.pi / 2),
+        "second_steer_rad": _real(-0.052794, "|δ| < π/2 rad", lambda v: abs(v) < math.pi / 2),
         "ramp_s": _positive(2.0, "s"),
         "initial_lateral_offset_m": _real(0.5, "|offset| ≤ 10 m", lambda v: abs(v) <= 10),
     },

@@ -20,8 +20,10 @@ redoing any symbolic work. The directory is ``$PFAFFIAN_CACHE_DIR`` or
 
 from __future__ import annotations
 
+import builtins
 import hashlib
 import importlib.util
+import keyword
 import os
 import re
 import sys
@@ -106,9 +108,13 @@ class _Printer(PythonCodePrinter):
         return f"(0.0 if {arg} == 0.0 else math.copysign(1.0, {arg}))"
 
 
+#: Names a generated identifier must not shadow.
+RESERVED = {"out", "math", "np", "jit", "numba", "json", "BACKEND", "METADATA"} | set(dir(builtins))
+
+
 def _identifier(name: str, taken: set[str]) -> str:
     base = re.sub(r"\W", "_", name) or "v"
-    if base[0].isdigit() or base in {"out", "math", "np", "jit"}:
+    if base[0].isdigit() or base in RESERVED or keyword.iskeyword(base):
         base = "v_" + base
     candidate, k = base, 1
     while candidate in taken:

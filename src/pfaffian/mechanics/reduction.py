@@ -250,7 +250,14 @@ class ReducedSystem:
         self._quasi_velocities = None if quasi_velocities is None else tuple(quasi_velocities)
         self._given_null_basis = null_basis
         self._given_full_null_basis = full_null_basis
-        self._output = None if output is None else sp.Matrix(list(output))
+        if isinstance(output, str):
+            raise ValidationError(
+                "output", "is a string", "a sequence of expressions, one per output"
+            )
+        try:
+            self._output = None if output is None else sp.Matrix([sp.sympify(h) for h in output])
+        except (TypeError, sp.SympifyError) as error:
+            raise ValidationError("output", f"cannot be read as expressions ({error})") from None
         self._detect = detect
         if inclusion is not None and eliminate is not None:
             raise ValidationError("eliminate", "give either inclusion or eliminate, not both")
@@ -662,11 +669,30 @@ class ReducedSystem:
         """y = h(q), the output (eq. 18), with ι_Q substituted."""
         if self._output is None:
             raise ValidationError("output", "no output function was given to reduce_system")
+        known = set(self.system.coordinates) | set(self.coordinates) | set(self.system.parameters)
+        unknown = self._output.free_symbols - known
+        if unknown:
+            names = ", ".join(sorted(str(s) for s in unknown))
+            raise ValidationError(
+                "output", f"uses symbols without a value: {names}", "coordinates and parameters"
+            )
         return self._on_Q(self._output)
 
     @cached_property
     def F(self) -> sp.Matrix:
-        """Decoupling matrix F(q) = (∂h/∂q) N (eq. 23)."""
+        """Decoupling matrix F(q) = (∂h/∂q) N (eq. 23).
+
+        Raises
+        ------
+        ValidationError
+            If the output does not have b = n − m components (Assumption 4).
+        """
+        if self.output.rows != self.n - self.m:
+            raise ValidationError(
+                "output",
+                f"has {self.output.rows} components",
+                f"b = n − m = {self.n - self.m} (Assumption 4: F must be square)",
+            )
         return self.output.jacobian(sp.Matrix(self.coordinates)) * self.N
 
     @cached_property
@@ -758,4 +784,11 @@ def reduce_system(system: ConstrainedSystem, **options: object) -> ReducedSystem
     ReducedSystem
         The lazily evaluated reduction.
     """
+    allowed = (
+        "holonomic", "inclusion", "eliminate", "quasi_velocities", "null_basis",
+        "full_null_basis", "output", "detect",
+    )  # fmt: skip
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise ValidationError(unknown[0], "is not an option of reduce_system", ", ".join(allowed))
     return ReducedSystem(system, **options)  # type: ignore[arg-type]

@@ -207,10 +207,17 @@ class ConstrainedSystem:
             raise ValidationError(
                 "velocities", f"has {len(self.velocities)} symbols", f"{n}, one per coordinate"
             )
-        self.parameters = {sp.sympify(k): float(v) for k, v in (parameters or {}).items()}
-        for key, value in self.parameters.items():
-            if not np.isfinite(value):
+        self.parameters = {}
+        for key, value in dict(parameters or {}).items():
+            try:
+                number = float(value)
+            except (TypeError, ValueError):
+                raise ValidationError(
+                    f"parameters.{key}", f"is {value!r}", "a real number"
+                ) from None
+            if not np.isfinite(number):
                 raise ValidationError(f"parameters.{key}", f"is {value}", "a finite number")
+            self.parameters[sp.sympify(key)] = number
 
         if (kinetic_energy is None) == (mass_matrix is None):
             raise ValidationError(
@@ -241,6 +248,10 @@ class ConstrainedSystem:
             if disturbance_directions is None
             else as_matrix(disturbance_directions, "disturbance_directions", (n, None))
         )
+        if isinstance(input_names, str) or (
+            input_names is not None and not all(isinstance(x, str) for x in input_names)
+        ):
+            raise ValidationError("input_names", f"is {input_names!r}", "a sequence of strings")
         self.input_names = (
             tuple(f"tau_{k + 1}" for k in range(self.inputs.cols))
             if input_names is None
@@ -252,7 +263,9 @@ class ConstrainedSystem:
                 f"has {len(self.input_names)} names",
                 f"{self.inputs.cols}, one per input",
             )
-        self.coordinate_ranges = dict(coordinate_ranges or {})
+        self.coordinate_ranges = self._check_ranges(coordinate_ranges)
+        if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= 1000:
+            raise ValidationError("samples", f"is {samples!r}", "an integer, 1 ≤ samples ≤ 1000")
         self._samples = samples
         self._check_free_symbols()
         self._validate_numerically()
@@ -336,6 +349,23 @@ class ConstrainedSystem:
         if len(set(symbols)) != len(symbols):
             raise ValidationError(field, "contains a symbol twice", "distinct symbols")
         return symbols
+
+    def _check_ranges(
+        self, ranges: Mapping[sp.Symbol, tuple[float, float]] | None
+    ) -> dict[sp.Symbol, tuple[float, float]]:
+        checked: dict[sp.Symbol, tuple[float, float]] = {}
+        for key, interval in dict(ranges or {}).items():
+            field = f"coordinate_ranges.{key}"
+            if key not in self.coordinates:
+                raise ValidationError(field, "is not a coordinate", "a key of `coordinates`")
+            try:
+                low, high = (float(v) for v in interval)
+            except (TypeError, ValueError):
+                raise ValidationError(field, f"is {interval!r}", "(low, high) numbers") from None
+            if not (np.isfinite(low) and np.isfinite(high) and low < high):
+                raise ValidationError(field, f"is ({low}, {high})", "finite low < high")
+            checked[key] = (low, high)
+        return checked
 
     def _check_quadratic(self, T: sp.Expr) -> None:
         if not T.free_symbols & set(self.velocities):

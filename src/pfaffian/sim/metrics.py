@@ -68,7 +68,7 @@ class MetricSpec:
     Parameters
     ----------
     position : tuple of str
-        Full coordinates forming the position of the frame origin.
+        Full coordinates forming the position of the frame origin (e.g. ``("x_b", "y_b")``).
     angles : tuple of str
         Full coordinates whose max |error| is reported.
     torque_groups : dict of str to tuple of str
@@ -92,7 +92,7 @@ class MetricSpec:
         Assumption 11 bound, m/s².
     """
 
-    position: tuple[str, ...] = ("x_b", "y_b")
+    position: tuple[str, ...]
     angles: tuple[str, ...] = ()
     torque_groups: dict[str, tuple[str, ...]] = field(default_factory=dict)
     steady_state_start_s: float = 15.0
@@ -103,6 +103,39 @@ class MetricSpec:
     kappa: float | None = None
     eps1: float = 0.31
     eps2: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not self.position:
+            raise ValidationError("metrics.position", "is empty", "one or more full coordinates")
+        numbers = {
+            "steady_state_start_s": (self.steady_state_start_s, 0.0),
+            "convergence_tolerance_m": (self.convergence_tolerance_m, 0.0),
+            "chattering_corner_hz": (self.chattering_corner_hz, 0.0),
+            "speed_window_start_s": (self.speed_window_start_s, 0.0),
+            "eps1": (self.eps1, 0.0),
+            "eps2": (self.eps2, 0.0),
+        }
+        for name, (value, low) in numbers.items():
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not math.isfinite(value)
+            ):
+                raise ValidationError(f"metrics.{name}", f"is {value!r}", "a finite number")
+            strict = name in ("convergence_tolerance_m", "chattering_corner_hz", "eps1", "eps2")
+            if value < low or (strict and value == low):
+                raise ValidationError(
+                    f"metrics.{name}", f"is {value}", f"{'>' if strict else '≥'} {low}"
+                )
+        if self.kappa is not None and not (math.isfinite(self.kappa) and self.kappa > 0):
+            raise ValidationError("metrics.kappa", f"is {self.kappa}", "> 0 or None")
+        for start, end in self.chattering_exclusions:
+            if not (math.isfinite(start) and math.isfinite(end) and start <= end):
+                raise ValidationError(
+                    "metrics.chattering_exclusions",
+                    f"has the window ({start}, {end})",
+                    "start ≤ end",
+                )
 
 
 @dataclass(frozen=True)

@@ -88,10 +88,20 @@ class FigureEightCommand:
     ramp_s: float = 2.0
 
     def __post_init__(self) -> None:
-        positive = ("wheel_radius_m", "acceleration_time_s", "ramp_s")
-        for name in positive:
+        for name in (
+            "wheel_radius_m", "acceleration_mps2", "acceleration_time_s", "first_steer_time_s",
+            "first_steer_rad", "second_steer_time_s", "second_steer_rad", "ramp_s",
+        ):  # fmt: skip
             value = getattr(self, name)
-            if not math.isfinite(value) or value <= 0:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not math.isfinite(value)
+            ):
+                raise ValidationError(f"reference.{name}", f"is {value!r}", "a finite number")
+        for name in ("wheel_radius_m", "acceleration_time_s", "ramp_s"):
+            value = getattr(self, name)
+            if value <= 0:
                 raise ValidationError(f"reference.{name}", f"is {value}", "> 0")
         for name in ("first_steer_rad", "second_steer_rad"):
             value = getattr(self, name)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pfaffian.control.monitors import lambda_matrix, sigma_e
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import PfaffianError, ValidationError
 from pfaffian.mechanics.numeric import NumericModel
@@ -69,15 +70,22 @@ class Settings:
     log_every: int = 1
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.dt_s) and 0 < self.dt_s <= 0.1):
-            raise ValidationError("simulation.dt_s", f"is {self.dt_s}", "0 < dt_s ≤ 0.1 s")
-        if int(self.steps) != self.steps or self.steps < 2:
+        dt = self.dt_s
+        if isinstance(dt, bool) or not isinstance(dt, int | float) or not math.isfinite(dt):
+            raise ValidationError("simulation.dt_s", f"is {dt!r}", "a number, 0 < dt_s ≤ 0.01 s")
+        if not 0 < dt <= 0.01:
+            raise ValidationError("simulation.dt_s", f"is {dt}", "0 < dt_s ≤ 0.01 s")
+        for name in ("steps", "log_every"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | np.integer):
+                raise ValidationError(f"simulation.{name}", f"is {value!r}", "an integer")
+        if self.steps < 2:
             raise ValidationError("simulation.steps", f"is {self.steps}", "an integer ≥ 2")
         if self.integrator not in INTEGRATORS:
             raise ValidationError(
                 "simulation.integrator", f"is {self.integrator!r}", " or ".join(INTEGRATORS)
             )
-        if int(self.log_every) != self.log_every or not 1 <= self.log_every <= self.steps:
+        if not 1 <= self.log_every <= self.steps:
             raise ValidationError(
                 "simulation.log_every", f"is {self.log_every}", "1 ≤ log_every ≤ steps"
             )
@@ -260,10 +268,10 @@ def _log_row(
     eta_dot = dz[n : n + b]
     F, M_r = model.F(q), model.M_r(q)
     true_mass, _ = plant.mass_and_bias(t, q, eta)
-    Lambda = np.eye(b) + F @ np.linalg.solve(M_r, (true_mass - M_r) @ np.linalg.inv(F))
+    Lambda = lambda_matrix(F, M_r, true_mass - M_r)
     y_ddot = model.w(q, eta) + F @ eta_dot
     _, _, y_ddot_d = reference.at(index)
-    sigma_e = Lambda @ y_ddot - sample.u + (np.eye(b) - Lambda) @ y_ddot_d  # type: ignore[attr-defined]
+    sigma = sigma_e(Lambda, y_ddot, sample.u, y_ddot_d)  # type: ignore[attr-defined]
     q_d = reference.q[index]
     return {
         "q": q,
@@ -282,5 +290,5 @@ def _log_row(
         "tau": sample.tau,  # type: ignore[attr-defined]
         "beta": np.float64(sample.beta),  # type: ignore[attr-defined]
         "uncertainty_ratio": np.float64(np.linalg.norm(Lambda - np.eye(b))),
-        "sigma_e_norm": np.float64(np.linalg.norm(sigma_e)),
+        "sigma_e_norm": np.float64(np.linalg.norm(sigma)),
     }
