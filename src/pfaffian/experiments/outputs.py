@@ -1,8 +1,10 @@
 """Result folders written atomically: a run fills a temporary folder, then renames it.
 
-A crash (or Ctrl-C) therefore never leaves a half-written folder under the requested name:
-either the complete new folder is there, or the previous one is untouched. Folders that are
-complete contain ``COMPLETE`` (written last), which readers can check.
+A crash (or Ctrl-C) therefore never leaves a half-written folder under the requested name.
+Replacing an existing folder takes two renames (old folder aside, new folder in); a crash in
+the microseconds between them leaves the old folder under a hidden ``.NAME.*.old`` name next
+to the target instead of under its own. Folders that are complete contain ``COMPLETE``
+(written last), which readers can check.
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ def atomic_directory(target: str | os.PathLike[str]) -> Iterator[Path]:
     Parameters
     ----------
     target : path-like
-        The final folder. An existing folder is replaced only after the new one is complete.
+        The final folder. An existing folder is replaced only after the new one is complete
+        (see the module docstring for the two-rename window).
 
     Yields
     ------
