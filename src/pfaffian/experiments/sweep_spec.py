@@ -1,0 +1,800 @@
+"""Sweep specifications (TOML): a scenario, grids, distributions, samples and a seed.
+
+A sweep runs one scenario many times. Its specification names the scenario file (relative to
+the specification), changes some of its values for every case (``[overrides]``, sections as in
+a scenario, and ``duration_s`` for shortened runs), and then varies:
+
+* **grids** (``[grid]``) – every combination is run: the controller kind (``"opid"``,
+  ``"ors"``), the controller settings κ, ε₁, ε₂, β₀, t_f, K_v, K_e (keys ``kappa``, ``eps1``,
+  ``eps2``, ``beta0``, ``tf_s``, ``Kv``, ``Ke``), and ``uncertainty_scale``, a factor on every
+  uncertainty magnitude (:data:`SCALED`);
+* **distributions** (``[distributions]``) – each uncertain parameter of the rover
+  (:data:`DISTRIBUTABLE`: payload mass, its path amplitudes and frequencies, inertia law,
+  unbalanced mass and radius, friction) drawn from ``uniform``, ``normal`` or
+  ``truncated_normal``, ``samples`` times.
+
+Example::
+
+    scenario = "paper.toml"
+    samples = 4
+    seed = 2024
+    duration_s = 40.0
+
+    [overrides.metrics]
+    steady_state_start_s = 15.0
+
+    [grid]
+    controller = ["opid", "ors"]
+    kappa = [0.1, 0.3, 0.55, 1.0]
+
+    [distributions]
+    m_l = { kind = "truncated_normal", mean = 250.0, std = 25.0, low = 200.0, high = 300.0 }
+    friction = { kind = "uniform", low = 120.0, high = 160.0 }
+
+Cases are the grid points (the Cartesian product, in the order of :data:`GRID_AXES`) times the
+samples. OPID has no switching law, so κ and β₀ do not apply to it: its points ignore those
+axes and are run once per remaining setting. Random draws are **common across grid points**:
+sample *k* uses the generator ``numpy.random.default_rng([seed, k, crc32(name)])`` for each
+parameter, so every controller setting sees the same uncertainty realisations (a paired
+comparison) and the draws do not depend on the number of workers, the order in which cases
+finish, or which other parameters are drawn. The uncertainty scale multiplies the magnitudes
+after the draw. In the ``"paper"`` variant the printed rates of Table I (``*_rate_printed``)
+are amplitude × frequency products; they are rescaled with their amplitude and frequency so
+that ΔĈ stays consistent with the drawn laws.
+
+Every error is a :class:`~pfaffian.errors.ValidationError` naming the field
+(``distributions.m_l.high``, ``grid.kappa``) and the allowed range; unknown keys are errors.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import tomllib
+import zlib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pfaffian.errors import ValidationError
+from pfaffian.experiments.case import CONTROLLERS
+from pfaffian.experiments.scenario import Scenario, load_scenario
+
+#: Controller settings that a grid may vary (keys of the scenario's ``[controller]``).
+CONTROLLER_AXES = ("kappa", "eps1", "eps2", "beta0", "tf_s", "Kv", "Ke")
+#: Every grid axis, in the order of the Cartesian product (the first varies slowest).
+GRID_AXES = ("controller", *CONTROLLER_AXES, "uncertainty_scale")
+#: Settings without effect on OPID (no switching law): OPID points ignore these axes.
+SWITCHING_ONLY = ("kappa", "beta0")
+#: Largest uncertainty scale.
+MAX_SCALE = 100.0
+#: Largest number of cases of one sweep.
+MAX_CASES = 1_000_000
+
+#: Parameters that may be drawn, with their physical range (low, high) and unit.
+DISTRIBUTABLE: dict[str, tuple[float, float, str]] = {
+    "m_l": (0.0, math.inf, "kg"),
+    "x_l_amplitude": (0.0, math.inf, "m"),
+    "x_l_frequency": (0.0, math.inf, "rad/s"),
+    "y_l_amplitude": (0.0, math.inf, "m"),
+    "y_l_frequency": (0.0, math.inf, "rad/s"),
+    "I_zl_mean": (0.0, math.inf, "kg·m²"),
+    "I_zl_amplitude": (0.0, math.inf, "kg·m²"),
+    "I_zl_frequency": (0.0, math.inf, "rad/s"),
+    "m_u_mean": (0.0, math.inf, "kg"),
+    "m_u_amplitude": (0.0, math.inf, "kg"),
+    "m_u_frequency": (0.0, math.inf, "rad/s"),
+    "R_u": (0.0, math.inf, "m"),
+    "friction": (0.0, math.inf, "N"),
+}
+#: Magnitudes multiplied by the uncertainty scale (frequencies, R_u and g_u are not).
+SCALED = (
+    "m_l",
+    "x_l_amplitude",
+    "y_l_amplitude",
+    "I_zl_mean",
+    "I_zl_amplitude",
+    "m_u_mean",
+    "m_u_amplitude",
+    "friction",
+)
+#: Printed rates of the paper variant and the (amplitude, frequency) whose product they are.
+PRINTED_RATES = {
+    "x_l_rate_printed": ("x_l_amplitude", "x_l_frequency"),
+    "y_l_rate_printed": ("y_l_amplitude", "y_l_frequency"),
+    "I_zl_rate_printed": ("I_zl_amplitude", "I_zl_frequency"),
+    "m_u_rate_printed": ("m_u_amplitude", "m_u_frequency"),
+}
+#: Distribution kinds and their keys.
+DISTRIBUTION_KEYS = {
+    "uniform": ("low", "high"),
+    "normal": ("mean", "std"),
+    "truncated_normal": ("mean", "std", "low", "high"),
+}
+#: Metrics that the report may use as the steady-state error, and as the chattering measure.
+ERROR_METRICS = (
+    "max_position_error_m",
+    "rms_position_error_m",
+    "max_output_error_m",
+    "rms_output_error_m",
+)
+CHATTERING_METRICS = ("chattering_Nm", "chattering_peak_Nm")
+TOP_LEVEL = (
+    "name",
+    "description",
+    "scenario",
+    "samples",
+    "seed",
+    "duration_s",
+    "batch_size",
+    "overrides",
+    "grid",
+    "distributions",
+    "report",
+)
+
+
+def _number(where: str, value: Any, allowed: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ValidationError(where, f"is {value!r}, not a finite number", allowed)
+    return float(value)
+
+
+def _integer(where: str, value: Any, low: int, high: int) -> int:
+    allowed = f"integer {low} … {high}"
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValidationError(where, f"is {value!r}, not an integer", allowed)
+    if not low <= value <= high:
+        raise ValidationError(where, f"is {value}", allowed)
+    return int(value)
+
+
+def _table(where: str, value: Any) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise ValidationError(where, f"is {value!r}, not a table", f"a table [{where}]")
+    return value
+
+
+def _unknown(where: str, given: Mapping[str, Any], known: tuple[str, ...] | list[str]) -> None:
+    extra = sorted(set(given) - set(known))
+    if extra:
+        prefix = f"{where}." if where else ""
+        raise ValidationError(f"{prefix}{extra[0]}", "is not a known key", ", ".join(known))
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """A distribution of one uncertain parameter.
+
+    Parameters
+    ----------
+    name : str
+        The parameter (a key of :data:`DISTRIBUTABLE`).
+    kind : str
+        ``"uniform"`` (``low``, ``high``), ``"normal"`` (``mean``, ``std``) or
+        ``"truncated_normal"`` (``mean``, ``std``, ``low``, ``high``: a normal conditioned on
+        ``low ≤ x ≤ high``).
+    parameters : dict of str to float
+        The keys of the kind, in the parameter's unit.
+    """
+
+    name: str
+    kind: str
+    parameters: dict[str, float]
+
+    def sample(self, rng: np.random.Generator) -> float:
+        """One draw.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The generator (one per case and parameter, see the module docstring).
+
+        Returns
+        -------
+        float
+            The value.
+        """
+        p = self.parameters
+        if self.kind == "uniform":
+            return float(rng.uniform(p["low"], p["high"]))
+        if self.kind == "normal":
+            return float(rng.normal(p["mean"], p["std"]))
+        from scipy.stats import truncnorm
+
+        a = (p["low"] - p["mean"]) / p["std"]
+        b = (p["high"] - p["mean"]) / p["std"]
+        value = truncnorm.rvs(a, b, loc=p["mean"], scale=p["std"], random_state=rng)
+        return float(min(max(value, p["low"]), p["high"]))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-compatible form (as in the TOML file).
+
+        Returns
+        -------
+        dict
+            ``kind`` and the parameters.
+        """
+        return {"kind": self.kind, **self.parameters}
+
+
+def parse_distribution(name: str, raw: Any) -> Distribution:
+    """Validate one ``[distributions]`` entry.
+
+    Parameters
+    ----------
+    name : str
+        The parameter.
+    raw : Any
+        The TOML table (``kind`` and its keys).
+
+    Returns
+    -------
+    Distribution
+        The validated distribution.
+
+    Raises
+    ------
+    ValidationError
+        For an unknown parameter or kind, a missing or unknown key, or bounds outside the
+        parameter's physical range.
+    """
+    where = f"distributions.{name}"
+    if name not in DISTRIBUTABLE:
+        raise ValidationError(
+            where, "is not a parameter that can be drawn", ", ".join(DISTRIBUTABLE)
+        )
+    table = _table(where, raw)
+    kind = table.get("kind")
+    if kind not in DISTRIBUTION_KEYS:
+        raise ValidationError(f"{where}.kind", f"is {kind!r}", " | ".join(DISTRIBUTION_KEYS))
+    keys = DISTRIBUTION_KEYS[kind]
+    _unknown(where, table, ("kind", *keys))
+    missing = [key for key in keys if key not in table]
+    if missing:
+        raise ValidationError(
+            f"{where}.{missing[0]}", f"is missing (kind {kind!r})", ", ".join(keys)
+        )
+    low_phys, high_phys, unit = DISTRIBUTABLE[name]
+    physical = f"{low_phys:g} ≤ value ≤ {high_phys:g} {unit}".replace("≤ inf ", "")
+    values = {key: _number(f"{where}.{key}", table[key], f"a number, {unit}") for key in keys}
+    if "std" in values and values["std"] <= 0:
+        raise ValidationError(f"{where}.std", f"is {values['std']}", f"> 0 {unit}")
+    if "low" in values:
+        if values["low"] < low_phys:
+            raise ValidationError(f"{where}.low", f"is {values['low']}", physical)
+        if values["high"] > high_phys:
+            raise ValidationError(f"{where}.high", f"is {values['high']}", physical)
+        if values["high"] <= values["low"]:
+            raise ValidationError(
+                f"{where}.high", f"is {values['high']}, not above low = {values['low']}", "> low"
+            )
+    return Distribution(name, kind, values)
+
+
+@dataclass(frozen=True)
+class ReportOptions:
+    """How the report reads the table.
+
+    Parameters
+    ----------
+    tracking_tolerance_m : float
+        A case "tracked" if it succeeded and its steady-state error is at most this, m.
+    error_metric : str
+        The steady-state error column (one of :data:`ERROR_METRICS`).
+    chattering_metric : str
+        The chattering column (one of :data:`CHATTERING_METRICS`).
+    """
+
+    tracking_tolerance_m: float = 0.05
+    error_metric: str = "max_position_error_m"
+    chattering_metric: str = "chattering_Nm"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-compatible form.
+
+        Returns
+        -------
+        dict
+            The options.
+        """
+        return {
+            "tracking_tolerance_m": self.tracking_tolerance_m,
+            "error_metric": self.error_metric,
+            "chattering_metric": self.chattering_metric,
+        }
+
+
+def parse_report_options(raw: Any) -> ReportOptions:
+    """Validate the ``[report]`` table.
+
+    Parameters
+    ----------
+    raw : Any
+        The table (may be empty).
+
+    Returns
+    -------
+    ReportOptions
+        The options.
+
+    Raises
+    ------
+    ValidationError
+        For an unknown key or a bad value.
+    """
+    table = _table("report", raw)
+    _unknown("report", table, ("tracking_tolerance_m", "error_metric", "chattering_metric"))
+    defaults = ReportOptions()
+    tolerance = defaults.tracking_tolerance_m
+    if "tracking_tolerance_m" in table:
+        tolerance = _number("report.tracking_tolerance_m", table["tracking_tolerance_m"], "> 0 m")
+        if tolerance <= 0:
+            raise ValidationError("report.tracking_tolerance_m", f"is {tolerance}", "> 0 m")
+    error = table.get("error_metric", defaults.error_metric)
+    if error not in ERROR_METRICS:
+        raise ValidationError("report.error_metric", f"is {error!r}", " | ".join(ERROR_METRICS))
+    chatter = table.get("chattering_metric", defaults.chattering_metric)
+    if chatter not in CHATTERING_METRICS:
+        raise ValidationError(
+            "report.chattering_metric", f"is {chatter!r}", " | ".join(CHATTERING_METRICS)
+        )
+    return ReportOptions(tolerance, error, chatter)
+
+
+def _grid_values(base: Scenario, axis: str, raw: Any) -> tuple[Any, ...]:
+    where = f"grid.{axis}"
+    if not isinstance(raw, list) or not raw:
+        raise ValidationError(where, f"is {raw!r}", "a non-empty list of values")
+    values: list[Any] = []
+    for position, value in enumerate(raw):
+        item = f"{where}[{position}]"
+        if axis == "controller":
+            if value not in CONTROLLERS:
+                raise ValidationError(item, f"is {value!r}", " | ".join(CONTROLLERS))
+        elif axis == "uncertainty_scale":
+            value = _number(item, value, f"0 ≤ scale ≤ {MAX_SCALE:g}")
+            if not 0 <= value <= MAX_SCALE:
+                raise ValidationError(item, f"is {value}", f"0 ≤ scale ≤ {MAX_SCALE:g}")
+        else:
+            if (
+                axis in ("Kv", "Ke")
+                and isinstance(value, int | float)
+                and not isinstance(value, bool)
+            ):
+                value = [value, value]
+            try:
+                value = base.with_changes({"controller": {axis: value}}).values["controller"][axis]
+            except ValidationError as error:
+                raise ValidationError(item, error.message, error.allowed) from None
+            if axis in ("Kv", "Ke"):
+                value = tuple(value)
+        if value in values:
+            raise ValidationError(item, f"repeats {value!r}", "distinct values")
+        values.append(value)
+    return tuple(values)
+
+
+def _fingerprint(obj: Any) -> str:
+    text = json.dumps(obj, sort_keys=True, allow_nan=False, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """One case of a sweep: a grid point and a sample.
+
+    Parameters
+    ----------
+    index : int
+        Position in the sweep (rows of the table are sorted by it).
+    point : int
+        Grid point (the same for every sample of one controller setting).
+    sample : int
+        Sample number (the same draws for every grid point).
+    controller : str
+        ``"opid"`` or ``"ors"``.
+    settings : dict
+        Controller settings of the point (``kappa``, ``eps1``, ``eps2``, ``beta0``, ``tf_s``,
+        ``Kv``, ``Ke``; κ and β₀ are ``None`` for OPID) and ``uncertainty_scale``.
+    uncertainty : dict of str to float
+        Every runtime uncertainty parameter of the case (drawn, scaled, rates made consistent).
+    drawn : tuple of str
+        The parameters that were drawn (checked against their physical range when run).
+    key : str
+        Content hash of everything that determines the result (the resolved base scenario,
+        the controller and the changes): a stored row with this key is this case's result.
+    """
+
+    index: int
+    point: int
+    sample: int
+    controller: str
+    settings: dict[str, Any]
+    uncertainty: dict[str, float]
+    drawn: tuple[str, ...]
+    key: str
+
+    @property
+    def changes(self) -> dict[str, dict[str, Any]]:
+        """The changes to the base scenario (:meth:`Scenario.with_changes` form)."""
+        return case_changes(self.settings, self.uncertainty)
+
+
+def case_changes(settings: Mapping[str, Any], uncertainty: Mapping[str, float]) -> dict[str, Any]:
+    """The scenario changes of a case: its controller settings and uncertainty parameters.
+
+    Parameters
+    ----------
+    settings : Mapping
+        Grid-point settings (``None`` values – κ and β₀ of OPID – and the uncertainty scale
+        are left out).
+    uncertainty : Mapping
+        Runtime uncertainty parameters.
+
+    Returns
+    -------
+    dict
+        ``{"controller": {...}, "uncertainty": {...}}``.
+    """
+    controller = {
+        axis: list(value) if isinstance(value, tuple) else value
+        for axis, value in settings.items()
+        if axis in CONTROLLER_AXES and value is not None
+    }
+    return {"controller": controller, "uncertainty": dict(uncertainty)}
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep specification.
+
+    Parameters
+    ----------
+    name : str
+        Short name.
+    description : str
+        What it is.
+    scenario_path : pathlib.Path
+        The scenario file.
+    base : Scenario
+        The scenario with the overrides and the duration applied.
+    grid : dict of str to tuple
+        Axis → values (every axis of :data:`GRID_AXES`; unset axes hold the base value).
+    distributions : dict of str to Distribution
+        Parameter → distribution.
+    samples : int
+        Draws per grid point.
+    seed : int
+        Sweep seed.
+    duration_s : float or None
+        Duration override, s.
+    batch_size : int or None
+        Cases per Dask task (``None``: chosen from the case length and the workers).
+    report : ReportOptions
+        How the report reads the table.
+    overrides : dict
+        The ``[overrides]`` as given (section → key → value).
+    given_axes : tuple of str
+        The axes set in ``[grid]``.
+    """
+
+    name: str
+    description: str
+    scenario_path: Path
+    base: Scenario
+    grid: dict[str, tuple[Any, ...]]
+    distributions: dict[str, Distribution]
+    samples: int
+    seed: int
+    duration_s: float | None
+    batch_size: int | None
+    report: ReportOptions = field(default_factory=ReportOptions)
+    overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
+    given_axes: tuple[str, ...] = ()
+
+    @cached_property
+    def base_fingerprint(self) -> str:
+        """Hash of the resolved base scenario's values."""
+        return _fingerprint(self.base.values)
+
+    @property
+    def varying_axes(self) -> tuple[str, ...]:
+        """Grid axes with more than one value, in :data:`GRID_AXES` order."""
+        return tuple(axis for axis in GRID_AXES if len(self.grid[axis]) > 1)
+
+    @cached_property
+    def points(self) -> list[dict[str, Any]]:
+        """The grid points: controller kind and settings (duplicates of OPID removed)."""
+        points: list[dict[str, Any]] = []
+        seen: set[tuple[Any, ...]] = set()
+        for combination in itertools.product(*(self.grid[axis] for axis in GRID_AXES)):
+            point = dict(zip(GRID_AXES, combination, strict=True))
+            if point["controller"] == "opid":
+                for axis in SWITCHING_ONLY:
+                    point[axis] = None
+            identity = tuple(point.values())
+            if identity not in seen:
+                seen.add(identity)
+                points.append(point)
+        return points
+
+    def draws(self, sample: int) -> dict[str, float]:
+        """The drawn parameters of one sample (before scaling).
+
+        Parameters
+        ----------
+        sample : int
+            Sample number.
+
+        Returns
+        -------
+        dict of str to float
+            Parameter → value.
+        """
+        return {
+            name: dist.sample(np.random.default_rng([self.seed, sample, zlib.crc32(name.encode())]))
+            for name, dist in self.distributions.items()
+        }
+
+    def uncertainty(self, draws: Mapping[str, float], scale: float) -> dict[str, float]:
+        """Every runtime uncertainty parameter for some draws and an uncertainty scale.
+
+        Parameters
+        ----------
+        draws : Mapping
+            Drawn parameter values (:meth:`draws`).
+        scale : float
+            Uncertainty scale (multiplies :data:`SCALED`).
+
+        Returns
+        -------
+        dict of str to float
+            Parameter → value; printed rates rescaled with their amplitude and frequency.
+        """
+        base = self.base.section("uncertainty")
+        base.pop("variant")
+        values = {**base, **draws}
+        for name in SCALED:
+            values[name] = values[name] * scale
+        for rate, (amplitude, frequency) in PRINTED_RATES.items():
+            nominal = base[amplitude] * base[frequency]
+            product = values[amplitude] * values[frequency]
+            values[rate] = base[rate] * product / nominal if nominal else product
+        return values
+
+    @cached_property
+    def cases(self) -> list[CaseSpec]:
+        """Every case, in index order (points, then samples)."""
+        draws = [self.draws(sample) for sample in range(self.samples)]
+        drawn = tuple(self.distributions)
+        cases: list[CaseSpec] = []
+        for point_index, point in enumerate(self.points):
+            settings = {axis: point[axis] for axis in GRID_AXES if axis != "controller"}
+            for sample in range(self.samples):
+                uncertainty = self.uncertainty(draws[sample], point["uncertainty_scale"])
+                key = _fingerprint(
+                    {
+                        "base": self.base_fingerprint,
+                        "controller": point["controller"],
+                        "changes": case_changes(settings, uncertainty),
+                    }
+                )
+                cases.append(
+                    CaseSpec(
+                        len(cases),
+                        point_index,
+                        sample,
+                        point["controller"],
+                        settings,
+                        uncertainty,
+                        drawn,
+                        key,
+                    )
+                )
+        return cases
+
+    @cached_property
+    def fingerprint(self) -> str:
+        """Hash of the case keys: two specifications with the same cases have the same one."""
+        return _fingerprint([case.key for case in self.cases])
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-compatible description (written to ``sweep.json``).
+
+        Returns
+        -------
+        dict
+            Name, scenario, grids, distributions, samples, seed, report options, the base
+            scenario's values and the fingerprint.
+        """
+        return {
+            "name": self.name,
+            "description": self.description,
+            "scenario": str(self.scenario_path),
+            "samples": self.samples,
+            "seed": self.seed,
+            "duration_s": self.duration_s,
+            "overrides": self.overrides,
+            "grid": {
+                axis: [list(v) if isinstance(v, tuple) else v for v in vals]
+                for axis, vals in self.grid.items()
+            },
+            "given_axes": list(self.given_axes),
+            "varying_axes": list(self.varying_axes),
+            "distributions": {name: d.to_dict() for name, d in self.distributions.items()},
+            "report": self.report.to_dict(),
+            "variant": self.base.values["uncertainty"]["variant"],
+            "base_scenario": self.base.values,
+            "cases": len(self.cases),
+            "points": len(self.points),
+            "fingerprint": self.fingerprint,
+        }
+
+
+def parse_sweep_spec(
+    raw: Mapping[str, Any], base_dir: str | Path = ".", source: str = "sweep"
+) -> SweepSpec:
+    """Validate a sweep specification mapping (as read from TOML).
+
+    Parameters
+    ----------
+    raw : Mapping
+        Top-level keys and tables (see the module docstring).
+    base_dir : str or pathlib.Path, optional
+        Folder that a relative ``scenario`` path is relative to.
+    source : str, optional
+        Where it came from (for the default name).
+
+    Returns
+    -------
+    SweepSpec
+        The validated specification.
+
+    Raises
+    ------
+    ValidationError
+        On an unknown key, a wrong type, or a value out of range; the field is named.
+    """
+    _unknown("", raw, TOP_LEVEL)
+    for key in ("name", "description"):
+        if key in raw and not isinstance(raw[key], str):
+            raise ValidationError(key, f"is {raw[key]!r}", "a string")
+    if "scenario" not in raw:
+        raise ValidationError("scenario", "is missing", "path of a scenario TOML file")
+    if not isinstance(raw["scenario"], str):
+        raise ValidationError("scenario", f"is {raw['scenario']!r}", "a path (string)")
+    scenario_path = Path(base_dir) / raw["scenario"]
+    base = load_scenario(scenario_path)
+
+    overrides = {
+        section: dict(_table(f"overrides.{section}", values))
+        for section, values in _table("overrides", raw.get("overrides", {})).items()
+    }
+    try:
+        base = base.with_changes(overrides)
+    except ValidationError as error:
+        raise ValidationError(f"overrides.{error.field}", error.message, error.allowed) from None
+    duration = None
+    if "duration_s" in raw:
+        duration = _number("duration_s", raw["duration_s"], "0 < duration_s ≤ 3600 s")
+        try:
+            base = base.with_changes({"simulation": {"duration_s": duration}})
+        except ValidationError as error:
+            raise ValidationError("duration_s", error.message, error.allowed) from None
+    end = base.values["simulation"]["duration_s"]
+    start = base.values["metrics"]["steady_state_start_s"]
+    if start >= end:
+        raise ValidationError(
+            "duration_s",
+            f"{end:g} s ends before metrics.steady_state_start_s = {start:g} s: no steady state",
+            f"> {start:g} s, or set [overrides.metrics] steady_state_start_s",
+        )
+
+    grid_raw = _table("grid", raw.get("grid", {}))
+    _unknown("grid", grid_raw, GRID_AXES)
+    controller = base.values["controller"]
+    grid: dict[str, tuple[Any, ...]] = {}
+    for axis in GRID_AXES:
+        if axis in grid_raw:
+            grid[axis] = _grid_values(base, axis, grid_raw[axis])
+        elif axis == "controller":
+            grid[axis] = CONTROLLERS
+        elif axis == "uncertainty_scale":
+            grid[axis] = (1.0,)
+        else:
+            value = controller[axis]
+            grid[axis] = (tuple(value) if isinstance(value, list) else value,)
+
+    dist_raw = _table("distributions", raw.get("distributions", {}))
+    distributions = {name: parse_distribution(name, value) for name, value in dist_raw.items()}
+    samples = _integer("samples", raw.get("samples", 1), 1, MAX_CASES)
+    if samples > 1 and not distributions:
+        raise ValidationError(
+            "samples",
+            f"is {samples} without [distributions]: every sample would be identical",
+            "1, or add [distributions]",
+        )
+    seed = _integer("seed", raw.get("seed", 0), 0, 2**63 - 1)
+    batch_size = None
+    if "batch_size" in raw:
+        batch_size = _integer("batch_size", raw["batch_size"], 1, 100_000)
+    report = parse_report_options(raw.get("report", {}))
+    spec = SweepSpec(
+        name=str(raw.get("name", Path(source).stem)),
+        description=str(raw.get("description", "")),
+        scenario_path=scenario_path,
+        base=base,
+        grid=grid,
+        distributions=distributions,
+        samples=samples,
+        seed=seed,
+        duration_s=duration,
+        batch_size=batch_size,
+        report=report,
+        overrides=overrides,
+        given_axes=tuple(axis for axis in GRID_AXES if axis in grid_raw),
+    )
+    count = len(spec.points) * samples
+    if count > MAX_CASES:
+        raise ValidationError("samples", f"gives {count} cases", f"≤ {MAX_CASES} cases in all")
+    return spec
+
+
+def load_sweep_spec(path: str | Path) -> SweepSpec:
+    """Read and validate a sweep specification TOML file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file; its ``scenario`` path is relative to the file's folder.
+
+    Returns
+    -------
+    SweepSpec
+        The validated specification.
+
+    Raises
+    ------
+    ValidationError
+        If the file is missing, is not valid TOML, or a value is invalid.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise ValidationError("spec", f"cannot read {path} ({error.strerror})") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ValidationError("spec", f"{path} is not valid TOML: {error}") from None
+    return parse_sweep_spec(raw, path.parent, str(path))
+
+
+def physical_check(name: str, value: float) -> None:
+    """Check a drawn value against the parameter's physical range.
+
+    Parameters
+    ----------
+    name : str
+        The parameter (a key of :data:`DISTRIBUTABLE`).
+    value : float
+        The drawn value.
+
+    Raises
+    ------
+    ValidationError
+        Naming ``distributions.<name>`` if the value is outside the range (a plain normal
+        can draw a negative mass: the case is recorded as invalid).
+    """
+    low, high, unit = DISTRIBUTABLE[name]
+    if not low <= value <= high:
+        raise ValidationError(
+            f"distributions.{name}", f"drew {value:.6g}", f"{low:g} … {high:g} {unit}"
+        )
