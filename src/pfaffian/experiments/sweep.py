@@ -83,7 +83,8 @@ CASE_COST_S = 2e-3
 #: Target duration of one task, s, and the least number of tasks per worker.
 TASK_TARGET_S = 1.0
 TASKS_PER_WORKER = 4
-#: How long to wait for the workers of an existing cluster, s.
+#: How long to wait for the scheduler, and for the workers of an existing cluster, s.
+CONNECT_TIMEOUT_S = 10.0
 WORKER_WAIT_S = 60.0
 _TEXT_LIMIT = 1000
 
@@ -534,7 +535,8 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     ----------
     scheduler : str or None
         Scheduler address (``tcp://host:8786``); ``None`` starts a
-        :class:`~distributed.LocalCluster` of ``workers`` processes with one thread each.
+        :class:`~distributed.LocalCluster` of ``workers`` processes with one thread each
+        (dashboard on a free port).
     workers : int or None
         Local workers (default: the usable cores); with a scheduler, wait until this many
         workers are connected (default: one).
@@ -555,7 +557,7 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
 
     if scheduler:
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
         except (OSError, TimeoutError, ValueError) as error:
             raise ValidationError(
                 "scheduler",
@@ -578,7 +580,7 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         n_workers=workers or _default_workers(),
         threads_per_worker=1,
         processes=True,
-        dashboard_address=None,
+        dashboard_address=":0",
         silence_logs=logging.ERROR,
     )
     try:
