@@ -321,7 +321,8 @@ def test_failed_write_leaves_the_table_intact(tmp_path, monkeypatch):
 
 def test_choose_batch_size():
     assert choose_batch_size(1000, 2, 120_000) == 7  # ~1 s of the paper's run per task
-    assert choose_batch_size(12, 2, 2000) == 2  # at least 4 tasks per worker
+    assert choose_batch_size(12, 2, 2000) == 1  # at least 8 tasks per worker
+    assert choose_batch_size(1000, 2, 2000) == 63
     assert choose_batch_size(1, 8, 120_000) == 1
 
 

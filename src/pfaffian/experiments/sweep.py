@@ -9,11 +9,12 @@ compiled model is loaded once (:func:`~pfaffian.experiments.case.rover_model` is
 process and on disk) and the reference trajectory, which no sweep axis changes, is computed
 once per sweep and reused.
 
-Each finished batch is stored at once as a part file (:mod:`~pfaffian.experiments.sweep_store`),
-so an interrupted sweep resumes where it stopped; a case that diverges or raises is recorded
-with its status and error and does not stop the others. At the end the parts are consolidated
-into ``cases.parquet`` (one row per case, sorted by case index) and the summary is written
-(:mod:`~pfaffian.experiments.sweep_report`). The table does not depend on the number of
+Finished batches are stored as they arrive, as Parquet part files
+(:mod:`~pfaffian.experiments.sweep_store`; at most every :data:`FLUSH_INTERVAL_S`, and at
+once when the run ends or is interrupted), so an interrupted sweep resumes where it stopped;
+a case that diverges or raises is recorded with its status and error and does not stop the
+others. At the end the parts are consolidated into ``cases.parquet`` (one row per case,
+sorted by case index) and the summary is written (:mod:`~pfaffian.experiments.sweep_report`). The table does not depend on the number of
 workers or the order in which batches finish (only the wall-time columns do).
 
 Columns of the table: ``case``, ``point``, ``sample``, ``controller``, ``key``; the settings
@@ -82,7 +83,9 @@ STEP_COST_S = 1.3e-6
 CASE_COST_S = 2e-3
 #: Target duration of one task, s, and the least number of tasks per worker.
 TASK_TARGET_S = 1.0
-TASKS_PER_WORKER = 4
+TASKS_PER_WORKER = 8
+#: Finished batches are stored at most this often (one part file per flush), s.
+FLUSH_INTERVAL_S = 2.0
 #: How long to wait for the scheduler, and for the workers of an existing cluster, s.
 CONNECT_TIMEOUT_S = 10.0
 WORKER_WAIT_S = 60.0
@@ -498,7 +501,7 @@ class SweepSummary:
 
 
 def choose_batch_size(pending: int, workers: int, steps: int) -> int:
-    """Cases per task: about :data:`TASK_TARGET_S` of work, at least 4 tasks per worker.
+    """Cases per task: about :data:`TASK_TARGET_S` of work, at least 8 tasks per worker.
 
     Parameters
     ----------
@@ -797,21 +800,36 @@ def _execute(
     run = not_run = failed = 0
     simulation = 0.0
     errors: list[str] = []
-    for future in as_completed(futures):
-        name, batch = futures.pop(future)
-        try:
-            rows = future.result()
-        except Exception as error:  # a lost batch is reported and retried later
-            not_run += len(batch)
-            errors.append(
-                f"cases {batch[0].index}…{batch[-1].index}: {type(error).__name__}: {error}"
-            )
-            continue
-        finally:
-            future.release()
-        write_part(folder, rows, name)
-        run += len(rows)
-        failed += sum(row["status"] != "ok" for row in rows)
-        simulation += sum(row["case_wall_s"] for row in rows)
-        update(skipped + run + not_run, failed)
+    buffer: list[dict[str, Any]] = []
+    flushed = time.perf_counter()
+
+    def flush() -> None:
+        nonlocal flushed
+        if buffer:
+            write_part(folder, buffer, f"part-{buffer[0]['case']:07d}-{uuid.uuid4().hex[:12]}")
+            buffer.clear()
+        flushed = time.perf_counter()
+
+    try:
+        for future in as_completed(futures):
+            _, batch = futures.pop(future)
+            try:
+                rows = future.result()
+            except Exception as error:  # a lost batch is reported and retried later
+                not_run += len(batch)
+                errors.append(
+                    f"cases {batch[0].index}…{batch[-1].index}: {type(error).__name__}: {error}"
+                )
+                continue
+            finally:
+                future.release()
+            buffer.extend(rows)
+            if time.perf_counter() - flushed >= FLUSH_INTERVAL_S:
+                flush()
+            run += len(rows)
+            failed += sum(row["status"] != "ok" for row in rows)
+            simulation += sum(row["case_wall_s"] for row in rows)
+            update(skipped + run + not_run, failed)
+    finally:
+        flush()  # also on Ctrl-C: every received row is kept
     return run, not_run, simulation, errors, time.perf_counter() - start

@@ -3,7 +3,7 @@
 ::
 
     DIR/sweep.json        the specification, its fingerprint and the last run's timings
-    DIR/parts/*.parquet   one file per finished batch (while the sweep runs)
+    DIR/parts/*.parquet   finished batches, one file per flush (while the sweep runs)
     DIR/cases.parquet     the table: one row per case, sorted by case index
     DIR/summary.parquet   quantiles per grid point
     DIR/summary.md        the same, readable
