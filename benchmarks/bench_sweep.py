@@ -10,8 +10,10 @@ Reported per configuration: the execution time (first batch submitted to last re
 the cases per second it gives, the whole call's wall time (cluster start-up and worker
 preparation included), and the simulation time the workers spent in the cases. The Dask
 overhead is the 1-worker execution time against the baseline; the scaling is the 1-worker
-over the 2-worker execution time. The machine is shared, so every measurement is repeated,
-interleaved, and the median is kept; the load average is recorded.
+over the 2-worker execution time. The machine may be shared, so every measurement is repeated,
+interleaved; both the best run (the least disturbed: the estimate of the undisturbed cost,
+used for the targets) and the median are kept, with the load average. "In the workers" is
+Dask's own share: worker time (execution × workers) not spent in the cases.
 
 Run::
 
@@ -90,9 +92,15 @@ def dask_run(spec, workers: int) -> dict:
 
 
 def median_of(runs: list[dict]) -> dict:
-    keys = runs[0].keys()
-    return {k: statistics.median(r[k] for r in runs) if runs[0][k] is not None else None
-            for k in keys}  # fmt: skip
+    return {
+        key: statistics.median(r[key] for r in runs) if runs[0][key] is not None else None
+        for key in runs[0]
+    }
+
+
+def best_of(runs: list[dict], time_key: str) -> dict:
+    """The least disturbed run (shortest time): the estimate of the undisturbed cost."""
+    return min(runs, key=lambda r: r[time_key])  # fmt: skip
 
 
 def bench(duration_s: float, cases: int, repeats: int) -> dict:
@@ -105,20 +113,30 @@ def bench(duration_s: float, cases: int, repeats: int) -> dict:
         plain.append(plain_loop(spec))
         one.append(dask_run(spec, 1))
         two.append(dask_run(spec, 2))
-    base, w1, w2 = median_of(plain), median_of(one), median_of(two)
     n = len(spec.cases)
-    overhead = w1["execution_s"] - base["wall_s"]
+
+    def summary(base: dict, w1: dict, w2: dict) -> dict:
+        overhead = w1["execution_s"] - base["wall_s"]
+        return {
+            "plain_loop": base,
+            "dask_1_worker": w1,
+            "dask_2_workers": w2,
+            "overhead_fraction_1_worker": overhead / base["wall_s"],
+            "overhead_per_case_ms": 1e3 * overhead / n,
+            "dask_overhead_fraction_in_workers_1": 1 / w1["efficiency"] - 1,
+            "dask_overhead_fraction_in_workers_2": 1 / w2["efficiency"] - 1,
+            "scaling_1_to_2_workers": w1["execution_s"] / w2["execution_s"],
+        }
+
     return {
         "duration_s": duration_s,
         "steps_per_case": round(duration_s / spec.base.values["simulation"]["dt_s"]),
         "cases": n,
         "repeats": repeats,
-        "plain_loop": base,
-        "dask_1_worker": w1,
-        "dask_2_workers": w2,
-        "overhead_fraction_1_worker": overhead / base["wall_s"],
-        "overhead_per_case_ms": 1e3 * overhead / n,
-        "scaling_1_to_2_workers": w1["execution_s"] / w2["execution_s"],
+        "best": summary(
+            best_of(plain, "wall_s"), best_of(one, "execution_s"), best_of(two, "execution_s")
+        ),
+        "median": summary(median_of(plain), median_of(one), median_of(two)),
         "raw": {"plain_loop": plain, "dask_1_worker": one, "dask_2_workers": two},
     }
 
@@ -126,28 +144,33 @@ def bench(duration_s: float, cases: int, repeats: int) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer cases, one repeat")
+    parser.add_argument("--repeats", type=int, default=5, help="repeats (interleaved)")
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "results_sweep.json"))
     args = parser.parse_args()
-    repeats = 1 if args.quick else 3
-    configs = [(10.0, 80 if args.quick else 400), (120.0, 16 if args.quick else 60)]
+    repeats = 1 if args.quick else args.repeats
+    configs = [(10.0, 80 if args.quick else 400), (120.0, 16 if args.quick else 120)]
     load_before = os.getloadavg()
     started = time.perf_counter()
     results = {}
     for duration, cases in configs:
         key = "full_120s" if duration >= 120 else f"short_{duration:g}s"
         results[key] = bench(duration, cases, repeats)
-        r = results[key]
-        print(
-            f"{key}: {r['cases']} cases; plain {r['plain_loop']['cases_per_s']:.1f} cases/s, "
-            f"dask 1 worker {r['dask_1_worker']['cases_per_s']:.1f}, 2 workers "
-            f"{r['dask_2_workers']['cases_per_s']:.1f} cases/s; overhead "
-            f"{100 * r['overhead_fraction_1_worker']:.1f} % "
-            f"({r['overhead_per_case_ms']:.2f} ms/case); scaling "
-            f"{r['scaling_1_to_2_workers']:.2f}x; start-up "
-            f"{r['dask_2_workers']['startup_s']:.1f} s (2 workers)",
-            flush=True,
-        )
-    full = results["full_120s"]
+        for label in ("best", "median"):
+            r = results[key][label]
+            print(
+                f"{key} ({label} of {repeats}): {results[key]['cases']} cases; plain "
+                f"{r['plain_loop']['cases_per_s']:.1f} cases/s, dask 1 worker "
+                f"{r['dask_1_worker']['cases_per_s']:.1f}, 2 workers "
+                f"{r['dask_2_workers']['cases_per_s']:.1f} cases/s; overhead vs plain "
+                f"{100 * r['overhead_fraction_1_worker']:.1f} % "
+                f"({r['overhead_per_case_ms']:.2f} ms/case), in the workers "
+                f"{100 * r['dask_overhead_fraction_in_workers_1']:.1f} % (1) / "
+                f"{100 * r['dask_overhead_fraction_in_workers_2']:.1f} % (2); scaling "
+                f"{r['scaling_1_to_2_workers']:.2f}x; start-up "
+                f"{r['dask_2_workers']['startup_s']:.1f} s (2 workers)",
+                flush=True,
+            )
+    full = results["full_120s"]["best"]
     record = {
         "machine": {
             "cpus": os.cpu_count(),

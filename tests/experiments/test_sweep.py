@@ -24,6 +24,7 @@ from pfaffian.experiments.sweep import (
     derive_case,
     run_in_process,
     run_sweep,
+    split_batches,
     worker_template,
 )
 from pfaffian.experiments.sweep_spec import load_sweep_spec, parse_sweep_spec
@@ -317,6 +318,16 @@ def test_failed_write_leaves_the_table_intact(tmp_path, monkeypatch):
     monkeypatch.undo()
     assert pd.read_parquet(target)["case"].tolist() == [0, 1]
     assert sorted(os.listdir(tmp_path)) == [CASES_FILE]
+
+
+def test_split_batches(spec):
+    cases = spec.cases * 10  # 120
+    batches = split_batches(cases, 7, 2)
+    assert [c for b in batches for c in b] == cases
+    sizes = [len(b) for b in batches]
+    assert max(sizes) == 7 and sizes[-3:] == [1, 1, 1]
+    assert sizes == sorted(sizes, reverse=True)
+    assert split_batches([], 7, 2) == []
 
 
 def test_choose_batch_size():

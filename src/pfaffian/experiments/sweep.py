@@ -4,17 +4,18 @@
 skips those already stored in the output folder, and runs the rest on ``dask.distributed``:
 an embedded :class:`~distributed.LocalCluster` (worker processes with one thread each) or an
 existing cluster given by its scheduler address. Cases travel in batches (one task runs K
-cases), so that scheduling costs little against the simulations; in each worker process the
-compiled model is loaded once (:func:`~pfaffian.experiments.case.rover_model` is cached per
-process and on disk) and the reference trajectory, which no sweep axis changes, is computed
-once per sweep and reused.
+cases; :func:`split_batches`), so that scheduling costs little against the simulations and
+the workers finish together; in each worker process the compiled model is loaded once
+(:func:`~pfaffian.experiments.case.rover_model` is cached per process and on disk) and the
+reference trajectory, which no sweep axis changes, is computed once per sweep and reused.
 
 Finished batches are stored as they arrive, as Parquet part files
 (:mod:`~pfaffian.experiments.sweep_store`; at most every :data:`FLUSH_INTERVAL_S`, and at
 once when the run ends or is interrupted), so an interrupted sweep resumes where it stopped;
 a case that diverges or raises is recorded with its status and error and does not stop the
 others. At the end the parts are consolidated into ``cases.parquet`` (one row per case,
-sorted by case index) and the summary is written (:mod:`~pfaffian.experiments.sweep_report`). The table does not depend on the number of
+sorted by case index) and the summary is written
+(:mod:`~pfaffian.experiments.sweep_report`). The table does not depend on the number of
 workers or the order in which batches finish (only the wall-time columns do).
 
 Columns of the table: ``case``, ``point``, ``sample``, ``controller``, ``key``; the settings
@@ -523,6 +524,37 @@ def choose_batch_size(pending: int, workers: int, steps: int) -> int:
     return max(1, min(by_time, by_balance))
 
 
+def split_batches(cases: Sequence[CaseSpec], size: int, workers: int) -> list[list[CaseSpec]]:
+    """Cut the cases into batches of ``size``, smaller towards the end (guided scheduling).
+
+    A batch holds ``min(size, ⌈remaining / (2·workers)⌉)`` cases, so the last tasks are
+    single cases and the workers finish together; Dask runs tasks roughly in submission
+    order.
+
+    Parameters
+    ----------
+    cases : sequence of CaseSpec
+        The cases, in order.
+    size : int
+        Largest batch.
+    workers : int
+        Workers that share them.
+
+    Returns
+    -------
+    list of list of CaseSpec
+        The batches, in order.
+    """
+    batches: list[list[CaseSpec]] = []
+    start = 0
+    while start < len(cases):
+        remaining = len(cases) - start
+        count = max(1, min(size, math.ceil(remaining / (2 * max(workers, 1)))))
+        batches.append(list(cases[start : start + count]))
+        start += count
+    return batches
+
+
 def _default_workers() -> int:
     try:
         return len(os.sched_getaffinity(0))
@@ -781,7 +813,7 @@ def _execute(
 ) -> tuple[int, int, float, list[str], float]:
     from distributed import as_completed
 
-    batches = [pending[i : i + size] for i in range(0, len(pending), size)]
+    batches = split_batches(pending, size, len(client.scheduler_info(n_workers=-1)["workers"]))
     tag = uuid.uuid4().hex[:8]
     start = time.perf_counter()
     futures = {}
