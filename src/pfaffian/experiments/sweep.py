@@ -491,7 +491,8 @@ class SweepSummary:
         if self.run:
             eff = self.efficiency
             lines.append(
-                f"  {self.workers} workers, batches of {self.batch_size}: start-up "
+                f"  {self.workers} worker{'s' if self.workers != 1 else ''}, batches of up to "
+                f"{self.batch_size}: start-up "
                 f"{self.startup_s:.1f} s, execution {self.execution_s:.1f} s "
                 f"(simulation {self.simulation_s:.1f} s"
                 + (f", efficiency {eff:.0%})" if eff is not None else ")")

@@ -262,7 +262,7 @@ def parse_distribution(name: str, raw: Any) -> Distribution:
             f"{where}.{missing[0]}", f"is missing (kind {kind!r})", ", ".join(keys)
         )
     low_phys, high_phys, unit = DISTRIBUTABLE[name]
-    physical = f"{low_phys:g} ≤ value ≤ {high_phys:g} {unit}".replace("≤ inf ", "")
+    physical = _physical_range(name)
     values = {key: _number(f"{where}.{key}", table[key], f"a number, {unit}") for key in keys}
     if "std" in values and values["std"] <= 0:
         raise ValidationError(f"{where}.std", f"is {values['std']}", f"> 0 {unit}")
@@ -793,8 +793,11 @@ def physical_check(name: str, value: float) -> None:
         Naming ``distributions.<name>`` if the value is outside the range (a plain normal
         can draw a negative mass: the case is recorded as invalid).
     """
-    low, high, unit = DISTRIBUTABLE[name]
+    low, high, _ = DISTRIBUTABLE[name]
     if not low <= value <= high:
-        raise ValidationError(
-            f"distributions.{name}", f"drew {value:.6g}", f"{low:g} … {high:g} {unit}"
-        )
+        raise ValidationError(f"distributions.{name}", f"drew {value:.6g}", _physical_range(name))
+
+
+def _physical_range(name: str) -> str:
+    low, high, unit = DISTRIBUTABLE[name]
+    return f"≥ {low:g} {unit}" if math.isinf(high) else f"{low:g} … {high:g} {unit}"

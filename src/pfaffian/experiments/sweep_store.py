@@ -148,7 +148,7 @@ def prepare_folder(out_dir: str | os.PathLike[str], fingerprint: str) -> Path:
             raise ValidationError(
                 "out", f"{folder} is not empty and holds no {SWEEP_FILE}", "an empty or new folder"
             )
-    (folder / PARTS_DIR).mkdir(parents=True, exist_ok=True)
+    folder.mkdir(parents=True, exist_ok=True)  # parts/ is created by the first part
     return folder
 
 
