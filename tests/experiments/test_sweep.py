@@ -247,6 +247,9 @@ def test_derived_cases_equal_built_cases(spec, warm):
             built = build_case(scenario, case.controller)
             assert derived.settings == built.settings
             assert _outcome(derived) == _outcome(built)
+    with pytest.raises(ValidationError) as info:
+        derive_case(template, spec.base, "pid")
+    assert info.value.field == "controller"
 
 
 def test_invalid_draws_are_recorded(warm):

@@ -51,7 +51,13 @@ import numpy as np
 from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import PfaffianError, SingularityError, ValidationError
-from pfaffian.experiments.case import Case, build_case, run_case, uncertainty_vector
+from pfaffian.experiments.case import (
+    CONTROLLERS,
+    Case,
+    build_case,
+    run_case,
+    uncertainty_vector,
+)
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.experiments.sweep_report import write_summary
 from pfaffian.experiments.sweep_spec import (
@@ -205,7 +211,14 @@ def derive_case(template: Case, scenario: Scenario, controller: str) -> tuple[Ca
     warnings : tuple of str
         Warnings of the manifold design (cached designs replay them, so every case reports
         its own).
+
+    Raises
+    ------
+    ValidationError
+        For an unknown controller.
     """
+    if controller not in CONTROLLERS:
+        raise ValidationError("controller", f"is {controller!r}", " or ".join(CONTROLLERS))
     if _template_key(scenario) != _template_key(template.scenario):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
