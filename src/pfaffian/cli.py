@@ -253,6 +253,40 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- sweeps
+def _sweep(args: argparse.Namespace) -> int:
+    from pfaffian.experiments.sweep import run_sweep
+    from pfaffian.plotting.sweep import sweep_report
+
+    out = _output_folder(args.out)
+    summary = run_sweep(
+        args.spec,
+        out,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        progress=sys.stderr.isatty(),
+        batch_size=args.batch_size,
+    )
+    figures = sweep_report(out)
+    _say(summary.describe())
+    _say(f"wrote {out} ({len(figures)} figure files)")
+    if args.json:
+        print(_json({**summary.to_dict(), "figures": [str(p) for p in figures]}))
+    return 0 if summary.complete else 1
+
+
+def _sweep_report(args: argparse.Namespace) -> int:
+    from pfaffian.plotting.sweep import sweep_report
+
+    folder = Path(args.directory)
+    if not (folder / "cases.parquet").exists():
+        raise ValidationError("directory", f"{folder} holds no cases.parquet", "a sweep folder")
+    written = sweep_report(folder)
+    for path in written:
+        print(path)
+    return 0
+
+
 # --------------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``pfaffian`` command.
@@ -329,6 +363,28 @@ def build_parser() -> argparse.ArgumentParser:
         sub.add_argument("--duration", type=float, help="override simulation.duration_s, s")
         sub.add_argument("--json", action="store_true", help="metrics as JSON on stdout")
         sub.set_defaults(handler=handler)
+    sweep = commands.add_parser(
+        "sweep",
+        help="Monte-Carlo and parameter sweep on Dask",
+        description="Run (or resume) a sweep specification on a local Dask cluster or an "
+        "existing one; writes cases.parquet, a summary and figures. Example: "
+        "pfaffian sweep scenarios/sweep-demo.toml --out results/sweep-demo",
+    )
+    sweep.add_argument("spec", help="sweep specification (TOML)")
+    sweep.add_argument("--out", required=True, help="sweep folder (resumable)")
+    sweep.add_argument("--scheduler", help="address of a running scheduler, tcp://host:8786")
+    sweep.add_argument("--workers", type=int, help="local worker processes (default: cores)")
+    sweep.add_argument("--batch-size", type=int, help="cases per Dask task")
+    sweep.add_argument("--json", action="store_true", help="summary as JSON on stdout")
+    sweep.set_defaults(handler=_sweep)
+
+    report = commands.add_parser(
+        "sweep-report",
+        help="redraw a sweep's summary and figures from its stored table",
+        description="Example: pfaffian sweep-report results/sweep-demo",
+    )
+    report.add_argument("directory", help="a sweep folder")
+    report.set_defaults(handler=_sweep_report)
     return parser
 
 

@@ -147,3 +147,14 @@ def test_analyze_json_keys():
 
 def test_unknown_controller_is_rejected_by_argparse():
     assert run("simulate", "scenarios/paper.toml", "--controller", "pid").returncode == 2
+
+
+def test_sweep_errors_exit_2(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('scenario = "missing.toml"\n')
+    done = run("sweep", str(bad), "--out", str(tmp_path / "out"))
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    done = run("sweep-report", str(empty))
+    assert done.returncode == 2 and "cases.parquet" in done.stderr

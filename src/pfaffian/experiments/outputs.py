@@ -17,6 +17,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from pfaffian.errors import ValidationError
+from pfaffian.files import publish
 
 MARKER = "COMPLETE"
 
@@ -46,6 +47,7 @@ def atomic_directory(target: str | os.PathLike[str]) -> Iterator[Path]:
         raise ValidationError("out", f"{target} exists and is not a folder", "a folder path")
     target.parent.mkdir(parents=True, exist_ok=True)
     work = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent))
+    publish(work)
     try:
         yield work
         (work / MARKER).write_text("complete\n")

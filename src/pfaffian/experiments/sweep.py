@@ -232,7 +232,7 @@ def derive_case(template: Case, scenario: Scenario, controller: str) -> tuple[Ca
     manifold, notes = _manifold(tuple(ctl["Kv"]), tuple(ctl["Ke"]), float(ctl["tf_s"]))
     ors = controller == "ors"
     switching = SwitchingLaw(ctl["eps1"], ctl["eps2"], ctl["beta0"], ctl["kappa"]) if ors else None
-    tracker = OutputTracker(model, manifold, switching)
+    tracker = OutputTracker(model, manifold, switching, initial_integral=ctl["initial_integral"])
     spec = dataclasses.replace(
         template.spec, kappa=ctl["kappa"] if ors else None, eps1=ctl["eps1"], eps2=ctl["eps2"]
     )
@@ -274,7 +274,12 @@ def worker_template(base: Scenario, fingerprint: str) -> tuple[Case, tuple[str, 
     if entry is None:
         template = build_case(base, "opid")
         dt = base.values["simulation"]["dt_s"]
-        tiny = base.with_changes({"simulation": {"duration_s": 2 * dt, "log_every": 1}})
+        tiny = base.with_changes(
+            {
+                "simulation": {"duration_s": 2 * dt, "log_every": 1},
+                "metrics": {"steady_state_start_s": 0.0},
+            }
+        )
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             _, metrics = run_case(build_case(tiny, "ors"))

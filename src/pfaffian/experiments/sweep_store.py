@@ -20,57 +20,19 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
 from pfaffian.errors import ValidationError
+from pfaffian.files import atomic_write
 
 SWEEP_FILE = "sweep.json"
 CASES_FILE = "cases.parquet"
 PARTS_DIR = "parts"
 FORMAT_VERSION = 1
-
-
-def _current_umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-_UMASK = _current_umask()
-
-
-def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None]) -> Path:
-    """Write a file through a temporary file in the same folder, then rename it into place.
-
-    Parameters
-    ----------
-    path : path-like
-        The final file.
-    write : callable
-        ``write(temporary_path)`` creates the content.
-
-    Returns
-    -------
-    pathlib.Path
-        The final path.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.chmod(tmp, 0o666 & ~_UMASK)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return path
 
 
 def write_parquet(frame: pd.DataFrame, path: str | os.PathLike[str]) -> Path:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from pfaffian.files import publish
 from pfaffian.plotting.style import style_context
 
 #: Resolution of the PNG files, dots per inch.
@@ -71,6 +72,7 @@ def save_figure(
         targets = []
         for fmt in FORMATS:
             target = folder / f"{stem}.{fmt}"
+            publish(temporary[fmt])
             os.replace(temporary.pop(fmt), target)
             targets.append(target)
         return targets

@@ -9,13 +9,14 @@ files atomically (temporary file, then rename).
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from pfaffian.files import atomic_write
 
 #: Signal families: array name → (component-dimension name, unit).
 SIGNALS: dict[str, tuple[str, str]] = {
@@ -124,10 +125,7 @@ class SimulationResult:
         pathlib.Path
             The written path.
         """
-        target = Path(path)
-        with _AtomicPath(target) as tmp:
-            self.to_dataset().to_netcdf(tmp)
-        return target
+        return atomic_write(path, lambda tmp: self.to_dataset().to_netcdf(tmp))
 
     def to_csv(self, path: str | os.PathLike[str]) -> Path:
         """Write a CSV file (one column per component, ``signal[component]``) atomically.
@@ -152,29 +150,11 @@ class SimulationResult:
                 components = self.names[SIGNALS[key][0]]
                 columns += [f"{key}[{c}]" for c in components]
                 data.append(values)
-        target = Path(path)
-        with _AtomicPath(target) as tmp:
-            np.savetxt(tmp, np.hstack(data), delimiter=",", header=",".join(columns), comments="")
-        return target
-
-
-class _AtomicPath:
-    """Context manager yielding a temporary path that is renamed to ``target`` on success."""
-
-    def __init__(self, target: Path) -> None:
-        self.target = target
-
-    def __enter__(self) -> str:
-        self.target.parent.mkdir(parents=True, exist_ok=True)
-        fd, self.tmp = tempfile.mkstemp(dir=self.target.parent, suffix=".part")
-        os.close(fd)
-        return self.tmp
-
-    def __exit__(self, kind: object, *_: object) -> None:
-        if kind is None:
-            os.replace(self.tmp, self.target)
-        elif os.path.exists(self.tmp):
-            os.remove(self.tmp)
+        table = np.hstack(data)
+        header = ",".join(columns)
+        return atomic_write(
+            path, lambda tmp: np.savetxt(tmp, table, delimiter=",", header=header, comments="")
+        )
 
 
 def stack_logs(rows: Sequence[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
