@@ -329,13 +329,35 @@ def load_scenario(path: str | Path) -> Scenario:
     ValidationError
         If the file is missing, is not valid TOML, or a value is invalid.
     """
+    return parse_scenario(read_toml(path, "scenario"), str(path))
+
+
+def read_toml(path: str | Path, field: str) -> dict[str, Any]:
+    """Read a TOML file, with errors that name ``field``.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    field : str
+        Field named in the error message (``"scenario"``, ``"spec"``).
+
+    Returns
+    -------
+    dict
+        The parsed document.
+
+    Raises
+    ------
+    ValidationError
+        If the file cannot be read or is not valid TOML.
+    """
     path = Path(path)
     try:
         text = path.read_text()
     except OSError as error:
-        raise ValidationError("scenario", f"cannot read {path} ({error.strerror})") from None
+        raise ValidationError(field, f"cannot read {path} ({error.strerror})") from None
     try:
-        raw = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise ValidationError("scenario", f"{path} is not valid TOML: {error}") from None
-    return parse_scenario(raw, str(path))
+        raise ValidationError(field, f"{path} is not valid TOML: {error}") from None

@@ -52,7 +52,6 @@ import hashlib
 import itertools
 import json
 import math
-import tomllib
 import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -64,7 +63,7 @@ import numpy as np
 
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import CONTROLLERS
-from pfaffian.experiments.scenario import Scenario, load_scenario
+from pfaffian.experiments.scenario import Scenario, load_scenario, read_toml
 
 #: Controller settings that a grid may vary (keys of the scenario's ``[controller]``).
 CONTROLLER_AXES = ("kappa", "eps1", "eps2", "beta0", "tf_s", "Kv", "Ke")
@@ -766,15 +765,7 @@ def load_sweep_spec(path: str | Path) -> SweepSpec:
         If the file is missing, is not valid TOML, or a value is invalid.
     """
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise ValidationError("spec", f"cannot read {path} ({error.strerror})") from None
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise ValidationError("spec", f"{path} is not valid TOML: {error}") from None
-    return parse_sweep_spec(raw, path.parent, str(path))
+    return parse_sweep_spec(read_toml(path, "spec"), path.parent, str(path))
 
 
 def physical_check(name: str, value: float) -> None:
