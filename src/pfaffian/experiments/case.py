@@ -8,6 +8,7 @@ tracker (OPID or ORS), the reference table, the initial state and the settings �
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
@@ -152,20 +153,9 @@ def build_case(scenario: Scenario, controller: str) -> Case:
     ValidationError
         For an unknown controller.
     """
-    if controller not in CONTROLLERS:
-        raise ValidationError("controller", f"is {controller!r}", " or ".join(CONTROLLERS))
+    _check_controller(controller)
     params = scenario.rover
-    unc = scenario.section("uncertainty")
-    model = rover_model(params, unc.pop("variant"))
-    plant = UncertainPlant(model, uncertainty_vector(model, {**PAPER_UNCERTAINTY, **unc}))
-    ctl = scenario.section("controller")
-    manifold = OptimalSlidingManifold(np.diag(ctl["Kv"]), np.diag(ctl["Ke"]), ctl["tf_s"])
-    switching = (
-        SwitchingLaw(ctl["eps1"], ctl["eps2"], ctl["beta0"], ctl["kappa"])
-        if controller == "ors"
-        else None
-    )
-    tracker = OutputTracker(model, manifold, switching, initial_integral=ctl["initial_integral"])
+    model = rover_model(params, scenario.values["uncertainty"]["variant"])
     sim = scenario.section("simulation")
     steps = round(sim["duration_s"] / sim["dt_s"])
     settings = Settings(sim["dt_s"], steps, sim["integrator"], sim["log_every"])
@@ -197,22 +187,63 @@ def build_case(scenario: Scenario, controller: str) -> Case:
         chattering_corner_hz=met["chattering_corner_hz"],
         chattering_exclusions=_manoeuvre_windows(ref),
         speed_window_start_s=met["speed_window_start_s"],
-        kappa=ctl["kappa"] if controller == "ors" else None,
-        eps1=ctl["eps1"],
-        eps2=ctl["eps2"],
     )
+    ctl = scenario.section("controller")
+    manifold = OptimalSlidingManifold(np.diag(ctl["Kv"]), np.diag(ctl["Ke"]), ctl["tf_s"])
+    plant, tracker, spec = controlled_parts(scenario, controller, model, manifold, spec)
     return Case(
-        scenario,
-        controller,
-        model,
-        plant,
-        tracker,
-        table,
-        q0,
-        np.zeros(model.n_eta),
-        settings,
+        scenario, controller, model, plant, tracker, table, q0, np.zeros(model.n_eta), settings,
         spec,
+    )  # fmt: skip
+
+
+def _check_controller(controller: str) -> None:
+    if controller not in CONTROLLERS:
+        raise ValidationError("controller", f"is {controller!r}", " or ".join(CONTROLLERS))
+
+
+def controlled_parts(
+    scenario: Scenario,
+    controller: str,
+    model: NumericModel,
+    manifold: OptimalSlidingManifold,
+    spec: MetricSpec,
+) -> tuple[UncertainPlant, OutputTracker, MetricSpec]:
+    """The parts of a case that the ``[uncertainty]`` and ``[controller]`` sections decide.
+
+    Shared by :func:`build_case` and the sweeps, which vary only those sections and reuse the
+    model, the reference table and the manifold design of a template case.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    controller : str
+        ``"opid"`` or ``"ors"``.
+    model : NumericModel
+        The compiled model of the scenario's rover and uncertainty variant.
+    manifold : OptimalSlidingManifold
+        The manifold of the scenario's K_v, K_e, t_f.
+    spec : MetricSpec
+        Metric definitions; κ, ε₁, ε₂ are filled in from the controller.
+
+    Returns
+    -------
+    tuple
+        (plant, tracker, spec).
+    """
+    _check_controller(controller)
+    unc = scenario.section("uncertainty")
+    unc.pop("variant")
+    plant = UncertainPlant(model, uncertainty_vector(model, {**PAPER_UNCERTAINTY, **unc}))
+    ctl = scenario.section("controller")
+    ors = controller == "ors"
+    switching = SwitchingLaw(ctl["eps1"], ctl["eps2"], ctl["beta0"], ctl["kappa"]) if ors else None
+    tracker = OutputTracker(model, manifold, switching, initial_integral=ctl["initial_integral"])
+    spec = dataclasses.replace(
+        spec, kappa=ctl["kappa"] if ors else None, eps1=ctl["eps1"], eps2=ctl["eps2"]
     )
+    return plant, tracker, spec
 
 
 ENGINES = ("compiled", "reference")

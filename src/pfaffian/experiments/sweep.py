@@ -48,15 +48,13 @@ from typing import Any
 
 import numpy as np
 
-from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
-from pfaffian.control.tracker import OutputTracker
+from pfaffian.control import OptimalSlidingManifold
 from pfaffian.errors import PfaffianError, SingularityError, ValidationError
 from pfaffian.experiments.case import (
-    CONTROLLERS,
     Case,
     build_case,
+    controlled_parts,
     run_case,
-    uncertainty_vector,
 )
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.experiments.sweep_report import write_summary
@@ -75,9 +73,7 @@ from pfaffian.experiments.sweep_store import (
     write_part,
     write_sweep_file,
 )
-from pfaffian.models.rover_uncertainty import PAPER_UNCERTAINTY
 from pfaffian.sim.metrics import Metrics
-from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.simulate import SimulationDivergedError
 
 #: Case outcomes: ``ok``; ``diverged`` (non-finite state); ``singular`` (F or the mass
@@ -217,24 +213,15 @@ def derive_case(template: Case, scenario: Scenario, controller: str) -> tuple[Ca
     ValidationError
         For an unknown controller.
     """
-    if controller not in CONTROLLERS:
-        raise ValidationError("controller", f"is {controller!r}", " or ".join(CONTROLLERS))
     if _template_key(scenario) != _template_key(template.scenario):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             case = build_case(scenario, controller)
         return case, tuple(str(w.message) for w in caught)
-    model = template.model
-    uncertainty = scenario.section("uncertainty")
-    uncertainty.pop("variant")
-    plant = UncertainPlant(model, uncertainty_vector(model, {**PAPER_UNCERTAINTY, **uncertainty}))
     ctl = scenario.section("controller")
     manifold, notes = _manifold(tuple(ctl["Kv"]), tuple(ctl["Ke"]), float(ctl["tf_s"]))
-    ors = controller == "ors"
-    switching = SwitchingLaw(ctl["eps1"], ctl["eps2"], ctl["beta0"], ctl["kappa"]) if ors else None
-    tracker = OutputTracker(model, manifold, switching, initial_integral=ctl["initial_integral"])
-    spec = dataclasses.replace(
-        template.spec, kappa=ctl["kappa"] if ors else None, eps1=ctl["eps1"], eps2=ctl["eps2"]
+    plant, tracker, spec = controlled_parts(
+        scenario, controller, template.model, manifold, template.spec
     )
     case = dataclasses.replace(
         template,
