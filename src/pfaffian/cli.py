@@ -233,7 +233,8 @@ def _compare(args: argparse.Namespace) -> int:
             case, args.engine, _progress_bar(case.settings.steps, args.engine)
         )
         _say(f"  loop {metrics[label].wall_s:.3f} s")
-    table = metrics_table(metrics, PAPER_VALUES)
+    paper_experiment = scenario.values["reference"]["kind"] == "steering-commands"
+    table = metrics_table(metrics, PAPER_VALUES if paper_experiment else None)
     with atomic_directory(out) as work:
         for label in results:
             _write_run(work, label.lower(), results[label], metrics[label])
@@ -242,7 +243,12 @@ def _compare(args: argparse.Namespace) -> int:
             json.dumps(_finite({k: _metrics_record(v) for k, v in metrics.items()}), indent=2)
             + "\n"
         )
-        figures = comparison_figures(results, case.spec, tf_s=scenario.values["controller"]["tf_s"])
+        figures = comparison_figures(
+            results,
+            case.spec,
+            tf_s=scenario.values["controller"]["tf_s"],
+            steering=scenario.vehicle.steering,
+        )
         for stem, figure in figures.items():
             save_figure(figure, work / "figures", stem)
     _say(f"wrote {out} in {time.perf_counter() - started:.1f} s")

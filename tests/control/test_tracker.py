@@ -108,7 +108,7 @@ def test_tracker_errors(scenario):
         OutputTracker(model, OptimalSlidingManifold(np.eye(3), np.eye(3), 10.0))
     tracker = OutputTracker(model, case.tracker.manifold, SwitchingLaw(0.31, 1.0, 1e-4, 0.55))
     assert tracker.kind == "ORS" and case.tracker.kind == "OPID"
-    bad_l = build_case(scenario.with_changes({"rover": {"l": 1e-12}}), "opid")
+    bad_l = build_case(scenario.with_changes({"vehicle": {"l": 1e-12}}), "opid")
     q = bad_l.q0
     with pytest.raises(SingularityError, match="decoupling matrix F"):
         bad_l.tracker.evaluate(

@@ -29,7 +29,7 @@ def test_paper_scenario_holds_table_i(paper):
     assert (sim["dt_s"], sim["integrator"], sim["duration_s"]) == (1e-3, "euler", 120.0)
     derived = load_scenario("scenarios/paper-derived.toml")
     assert derived.section("uncertainty")["variant"] == "derived"
-    assert derived.values["rover"] == paper.values["rover"]
+    assert derived.values["vehicle"] == paper.values["vehicle"]
 
 
 def test_steering_angles_satisfy_the_papers_statements(paper):
@@ -61,8 +61,8 @@ def test_steering_angles_satisfy_the_papers_statements(paper):
         ({"controller": {"Kv": [1.0]}}, "controller.Kv", "two numbers"),
         ({"controller": {"gain": 1}}, "controller.gain", "not a known key"),
         ({"controller": {"initial_integral": "both"}}, "controller.initial_integral", "integral"),
-        ({"rover": {"l": 0}}, "rover.l", "> 0"),
-        ({"rover": {"m_r": "heavy"}}, "rover.m_r", "not a number"),
+        ({"vehicle": {"l": 0}}, "vehicle.l", "> 0"),
+        ({"vehicle": {"m_r": "heavy"}}, "vehicle.m_r", "not a number"),
         ({"uncertainty": {"variant": "measured"}}, "uncertainty.variant", "paper | derived"),
         ({"uncertainty": {"m_u_amplitude": 1.0}}, "uncertainty.m_u_amplitude", "m_u_mean"),
         ({"simulation": {"dt_s": 0.5}}, "simulation.dt_s", "0.01"),
@@ -73,7 +73,7 @@ def test_steering_angles_satisfy_the_papers_statements(paper):
         ({"reference": {"first_steer_rad": 2.0}}, "reference.first_steer_rad", "π/2"),
         ({"plant": {}}, "plant", "not a scenario section"),
         ({"name": 3}, "name", "string"),
-        ({"rover": 3}, "rover", "table"),
+        ({"vehicle": 3}, "vehicle", "table"),
     ],
 )
 def test_validation_errors_name_the_field(raw, field, fragment):

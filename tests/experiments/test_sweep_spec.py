@@ -87,7 +87,7 @@ INVALID = [
     ({"overrides__metrics__steady_state_start_s": 5.0}, "duration_s"),
     ({"overrides__controller": {"eps1": 0.5}}, "overrides.controller.eps1"),
     ({"overrides__bogus": {"x": 1}}, "overrides.bogus"),
-    ({"overrides__rover": {"wheels": 6}}, "overrides.rover.wheels"),
+    ({"overrides__vehicle": {"wheels": 6}}, "overrides.vehicle.wheels"),
     ({"grid__gamma": [1.0]}, "grid.gamma"),
     ({"grid__kappa": []}, "grid.kappa"),
     ({"grid__kappa": 0.5}, "grid.kappa"),

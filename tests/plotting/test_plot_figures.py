@@ -36,7 +36,7 @@ def test_reference_figure(results):
     assert isinstance(fig, Figure)
     path, speed, steering = data_axes(fig)
     assert path.get_aspect() == 1.0
-    assert "x_{b,d}" in path.get_xlabel() and "(m)" in path.get_xlabel()
+    assert "desired $x_{b}$" in path.get_xlabel() and "(m)" in path.get_xlabel()
     assert "(m/s)" in speed.get_ylabel()
     assert "(deg)" in steering.get_ylabel() and "(s)" in steering.get_xlabel()
     labels = [line.get_label() for line in steering.get_lines()]

@@ -65,7 +65,7 @@ def test_rows_units_and_formatting():
         "chattering RMS",
         "chattering peak",
         "convergence time",
-        "circling speed",
+        "mean speed in the speed window (circling)",
         "Assumption 9 held",
         "Assumption 11 held",
         "wall time",
@@ -78,7 +78,7 @@ def test_rows_units_and_formatting():
     assert theta[1:] == ["deg", "0.449", "0.0449"]  # radians shown in degrees
     a11 = cells(next(v for k, v in by_name.items() if k.startswith("Assumption 11")))
     assert a11[1:] == ["%", "99.5", "99.5"]
-    speed = cells(next(v for k, v in by_name.items() if k.startswith("circling")))
+    speed = cells(next(v for k, v in by_name.items() if k.startswith("mean speed")))
     assert speed[1:] == ["m/s", "17.5", "17.5"]
     steps = cells(next(v for k, v in by_name.items() if k.startswith("integration steps")))
     assert steps[2:] == ["120000", "120000"]

@@ -1,7 +1,7 @@
 """Assemble and run one case: a scenario with a controller choice.
 
 :func:`build_case` turns a :class:`~pfaffian.experiments.scenario.Scenario` into the objects
-of the pipeline — the rover's compiled model with its uncertainty, the uncertain plant, the
+of the pipeline — the vehicle's compiled model with its uncertainty, the uncertain plant, the
 tracker (OPID or ORS), the reference table, the initial state and the settings — and
 :func:`run_case` simulates it and computes the metrics.
 """
@@ -20,45 +20,64 @@ from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.mechanics.numeric import NumericModel
-from pfaffian.models.rover import RoverParameters, lunar_rover
-from pfaffian.models.rover_uncertainty import PAPER_UNCERTAINTY, rover_uncertainty
+from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.sim.compiled import compile_plant_model, run_compiled
 from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
+from pfaffian.sim.paths import PATHS
 from pfaffian.sim.plant import UncertainPlant
-from pfaffian.sim.reference import FigureEightCommand, ReferenceTable, reference_table
+from pfaffian.sim.reference import (
+    FigureEightCommand,
+    ReferenceTable,
+    output_path_table,
+    reference_table,
+    start_configuration,
+)
 from pfaffian.sim.result import SimulationResult
 from pfaffian.sim.simulate import Settings, simulate
 
 CONTROLLERS = ("opid", "ors")
 
-#: The rover's torque groups (eq. 77 order) for the peak-torque metrics (Fig. 5 rows).
-ROVER_TORQUE_GROUPS = {
-    "front": ("tau_psi_s", "tau_psi_p"),
-    "centre": ("tau_1", "tau_2"),
-    "rear": ("tau_3", "tau_4"),
-    "steering": ("tau_delta_s", "tau_delta_p"),
-}
-ROVER_ANGLES = ("theta", "delta_p", "delta_s")
-
 
 @lru_cache(maxsize=8)
-def rover_model(params: RoverParameters, variant: str) -> NumericModel:
-    """The compiled rover with an uncertainty variant (cached per process and on disk).
+def vehicle_model(
+    model: str, parameters: tuple[tuple[str, float], ...], variant: str
+) -> NumericModel:
+    """A vehicle compiled with an uncertainty variant (cached per process and on disk).
 
     Parameters
     ----------
-    params : RoverParameters
-        Rover parameters.
+    model : str
+        Vehicle name (:data:`pfaffian.models.vehicle.VEHICLE_NAMES`).
+    parameters : tuple of (str, float)
+        Every vehicle parameter (hashable form of the ``[vehicle]`` section).
     variant : str
-        ``"paper"`` or ``"derived"``.
+        Uncertainty variant of the vehicle.
 
     Returns
     -------
     NumericModel
         Nominal and uncertain kernels; the uncertainty parameters are runtime values.
     """
-    reduced = lunar_rover(params)
-    return compile_plant_model(reduced, rover_uncertainty(reduced.system, variant))
+    vehicle = vehicle_by_name(model)
+    reduced = vehicle.reduce(dict(parameters))
+    return compile_plant_model(reduced, vehicle.uncertainty(reduced.system, variant, {}))
+
+
+def scenario_model(scenario: Scenario) -> NumericModel:
+    """The compiled model of a scenario's vehicle and uncertainty variant.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario.
+
+    Returns
+    -------
+    NumericModel
+        See :func:`vehicle_model`.
+    """
+    parameters = tuple(sorted(scenario.values["vehicle"].items()))
+    return vehicle_model(scenario.model, parameters, scenario.values["uncertainty"]["variant"])
 
 
 @dataclass
@@ -109,7 +128,7 @@ def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndar
     model : NumericModel
         Compiled uncertain model.
     values : dict
-        Parameter name → value (names of :data:`PAPER_UNCERTAINTY`).
+        Parameter name → value (every runtime parameter of the model).
 
     Returns
     -------
@@ -119,18 +138,57 @@ def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndar
     return np.array([values[name] for name in model.metadata["uncertainty_parameters"]])
 
 
-def _manoeuvre_windows(ref: dict[str, float]) -> tuple[tuple[float, float], ...]:
-    """Windows after each change of the commands, left out of the chattering metric.
+def _command_reference(
+    scenario: Scenario, model: NumericModel, settings: Settings
+) -> tuple[ReferenceTable, tuple[tuple[float, float], ...], np.ndarray]:
+    """The paper's reference (Sec. V-A): spin and steering commands of the rover.
 
-    The torque responses to the steering manoeuvres (ramp plus 1 s) and to the end of the
-    acceleration (1 s) are transients of the reference, not chattering.
+    The chattering metric leaves out the torque responses to the steering manoeuvres (ramp
+    plus 1 s) and to the end of the acceleration (1 s): transients of the reference.
     """
+    params = scenario.rover
+    ref = scenario.section("reference")
+    command = FigureEightCommand(
+        params.R_w,
+        ref["acceleration_mps2"],
+        ref["acceleration_time_s"],
+        ref["first_steer_time_s"],
+        ref["first_steer_rad"],
+        ref["second_steer_time_s"],
+        ref["second_steer_rad"],
+        ref["ramp_s"],
+    )
+    q_d0 = np.zeros(model.n)
+    names = model.coordinate_names
+    q_d0[names.index("x_b")] = -params.L - params.l
+    q_d0[names.index("y_b")] = -params.c
+    table = reference_table(model, command, q_d0, settings.dt_s, settings.steps)
     settle = ref["ramp_s"] + 1.0
-    return (
+    transients = (
         (ref["first_steer_time_s"], ref["first_steer_time_s"] + settle),
         (ref["second_steer_time_s"], ref["second_steer_time_s"] + settle),
         (ref["acceleration_time_s"], ref["acceleration_time_s"] + 1.0),
     )
+    return table, transients, q_d0
+
+
+def _path_reference(
+    scenario: Scenario, model: NumericModel, settings: Settings
+) -> tuple[ReferenceTable, tuple[tuple[float, float], ...], np.ndarray]:
+    """An output-path reference (:mod:`pfaffian.sim.paths`) for any vehicle.
+
+    The vehicle starts at rest with its output at the path's start; the chattering metric
+    leaves out 1 s after the end of the speed-up and after the path's manoeuvres.
+    """
+    ref = scenario.section("reference")
+    kind = ref.pop("kind")
+    ref.pop("initial_lateral_offset_m")
+    path = PATHS[kind](**ref)
+    position = tuple(model.coordinate_names.index(n) for n in scenario.vehicle.position)
+    q_d0 = start_configuration(model, position, path.output(np.zeros(1))[0][0])
+    table = output_path_table(model, path, q_d0, settings.dt_s, settings.steps)
+    transients = tuple((start, end + 1.0) for start, end in path.transients())
+    return table, transients, q_d0
 
 
 def build_case(scenario: Scenario, controller: str) -> Case:
@@ -154,38 +212,25 @@ def build_case(scenario: Scenario, controller: str) -> Case:
         For an unknown controller.
     """
     _check_controller(controller)
-    params = scenario.rover
-    model = rover_model(params, scenario.values["uncertainty"]["variant"])
+    vehicle = scenario.vehicle
+    model = scenario_model(scenario)
     sim = scenario.section("simulation")
     steps = round(sim["duration_s"] / sim["dt_s"])
     settings = Settings(sim["dt_s"], steps, sim["integrator"], sim["log_every"])
     ref = scenario.section("reference")
-    command = FigureEightCommand(
-        params.R_w,
-        ref["acceleration_mps2"],
-        ref["acceleration_time_s"],
-        ref["first_steer_time_s"],
-        ref["first_steer_rad"],
-        ref["second_steer_time_s"],
-        ref["second_steer_rad"],
-        ref["ramp_s"],
-    )
-    q_d0 = np.zeros(model.n)
-    names = model.coordinate_names
-    q_d0[names.index("x_b")] = -params.L - params.l
-    q_d0[names.index("y_b")] = -params.c
-    table = reference_table(model, command, q_d0, settings.dt_s, settings.steps)
+    build = _command_reference if ref["kind"] == "steering-commands" else _path_reference
+    table, transients, q_d0 = build(scenario, model, settings)
     q0 = q_d0.copy()
-    q0[names.index("y_b")] += ref["initial_lateral_offset_m"]
+    q0[model.coordinate_names.index(vehicle.position[1])] += ref["initial_lateral_offset_m"]
     met = scenario.section("metrics")
     spec = MetricSpec(
-        position=("x_b", "y_b"),
-        angles=ROVER_ANGLES,
-        torque_groups=ROVER_TORQUE_GROUPS,
+        position=vehicle.position,
+        angles=vehicle.angles,
+        torque_groups=dict(vehicle.torque_groups),
         steady_state_start_s=met["steady_state_start_s"],
         convergence_tolerance_m=met["convergence_tolerance_m"],
         chattering_corner_hz=met["chattering_corner_hz"],
-        chattering_exclusions=_manoeuvre_windows(ref),
+        chattering_exclusions=transients,
         speed_window_start_s=met["speed_window_start_s"],
     )
     ctl = scenario.section("controller")
@@ -221,7 +266,7 @@ def controlled_parts(
     controller : str
         ``"opid"`` or ``"ors"``.
     model : NumericModel
-        The compiled model of the scenario's rover and uncertainty variant.
+        The compiled model of the scenario's vehicle and uncertainty variant.
     manifold : OptimalSlidingManifold
         The manifold of the scenario's K_v, K_e, t_f.
     spec : MetricSpec
@@ -235,7 +280,8 @@ def controlled_parts(
     _check_controller(controller)
     unc = scenario.section("uncertainty")
     unc.pop("variant")
-    plant = UncertainPlant(model, uncertainty_vector(model, {**PAPER_UNCERTAINTY, **unc}))
+    defaults = scenario.vehicle.uncertainty_defaults
+    plant = UncertainPlant(model, uncertainty_vector(model, {**defaults, **unc}))
     ctl = scenario.section("controller")
     ors = controller == "ors"
     switching = SwitchingLaw(ctl["eps1"], ctl["eps2"], ctl["beta0"], ctl["kappa"]) if ors else None

@@ -1,9 +1,14 @@
 """Scenario files (TOML): every value of an experiment, validated field by field.
 
-A scenario has the sections ``[rover]`` (Table I), ``[uncertainty]`` (variant and time-law
-parameters), ``[controller]``, ``[reference]``, ``[simulation]`` and ``[metrics]``, plus the
-top-level keys ``name`` and ``description``. Missing keys take the paper's values; unknown
-keys and sections are errors. Every error is a :class:`~pfaffian.errors.ValidationError`
+A scenario names its vehicle with the top-level key ``model`` (default ``"rover"``, see
+:mod:`pfaffian.models.vehicle`) and has the sections ``[vehicle]`` (its parameters; Table I
+for the rover), ``[uncertainty]`` (variant and runtime parameters of the vehicle's
+uncertainty model), ``[controller]``, ``[reference]`` (``kind`` = the paper's
+``steering-commands``, rover only, or an output path: ``figure-eight``, ``lane-change``),
+``[simulation]`` and ``[metrics]``, plus ``name`` and ``description``. The schema of
+``[vehicle]``, ``[uncertainty]`` and ``[reference]`` follows the model and the reference
+kind. Missing keys take the defaults (the paper's values for the rover); unknown keys and
+sections are errors. Every error is a :class:`~pfaffian.errors.ValidationError`
 naming the field (``controller.eps1``) and the allowed range, so that the command line can
 print one line and exit with status 2.
 """
@@ -19,8 +24,8 @@ from typing import Any
 
 from pfaffian.control.switching import EPS1_MAX
 from pfaffian.errors import ValidationError
-from pfaffian.models.rover import PAPER_PARAMETERS, RoverParameters
-from pfaffian.models.rover_uncertainty import PAPER_UNCERTAINTY, VARIANTS
+from pfaffian.models.rover import RoverParameters
+from pfaffian.models.vehicle import Vehicle, vehicle_by_name
 from pfaffian.sim.simulate import INTEGRATORS
 
 
@@ -58,67 +63,36 @@ def _choice(default: str, choices: tuple[str, ...]) -> Field:
     return Field("str", default, " | ".join(choices), lambda v: v in choices)
 
 
-def _rover_fields() -> dict[str, Field]:
+def _vehicle_fields(vehicle: Vehicle) -> dict[str, Field]:
     fields: dict[str, Field] = {}
-    for name, value in vars(PAPER_PARAMETERS).items():
-        if name in ("x_cm", "y_cm"):
-            fields[name] = _real(value, "finite, m", math.isfinite)
+    for name, parameter in vehicle.parameters.items():
+        if parameter.positive:
+            fields[name] = _positive(parameter.default, parameter.unit)
         else:
-            fields[name] = _positive(
-                value, "kg" if name.startswith("m_") else ("kg·m²" if name.startswith("J") else "m")
-            )
+            fields[name] = _real(parameter.default, f"finite, {parameter.unit}", math.isfinite)
     return fields
-
-
-#: Physical ranges of the uncertainty parameters: (low, high, unit).
-UNCERTAINTY_RANGES: dict[str, tuple[float, float, str]] = {
-    "m_l": (0.0, 1e5, "kg"),
-    "x_l_amplitude": (0.0, 10.0, "m"),
-    "x_l_frequency": (0.0, 1e3, "rad/s"),
-    "y_l_amplitude": (0.0, 10.0, "m"),
-    "y_l_frequency": (0.0, 1e3, "rad/s"),
-    "I_zl_mean": (0.0, 1e5, "kg·m²"),
-    "I_zl_amplitude": (0.0, 1e5, "kg·m²"),
-    "I_zl_frequency": (0.0, 1e3, "rad/s"),
-    "m_u_mean": (0.0, 1e3, "kg"),
-    "m_u_amplitude": (0.0, 1e3, "kg"),
-    "m_u_frequency": (0.0, 1e3, "rad/s"),
-    "R_u": (0.0, 10.0, "m"),
-    "friction": (0.0, 1e6, "N"),
-    "g_u": (0.0, 100.0, "m/s²"),
-    "x_l_rate_printed": (-100.0, 100.0, "m/s"),
-    "y_l_rate_printed": (-100.0, 100.0, "m/s"),
-    "I_zl_rate_printed": (-1e5, 1e5, "kg·m²/s"),
-    "m_u_rate_printed": (-1e3, 1e3, "kg/s"),
-}
 
 
 def _bounded(default: float, low: float, high: float, unit: str) -> Field:
     return _real(default, f"{low:g} ≤ value ≤ {high:g} {unit}", lambda v: low <= v <= high)
 
 
-def _uncertainty_fields() -> dict[str, Field]:
-    fields = {"variant": _choice("paper", VARIANTS)}
-    for name, value in PAPER_UNCERTAINTY.items():
-        low, high, unit = UNCERTAINTY_RANGES[name]
+def _uncertainty_fields(vehicle: Vehicle) -> dict[str, Field]:
+    fields = {"variant": _choice(vehicle.variants[0], vehicle.variants)}
+    for name, value in vehicle.uncertainty_defaults.items():
+        low, high, unit = vehicle.uncertainty_ranges[name]
         fields[name] = _bounded(value, low, high, unit)
     return fields
 
 
-SCHEMA: dict[str, dict[str, Field]] = {
-    "rover": _rover_fields(),
-    "uncertainty": _uncertainty_fields(),
-    "controller": {
-        "Kv": Field("pair", [1.0, 1.0], "two numbers > 0 (diagonal of K_v)", lambda v: min(v) > 0),
-        "Ke": Field("pair", [1.0, 1.0], "two numbers > 0 (diagonal of K_e)", lambda v: min(v) > 0),
-        "tf_s": _real(10.0, "0 < tf_s ≤ 1000 s", lambda v: 0 < v <= 1000),
-        "eps1": _real(0.31, f"0 < eps1 < 1/(1+√2) = {EPS1_MAX:.4f}", lambda v: 0 < v < EPS1_MAX),
-        "eps2": _positive(1.0, "m/s²"),
-        "kappa": _positive(0.55, "m/s"),
-        "beta0": _positive(1e-4, "m/s²"),
-        "initial_integral": _choice("integral", ("integral", "double_integral")),
-    },
-    "reference": {
+#: Reference kinds: the paper's quasi-velocity commands (rover only) and output paths.
+REFERENCE_KINDS = ("steering-commands", "figure-eight", "lane-change")
+#: Vehicles whose quasi-velocities are [wheel spin rate, steering rate] (Remark 13 commands).
+COMMAND_VEHICLES = ("rover",)
+
+_OFFSET = _real(0.5, "|offset| ≤ 10 m", lambda v: abs(v) <= 10)
+_REFERENCE_FIELDS: dict[str, dict[str, Field]] = {
+    "steering-commands": {
         "acceleration_mps2": _bounded(0.18, 1e-6, 10.0, "m/s²"),
         "acceleration_time_s": _positive(100.0, "s"),
         "first_steer_time_s": _real(10.0, "≥ 0 s", lambda v: v >= 0),
@@ -126,22 +100,95 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "second_steer_time_s": _real(40.0, "≥ 0 s", lambda v: v >= 0),
         "second_steer_rad": _real(-0.052794, "|δ| < π/2 rad", lambda v: abs(v) < math.pi / 2),
         "ramp_s": _positive(2.0, "s"),
-        "initial_lateral_offset_m": _real(0.5, "|offset| ≤ 10 m", lambda v: abs(v) <= 10),
     },
-    "simulation": {
-        "dt_s": _real(1e-3, "0 < dt_s ≤ 0.01 s", lambda v: 0 < v <= 0.01),
-        "duration_s": _real(120.0, "0 < duration_s ≤ 3600 s", lambda v: 0 < v <= 3600),
-        "integrator": _choice("euler", INTEGRATORS),
-        "log_every": Field("int", 10, "integer ≥ 1", lambda v: v >= 1),
+    "figure-eight": {
+        "size_m": _bounded(10.0, 0.1, 1e4, "m"),
+        "period_s": _bounded(60.0, 1.0, 1e5, "s"),
+        "ramp_s": _bounded(5.0, 0.1, 1e3, "s"),
     },
-    "metrics": {
-        "steady_state_start_s": _real(15.0, "≥ 0 s", lambda v: v >= 0),
-        "convergence_tolerance_m": _positive(0.05, "m"),
-        "chattering_corner_hz": _positive(1.0, "Hz"),
-        "speed_window_start_s": _real(100.0, "≥ 0 s", lambda v: v >= 0),
+    "lane-change": {
+        "speed_mps": _bounded(5.0, 0.01, 100.0, "m/s"),
+        "ramp_s": _bounded(5.0, 0.1, 1e3, "s"),
+        "start_s": _real(10.0, "≥ 0 s", lambda v: v >= 0),
+        "duration_s": _bounded(4.0, 0.1, 1e3, "s"),
+        "width_m": _real(3.5, "|width| ≤ 100 m", lambda v: abs(v) <= 100),
     },
 }
-TOP_LEVEL = {"name", "description"}
+
+
+def reference_fields(kind: str) -> dict[str, Field]:
+    """The ``[reference]`` schema of a reference kind.
+
+    Parameters
+    ----------
+    kind : str
+        One of :data:`REFERENCE_KINDS`.
+
+    Returns
+    -------
+    dict
+        Key → field (``kind`` and ``initial_lateral_offset_m`` included).
+    """
+    return {
+        "kind": _choice(kind, REFERENCE_KINDS),
+        **_REFERENCE_FIELDS[kind],
+        "initial_lateral_offset_m": _OFFSET,
+    }
+
+
+def scenario_schema(vehicle: Vehicle, reference_kind: str) -> dict[str, dict[str, Field]]:
+    """Section → key → field for a vehicle and a reference kind.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The scenario's vehicle.
+    reference_kind : str
+        One of :data:`REFERENCE_KINDS`.
+
+    Returns
+    -------
+    dict
+        The schema.
+    """
+    return {
+        "vehicle": _vehicle_fields(vehicle),
+        "uncertainty": _uncertainty_fields(vehicle),
+        "controller": {
+            "Kv": Field(
+                "pair", [1.0, 1.0], "two numbers > 0 (diagonal of K_v)", lambda v: min(v) > 0
+            ),
+            "Ke": Field(
+                "pair", [1.0, 1.0], "two numbers > 0 (diagonal of K_e)", lambda v: min(v) > 0
+            ),
+            "tf_s": _real(10.0, "0 < tf_s ≤ 1000 s", lambda v: 0 < v <= 1000),
+            "eps1": _real(
+                0.31, f"0 < eps1 < 1/(1+√2) = {EPS1_MAX:.4f}", lambda v: 0 < v < EPS1_MAX
+            ),
+            "eps2": _positive(1.0, "m/s²"),
+            "kappa": _positive(0.55, "m/s"),
+            "beta0": _positive(1e-4, "m/s²"),
+            "initial_integral": _choice("integral", ("integral", "double_integral")),
+        },
+        "reference": reference_fields(reference_kind),
+        "simulation": {
+            "dt_s": _real(1e-3, "0 < dt_s ≤ 0.01 s", lambda v: 0 < v <= 0.01),
+            "duration_s": _real(120.0, "0 < duration_s ≤ 3600 s", lambda v: 0 < v <= 3600),
+            "integrator": _choice("euler", INTEGRATORS),
+            "log_every": Field("int", 10, "integer ≥ 1", lambda v: v >= 1),
+        },
+        "metrics": {
+            "steady_state_start_s": _real(15.0, "≥ 0 s", lambda v: v >= 0),
+            "convergence_tolerance_m": _positive(0.05, "m"),
+            "chattering_corner_hz": _positive(1.0, "Hz"),
+            "speed_window_start_s": _real(100.0, "≥ 0 s", lambda v: v >= 0),
+        },
+    }
+
+
+#: Section names of every scenario.
+SECTIONS = ("vehicle", "uncertainty", "controller", "reference", "simulation", "metrics")
+TOP_LEVEL = {"name", "description", "model"}
 
 
 def _convert(section: str, key: str, value: Any, field: Field) -> Any:
@@ -187,11 +234,14 @@ class Scenario:
         What it is.
     values : dict
         Section → key → validated value (defaults filled in).
+    model : str, optional
+        Name of the vehicle (:data:`pfaffian.models.vehicle.VEHICLE_NAMES`).
     """
 
     name: str
     description: str
     values: dict[str, dict[str, Any]]
+    model: str = "rover"
 
     def section(self, name: str) -> dict[str, Any]:
         """One section's values.
@@ -209,9 +259,22 @@ class Scenario:
         return dict(self.values[name])
 
     @property
+    def vehicle(self) -> Vehicle:
+        """The vehicle description."""
+        return vehicle_by_name(self.model)
+
+    @property
     def rover(self) -> RoverParameters:
-        """The rover parameters."""
-        return RoverParameters.from_mapping(self.values["rover"])
+        """The rover parameters (rover scenarios only).
+
+        Raises
+        ------
+        ValidationError
+            For a scenario of another vehicle.
+        """
+        if self.model != "rover":
+            raise ValidationError("model", f"is {self.model!r}", "rover")
+        return RoverParameters.from_mapping(self.values["vehicle"])
 
     def with_changes(self, changes: Mapping[str, Mapping[str, Any]]) -> Scenario:
         """A copy with some values replaced (validated again).
@@ -226,15 +289,47 @@ class Scenario:
         Scenario
             The modified scenario.
         """
-        raw: dict[str, Any] = {"name": self.name, "description": self.description}
-        for section, values in self.values.items():
-            raw[section] = {**values, **dict(changes.get(section, {}))}
         unknown = set(changes) - set(self.values)
         if unknown:
             raise ValidationError(
-                sorted(unknown)[0], "is not a scenario section", ", ".join(SCHEMA)
+                sorted(unknown)[0], "is not a scenario section", ", ".join(SECTIONS)
             )
+        raw: dict[str, Any] = {
+            "name": self.name, "description": self.description, "model": self.model,
+        }  # fmt: skip
+        for section, values in self.values.items():
+            raw[section] = {**values, **dict(changes.get(section, {}))}
         return parse_scenario(raw)
+
+
+def _check_layout(raw: Mapping[str, Any]) -> None:
+    for key, value in raw.items():
+        if key in TOP_LEVEL:
+            if not isinstance(value, str):
+                raise ValidationError(key, f"is {value!r}", "a string")
+        elif key not in SECTIONS:
+            hint = " (the vehicle's parameters are in [vehicle])" if key == "rover" else ""
+            raise ValidationError(
+                key,
+                f"is not a scenario section or key{hint}",
+                ", ".join([*sorted(TOP_LEVEL), *SECTIONS]),
+            )
+        elif not isinstance(value, Mapping):
+            raise ValidationError(key, "must be a table ([section])")
+
+
+def _reference_kind(raw: Mapping[str, Any], model: str) -> str:
+    default = "steering-commands" if model in COMMAND_VEHICLES else "figure-eight"
+    kind = raw.get("reference", {}).get("kind", default)
+    if kind not in REFERENCE_KINDS:
+        raise ValidationError("reference.kind", f"is {kind!r}", " | ".join(REFERENCE_KINDS))
+    if kind == "steering-commands" and model not in COMMAND_VEHICLES:
+        raise ValidationError(
+            "reference.kind",
+            f"steering-commands need η = [spin rate, steering rate]; model {model!r} has not",
+            "figure-eight | lane-change",
+        )
+    return kind
 
 
 def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario:
@@ -255,20 +350,14 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
     Raises
     ------
     ValidationError
-        On an unknown section or key, a wrong type, or a value out of range.
+        On an unknown model, section or key, a wrong type, or a value out of range.
     """
-    for key, value in raw.items():
-        if key in TOP_LEVEL:
-            if not isinstance(value, str):
-                raise ValidationError(key, f"is {value!r}", "a string")
-        elif key not in SCHEMA:
-            raise ValidationError(
-                key, "is not a scenario section or key", ", ".join([*TOP_LEVEL, *SCHEMA])
-            )
-        elif not isinstance(value, Mapping):
-            raise ValidationError(key, "must be a table ([section])")
+    _check_layout(raw)
+    model = raw.get("model", "rover")
+    vehicle = vehicle_by_name(model)
+    kind = _reference_kind(raw, model)
     values: dict[str, dict[str, Any]] = {}
-    for section, fields in SCHEMA.items():
+    for section, fields in scenario_schema(vehicle, kind).items():
         given = dict(raw.get(section, {}))
         unknown = sorted(set(given) - set(fields))
         if unknown:
@@ -280,7 +369,9 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
             for key, field in fields.items()
         }
     reference = values["reference"]
-    if reference["second_steer_time_s"] <= reference["first_steer_time_s"]:
+    if kind == "steering-commands" and (
+        reference["second_steer_time_s"] <= reference["first_steer_time_s"]
+    ):
         raise ValidationError(
             "reference.second_steer_time_s",
             f"is {reference['second_steer_time_s']}, not after first_steer_time_s",
@@ -299,15 +390,16 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
         )
     if simulation["log_every"] > steps:
         raise ValidationError("simulation.log_every", f"exceeds the {steps} steps", f"≤ {steps}")
-    RoverParameters.from_mapping(values["rover"])
-    uncertainty = values["uncertainty"]
-    for mean, amp in (("m_u_mean", "m_u_amplitude"), ("I_zl_mean", "I_zl_amplitude")):
-        if uncertainty[mean] < abs(uncertainty[amp]):
-            raise ValidationError(
-                f"uncertainty.{amp}", f"|{uncertainty[amp]}| exceeds {mean}", f"≤ {mean}"
-            )
+    if vehicle.check_parameters is not None:
+        vehicle.check_parameters(values["vehicle"])
+    uncertainty = dict(values["uncertainty"])
+    uncertainty.pop("variant")
+    vehicle.check_uncertainty(uncertainty)
     return Scenario(
-        str(raw.get("name", Path(source).stem)), str(raw.get("description", "")), values
+        str(raw.get("name", Path(source).stem)),
+        str(raw.get("description", "")),
+        values,
+        model,
     )
 
 

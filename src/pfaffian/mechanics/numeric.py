@@ -218,6 +218,76 @@ def output_table(q, eta, eta_dot, y, y_dot, y_ddot):
                 acc2 += F[i, c] * eta_dot[j, c]
             y_dot[j, i] = acc1
             y_ddot[j, i] = w[i] + acc2
+
+
+@jit
+def solve_into(A, rhs, work, out):
+    # out = A^-1 rhs by Gaussian elimination with partial pivoting (A is not modified).
+    b = rhs.shape[0]
+    for i in range(b):
+        for c in range(b):
+            work[i, c] = A[i, c]
+        out[i] = rhs[i]
+    for c in range(b):
+        pivot = c
+        for i in range(c + 1, b):
+            if abs(work[i, c]) > abs(work[pivot, c]):
+                pivot = i
+        if pivot != c:
+            for k in range(b):
+                work[c, k], work[pivot, k] = work[pivot, k], work[c, k]
+            out[c], out[pivot] = out[pivot], out[c]
+        for i in range(c + 1, b):
+            factor = work[i, c] / work[c, c]
+            for k in range(c, b):
+                work[i, k] -= factor * work[c, k]
+            out[i] -= factor * out[c]
+    for c in range(b - 1, -1, -1):
+        acc = out[c]
+        for k in range(c + 1, b):
+            acc -= work[c, k] * out[k]
+        out[c] = acc / work[c, c]
+
+
+@jit
+def output_path_rk4(q0, y_dot, y_dot_mid, h, out, eta_out):
+    # RK4 for q' = N(q) F(q)^-1 y_dot(t) (the zero dynamics of an output path, eq. 20);
+    # y_dot at the nodes, y_dot_mid at the midpoints; eta_out = F(q)^-1 y_dot at the nodes.
+    n = q0.shape[0]
+    b = y_dot.shape[1]
+    Nq = np.empty((n, b))
+    F = np.empty((b, b))
+    work = np.empty((b, b))
+    e = np.empty(b)
+    x = np.empty(n)
+    k = np.empty((4, n))
+    out[0, :] = q0
+    for j in range(out.shape[0]):
+        F_into(out[j], F)
+        solve_into(F, y_dot[j], work, eta_out[j])
+        if j == out.shape[0] - 1:
+            break
+        for stage in range(4):
+            if stage == 0:
+                for i in range(n):
+                    x[i] = out[j, i]
+                for c in range(b):
+                    e[c] = eta_out[j, c]
+            else:
+                step = h if stage == 3 else 0.5 * h
+                for i in range(n):
+                    x[i] = out[j, i] + step * k[stage - 1, i]
+                F_into(x, F)
+                solve_into(F, y_dot[j + 1] if stage == 3 else y_dot_mid[j], work, e)
+            N_into(x, Nq)
+            for i in range(n):
+                acc = 0.0
+                for c in range(b):
+                    acc += Nq[i, c] * e[c]
+                k[stage, i] = acc
+        for i in range(n):
+            increment = k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i]
+            out[j + 1, i] = out[j, i] + h / 6.0 * increment
 """
 
 

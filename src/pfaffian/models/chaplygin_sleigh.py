@@ -19,11 +19,30 @@ from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
 
 x, y, theta = sp.symbols("x y theta", real=True)
 m, I_c, a, l = sp.symbols("m I_c a l", positive=True)
+#: The body pose (x, y, θ): contact point, m, and heading, rad.
+POSE = (x, y, theta)
 
 #: Default parameters: mass m (kg), inertia I_c about the centre of mass (kg·m²), offset a
 #: of the centre of mass ahead of the contact point (m), look-ahead distance l of the output
 #: point (m).
 DEFAULT_PARAMETERS: dict[str, float] = {"m": 2.0, "I_c": 0.3, "a": 0.4, "l": 0.5}
+
+
+#: Runtime parameters of the payload-and-friction uncertainty
+#: (:mod:`pfaffian.models.planar_uncertainty`) for a robot of this size.
+PAYLOAD_DEFAULTS: dict[str, float] = {
+    "m_l": 0.5,  # payload mass, kg
+    "x_l_mean": 0.0,  # m, ahead of the reference point
+    "x_l_amplitude": 0.05,  # m
+    "x_l_frequency": 1 / 3,  # rad/s
+    "y_l_amplitude": 0.03,  # m
+    "y_l_frequency": 1 / 3,  # rad/s
+    "I_zl_mean": 0.01,  # kg m^2
+    "I_zl_amplitude": 0.003,  # kg m^2
+    "I_zl_frequency": 0.5,  # rad/s
+    "friction": 0.5,  # Coulomb resistance, N
+    "drag": 0.5,  # viscous drag, N s/m
+}
 
 
 def chaplygin_sleigh_system(parameters: Mapping[str, float] | None = None) -> ConstrainedSystem:
@@ -52,6 +71,7 @@ def chaplygin_sleigh_system(parameters: Mapping[str, float] | None = None) -> Co
         inputs=sp.Matrix([[sp.cos(theta), 0], [sp.sin(theta), 0], [0, 1]]),
         parameters={symbols[k]: v for k, v in values.items()},
         name="Chaplygin sleigh",
+        input_names=("F_thrust", "M_yaw"),
         coordinate_ranges={theta: (-3.1, 3.1)},
     )
 

@@ -19,6 +19,8 @@ from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
 
 x, y, theta, phi_L, phi_R = sp.symbols("x y theta phi_L phi_R", real=True)
 R, c, d, m, I_z, I_w, l = sp.symbols("R c d m I_z I_w l", positive=True)
+#: The body pose (x, y, θ): axle midpoint, m, and heading, rad.
+POSE = (x, y, theta)
 
 #: Default parameter values: wheel radius R, half track c and offset d of the centre of mass
 #: ahead of the axle (m), mass m (kg), yaw inertia I_z about the centre of mass and wheel
@@ -31,6 +33,23 @@ DEFAULT_PARAMETERS: dict[str, float] = {
     "I_z": 0.5,
     "I_w": 0.02,
     "l": 0.3,
+}
+
+
+#: Runtime parameters of the payload-and-friction uncertainty
+#: (:mod:`pfaffian.models.planar_uncertainty`) for a robot of this size.
+PAYLOAD_DEFAULTS: dict[str, float] = {
+    "m_l": 2.0,  # payload mass, kg
+    "x_l_mean": 0.0,  # m, ahead of the reference point
+    "x_l_amplitude": 0.05,  # m
+    "x_l_frequency": 1 / 3,  # rad/s
+    "y_l_amplitude": 0.03,  # m
+    "y_l_frequency": 1 / 3,  # rad/s
+    "I_zl_mean": 0.02,  # kg m^2
+    "I_zl_amplitude": 0.005,  # kg m^2
+    "I_zl_frequency": 0.5,  # rad/s
+    "friction": 2.0,  # Coulomb resistance, N
+    "drag": 1.0,  # viscous drag, N s/m
 }
 
 
@@ -70,6 +89,7 @@ def differential_drive_system(parameters: Mapping[str, float] | None = None) -> 
         inputs=B_hat,
         parameters={symbols[k]: v for k, v in values.items()},
         name="differential drive",
+        input_names=("tau_L", "tau_R"),
     )
 
 

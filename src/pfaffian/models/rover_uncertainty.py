@@ -83,7 +83,48 @@ def time_laws() -> dict[str, sp.Expr]:
     }
 
 
-def _parameters(values: Mapping[str, float] | None) -> dict[sp.Symbol, float]:
+#: Physical ranges of the runtime parameters: (low, high, unit).
+UNCERTAINTY_RANGES: dict[str, tuple[float, float, str]] = {
+    "m_l": (0.0, 1e5, "kg"),
+    "x_l_amplitude": (0.0, 10.0, "m"),
+    "x_l_frequency": (0.0, 1e3, "rad/s"),
+    "y_l_amplitude": (0.0, 10.0, "m"),
+    "y_l_frequency": (0.0, 1e3, "rad/s"),
+    "I_zl_mean": (0.0, 1e5, "kg·m²"),
+    "I_zl_amplitude": (0.0, 1e5, "kg·m²"),
+    "I_zl_frequency": (0.0, 1e3, "rad/s"),
+    "m_u_mean": (0.0, 1e3, "kg"),
+    "m_u_amplitude": (0.0, 1e3, "kg"),
+    "m_u_frequency": (0.0, 1e3, "rad/s"),
+    "R_u": (0.0, 10.0, "m"),
+    "friction": (0.0, 1e6, "N"),
+    "g_u": (0.0, 100.0, "m/s²"),
+    "x_l_rate_printed": (-100.0, 100.0, "m/s"),
+    "y_l_rate_printed": (-100.0, 100.0, "m/s"),
+    "I_zl_rate_printed": (-1e5, 1e5, "kg·m²/s"),
+    "m_u_rate_printed": (-1e3, 1e3, "kg/s"),
+}
+
+
+def check_uncertainty_values(values: Mapping[str, float] | None) -> dict[str, float]:
+    """Complete and validate runtime parameters.
+
+    Parameters
+    ----------
+    values : Mapping[str, float] or None
+        Overrides of :data:`PAPER_UNCERTAINTY`.
+
+    Returns
+    -------
+    dict
+        Every parameter by name.
+
+    Raises
+    ------
+    ValidationError
+        For an unknown name, a negative magnitude, or an amplitude exceeding its mean
+        (m_u(t) or I_zl(t) would become negative).
+    """
     merged = dict(PAPER_UNCERTAINTY)
     for key, value in dict(values or {}).items():
         if key not in merged:
@@ -94,19 +135,18 @@ def _parameters(values: Mapping[str, float] | None) -> dict[sp.Symbol, float]:
     for key in ("m_l", "R_u", "friction", "g_u"):
         if merged[key] < 0:
             raise ValidationError(f"uncertainty.{key}", f"is {merged[key]}", "≥ 0")
-    if merged["m_u_mean"] < abs(merged["m_u_amplitude"]):
-        raise ValidationError(
-            "uncertainty.m_u_amplitude",
-            f"|{merged['m_u_amplitude']}| exceeds m_u_mean = {merged['m_u_mean']}: m_u(t) < 0",
-            "|m_u_amplitude| ≤ m_u_mean",
-        )
-    if merged["I_zl_mean"] < abs(merged["I_zl_amplitude"]):
-        raise ValidationError(
-            "uncertainty.I_zl_amplitude",
-            f"|{merged['I_zl_amplitude']}| exceeds I_zl_mean = {merged['I_zl_mean']}",
-            "|I_zl_amplitude| ≤ I_zl_mean",
-        )
-    return {P[k]: v for k, v in merged.items()}
+    for mean, amplitude in (("m_u_mean", "m_u_amplitude"), ("I_zl_mean", "I_zl_amplitude")):
+        if merged[mean] < abs(merged[amplitude]):
+            raise ValidationError(
+                f"uncertainty.{amplitude}",
+                f"|{merged[amplitude]}| exceeds {mean} = {merged[mean]}",
+                f"|{amplitude}| ≤ {mean}",
+            )
+    return merged
+
+
+def _parameters(values: Mapping[str, float] | None) -> dict[sp.Symbol, float]:
+    return {P[k]: v for k, v in check_uncertainty_values(values).items()}
 
 
 def _rear_axle_lateral_direction() -> sp.Matrix:

@@ -17,7 +17,10 @@ STEMS = ("fig3_reference", "fig4_errors", "fig5_torques", "path", "sliding_ors",
 
 
 def comparison_figures(
-    results: Mapping[str, SimulationResult], spec: MetricSpec, tf_s: float = 10.0
+    results: Mapping[str, SimulationResult],
+    spec: MetricSpec,
+    tf_s: float = 10.0,
+    steering: tuple[str, ...] = ("delta_p", "delta_s"),
 ) -> dict[str, Figure]:
     """Every figure of a comparison, keyed by file stem (see :data:`STEMS`).
 
@@ -29,10 +32,13 @@ def comparison_figures(
     results : mapping of str to SimulationResult
         Label → run, in column order (e.g. ``{"OPID": ..., "ORS": ...}``).
     spec : MetricSpec
-        Torque groups, steady-state window, κ (of the ORS case), ε₁ and ε₂. Without torque
-        groups, Fig. 5 has one row with every input.
+        Position coordinates, angles, torque groups, steady-state window, κ (of the ORS
+        case), ε₁ and ε₂. Without torque groups, Fig. 5 has one row with every input.
     tf_s : float
         Design horizon t_f, s.
+    steering : tuple of str
+        Full coordinates of the steering angles (Figs 3c, 4e–f); empty for a vehicle
+        without steering, whose figures show ``spec.angles`` instead.
 
     Returns
     -------
@@ -42,12 +48,18 @@ def comparison_figures(
     reference = first_result(results)
     groups = spec.torque_groups or {"inputs": tuple(reference.names["input"])}
     figures = {
-        "fig3_reference": reference_figure(reference),
+        "fig3_reference": reference_figure(reference, steering, spec.position),
         "fig4_errors": error_figure(
-            results, tf_s=tf_s, steady_state_start_s=spec.steady_state_start_s
+            results,
+            tf_s=tf_s,
+            steady_state_start_s=spec.steady_state_start_s,
+            position=spec.position,
+            angles=steering or spec.angles,
         ),
         "fig5_torques": torque_figure(results, groups),
-        "path": path_figure(results),
+        "path": path_figure(
+            results, steady_state_start_s=spec.steady_state_start_s, position=spec.position
+        ),
     }
     if "ORS" in results:
         figures["sliding_ors"] = sliding_figure(results["ORS"], spec.kappa)

@@ -18,6 +18,7 @@ from pfaffian.plotting.style import (
     first_result,
     new_figure,
     style_context,
+    symbol,
 )
 from pfaffian.sim.result import SimulationResult
 
@@ -30,6 +31,7 @@ def path_figure(
     zoom_window_s: tuple[float, float] = (0.0, 6.0),
     steady_state_start_s: float = 15.0,
     close_up_s: float = 0.3,
+    position: tuple[str, str] = ("x_b", "y_b"),
 ) -> Figure:
     """Actual and desired paths of the frame origin (and of the output point), equal aspect.
 
@@ -51,6 +53,8 @@ def path_figure(
     close_up_s : float
         Half-width of the time window drawn in the close-up, s (one pass, not every lap);
         dots mark the positions at its centre.
+    position : tuple of str
+        Full coordinates of the frame origin.
 
     Returns
     -------
@@ -58,9 +62,9 @@ def path_figure(
         Three axes: the whole path, the start and the close-up.
     """
     reference = first_result(results)
-    x_d = reference.component("q_full_desired", "x_b")
-    y_d = reference.component("q_full_desired", "y_b")
-    worst_t, worst_err = _worst_position_error(results, steady_state_start_s)
+    x_d = reference.component("q_full_desired", position[0])
+    y_d = reference.component("q_full_desired", position[1])
+    worst_t, worst_err = _worst_position_error(results, steady_state_start_s, position)
     with style_context():
         fig = new_figure(7.5, 6.0)
         axes = fig.subplot_mosaic([["a", "b"], ["a", "c"]], width_ratios=[1.25, 1.0])
@@ -83,7 +87,7 @@ def path_figure(
             for i, (label, result) in enumerate(results.items()):
                 style = controller_style(label, i)
                 m = _window(result.time, window)
-                x, y = result.component("q_full", "x_b"), result.component("q_full", "y_b")
+                x, y = (result.component("q_full", name) for name in position)
                 ax.plot(x[m], y[m], label=f"{label} origin", **style)
                 if show_output and key != "c":
                     ax.plot(
@@ -119,8 +123,8 @@ def path_figure(
                     zorder=6,
                 )
                 ax.set_aspect("equal", adjustable="datalim")
-            ax.set_xlabel(r"$x_b$ (m)")
-            ax.set_ylabel(r"$y_b$ (m)")
+            ax.set_xlabel(f"{symbol(position[0])} (m)")
+            ax.set_ylabel(f"{symbol(position[1])} (m)")
         axes["a"].set_title(f"(a) whole run, 0–{reference.time[-1]:g} s", loc="left")
         axes["b"].set_title(f"(b) start, {t0:g}–{t1:g} s", loc="left")
         if worst_t is None:
@@ -137,14 +141,16 @@ def path_figure(
 
 
 def _worst_position_error(
-    results: Mapping[str, SimulationResult], start_s: float
+    results: Mapping[str, SimulationResult], start_s: float, position: tuple[str, str]
 ) -> tuple[float | None, float]:
     """Time and size of the largest steady-state position error over all controllers."""
     worst_t, worst = None, 0.0
     for result in results.values():
         error = np.hypot(
-            result.component("q_full", "x_b") - result.component("q_full_desired", "x_b"),
-            result.component("q_full", "y_b") - result.component("q_full_desired", "y_b"),
+            *(
+                result.component("q_full", n) - result.component("q_full_desired", n)
+                for n in position
+            )
         )
         steady = result.time >= start_s
         if steady.any():

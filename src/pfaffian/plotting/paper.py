@@ -32,21 +32,25 @@ TIME_LABEL = "time $t$ (s)"
 
 def reference_figure(
     result: SimulationResult,
-    steering: tuple[str, str] = ("delta_p", "delta_s"),
+    steering: tuple[str, ...] = ("delta_p", "delta_s"),
+    position: tuple[str, str] = ("x_b", "y_b"),
 ) -> Figure:
     """Paper Fig. 3: the desired trajectory.
 
     (a) desired path of the frame origin (x_b,d, y_b,d) with equal aspect, start and end
     marked; (b) desired forward speed of the origin, from central differences of the desired
     positions projected on the desired heading θ_d; (c) desired steering angles, degrees
-    (port δ_p black, starboard δ_s blue).
+    (port δ_p black, starboard δ_s blue), or the desired heading θ_d for a vehicle without
+    steering angles.
 
     Parameters
     ----------
     result : SimulationResult
         Any run on the reference (only the desired signals are read).
     steering : tuple of str
-        Full coordinates of the port and starboard steering angles.
+        Full coordinates of the port and starboard steering angles; empty: plot θ_d.
+    position : tuple of str
+        Full coordinates of the frame origin.
 
     Returns
     -------
@@ -54,9 +58,9 @@ def reference_figure(
         Three panels ``a``, ``b``, ``c``.
     """
     t = result.time
-    x_d = result.component("q_full_desired", "x_b")
-    y_d = result.component("q_full_desired", "y_b")
-    speed = forward_speed(result, desired=True)
+    x_d = result.component("q_full_desired", position[0])
+    y_d = result.component("q_full_desired", position[1])
+    speed = forward_speed(result, desired=True, position=position)
     with style_context():
         fig = new_figure(7.5, 4.6)
         axes = fig.subplot_mosaic([["a", "b"], ["a", "c"]], width_ratios=[1.0, 1.15])
@@ -74,8 +78,8 @@ def reference_figure(
             label=f"end, t = {t[-1]:g} s",
         )
         ax.set_aspect("equal", adjustable="datalim")
-        ax.set_xlabel(r"$x_{b,d}$ (m)")
-        ax.set_ylabel(r"$y_{b,d}$ (m)")
+        ax.set_xlabel(f"desired {symbol(position[0])} (m)")
+        ax.set_ylabel(f"desired {symbol(position[1])} (m)")
         ax.set_title("(a) desired path of the frame origin")
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=3, borderaxespad=0.0)
 
@@ -87,23 +91,19 @@ def reference_figure(
         ax.sharex(axes["c"])
 
         ax = axes["c"]
-        port, starboard = steering
-        ax.plot(
-            t,
-            np.degrees(result.component("q_full_desired", port)),
-            color=PORT_COLOR,
-            label=f"port {symbol(port)}",
-        )
-        ax.plot(
-            t,
-            np.degrees(result.component("q_full_desired", starboard)),
-            color=STARBOARD_COLOR,
-            label=f"starboard {symbol(starboard)}",
-        )
+        angles = steering or ("theta",)
+        sides = ("port", "starboard") if len(angles) == 2 else ("",) * len(angles)
+        for name, side, color in zip(angles, sides, (PORT_COLOR, STARBOARD_COLOR), strict=False):
+            ax.plot(
+                t,
+                np.degrees(result.component("q_full_desired", name)),
+                color=color,
+                label=f"{side} {symbol(name)}".strip(),
+            )
         ax.axhline(0.0, color="0.5", linewidth=0.6)
         ax.set_xlabel(TIME_LABEL)
-        ax.set_ylabel("steering angle (deg)")
-        ax.set_title("(c) desired steering angles")
+        ax.set_ylabel("steering angle (deg)" if steering else "heading (deg)")
+        ax.set_title("(c) desired steering angles" if steering else "(c) desired heading")
         ax.legend(loc="best")
         ax.set_xlim(t[0], t[-1])
         fig.suptitle("Desired trajectory")
@@ -145,13 +145,14 @@ def error_figure(
     steady_state_start_s: float = 15.0,
     position: tuple[str, str] = ("x_b", "y_b"),
     outputs: tuple[str, str] = ("y_1", "y_2"),
-    steering: tuple[str, str] = ("delta_p", "delta_s"),
+    angles: tuple[str, ...] = ("delta_p", "delta_s"),
     zoom_label: str | None = "ORS",
 ) -> Figure:
     """Paper Fig. 4: tracking errors of the controllers, overlaid.
 
-    Rows (a)–(f): errors (actual − desired) of x_b, y_b, the outputs y_1, y_2 (e = y − y_d)
-    and the steering angles δ_p, δ_s (degrees). Linear axes throughout; the columns split
+    Rows (a)–(f) for the rover: errors (actual − desired) of x_b, y_b, the outputs y_1, y_2
+    (e = y − y_d) and the steering angles δ_p, δ_s (degrees); one row per entry of
+    ``angles`` in general. Linear axes throughout; the columns split
     the run so that each scale is readable: (i) the transient t < ``steady_state_start_s``
     with a dashed line at the design horizon t_f; (ii) the steady state, all controllers on
     one scale, with each one's peak |error| in the panel title; (iii) the steady state of the
@@ -170,8 +171,8 @@ def error_figure(
         Full coordinates of the frame origin.
     outputs : tuple of str
         Output components.
-    steering : tuple of str
-        Full coordinates of the steering angles (plotted in degrees).
+    angles : tuple of str
+        Full coordinates of the angles in the last rows (plotted in degrees).
     zoom_label : str or None
         Controller shown alone in column (iii); None, or a label not in ``results``, omits
         the column.
@@ -179,7 +180,7 @@ def error_figure(
     Returns
     -------
     matplotlib.figure.Figure
-        Six rows (a)–(f) × two or three columns of axes.
+        4 + len(angles) rows × two or three columns of axes.
     """
     first_result(results)
     rows = [
@@ -187,17 +188,16 @@ def error_figure(
         ("q_full", position[1], "m", 1.0),
         ("e", outputs[0], "m", 1.0),
         ("e", outputs[1], "m", 1.0),
-        ("q_full", steering[0], "deg", 180.0 / np.pi),
-        ("q_full", steering[1], "deg", 180.0 / np.pi),
+        *[("q_full", name, "deg", 180.0 / np.pi) for name in angles],
     ]
     zoomed = zoom_label if zoom_label in results else None
     t_start = min(float(res.time[0]) for res in results.values())
     t_end = max(float(res.time[-1]) for res in results.values())
     split = steady_state_start_s
     n_cols = 3 if zoomed else 2
-    letters = "abcdef"
+    letters = "abcdefghij"
     with style_context():
-        fig = new_figure(9.0 if zoomed else 7.5, 10.5)
+        fig = new_figure(9.0 if zoomed else 7.5, 1.75 * len(rows))
         grid = fig.add_gridspec(len(rows), n_cols, width_ratios=[0.75, 1.2, 1.2][:n_cols])
         columns: list[list] = [[] for _ in range(n_cols)]
         for r, row in enumerate(rows):

@@ -245,10 +245,12 @@ def first_result(results: Mapping[str, SimulationResult]) -> SimulationResult:
     return next(iter(results.values()))
 
 
-def forward_speed(result: SimulationResult, desired: bool = True) -> np.ndarray:
+def forward_speed(
+    result: SimulationResult, desired: bool = True, position: tuple[str, str] = ("x_b", "y_b")
+) -> np.ndarray:
     """Forward speed of the frame origin, m/s, from the positions and the heading θ.
 
-    Central differences of (x_b, y_b) projected on the heading (cos θ, sin θ); without a
+    Central differences of the position projected on the heading (cos θ, sin θ); without a
     ``theta`` coordinate the speed is the norm of the velocity.
 
     Parameters
@@ -257,6 +259,8 @@ def forward_speed(result: SimulationResult, desired: bool = True) -> np.ndarray:
         The run.
     desired : bool
         Use the desired (True) or the actual (False) full coordinates.
+    position : tuple of str
+        Full coordinates of the frame origin.
 
     Returns
     -------
@@ -265,7 +269,7 @@ def forward_speed(result: SimulationResult, desired: bool = True) -> np.ndarray:
     """
     key = "q_full_desired" if desired else "q_full"
     t = result.time
-    x, y = result.component(key, "x_b"), result.component(key, "y_b")
+    x, y = result.component(key, position[0]), result.component(key, position[1])
     vx, vy = np.gradient(x, t), np.gradient(y, t)
     if "theta" in result.names.get("full_coordinate", []):
         theta = result.component(key, "theta")

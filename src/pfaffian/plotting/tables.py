@@ -23,7 +23,7 @@ _AFTER_TORQUES: tuple[tuple[str, str, str, float], ...] = (
     ("chattering_peak_Nm", "chattering peak (high-pass, worst channel)", "N·m", 1.0),
     ("convergence_time_s", "convergence time (‖e‖ within tolerance)", "s", 1.0),
     ("settling_time_s", "settling time (stays within tolerance)", "s", 1.0),
-    ("circling_speed_mps", "circling speed", "m/s", 1.0),
+    ("circling_speed_mps", "mean speed in the speed window (circling)", "m/s", 1.0),
     ("boundary_layer_fraction", "inside boundary layer (steady state)", "%", 100.0),
     ("assumption9_fraction", "Assumption 9 held", "%", 100.0),
     ("assumption11_fraction", "Assumption 11 held", "%", 100.0),

@@ -1,0 +1,248 @@
+"""What the experiments need to know of a vehicle, and the catalogue of shipped vehicles.
+
+A :class:`Vehicle` is data plus a few functions: its parameters with units and ranges, the
+reduction for given parameter values, its uncertainty models with their runtime parameters,
+which coordinates translate it, and names for the metrics and plots. Scenario files select
+one by name (``model = "car"``); everything downstream — references, controllers, the
+compiled loop, metrics, figures — is the same code for every vehicle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+from pfaffian.errors import ValidationError
+from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
+from pfaffian.mechanics.uncertainty import Uncertainty
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One vehicle parameter.
+
+    Parameters
+    ----------
+    default : float
+        Value when a scenario does not give it.
+    unit : str
+        Unit (``"m"``, ``"kg"``, ``"kg·m²"``).
+    positive : bool, optional
+        Whether it must be > 0 (otherwise any finite value).
+    """
+
+    default: float
+    unit: str
+    positive: bool = True
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """A vehicle as the experiments see it.
+
+    Parameters
+    ----------
+    name : str
+        Name in scenario files and on the command line.
+    description : str
+        One line.
+    parameters : Mapping[str, Parameter]
+        Its physical parameters (the ``[vehicle]`` section of a scenario).
+    reduce : callable
+        ``reduce(values)`` → the :class:`~pfaffian.mechanics.ReducedSystem` with an output,
+        for a complete mapping of parameter values.
+    uncertainty : callable
+        ``uncertainty(system, variant, values)`` → :class:`~pfaffian.mechanics.uncertainty.
+        Uncertainty`, for the unrestricted system, a variant name and the runtime values.
+    variants : tuple of str
+        Uncertainty variants; the first is the default.
+    uncertainty_defaults : Mapping[str, float]
+        Default runtime uncertainty parameters.
+    uncertainty_ranges : Mapping[str, tuple[float, float, str]]
+        Physical range (low, high, unit) of each runtime uncertainty parameter.
+    check_uncertainty : callable
+        ``check_uncertainty(values)`` raises :class:`~pfaffian.errors.ValidationError` for
+        inconsistent values (e.g. an amplitude larger than its mean).
+    position : tuple of str
+        The two restricted coordinates that translate the vehicle in the plane (also the
+        position of the metrics), m.
+    angles : tuple of str
+        Full coordinates whose max |error| the metrics report, rad.
+    torque_groups : Mapping[str, tuple[str, ...]]
+        Named groups of inputs for the peak-torque metrics (``"steering"`` counts as
+        steering).
+    steering : tuple of str, optional
+        Full coordinates of steering angles (plots).
+    check_parameters : callable, optional
+        ``check_parameters(values)`` for checks across parameters.
+    """
+
+    name: str
+    description: str
+    parameters: Mapping[str, Parameter]
+    reduce: Callable[[Mapping[str, float]], ReducedSystem]
+    uncertainty: Callable[[ConstrainedSystem, str, Mapping[str, float]], Uncertainty]
+    variants: tuple[str, ...]
+    uncertainty_defaults: Mapping[str, float]
+    uncertainty_ranges: Mapping[str, tuple[float, float, str]]
+    check_uncertainty: Callable[[Mapping[str, float]], object]
+    position: tuple[str, str]
+    angles: tuple[str, ...] = ()
+    torque_groups: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    steering: tuple[str, ...] = ()
+    check_parameters: Callable[[Mapping[str, float]], object] | None = None
+
+    def default_parameters(self) -> dict[str, float]:
+        """Every parameter at its default value.
+
+        Returns
+        -------
+        dict
+            Name → value.
+        """
+        return {name: p.default for name, p in self.parameters.items()}
+
+
+def _rover() -> Vehicle:
+    from pfaffian.models import rover as rv
+    from pfaffian.models import rover_uncertainty as ru
+
+    parameters = {
+        name: Parameter(
+            value,
+            "kg" if name.startswith("m_") else ("kg·m²" if name.startswith("J") else "m"),
+            positive=name not in ("x_cm", "y_cm"),
+        )
+        for name, value in vars(rv.PAPER_PARAMETERS).items()
+    }
+    return Vehicle(
+        name="rover",
+        description="six-wheel type (1,1) lunar rover of the paper (Sec. V, Table I)",
+        parameters=parameters,
+        reduce=lambda values: rv.lunar_rover(rv.RoverParameters.from_mapping(values)),
+        uncertainty=ru.rover_uncertainty,
+        variants=ru.VARIANTS,
+        uncertainty_defaults=ru.PAPER_UNCERTAINTY,
+        uncertainty_ranges=ru.UNCERTAINTY_RANGES,
+        check_uncertainty=ru.check_uncertainty_values,
+        position=("x_b", "y_b"),
+        angles=("theta", "delta_p", "delta_s"),
+        torque_groups={
+            "front": ("tau_psi_s", "tau_psi_p"),
+            "centre": ("tau_1", "tau_2"),
+            "rear": ("tau_3", "tau_4"),
+            "steering": ("tau_delta_s", "tau_delta_p"),
+        },
+        steering=("delta_p", "delta_s"),
+        check_parameters=rv.RoverParameters.from_mapping,
+    )
+
+
+def _payload_vehicle(
+    name: str,
+    description: str,
+    module: object,
+    factory: Callable[..., ReducedSystem],
+    units: Mapping[str, str],
+    angles: tuple[str, ...],
+    torque_groups: Mapping[str, tuple[str, ...]],
+    steering: tuple[str, ...] = (),
+) -> Vehicle:
+    """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
+
+    ``module`` provides ``POSE`` (x, y, θ symbols), ``DEFAULT_PARAMETERS`` and
+    ``PAYLOAD_DEFAULTS`` (the payload's runtime parameters for a vehicle of that size).
+    """
+    from pfaffian.models import planar_uncertainty as pu
+
+    pose = module.POSE  # type: ignore[attr-defined]
+    payload = module.PAYLOAD_DEFAULTS  # type: ignore[attr-defined]
+
+    def uncertainty(system: ConstrainedSystem, variant: str, values: Mapping[str, float]):
+        if variant not in pu.VARIANTS:
+            raise ValidationError(
+                "uncertainty.variant", f"is {variant!r}", " or ".join(pu.VARIANTS)
+            )
+        return pu.payload_uncertainty(system, pose, {**payload, **dict(values)})
+
+    defaults = module.DEFAULT_PARAMETERS  # type: ignore[attr-defined]
+    return Vehicle(
+        name=name,
+        description=description,
+        parameters={k: Parameter(v, units[k]) for k, v in defaults.items()},
+        reduce=lambda values: factory(values),
+        uncertainty=uncertainty,
+        variants=pu.VARIANTS,
+        uncertainty_defaults=dict(payload),
+        uncertainty_ranges=pu.PAYLOAD_RANGES,
+        check_uncertainty=pu.check_payload_values,
+        position=(pose[0].name, pose[1].name),
+        angles=angles,
+        torque_groups=torque_groups,
+        steering=steering,
+    )
+
+
+def _differential_drive() -> Vehicle:
+    from pfaffian.models import differential_drive as dd
+
+    return _payload_vehicle(
+        "differential-drive",
+        "type (2,0) differential-drive robot with wheel spin angles",
+        dd,
+        dd.differential_drive,
+        {"R": "m", "c": "m", "d": "m", "m": "kg", "I_z": "kg·m²", "I_w": "kg·m²", "l": "m"},
+        angles=("theta",),
+        torque_groups={"wheels": ("tau_L", "tau_R")},
+    )
+
+
+def _chaplygin_sleigh() -> Vehicle:
+    from pfaffian.models import chaplygin_sleigh as cs
+
+    return _payload_vehicle(
+        "chaplygin-sleigh",
+        "knife-edge (no side-slip) planar vehicle: a glider or hovercraft idealisation",
+        cs,
+        cs.chaplygin_sleigh,
+        {"m": "kg", "I_c": "kg·m²", "a": "m", "l": "m"},
+        angles=("theta",),
+        torque_groups={"thrust": ("F_thrust",), "yaw": ("M_yaw",)},
+    )
+
+
+_FACTORIES: dict[str, Callable[[], Vehicle]] = {
+    "rover": _rover,
+    "differential-drive": _differential_drive,
+    "chaplygin-sleigh": _chaplygin_sleigh,
+}
+
+#: Names of the shipped vehicles.
+VEHICLE_NAMES = tuple(_FACTORIES)
+
+_BUILT: dict[str, Vehicle] = {}
+
+
+def vehicle_by_name(name: str) -> Vehicle:
+    """A shipped vehicle.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`VEHICLE_NAMES`.
+
+    Returns
+    -------
+    Vehicle
+        Its description.
+
+    Raises
+    ------
+    ValidationError
+        For an unknown name (field ``model``).
+    """
+    if not isinstance(name, str) or name not in _FACTORIES:
+        raise ValidationError("model", f"is {name!r}", ", ".join(VEHICLE_NAMES))
+    if name not in _BUILT:
+        _BUILT[name] = _FACTORIES[name]()
+    return _BUILT[name]

@@ -1,0 +1,194 @@
+"""Output paths: references given as the desired output y_d(t) itself.
+
+The paper builds its reference from quasi-velocity commands (Remark 13, :mod:`.reference`).
+For a vehicle whose decoupling matrix F(q) is nonsingular (Assumption 5) the reference can
+equally be given as a path of the output: y_d(t), ẏ_d(t), ÿ_d(t) are then plain functions of
+time, and the desired configuration follows the zero dynamics of the path,
+
+    q̇_d = N(q_d) η_d,   η_d = F(q_d)⁻¹ ẏ_d(t)                       (from eq. 20)
+
+which :func:`pfaffian.sim.reference.output_path_table` integrates once. Nothing here knows a
+vehicle: the same figure-eight or lane change drives the rover, a car or a sleigh.
+
+Both paths start at rest at the origin heading along +x, and speed up smoothly (the path
+parameter's rate follows a quintic step over ``ramp_s``), so that ÿ_d is continuous.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from pfaffian.errors import ValidationError
+from pfaffian.sim.reference import smoothstep
+
+
+def ramped_progress(t: np.ndarray, rate: float, ramp_s: float) -> tuple[np.ndarray, ...]:
+    """A path parameter σ(t) whose rate rises from 0 to ``rate`` by a quintic step.
+
+    σ̇ = rate · S(t/T) with the smooth step S of :func:`~pfaffian.sim.reference.smoothstep`
+    and T = ``ramp_s``, so σ = rate · T · ∫₀^{t/T} S, where ∫₀^x S = 2.5x⁴ − 3x⁵ + x⁶ for
+    x ≤ 1 and 0.5 + (x − 1) after.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Times, s (≥ 0).
+    rate : float
+        Final rate of the parameter (its unit per second).
+    ramp_s : float
+        Duration of the ramp, s.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (σ, σ̇, σ̈).
+    """
+    x = np.asarray(t, dtype=float) / ramp_s
+    inside = np.clip(x, 0.0, 1.0)
+    integral = inside**4 * (2.5 - 3.0 * inside + inside**2) + np.maximum(x - 1.0, 0.0)
+    value, slope, _ = smoothstep(x)
+    return rate * ramp_s * integral, rate * value, rate * slope / ramp_s
+
+
+def _check_fields(path: object, positive: tuple[str, ...], prefix: str = "reference") -> None:
+    for item in fields(path):  # type: ignore[arg-type]
+        value = getattr(path, item.name)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValidationError(f"{prefix}.{item.name}", f"is {value!r}", "a finite number")
+        if not math.isfinite(value):
+            raise ValidationError(f"{prefix}.{item.name}", f"is {value!r}", "a finite number")
+        if item.name in positive and value <= 0:
+            raise ValidationError(f"{prefix}.{item.name}", f"is {value}", "> 0")
+
+
+@dataclass(frozen=True)
+class FigureEightPath:
+    """A figure-eight of the output: the 1:2 Lissajous curve, turned to start along +x.
+
+    P(σ) = Rot(−φ) [a sin σ, (a/2) sin 2σ], with φ = π/4 the angle of its tangent at σ = 0,
+    so the path starts at the origin heading along +x. One loop of the eight is σ ∈ [0, 2π];
+    σ̇ ramps to 2π / ``period_s``.
+
+    Parameters
+    ----------
+    size_m : float
+        a, the half-length of the eight along its long axis, m.
+    period_s : float
+        Time of one whole eight once up to speed, s.
+    ramp_s : float
+        Duration of the speed-up from rest, s.
+    """
+
+    size_m: float = 10.0
+    period_s: float = 60.0
+    ramp_s: float = 5.0
+
+    def __post_init__(self) -> None:
+        _check_fields(self, ("size_m", "period_s", "ramp_s"))
+
+    def transients(self) -> tuple[tuple[float, float], ...]:
+        """Time windows of the path's manoeuvres: the speed-up from rest.
+
+        Returns
+        -------
+        tuple of (float, float)
+            (start, end) in s.
+        """
+        return ((0.0, self.ramp_s),)
+
+    def output(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """y_d, ẏ_d, ÿ_d at the given times.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times, s.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Each of shape ``(len(t), 2)``: m, m/s, m/s².
+        """
+        s, s_dot, s_ddot = ramped_progress(t, 2 * math.pi / self.period_s, self.ramp_s)
+        a = self.size_m
+        p = np.column_stack([a * np.sin(s), 0.5 * a * np.sin(2 * s)])
+        dp = np.column_stack([a * np.cos(s), a * np.cos(2 * s)])
+        ddp = np.column_stack([-a * np.sin(s), -2 * a * np.sin(2 * s)])
+        turn = np.array([[1.0, 1.0], [-1.0, 1.0]]) / math.sqrt(2.0)  # Rot(−π/4)
+        y = p @ turn.T
+        y_dot = (dp * s_dot[:, None]) @ turn.T
+        y_ddot = (ddp * (s_dot**2)[:, None] + dp * s_ddot[:, None]) @ turn.T
+        return y, y_dot, y_ddot
+
+
+@dataclass(frozen=True)
+class LaneChangePath:
+    """A lane change of the output: speed up along +x, then move sideways by ``width_m``.
+
+    x_d = distance covered at a speed that ramps to ``speed_mps``; y_d = width · S((t − t₀)/T)
+    with the quintic step S, start t₀ = ``start_s`` and duration T = ``duration_s``.
+
+    Parameters
+    ----------
+    speed_mps : float
+        Forward speed once up to speed, m/s.
+    ramp_s : float
+        Duration of the speed-up from rest, s.
+    start_s : float
+        Start of the lane change, s.
+    duration_s : float
+        Duration of the lane change, s.
+    width_m : float
+        Lateral displacement (positive: to the left), m.
+    """
+
+    speed_mps: float = 5.0
+    ramp_s: float = 5.0
+    start_s: float = 10.0
+    duration_s: float = 4.0
+    width_m: float = 3.5
+
+    def __post_init__(self) -> None:
+        _check_fields(self, ("speed_mps", "ramp_s", "duration_s"))
+        if self.start_s < 0:
+            raise ValidationError("reference.start_s", f"is {self.start_s}", "≥ 0 s")
+
+    def transients(self) -> tuple[tuple[float, float], ...]:
+        """Time windows of the path's manoeuvres: the speed-up and the lane change.
+
+        Returns
+        -------
+        tuple of (float, float)
+            (start, end) in s.
+        """
+        return ((0.0, self.ramp_s), (self.start_s, self.start_s + self.duration_s))
+
+    def output(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """y_d, ẏ_d, ÿ_d at the given times.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times, s.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Each of shape ``(len(t), 2)``: m, m/s, m/s².
+        """
+        t = np.asarray(t, dtype=float)
+        x, x_dot, x_ddot = ramped_progress(t, self.speed_mps, self.ramp_s)
+        value, slope, curvature = smoothstep((t - self.start_s) / self.duration_s)
+        T, w = self.duration_s, self.width_m
+        return (
+            np.column_stack([x, w * value]),
+            np.column_stack([x_dot, w * slope / T]),
+            np.column_stack([x_ddot, w * curvature / T**2]),
+        )
+
+
+#: Path kinds by the name used in scenario files.
+PATHS: dict[str, type] = {"figure-eight": FigureEightPath, "lane-change": LaneChangePath}
