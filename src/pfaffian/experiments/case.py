@@ -23,15 +23,9 @@ from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.sim.compiled import compile_plant_model, run_compiled
 from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
-from pfaffian.sim.paths import PATHS
+from pfaffian.sim.paths import PATHS, output_path_table, start_configuration
 from pfaffian.sim.plant import UncertainPlant
-from pfaffian.sim.reference import (
-    FigureEightCommand,
-    ReferenceTable,
-    output_path_table,
-    reference_table,
-    start_configuration,
-)
+from pfaffian.sim.reference import FigureEightCommand, ReferenceTable, reference_table
 from pfaffian.sim.result import SimulationResult
 from pfaffian.sim.simulate import Settings, simulate
 

@@ -1,41 +1,17 @@
 """Concrete systems built only from the public core API.
 
-:data:`MODELS` maps the names used on the command line to factories returning a
-:class:`~pfaffian.mechanics.reduction.ReducedSystem`.
+:mod:`pfaffian.models.vehicle` is the catalogue of shipped vehicles (what scenarios select
+with ``model = ...``); :func:`model_by_name` gives the reduction of one with its default
+parameters, and :data:`MODELS` lists their names.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
-from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ReducedSystem
+from pfaffian.models.vehicle import VEHICLE_NAMES, vehicle_by_name
 
-
-def _rover() -> ReducedSystem:
-    from pfaffian.models.rover import lunar_rover
-
-    return lunar_rover()
-
-
-def _differential_drive() -> ReducedSystem:
-    from pfaffian.models.differential_drive import differential_drive
-
-    return differential_drive()
-
-
-def _chaplygin_sleigh() -> ReducedSystem:
-    from pfaffian.models.chaplygin_sleigh import chaplygin_sleigh
-
-    return chaplygin_sleigh()
-
-
-#: Model name → factory of its reduction (default parameters).
-MODELS: dict[str, Callable[[], ReducedSystem]] = {
-    "rover": _rover,
-    "differential-drive": _differential_drive,
-    "chaplygin-sleigh": _chaplygin_sleigh,
-}
+#: Names of the shipped models (the command line's ``pfaffian analyze NAME``).
+MODELS: tuple[str, ...] = VEHICLE_NAMES
 
 
 def model_by_name(name: str) -> ReducedSystem:
@@ -44,7 +20,7 @@ def model_by_name(name: str) -> ReducedSystem:
     Parameters
     ----------
     name : str
-        One of the keys of :data:`MODELS`.
+        One of :data:`MODELS`.
 
     Returns
     -------
@@ -56,6 +32,5 @@ def model_by_name(name: str) -> ReducedSystem:
     ValidationError
         For an unknown name.
     """
-    if name not in MODELS:
-        raise ValidationError("model", f"{name!r} is not a shipped model", ", ".join(MODELS))
-    return MODELS[name]()
+    vehicle = vehicle_by_name(name)
+    return vehicle.reduce(vehicle.default_parameters())

@@ -17,20 +17,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
-
-
-class OutputPath(Protocol):
-    """A reference given as the output path itself (see :mod:`pfaffian.sim.paths`)."""
-
-    def output(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(y_d, ẏ_d, ÿ_d) at the times ``t``, each ``(len(t), b)``."""
-        ...
 
 
 def smoothstep(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -255,7 +246,7 @@ def reference_table(
     ReferenceTable
         2·steps + 1 samples.
     """
-    h, times, mid = _grid(dt_s, steps)
+    h, times, mid = sample_grid(dt_s, steps)
     eta, eta_dot = command.eta(times)
     eta_mid, _ = command.eta(mid)
     q = np.empty((times.size, model.n))
@@ -267,39 +258,11 @@ def reference_table(
     return ReferenceTable(h, q, eta, y, y_dot, y_ddot)
 
 
-def _grid(dt_s: float, steps: int) -> tuple[float, np.ndarray, np.ndarray]:
-    """Spacing h = dt/2, the 2·steps + 1 sample times and the RK4 midpoints between them."""
-    if not (math.isfinite(dt_s) and dt_s > 0):
-        raise ValidationError("simulation.dt_s", f"is {dt_s}", "> 0 s")
-    if steps < 1:
-        raise ValidationError("simulation.steps", f"is {steps}", "≥ 1")
-    h = dt_s / 2
-    times = np.arange(2 * steps + 1) * h
-    return h, times, times[:-1] + h / 2
-
-
-def output_path_table(
-    model: NumericModel,
-    path: OutputPath,
-    q0: np.ndarray,
-    dt_s: float,
-    steps: int,
-) -> ReferenceTable:
-    """Tabulate a reference given as an output path (:mod:`pfaffian.sim.paths`).
-
-    y_d, ẏ_d, ÿ_d are the path's own values; the desired configuration integrates the
-    path's zero dynamics q̇_d = N(q_d) F(q_d)⁻¹ ẏ_d(t) with RK4 at h = dt_s/2 (the grid of
-    :func:`reference_table`), and η_d = F(q_d)⁻¹ ẏ_d is stored at every sample, so that
-    ẏ_d = F(q_d) η_d holds on the table as for a command reference.
+def sample_grid(dt_s: float, steps: int) -> tuple[float, np.ndarray, np.ndarray]:
+    """The grid of every reference table: spacing h = dt/2, samples and RK4 midpoints.
 
     Parameters
     ----------
-    model : NumericModel
-        Nominal model with an output whose decoupling matrix is nonsingular along the path.
-    path : OutputPath
-        Any object with an ``output(t)`` method returning (y_d, ẏ_d, ÿ_d).
-    q0 : numpy.ndarray
-        q_d(0); it must put the output at the path's start, h(q_d(0)) = y_d(0).
     dt_s : float
         Simulation step, s.
     steps : int
@@ -307,77 +270,18 @@ def output_path_table(
 
     Returns
     -------
-    ReferenceTable
-        2·steps + 1 samples.
+    tuple
+        (h in s, the 2·steps + 1 sample times, the 2·steps midpoints between them).
 
     Raises
     ------
     ValidationError
-        If h(q_d(0)) is not y_d(0), or F becomes singular along the path (non-finite q_d).
+        For a step that is not positive and finite, or fewer than one step.
     """
-    h, times, mid = _grid(dt_s, steps)
-    y, y_dot, y_ddot = path.output(times)
-    _, y_dot_mid, _ = path.output(mid)
-    q0 = np.asarray(q0, dtype=float)
-    start = model.output(q0)
-    if not np.allclose(start, y[0], rtol=0.0, atol=1e-9):
-        raise ValidationError(
-            "reference", f"h(q_d(0)) = {start.tolist()} is not the path's start {y[0].tolist()}"
-        )
-    q = np.empty((times.size, model.n))
-    eta = np.empty((times.size, model.n_eta))
-    model.module.output_path_rk4(q0, y_dot, y_dot_mid, h, q, eta)
-    if not (np.isfinite(q).all() and np.isfinite(eta).all()):
-        raise ValidationError(
-            "reference", "the decoupling matrix F became singular along the path (Assumption 5)"
-        )
-    return ReferenceTable(h, q, eta, y, y_dot, y_ddot)
-
-
-def start_configuration(
-    model: NumericModel, position: tuple[int, int], y0: np.ndarray, iterations: int = 20
-) -> np.ndarray:
-    """q_d(0) at rest: zero except the two position coordinates, which put h(q) at ``y0``.
-
-    Newton's method on the two position coordinates (the output of a look-ahead point is
-    affine in them, so it converges in one or two steps).
-
-    Parameters
-    ----------
-    model : NumericModel
-        Model with an output of two components.
-    position : tuple of int
-        Indices (in q) of the two coordinates that translate the vehicle.
-    y0 : numpy.ndarray
-        The output wanted, m.
-    iterations : int, optional
-        Newton iterations at most.
-
-    Returns
-    -------
-    numpy.ndarray
-        q_d(0).
-
-    Raises
-    ------
-    ValidationError
-        If the output cannot be placed at ``y0`` by moving those coordinates.
-    """
-    q = np.zeros(model.n)
-    columns = list(position)
-    for _ in range(iterations):
-        residual = model.output(q) - y0
-        if np.max(np.abs(residual)) < 1e-12:
-            return q
-        jacobian = np.empty((residual.size, 2))
-        for k, index in enumerate(columns):
-            probe = q.copy()
-            probe[index] += 1e-6
-            jacobian[:, k] = (model.output(probe) - model.output(q)) / 1e-6
-        try:
-            q[columns] -= np.linalg.solve(jacobian, residual)
-        except np.linalg.LinAlgError:
-            break
-    raise ValidationError(
-        "reference", f"moving q[{columns}] does not put the output at {np.asarray(y0).tolist()}"
-    )
+    if not (math.isfinite(dt_s) and dt_s > 0):
+        raise ValidationError("simulation.dt_s", f"is {dt_s}", "> 0 s")
+    if steps < 1:
+        raise ValidationError("simulation.steps", f"is {steps}", "≥ 1")
+    h = dt_s / 2
+    times = np.arange(2 * steps + 1) * h
+    return h, times, times[:-1] + h / 2
