@@ -1,0 +1,13 @@
+"""Bridges between pfaffian and other Python libraries.
+
+* :mod:`pfaffian.interop.sympy_mechanics` – build a
+  :class:`~pfaffian.mechanics.system.ConstrainedSystem` from a model written with
+  ``sympy.physics.mechanics`` (frames, points, rigid bodies, loads).
+* :mod:`pfaffian.interop.python_control` – export the linear error dynamics of eqs (47) and
+  (57) as ``control.StateSpace`` and the closed loop (plant, tracker, reference) as a
+  ``control.NonlinearIOSystem``.
+
+This layer sits beside the presentation layer: it may import the mechanics, control and
+simulation layers, and nothing in the core imports it. The submodules are not imported here,
+so ``import pfaffian.interop`` needs neither sympy's mechanics nor python-control.
+"""
