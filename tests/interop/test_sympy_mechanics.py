@@ -137,7 +137,7 @@ def test_sleigh_reduction_agrees(sleigh):
     assert (a.closure_dimension, a.p, a.m) == (b.closure_dimension, b.p, b.m) == (3, 0, 1)
 
 
-def test_drive_description_and_reduction_agree():
+def test_drive_description_and_reduction_agree(hand_drive):
     system, look_ahead = drive_from_mechanics()
     hand = dd.differential_drive_system()
     for name in ("mass_matrix", "constraints", "inputs"):
@@ -149,7 +149,7 @@ def test_drive_description_and_reduction_agree():
         quasi_velocities=[velocity[dd.phi_L], velocity[dd.phi_R]],
         output=list(look_ahead),
     )
-    reference = dd.differential_drive()
+    reference = hand_drive
     for name in ("N", "M_r", "C_r", "B_r", "F", "w"):
         assert_same(getattr(ours, name), getattr(reference, name))
     a, b = ours.verify(), reference.verify()

@@ -37,6 +37,7 @@ __all__ = [
     "IllConditionedWarning",
     "OptimalSlidingManifold",
     "TPBVPSolution",
+    "chain_of_integrators",
     "solve_tpbvp",
 ]
 
@@ -68,8 +69,24 @@ class IllConditionedWarning(UserWarning):
     """
 
 
-def _chain_of_integrators(b: int) -> tuple[np.ndarray, np.ndarray]:
-    """Return :math:`A_c^3` (3b×3b) and :math:`B_c^3` (3b×b) of eq. (47)."""
+def chain_of_integrators(b: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return the matrices of the nominal error dynamics, eq. (47).
+
+    :math:`\\dot y_e = A_c^3 y_e + B_c^3 v` with :math:`y_e = [\\int e,\\ e,\\ \\dot e]`: three
+    integrators per output channel.
+
+    Parameters
+    ----------
+    b : int
+        Output dimension.
+
+    Returns
+    -------
+    A : numpy.ndarray, shape (3b, 3b)
+        :math:`A_c^3`, block superdiagonal identities.
+    B : numpy.ndarray, shape (3b, b)
+        :math:`B_c^3 = [0;\\ 0;\\ I]`.
+    """
     identity = np.eye(b)
     zero = np.zeros((b, b))
     A = np.block([[zero, identity, zero], [zero, zero, identity], [zero, zero, zero]])
@@ -198,7 +215,7 @@ class OptimalSlidingManifold:
 
     def _build_A_L(self) -> np.ndarray:
         b = self._b
-        A, B = _chain_of_integrators(b)
+        A, B = chain_of_integrators(b)
         Q = np.zeros((3 * b, 3 * b))
         Q[b : 2 * b, b : 2 * b] = self._Ke
         G = B @ np.linalg.solve(self._Kv, B.T)
@@ -344,7 +361,7 @@ class OptimalSlidingManifold:
         numpy.ndarray, shape (3b, 3b)
             :math:`A_{cl} = A_c^3 - B_c^3 [K_I\\ K_p\\ K_d]`, s⁻¹ (per integrator level).
         """
-        A, B = _chain_of_integrators(self._b)
+        A, B = chain_of_integrators(self._b)
         return A - B @ self._gain_matrix
 
     def characteristic_polynomial(self) -> np.ndarray:
