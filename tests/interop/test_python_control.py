@@ -91,6 +91,9 @@ def test_error_dynamics_errors(manifold):
     with pytest.raises(ValidationError) as info:
         error_dynamics(manifold, output="y")
     assert info.value.field == "output"
+    with pytest.raises(ValidationError) as info:
+        error_dynamics(manifold, name="pid.v1")
+    assert info.value.field == "name"
 
 
 # ------------------------------------------------------------------ nonlinear closed loop
@@ -173,6 +176,7 @@ def test_closed_loop_errors(drive):
         (dict(outputs=("y", "q")), "outputs"),
         (dict(outputs=("y", "y")), "outputs"),
         (dict(outputs=()), "outputs"),
+        (dict(name="drive.opid"), "name"),
     ]
     for changes, field in cases:
         with pytest.raises(ValidationError) as info:

@@ -55,6 +55,15 @@ CLOSED_LOOP_OUTPUTS = {
 ReferenceFunction = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
+def _system_name(name: str | None, default: str) -> str:
+    """A python-control system name: ``default`` with '.' replaced, or ``name`` checked."""
+    if name is None:
+        return default.replace(".", "_")
+    if not isinstance(name, str) or "." in name:
+        raise ValidationError("name", f"is {name!r}", "a string without '.' (python-control)")
+    return name
+
+
 def error_state_names(b: int) -> list[str]:
     """Names of the error state :math:`y_e = [\\int e,\\ e,\\ \\dot e]` of eq. (47).
 
@@ -94,7 +103,7 @@ def error_dynamics(
         ``control.feedback(error_dynamics(m), m.gain_matrix)`` is the closed loop) or the
         output error :math:`e` only.
     name : str, optional
-        System name (default ``"error_dynamics"`` or ``"error_dynamics_pid"``).
+        System name without '.' (default ``"error_dynamics"`` or ``"error_dynamics_pid"``).
 
     Returns
     -------
@@ -104,7 +113,8 @@ def error_dynamics(
     Raises
     ------
     ValidationError
-        If ``manifold`` is not an :class:`OptimalSlidingManifold` or ``output`` is unknown.
+        If ``manifold`` is not an :class:`OptimalSlidingManifold`, ``output`` is unknown or
+        ``name`` holds a '.'.
     """
     if not isinstance(manifold, OptimalSlidingManifold):
         raise ValidationError("manifold", f"is {manifold!r}", "an OptimalSlidingManifold")
@@ -127,7 +137,7 @@ def error_dynamics(
         states=states,
         inputs=[f"{'w' if closed_loop else 'v'}_{k + 1}" for k in range(b)],
         outputs=outputs,
-        name=name or ("error_dynamics_pid" if closed_loop else "error_dynamics"),
+        name=_system_name(name, "error_dynamics_pid" if closed_loop else "error_dynamics"),
     )
 
 
@@ -203,7 +213,8 @@ def closed_loop_system(
         Signal families to output, in order, among :data:`CLOSED_LOOP_OUTPUTS`
         (default: y only).
     name : str, optional
-        System name (default: ``"<model name> <OPID|ORS>"``).
+        System name without '.' (default: ``"<model name> <OPID|ORS>"``, '.' replaced
+        by '_').
 
     Returns
     -------
@@ -215,7 +226,8 @@ def closed_loop_system(
     ------
     ValidationError
         If the plant and the tracker's model disagree in size, ``reference`` is neither a
-        table nor callable, or ``outputs`` holds an unknown or repeated name. During a
+        table nor callable, ``outputs`` holds an unknown or repeated name, or ``name`` holds
+        a '.'. During a
         simulation, a time outside the reference table (field ``"t"``).
     """
     model = tracker.model
@@ -275,7 +287,7 @@ def closed_loop_system(
         inputs=[f"d_{name_}" for name_ in input_names] if disturbance else 0,
         outputs=[label for family in chosen for label in labels[family]],
         states=states,
-        name=name or f"{model.metadata.get('name', 'system')} {tracker.kind}",
+        name=_system_name(name, f"{model.metadata.get('name', 'system')} {tracker.kind}"),
     )
 
 
