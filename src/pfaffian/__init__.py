@@ -7,7 +7,9 @@ The pipeline runs in one direction (see ``DESIGN.md``)::
 ``pfaffian.mechanics`` describes and reduces a system with Pfaffian constraints,
 ``pfaffian.analysis`` studies its control properties, ``pfaffian.control`` holds the
 optimal sliding-mode tracker, ``pfaffian.sim`` simulates it, ``pfaffian.models`` holds
-concrete vehicles and ``pfaffian.experiments`` the paper reproduction and sweeps.
+concrete vehicles and ``pfaffian.experiments`` the paper reproduction and sweeps;
+``pfaffian.interop`` reads models written with ``sympy.physics.mechanics`` and exports the
+tracker's error dynamics and closed loop to python-control.
 """
 
 from pfaffian.errors import PfaffianError, ValidationError
