@@ -1,0 +1,102 @@
+"""Every shipped vehicle through scenarios and cases: validation, and ORS beating OPID."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pfaffian.errors import ValidationError
+from pfaffian.experiments.case import build_case, run_case
+from pfaffian.experiments.scenario import load_scenario, parse_scenario
+from pfaffian.models import MODELS
+from pfaffian.models.vehicle import vehicle_by_name
+
+SCENARIOS = sorted(Path("scenarios").glob("**/*.toml"))
+VEHICLE_SCENARIOS = sorted(Path("scenarios/vehicles").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", [p for p in SCENARIOS if "sweep" not in p.name], ids=str)
+def test_shipped_scenarios_load(path):
+    scenario = load_scenario(path)
+    assert scenario.model in MODELS
+    assert set(scenario.values["vehicle"]) == set(scenario.vehicle.parameters)
+
+
+def test_every_vehicle_has_a_figure_eight_and_a_lane_change_scenario():
+    kinds: dict[str, set[str]] = {}
+    for path in VEHICLE_SCENARIOS:
+        scenario = load_scenario(path)
+        kinds.setdefault(scenario.model, set()).add(scenario.values["reference"]["kind"])
+    assert {m for m in MODELS if m != "rover"} <= set(kinds)
+    for model, found in kinds.items():
+        assert found == {"figure-eight", "lane-change"}, model
+
+
+DD, CS = "differential-drive", "chaplygin-sleigh"
+BAD = [
+    ({"model": "boat"}, "model", "rover"),
+    ({"model": 3}, "model", "string"),
+    ({"rover": {"L": 1.0}}, "rover", "[vehicle]"),
+    ({"model": DD, "vehicle": {"L": 1.0}}, "vehicle.L", "R, c"),
+    ({"model": DD, "vehicle": {"R": -0.1}}, "vehicle.R", "> 0"),
+    ({"model": CS, "uncertainty": {"m_u_mean": 1.0}}, "uncertainty.m_u_mean", "drag"),
+    ({"model": CS, "uncertainty": {"variant": "paper"}}, "uncertainty.variant", "derived"),
+    ({"model": CS, "uncertainty": {"friction": -1.0}}, "uncertainty.friction", "N"),
+    ({"model": DD, "reference": {"kind": "steering-commands"}}, "reference.kind", "lane-change"),
+    ({"reference": {"kind": "circle"}}, "reference.kind", "lane-change"),
+    ({"reference": {"kind": "lane-change", "size_m": 3.0}}, "reference.size_m", "width_m"),
+    ({"reference": {"kind": "figure-eight", "period_s": 0.0}}, "reference.period_s", "s"),
+    (
+        {"model": DD, "uncertainty": {"I_zl_mean": 0.001, "I_zl_amplitude": 0.01}},
+        "uncertainty.I_zl_amplitude",
+        "I_zl_mean",
+    ),
+]
+
+
+@pytest.mark.parametrize(("raw", "field", "text"), BAD)
+def test_invalid_vehicle_scenarios_name_the_field(raw, field, text):
+    with pytest.raises(ValidationError) as error:
+        parse_scenario(raw)
+    assert error.value.field == field
+    assert text in str(error.value)
+
+
+def test_rover_parameters_only_for_the_rover():
+    with pytest.raises(ValidationError, match="model"):
+        _ = parse_scenario({"model": "chaplygin-sleigh"}).rover
+
+
+def test_rover_runs_an_output_path_too():
+    scenario = parse_scenario(
+        {
+            "reference": {"kind": "lane-change", "speed_mps": 2.0, "start_s": 1.0},
+            "simulation": {"duration_s": 3.0},
+            "metrics": {"steady_state_start_s": 2.0},
+        }
+    )
+    case = build_case(scenario, "ors")
+    np.testing.assert_allclose(case.reference.y[0], [0.0, 0.0], atol=1e-12)
+    _, metrics = run_case(case)
+    assert np.isfinite(metrics.max_position_error_m)
+
+
+@pytest.mark.parametrize("path", VEHICLE_SCENARIOS, ids=lambda p: p.stem)
+def test_ors_tracks_closer_than_opid(path):
+    scenario = load_scenario(path).with_changes(
+        {"simulation": {"duration_s": 20.0}, "metrics": {"steady_state_start_s": 10.0}}
+    )
+    errors = {}
+    for controller in ("opid", "ors"):
+        _, metrics = run_case(build_case(scenario, controller))
+        errors[controller] = metrics.max_output_error_m
+        assert metrics.assumption9_fraction == 1.0
+    assert errors["ors"] < 0.2 * errors["opid"], errors
+
+
+def test_catalogue_defaults_are_valid():
+    for name in MODELS:
+        vehicle = vehicle_by_name(name)
+        assert set(vehicle.uncertainty_defaults) <= set(vehicle.uncertainty_ranges)
+        vehicle.check_uncertainty(dict(vehicle.uncertainty_defaults))
+        assert vehicle.variants
