@@ -1,6 +1,28 @@
-"""Shared test configuration: a private kernel cache per test session."""
+"""Shared test configuration: a private kernel cache per test session, a docs-page runner."""
 
 import os
+import re
 import tempfile
+from pathlib import Path
+
+import pytest
 
 os.environ.setdefault("PFAFFIAN_CACHE_DIR", tempfile.mkdtemp(prefix="pfaffian-test-cache-"))
+
+
+def _run_markdown(page):
+    """Execute a page's ```python blocks in order in one namespace; returns the namespace."""
+    page = Path(page)
+    blocks = re.findall(r"```python\n(.*?)```", page.read_text(), flags=re.DOTALL)
+    assert blocks, f"{page} has no python blocks"
+    namespace: dict = {"__name__": "__docs__"}
+    for block in blocks:
+        exec(compile(block, str(page), "exec"), namespace)
+    namespace["__blocks__"] = len(blocks)
+    return namespace
+
+
+@pytest.fixture
+def run_markdown():
+    """The runner of documentation pages whose code blocks are tests."""
+    return _run_markdown

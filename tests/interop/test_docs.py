@@ -1,6 +1,5 @@
 """docs/interop.md runs as written: its python blocks are executed in order, in one namespace."""
 
-import re
 from pathlib import Path
 
 import numpy as np
@@ -8,12 +7,9 @@ import numpy as np
 PAGE = Path(__file__).resolve().parents[2] / "docs" / "interop.md"
 
 
-def test_interop_page_runs(capsys):
-    blocks = re.findall(r"```python\n(.*?)```", PAGE.read_text(), flags=re.DOTALL)
-    assert len(blocks) == 3
-    namespace: dict = {}
-    for block in blocks:
-        exec(compile(block, str(PAGE), "exec"), namespace)
+def test_interop_page_runs(capsys, run_markdown):
+    namespace = run_markdown(PAGE)
+    assert namespace["__blocks__"] == 3
     printed = capsys.readouterr().out
     assert "Matrix([[-sin(theta), cos(theta), 0]])" in printed
     assert namespace["reduced"].classification.closure_dimension == 3

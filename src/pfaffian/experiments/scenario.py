@@ -16,6 +16,7 @@ print one line and exit with status 2.
 from __future__ import annotations
 
 import math
+import sys
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -421,7 +422,13 @@ def load_scenario(path: str | Path) -> Scenario:
     ValidationError
         If the file is missing, is not valid TOML, or a value is invalid.
     """
-    return parse_scenario(read_toml(path, "scenario"), str(path))
+    raw = read_toml(path, "scenario")
+    model = raw.get("model")
+    if isinstance(model, str) and ":" in model:
+        folder = str(Path(path).resolve().parent)
+        if folder not in sys.path:
+            sys.path.insert(0, folder)  # a vehicle module next to the scenario file
+    return parse_scenario(raw, str(path))
 
 
 def read_toml(path: str | Path, field: str) -> dict[str, Any]:

@@ -9,6 +9,7 @@ compiled loop, metrics, figures — is the same code for every vehicle.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -223,13 +224,67 @@ VEHICLE_NAMES = tuple(_FACTORIES)
 _BUILT: dict[str, Vehicle] = {}
 
 
+def register_vehicle(vehicle: Vehicle) -> Vehicle:
+    """Make a vehicle of your own selectable by name (``model = "NAME"`` in scenarios).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The description; its ``name`` must not be a shipped vehicle's.
+
+    Returns
+    -------
+    Vehicle
+        The same object.
+
+    Raises
+    ------
+    ValidationError
+        If it is not a :class:`Vehicle` or its name is a shipped vehicle's.
+    """
+    if not isinstance(vehicle, Vehicle):
+        raise ValidationError("vehicle", f"is {type(vehicle).__name__}", "a Vehicle")
+    if vehicle.name in _FACTORIES or ":" in vehicle.name:
+        raise ValidationError(
+            "vehicle.name", f"{vehicle.name!r} is a shipped vehicle or contains ':'", "a new name"
+        )
+    _BUILT[vehicle.name] = vehicle
+    return vehicle
+
+
+def _import_vehicle(spec: str) -> Vehicle:
+    """``"module:attribute"`` → the Vehicle (or a factory of one) at that attribute."""
+    module_name, _, attribute = spec.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as error:
+        raise ValidationError(
+            "model", f"cannot import {module_name!r} ({error})", "NAME or module:attribute"
+        ) from None
+    vehicle = getattr(module, attribute, None)
+    if callable(vehicle) and not isinstance(vehicle, Vehicle):
+        try:
+            vehicle = vehicle()
+        except Exception as error:  # a factory of the user's: report, do not crash
+            raise ValidationError(
+                "model", f"calling {spec} failed ({type(error).__name__}: {error})"
+            ) from None
+    if not isinstance(vehicle, Vehicle):
+        raise ValidationError(
+            "model", f"{spec!r} is not a Vehicle", "module:attribute of a Vehicle"
+        )
+    return vehicle
+
+
 def vehicle_by_name(name: str) -> Vehicle:
-    """A shipped vehicle.
+    """A shipped or registered vehicle, or one imported from ``"module:attribute"``.
 
     Parameters
     ----------
     name : str
-        One of :data:`VEHICLE_NAMES`.
+        One of :data:`VEHICLE_NAMES`, a name given to :func:`register_vehicle`, or
+        ``"module:attribute"`` naming a :class:`Vehicle` (or a function returning one) in an
+        importable module (scenario files resolve the module next to the file first).
 
     Returns
     -------
@@ -241,8 +296,14 @@ def vehicle_by_name(name: str) -> Vehicle:
     ValidationError
         For an unknown name (field ``model``).
     """
-    if not isinstance(name, str) or name not in _FACTORIES:
+    if not isinstance(name, str):
         raise ValidationError("model", f"is {name!r}", ", ".join(VEHICLE_NAMES))
     if name not in _BUILT:
-        _BUILT[name] = _FACTORIES[name]()
+        if name in _FACTORIES:
+            _BUILT[name] = _FACTORIES[name]()
+        elif ":" in name:
+            _BUILT[name] = _import_vehicle(name)
+        else:
+            known = ", ".join([*VEHICLE_NAMES, *(n for n in _BUILT if n not in _FACTORIES)])
+            raise ValidationError("model", f"is {name!r}", f"{known} or module:attribute")
     return _BUILT[name]
