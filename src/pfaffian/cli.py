@@ -15,8 +15,6 @@ Examples::
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import os
 import sys
 import time
@@ -34,19 +32,10 @@ def _say(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
 
 
-def _finite(value: Any) -> Any:
-    """JSON-safe copy: non-finite floats become ``None`` (JSON has no NaN or Infinity)."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
-    return value
-
-
 def _json(value: Any) -> str:
-    return json.dumps(_finite(value), allow_nan=False)
+    from pfaffian.files import dumps_json
+
+    return dumps_json(value)
 
 
 def _output_folder(value: str | None) -> Path | None:
@@ -137,16 +126,6 @@ def _analyze(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------- simulate
-def _metrics_record(metrics: Any) -> dict[str, Any]:
-    return metrics.to_dict()
-
-
-def _write_run(directory: Path, label: str, result: Any, metrics: Any) -> None:
-    result.to_netcdf(directory / f"{label}.nc")
-    result.to_csv(directory / f"{label}.csv")
-    (directory / f"{label}_metrics.json").write_text(metrics.to_json() + "\n")
-
-
 def _simulate(args: argparse.Namespace) -> int:
     from pfaffian.experiments.case import build_case, run_case
     from pfaffian.experiments.outputs import atomic_directory
@@ -163,11 +142,13 @@ def _simulate(args: argparse.Namespace) -> int:
     result, metrics = run_case(case, args.engine, _progress_bar(case.settings.steps, args.engine))
     _say(f"loop {metrics.wall_s:.3f} s, whole command {time.perf_counter() - started:.2f} s")
     if out is not None:
+        from pfaffian.plotting.comparison import write_run
+
         with atomic_directory(out) as work:
-            _write_run(work, args.controller, result, metrics)
+            write_run(work, args.controller, result, metrics)
         _say(f"wrote {out}")
     if args.json:
-        print(_json(_metrics_record(metrics)))
+        print(_json(metrics.to_dict()))
     else:
         for key in (
             "max_position_error_m",
@@ -204,56 +185,23 @@ def _load(args: argparse.Namespace) -> Any:
 
 
 # --------------------------------------------------------------------------- compare
-#: The paper's reported numbers (Sec. V-A), for the comparison table.
-PAPER_VALUES = {
-    "OPID": {"max_position_error_m": 0.2, "circling_speed_mps": 17.5, "convergence_time_s": 10.0},
-    "ORS": {
-        "max_position_error_m": 0.02,
-        "chattering_peak_Nm": 5.0,
-        "circling_speed_mps": 17.5,
-        "convergence_time_s": 10.0,
-    },
-}
-
-
 def _compare(args: argparse.Namespace) -> int:
-    from pfaffian.experiments.case import build_case, run_case
-    from pfaffian.experiments.outputs import atomic_directory
-    from pfaffian.plotting import comparison_figures, metrics_table, save_figure
+    from pfaffian.experiments.comparison import compare_controllers
+    from pfaffian.plotting.comparison import write_comparison
 
     scenario = _load(args)
     out = _output_folder(args.out)
     started = time.perf_counter()
-    results, metrics = {}, {}
-    for controller in ("opid", "ors"):
-        case = build_case(scenario, controller)
-        label = controller.upper()
-        _say(f"{scenario.name}: {label} ({case.settings.steps} steps, {args.engine})")
-        results[label], metrics[label] = run_case(
-            case, args.engine, _progress_bar(case.settings.steps, args.engine)
-        )
-        _say(f"  loop {metrics[label].wall_s:.3f} s")
-    paper_experiment = scenario.values["reference"]["kind"] == "steering-commands"
-    table = metrics_table(metrics, PAPER_VALUES if paper_experiment else None)
-    with atomic_directory(out) as work:
-        for label in results:
-            _write_run(work, label.lower(), results[label], metrics[label])
-        (work / "metrics.md").write_text(table + "\n")
-        (work / "metrics.json").write_text(
-            json.dumps(_finite({k: _metrics_record(v) for k, v in metrics.items()}), indent=2)
-            + "\n"
-        )
-        figures = comparison_figures(
-            results,
-            case.spec,
-            tf_s=scenario.values["controller"]["tf_s"],
-            steering=scenario.vehicle.steering,
-        )
-        for stem, figure in figures.items():
-            save_figure(figure, work / "figures", stem)
+    comparison = compare_controllers(
+        scenario,
+        args.engine,
+        progress=lambda _label, steps: _progress_bar(steps, args.engine),
+        report=_say,
+    )
+    table = write_comparison(comparison, out)
     _say(f"wrote {out} in {time.perf_counter() - started:.1f} s")
     if args.json:
-        print(_json({k: _metrics_record(v) for k, v in metrics.items()}))
+        print(_json({label: m.to_dict() for label, m in comparison.metrics.items()}))
     else:
         print(table)
     return 0

@@ -7,10 +7,13 @@ they had been created directly.
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 
 def _current_umask() -> int:
@@ -62,3 +65,43 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None]) -> 
         if os.path.exists(tmp):
             os.remove(tmp)
     return path
+
+
+def json_safe(value: Any) -> Any:
+    """A JSON-safe copy: non-finite floats become ``None`` (JSON has no NaN or Infinity).
+
+    Parameters
+    ----------
+    value : object
+        Numbers, strings, and dicts, lists or tuples of them.
+
+    Returns
+    -------
+    object
+        The same structure with NaN and ±inf replaced by ``None``.
+    """
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    return value
+
+
+def dumps_json(value: Any, indent: int | None = None) -> str:
+    """``json.dumps`` of :func:`json_safe` ``(value)``, refusing NaN.
+
+    Parameters
+    ----------
+    value : object
+        See :func:`json_safe`.
+    indent : int, optional
+        Indentation.
+
+    Returns
+    -------
+    str
+        Valid JSON.
+    """
+    return json.dumps(json_safe(value), indent=indent, allow_nan=False)

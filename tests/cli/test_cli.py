@@ -8,6 +8,7 @@ import pytest
 
 from pfaffian import cli
 from pfaffian.experiments import outputs
+from pfaffian.plotting import comparison
 
 SHORT = ["--duration", "2"]
 
@@ -94,7 +95,7 @@ def test_interrupted_run_leaves_no_complete_folder(tmp_path, monkeypatch, short)
     def explode(*_args, **_kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_write_run", explode)
+    monkeypatch.setattr(comparison, "write_run", explode)
     status = cli.main(["simulate", short, "--controller", "opid", "--out", str(out)])
     assert status == 130
     assert not out.exists()

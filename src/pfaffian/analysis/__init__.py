@@ -11,7 +11,7 @@
 - :func:`tracking_error_zero_dynamics`, :func:`straight_reference`,
   :func:`zero_dynamics_stability`, :func:`internal_velocity_matrix` – the zero dynamics of
   observable internal states and their local stability (eqs 27–33, 94–97);
-- :func:`analyse`, :func:`analysis_report` – all of it for one system.
+- :func:`analyse`, :func:`analysis_report`, :func:`analysis_summary` – all of it for one system.
 
 Rank decisions are numeric at random sample states; see :mod:`pfaffian.analysis.evaluation`.
 """
@@ -31,7 +31,7 @@ from pfaffian.analysis.reachability import (
     partially_linearized_fields,
     reachability,
 )
-from pfaffian.analysis.report import SystemAnalysis, analyse, analysis_report
+from pfaffian.analysis.report import SystemAnalysis, analyse, analysis_report, analysis_summary
 from pfaffian.analysis.zero_dynamics import (
     ZeroDynamics,
     internal_velocity_matrix,
@@ -50,6 +50,7 @@ __all__ = [
     "ZeroDynamics",
     "analyse",
     "analysis_report",
+    "analysis_summary",
     "decoupling_determinant",
     "feedback_linearizability",
     "internal_velocity_matrix",

@@ -258,3 +258,33 @@ def analysis_report(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> 
         The report; ``json.dumps`` accepts it.
     """
     return analyse(reduced, samples, seed).as_dict()
+
+
+def analysis_summary(report: dict[str, Any]) -> str:
+    """The headline numbers of :func:`analysis_report` as a few lines of text.
+
+    Parameters
+    ----------
+    report : dict
+        An analysis report.
+
+    Returns
+    -------
+    str
+        Closure dimension with the holonomic/nonholonomic counts, reachability, full-state
+        linearizability, relative degree and det F, the unobservable directions while moving,
+        and the zero-dynamics verdicts.
+    """
+    zero = report.get("zero_dynamics") or {}
+    unobservable = report.get("unobservable")
+    lines = [
+        f"{report['model']}: closure dimension {report['closure_dimension']}, "
+        f"p = {report['holonomic']} holonomic, m = {report['nonholonomic']} nonholonomic",
+        f"reachability rank {report['reachability_rank']} of {report['state_dimension']}; "
+        f"full-state linearizable: {report['full_state_linearizable']}",
+        f"relative degree {report.get('relative_degree')}, det F = {report.get('det_F')}",
+        "unobservable while moving: "
+        + (", ".join(unobservable) if unobservable else "none" if unobservable == [] else "—"),
+        f"zero dynamics: forward {zero.get('forward', '—')}, backward {zero.get('backward', '—')}",
+    ]
+    return "\n".join(lines)

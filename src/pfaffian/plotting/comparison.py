@@ -1,14 +1,20 @@
-"""All figures of a controller comparison at once, keyed by file stem."""
+"""All figures of a controller comparison at once, and the files of a comparison."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from pfaffian.experiments.comparison import Comparison
+from pfaffian.experiments.outputs import atomic_directory
+from pfaffian.files import dumps_json
 from pfaffian.plotting.diagnostics import monitor_figure, path_figure, sliding_figure
+from pfaffian.plotting.files import save_figure
 from pfaffian.plotting.paper import error_figure, reference_figure, torque_figure
 from pfaffian.plotting.style import first_result
+from pfaffian.plotting.tables import metrics_table
 from pfaffian.sim.metrics import MetricSpec
 from pfaffian.sim.result import SimulationResult
 
@@ -65,3 +71,60 @@ def comparison_figures(
         figures["sliding_ors"] = sliding_figure(results["ORS"], spec.kappa)
     figures["monitors"] = monitor_figure(results, spec.eps1, spec.eps2)
     return figures
+
+
+def write_run(directory: Path, label: str, result: SimulationResult, metrics: object) -> None:
+    """One run's files: ``label.nc``, ``label.csv`` and ``label_metrics.json``.
+
+    Parameters
+    ----------
+    directory : pathlib.Path
+        Existing folder.
+    label : str
+        File stem.
+    result : SimulationResult
+        The run.
+    metrics : Metrics
+        Its metrics.
+    """
+    result.to_netcdf(directory / f"{label}.nc")
+    result.to_csv(directory / f"{label}.csv")
+    (directory / f"{label}_metrics.json").write_text(metrics.to_json() + "\n")  # type: ignore[attr-defined]
+
+
+def write_comparison(comparison: Comparison, out: str | Path) -> str:
+    """Write a comparison to a fresh folder atomically; returns the metrics table.
+
+    The folder holds each run's files (:func:`write_run`), ``metrics.md`` (the table, with the
+    paper's values for the paper's experiment), ``metrics.json`` (non-finite values as
+    ``null``) and ``figures/`` (:func:`comparison_figures`, PNG and SVG).
+
+    Parameters
+    ----------
+    comparison : Comparison
+        Both runs.
+    out : str or pathlib.Path
+        Output folder (replaced as a whole only when everything was written).
+
+    Returns
+    -------
+    str
+        The markdown metrics table.
+    """
+    scenario = comparison.scenario
+    table = metrics_table(comparison.metrics, comparison.paper_values)
+    records = {label: m.to_dict() for label, m in comparison.metrics.items()}
+    with atomic_directory(Path(out)) as work:
+        for label, result in comparison.results.items():
+            write_run(work, label.lower(), result, comparison.metrics[label])
+        (work / "metrics.md").write_text(table + "\n")
+        (work / "metrics.json").write_text(dumps_json(records, indent=2) + "\n")
+        figures = comparison_figures(
+            comparison.results,
+            comparison.spec,
+            tf_s=scenario.values["controller"]["tf_s"],
+            steering=scenario.vehicle.steering,
+        )
+        for stem, figure in figures.items():
+            save_figure(figure, work / "figures", stem)
+    return table

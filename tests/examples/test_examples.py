@@ -1,0 +1,27 @@
+"""Every script in examples/ runs, shortened, and writes its comparison (the gallery is a test)."""
+
+import runpy
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = sorted(Path("examples").glob("*.py"))
+
+
+def test_every_vehicle_has_an_example():
+    assert {p.stem for p in EXAMPLES} >= {"rover", "differential_drive", "glider"}
+
+
+@pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.stem)
+def test_example_runs_shortened(script, tmp_path, monkeypatch, capsys):
+    out = tmp_path / script.stem
+    monkeypatch.setattr(sys, "argv", [str(script), "--duration", "2", "--out", str(out)])
+    runpy.run_path(str(script), run_name="__main__")
+    printed = capsys.readouterr().out
+    assert "| max position error" in printed
+    tables = sorted(out.glob("**/metrics.md"))
+    assert tables, "no comparison written"
+    for table in tables:
+        assert (table.parent / "figures" / "path.png").is_file()
+        assert (table.parent / "ors.nc").is_file()
