@@ -18,14 +18,14 @@ centre wheels and ψ_3/ψ_4 the port/starboard rear wheels. The rear wheels skid
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass
+from typing import ClassVar
 
 import sympy as sp
 
-from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
+from pfaffian.models.parameters import PhysicalParameters
 
 x_b, y_b, theta, psi_s, delta_s = sp.symbols("x_b y_b theta psi_s delta_s", real=True)
 psi_1, psi_2, psi_3, psi_4, psi_p, delta_p = sp.symbols(
@@ -55,9 +55,19 @@ TORQUE_NAMES = (
 )
 
 
+#: Parameter name → symbol (a field of the record shadows the symbol in its class body).
+_SYMBOLS = {
+    "L": L, "L0": L0, "c": c, "R_w": R_w, "l": l, "x_cm": x_cm, "y_cm": y_cm,
+    "m_r": m_r, "m_w": m_w, "J_r": J_r, "J_wy": J_wy, "J_wz": J_wz,
+}  # fmt: skip
+
+
 @dataclass(frozen=True)
-class RoverParameters:
+class RoverParameters(PhysicalParameters):
     """Kinematic and inertial parameters of the rover (Table I).
+
+    Validated field by field on construction (:class:`PhysicalParameters`); build from a
+    mapping with ``RoverParameters.from_mapping``.
 
     Parameters
     ----------
@@ -100,53 +110,12 @@ class RoverParameters:
     J_wy: float = 1.3
     J_wz: float = 1.0
 
-    def __post_init__(self) -> None:
-        units = {"m_r": "kg", "m_w": "kg", "J_r": "kg·m²", "J_wy": "kg·m²", "J_wz": "kg·m²"}
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValidationError(f"rover.{item.name}", f"is {value!r}", "a real number")
-            if not math.isfinite(value):
-                raise ValidationError(f"rover.{item.name}", f"is {value}", "a finite number")
-            if item.name not in ("x_cm", "y_cm") and value <= 0:
-                unit = units.get(item.name, "m")
-                raise ValidationError(f"rover.{item.name}", f"is {value} {unit}", f"> 0 {unit}")
-
-    def symbol_values(self) -> dict[sp.Symbol, float]:
-        """Values keyed by the model's sympy symbols.
-
-        Returns
-        -------
-        dict
-            ``{L: 1.0, L_0: 0.5, ...}``.
-        """
-        symbols = {
-            "L": L, "L0": L0, "c": c, "R_w": R_w, "l": l, "x_cm": x_cm, "y_cm": y_cm,
-            "m_r": m_r, "m_w": m_w, "J_r": J_r, "J_wy": J_wy, "J_wz": J_wz,
-        }  # fmt: skip
-        return {symbols[k]: float(v) for k, v in asdict(self).items()}
-
-    @classmethod
-    def from_mapping(cls, values: Mapping[str, float]) -> RoverParameters:
-        """Build from a mapping, rejecting unknown keys.
-
-        Parameters
-        ----------
-        values : Mapping[str, float]
-            Field names and values; missing fields take the Table I values.
-
-        Returns
-        -------
-        RoverParameters
-            The validated parameters.
-        """
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValidationError(
-                f"rover.{unknown[0]}", "is not a rover parameter", ", ".join(sorted(known))
-            )
-        return cls(**dict(values))
+    UNITS: ClassVar[Mapping[str, str]] = {
+        "m_r": "kg", "m_w": "kg", "J_r": "kg·m²", "J_wy": "kg·m²", "J_wz": "kg·m²",
+    }  # fmt: skip
+    SIGNED: ClassVar[frozenset[str]] = frozenset({"x_cm", "y_cm"})
+    PREFIX: ClassVar[str] = "rover"
+    SYMBOLS: ClassVar[Mapping[str, sp.Symbol]] = _SYMBOLS
 
 
 #: Table I of the paper.
