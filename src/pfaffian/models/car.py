@@ -59,6 +59,7 @@ import sympy as sp
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
 from pfaffian.models.parameters import PhysicalParameters
+from pfaffian.models.planar import PlanarBody, heading_vector, rotation
 
 x, y, theta = sp.symbols("x y theta", real=True)
 delta_L, delta_R = sp.symbols("delta_L delta_R", real=True)
@@ -67,7 +68,6 @@ psi_RL, psi_RR, psi_FL, psi_FR = sp.symbols("psi_RL psi_RR psi_FL psi_FR", real=
 FULL_COORDINATES = (x, y, theta, delta_L, delta_R, psi_RL, psi_RR, psi_FL, psi_FR)
 #: q̂̇, their velocity symbols (``<name>_dot``).
 FULL_VELOCITIES = tuple(sp.Symbol(f"{q.name}_dot", real=True) for q in FULL_COORDINATES)
-_VELOCITY = dict(zip(FULL_COORDINATES, FULL_VELOCITIES, strict=True))
 #: q, the restricted coordinates (θ and δ_R eliminated).
 RESTRICTED_COORDINATES = (x, y, delta_L, psi_RL, psi_RR, psi_FL, psi_FR)
 
@@ -218,12 +218,8 @@ def ackermann_function() -> sp.Expr:
     return sp.tan(delta_R) - sp.tan(delta_L) + 2 * c / L * sp.tan(delta_L) * sp.tan(delta_R)
 
 
-def _rotation(angle: sp.Expr) -> sp.Matrix:
-    return sp.Matrix([[sp.cos(angle), -sp.sin(angle)], [sp.sin(angle), sp.cos(angle)]])
-
-
-def _direction(angle: sp.Expr) -> sp.Matrix:
-    return sp.Matrix([sp.cos(angle), sp.sin(angle)])
+#: The body: pose of the rear-axle midpoint and the velocity symbols of q̂.
+BODY = PlanarBody(x, y, theta, FULL_COORDINATES, FULL_VELOCITIES)
 
 
 def body_point_velocity(a: sp.Expr, b: sp.Expr) -> sp.Matrix:
@@ -239,23 +235,17 @@ def body_point_velocity(a: sp.Expr, b: sp.Expr) -> sp.Matrix:
     sympy.Matrix
         2-vector v + θ̇ ẑ × R(θ)(a, b), with v the velocity of the rear-axle midpoint.
     """
-    r = _rotation(theta) * sp.Matrix([a, b])
-    v = _VELOCITY
-    return sp.Matrix([v[x], v[y]]) + v[theta] * sp.Matrix([-r[1], r[0]])
+    return BODY.point_velocity(a, b)
 
 
-#: Wheels: (name, body x, body y, spin coordinate, steering angle or None).
+#: Wheels: (body x, body y, spin coordinate, steering angle or None), in the order rear
+#: left, rear right, front left, front right.
 WHEELS = (
-    ("rear left", 0, c, psi_RL, None),
-    ("rear right", 0, -c, psi_RR, None),
-    ("front left", L, c, psi_FL, delta_L),
-    ("front right", L, -c, psi_FR, delta_R),
+    (0, c, psi_RL, None),
+    (0, -c, psi_RR, None),
+    (L, c, psi_FL, delta_L),
+    (L, -c, psi_FR, delta_R),
 )
-
-
-def _row(velocity_expression: sp.Expr) -> list[sp.Expr]:
-    """Coefficients of q̂̇ in an expression linear in the velocities (one Pfaffian row)."""
-    return [sp.expand(velocity_expression).coeff(v) for v in FULL_VELOCITIES]
 
 
 def wheel_slip(wheel: int) -> tuple[sp.Expr, sp.Expr]:
@@ -272,12 +262,7 @@ def wheel_slip(wheel: int) -> tuple[sp.Expr, sp.Expr]:
         (velocity of the contact point along the wheel's heading minus R_w ψ̇, velocity
         across it), both linear in q̂̇; rolling without slip makes both zero.
     """
-    _, a, b, spin, steer = WHEELS[wheel]
-    angle = theta + (steer if steer is not None else 0)
-    velocity = body_point_velocity(a, b)
-    forward = (velocity.T * _direction(angle))[0, 0] - R_w * _VELOCITY[spin]
-    lateral = (velocity.T * _direction(angle + sp.pi / 2))[0, 0]
-    return forward, lateral
+    return BODY.wheel_slip(WHEELS[wheel], R_w)
 
 
 def constraint_rows() -> sp.Matrix:
@@ -294,8 +279,8 @@ def constraint_rows() -> sp.Matrix:
         7×9 matrix Â(q̂).
     """
     gradient = sp.Matrix([ackermann_function()]).jacobian(sp.Matrix(FULL_COORDINATES))
-    rows = [list(gradient), _row(wheel_slip(0)[1]), _row(wheel_slip(2)[1])]
-    rows += [_row(wheel_slip(k)[0]) for k in range(4)]
+    rows = [list(gradient), BODY.row(wheel_slip(0)[1]), BODY.row(wheel_slip(2)[1])]
+    rows += [BODY.row(wheel_slip(k)[0]) for k in range(4)]
     return sp.Matrix(rows)
 
 
@@ -310,14 +295,7 @@ def kinetic_energy() -> sp.Expr:
     sympy.Expr
         T(q̂, q̂̇).
     """
-    v = _VELOCITY
-    speed2 = lambda vec: (vec.T * vec)[0, 0]  # noqa: E731
-    T = m_b * speed2(body_point_velocity(x_cm, y_cm)) / 2 + J_b * v[theta] ** 2 / 2
-    for _, a, b, spin, steer in WHEELS:
-        yaw = v[theta] + (v[steer] if steer is not None else 0)
-        T += m_w * speed2(body_point_velocity(a, b)) / 2 + J_wy * v[spin] ** 2 / 2
-        T += J_wz * yaw**2 / 2
-    return T
+    return BODY.kinetic_energy(m_b, J_b, (x_cm, y_cm), WHEELS, (m_w, J_wy, J_wz))
 
 
 def input_matrix() -> sp.Matrix:
@@ -342,8 +320,8 @@ def look_ahead_output() -> sp.Matrix:
     sympy.Matrix
         2-vector over q̂: (x, y) + R(θ)(L, c) + l (cos(θ + δ_L), sin(θ + δ_L)).
     """
-    wheel = sp.Matrix([x, y]) + _rotation(theta) * sp.Matrix([L, c])
-    return wheel + l * _direction(theta + delta_L)
+    wheel = sp.Matrix([x, y]) + rotation(theta) * sp.Matrix([L, c])
+    return wheel + l * heading_vector(theta + delta_L)
 
 
 def _front_left_speed_factors() -> tuple[sp.Expr, sp.Expr, sp.Expr]:
@@ -495,6 +473,6 @@ def car(
         full_null_basis=full_null_basis(),
         inclusion=(RESTRICTED_COORDINATES, inclusion_map()),
         null_basis=quasi_velocity_basis(),
-        quasi_velocities=[_VELOCITY[psi_FL], _VELOCITY[delta_L]],
+        quasi_velocities=[BODY.velocity(psi_FL), BODY.velocity(delta_L)],
         output=list(look_ahead_output()) if look_ahead else None,
     )

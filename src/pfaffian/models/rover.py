@@ -26,6 +26,7 @@ import sympy as sp
 
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
 from pfaffian.models.parameters import PhysicalParameters
+from pfaffian.models.planar import PlanarBody, heading_vector, rotation
 
 x_b, y_b, theta, psi_s, delta_s = sp.symbols("x_b y_b theta psi_s delta_s", real=True)
 psi_1, psi_2, psi_3, psi_4, psi_p, delta_p = sp.symbols(
@@ -138,8 +139,8 @@ def ackermann(delta: sp.Expr) -> sp.Expr:
     return sp.atan(sp.tan(delta) / (1 + 2 * c * sp.tan(delta) / L))
 
 
-def _rotation(angle: sp.Expr) -> sp.Matrix:
-    return sp.Matrix([[sp.cos(angle), -sp.sin(angle)], [sp.sin(angle), sp.cos(angle)]])
+#: The main body: pose of the centre-axle midpoint and the velocity symbols of q̂.
+BODY = PlanarBody(x_b, y_b, theta, FULL_COORDINATES, FULL_VELOCITIES)
 
 
 def body_point_velocity(a: sp.Expr, b: sp.Expr) -> sp.Matrix:
@@ -155,9 +156,7 @@ def body_point_velocity(a: sp.Expr, b: sp.Expr) -> sp.Matrix:
     sympy.Matrix
         2-vector v_b + θ̇ ẑ × R(θ)(a, b).
     """
-    r = _rotation(theta) * sp.Matrix([a, b])
-    v = _VELOCITY
-    return sp.Matrix([v[x_b], v[y_b]]) + v[theta] * sp.Matrix([-r[1], r[0]])
+    return BODY.point_velocity(a, b)
 
 
 #: Wheels: (body x, body y, spin coordinate, steering angle or None).
@@ -169,11 +168,6 @@ WHEELS = (
     (-L0, c, psi_3, None),
     (-L0, -c, psi_4, None),
 )
-
-
-def _row(velocity_expression: sp.Expr) -> list[sp.Expr]:
-    """Coefficients of q̂̇ in an expression linear in the velocities (one Pfaffian row)."""
-    return [sp.expand(velocity_expression).coeff(v) for v in FULL_VELOCITIES]
 
 
 def constraint_rows() -> sp.Matrix:
@@ -189,28 +183,12 @@ def constraint_rows() -> sp.Matrix:
     sympy.Matrix
         9×11 matrix Â(q̂).
     """
-    v = _VELOCITY
     ackermann_row = [0] * 11
     ackermann_row[FULL_COORDINATES.index(delta_s)] = 1
     ackermann_row[FULL_COORDINATES.index(delta_p)] = -sp.diff(ackermann(delta_p), delta_p)
-    rows = [ackermann_row]
-
-    def heading(steer: sp.Expr | None) -> tuple[sp.Matrix, sp.Matrix]:
-        angle = theta + (steer if steer is not None else 0)
-        return (
-            sp.Matrix([sp.cos(angle), sp.sin(angle)]),
-            sp.Matrix([-sp.sin(angle), sp.cos(angle)]),
-        )
-
-    a, b, _, steer = WHEELS[0]
-    forward, lateral = heading(steer)
-    rows.append(_row((body_point_velocity(a, b).T * lateral)[0, 0]))
-    forward, lateral = heading(None)
-    rows.append(_row((body_point_velocity(0, c).T * lateral)[0, 0]))
-    for a, b, spin, steer in (WHEELS[0], WHEELS[1], *WHEELS[2:]):
-        forward, _ = heading(steer)
-        rows.append(_row((body_point_velocity(a, b).T * forward)[0, 0] - R_w * v[spin]))
-    return sp.Matrix(rows)
+    lateral = [BODY.wheel_slip(WHEELS[k], R_w)[1] for k in (0, 2)]
+    rolling = [BODY.wheel_slip(wheel, R_w)[0] for wheel in WHEELS]
+    return sp.Matrix([ackermann_row, *(BODY.row(e) for e in lateral + rolling)])
 
 
 def kinetic_energy() -> sp.Expr:
@@ -224,14 +202,7 @@ def kinetic_energy() -> sp.Expr:
     sympy.Expr
         T(q̂, q̂̇).
     """
-    v = _VELOCITY
-    speed2 = lambda vec: (vec.T * vec)[0, 0]  # noqa: E731
-    T = m_r * speed2(body_point_velocity(x_cm, y_cm)) / 2 + J_r * v[theta] ** 2 / 2
-    for a, b, spin, steer in WHEELS:
-        yaw = v[theta] + (v[steer] if steer is not None else 0)
-        T += m_w * speed2(body_point_velocity(a, b)) / 2 + J_wy * v[spin] ** 2 / 2
-        T += J_wz * yaw**2 / 2
-    return T
+    return BODY.kinetic_energy(m_r, J_r, (x_cm, y_cm), WHEELS, (m_w, J_wy, J_wz))
 
 
 def input_matrix() -> sp.Matrix:
@@ -255,8 +226,8 @@ def look_ahead_output() -> sp.Matrix:
     sympy.Matrix
         2-vector over q̂.
     """
-    centre = sp.Matrix([x_b, y_b]) + _rotation(theta) * sp.Matrix([L, c])
-    return centre + l * sp.Matrix([sp.cos(theta + delta_p), sp.sin(theta + delta_p)])
+    centre = sp.Matrix([x_b, y_b]) + rotation(theta) * sp.Matrix([L, c])
+    return centre + l * heading_vector(theta + delta_p)
 
 
 def rover_system(params: RoverParameters | None = None) -> ConstrainedSystem:
