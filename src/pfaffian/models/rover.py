@@ -18,14 +18,15 @@ centre wheels and ψ_3/ψ_4 the port/starboard rear wheels. The rear wheels skid
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass
+from typing import ClassVar
 
 import sympy as sp
 
-from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
+from pfaffian.models.parameters import PhysicalParameters
+from pfaffian.models.planar import PlanarBody, heading_vector, rotation
 
 x_b, y_b, theta, psi_s, delta_s = sp.symbols("x_b y_b theta psi_s delta_s", real=True)
 psi_1, psi_2, psi_3, psi_4, psi_p, delta_p = sp.symbols(
@@ -55,9 +56,19 @@ TORQUE_NAMES = (
 )
 
 
+#: Parameter name → symbol (a field of the record shadows the symbol in its class body).
+_SYMBOLS = {
+    "L": L, "L0": L0, "c": c, "R_w": R_w, "l": l, "x_cm": x_cm, "y_cm": y_cm,
+    "m_r": m_r, "m_w": m_w, "J_r": J_r, "J_wy": J_wy, "J_wz": J_wz,
+}  # fmt: skip
+
+
 @dataclass(frozen=True)
-class RoverParameters:
+class RoverParameters(PhysicalParameters):
     """Kinematic and inertial parameters of the rover (Table I).
+
+    Validated field by field on construction (:class:`PhysicalParameters`); build from a
+    mapping with ``RoverParameters.from_mapping``.
 
     Parameters
     ----------
@@ -100,53 +111,12 @@ class RoverParameters:
     J_wy: float = 1.3
     J_wz: float = 1.0
 
-    def __post_init__(self) -> None:
-        units = {"m_r": "kg", "m_w": "kg", "J_r": "kg·m²", "J_wy": "kg·m²", "J_wz": "kg·m²"}
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValidationError(f"rover.{item.name}", f"is {value!r}", "a real number")
-            if not math.isfinite(value):
-                raise ValidationError(f"rover.{item.name}", f"is {value}", "a finite number")
-            if item.name not in ("x_cm", "y_cm") and value <= 0:
-                unit = units.get(item.name, "m")
-                raise ValidationError(f"rover.{item.name}", f"is {value} {unit}", f"> 0 {unit}")
-
-    def symbol_values(self) -> dict[sp.Symbol, float]:
-        """Values keyed by the model's sympy symbols.
-
-        Returns
-        -------
-        dict
-            ``{L: 1.0, L_0: 0.5, ...}``.
-        """
-        symbols = {
-            "L": L, "L0": L0, "c": c, "R_w": R_w, "l": l, "x_cm": x_cm, "y_cm": y_cm,
-            "m_r": m_r, "m_w": m_w, "J_r": J_r, "J_wy": J_wy, "J_wz": J_wz,
-        }  # fmt: skip
-        return {symbols[k]: float(v) for k, v in asdict(self).items()}
-
-    @classmethod
-    def from_mapping(cls, values: Mapping[str, float]) -> RoverParameters:
-        """Build from a mapping, rejecting unknown keys.
-
-        Parameters
-        ----------
-        values : Mapping[str, float]
-            Field names and values; missing fields take the Table I values.
-
-        Returns
-        -------
-        RoverParameters
-            The validated parameters.
-        """
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValidationError(
-                f"rover.{unknown[0]}", "is not a rover parameter", ", ".join(sorted(known))
-            )
-        return cls(**dict(values))
+    UNITS: ClassVar[Mapping[str, str]] = {
+        "m_r": "kg", "m_w": "kg", "J_r": "kg·m²", "J_wy": "kg·m²", "J_wz": "kg·m²",
+    }  # fmt: skip
+    SIGNED: ClassVar[frozenset[str]] = frozenset({"x_cm", "y_cm"})
+    PREFIX: ClassVar[str] = "rover"
+    SYMBOLS: ClassVar[Mapping[str, sp.Symbol]] = _SYMBOLS
 
 
 #: Table I of the paper.
@@ -169,8 +139,8 @@ def ackermann(delta: sp.Expr) -> sp.Expr:
     return sp.atan(sp.tan(delta) / (1 + 2 * c * sp.tan(delta) / L))
 
 
-def _rotation(angle: sp.Expr) -> sp.Matrix:
-    return sp.Matrix([[sp.cos(angle), -sp.sin(angle)], [sp.sin(angle), sp.cos(angle)]])
+#: The main body: pose of the centre-axle midpoint and the velocity symbols of q̂.
+BODY = PlanarBody(x_b, y_b, theta, FULL_COORDINATES, FULL_VELOCITIES)
 
 
 def body_point_velocity(a: sp.Expr, b: sp.Expr) -> sp.Matrix:
@@ -186,9 +156,7 @@ def body_point_velocity(a: sp.Expr, b: sp.Expr) -> sp.Matrix:
     sympy.Matrix
         2-vector v_b + θ̇ ẑ × R(θ)(a, b).
     """
-    r = _rotation(theta) * sp.Matrix([a, b])
-    v = _VELOCITY
-    return sp.Matrix([v[x_b], v[y_b]]) + v[theta] * sp.Matrix([-r[1], r[0]])
+    return BODY.point_velocity(a, b)
 
 
 #: Wheels: (body x, body y, spin coordinate, steering angle or None).
@@ -200,11 +168,6 @@ WHEELS = (
     (-L0, c, psi_3, None),
     (-L0, -c, psi_4, None),
 )
-
-
-def _row(velocity_expression: sp.Expr) -> list[sp.Expr]:
-    """Coefficients of q̂̇ in an expression linear in the velocities (one Pfaffian row)."""
-    return [sp.expand(velocity_expression).coeff(v) for v in FULL_VELOCITIES]
 
 
 def constraint_rows() -> sp.Matrix:
@@ -220,28 +183,12 @@ def constraint_rows() -> sp.Matrix:
     sympy.Matrix
         9×11 matrix Â(q̂).
     """
-    v = _VELOCITY
     ackermann_row = [0] * 11
     ackermann_row[FULL_COORDINATES.index(delta_s)] = 1
     ackermann_row[FULL_COORDINATES.index(delta_p)] = -sp.diff(ackermann(delta_p), delta_p)
-    rows = [ackermann_row]
-
-    def heading(steer: sp.Expr | None) -> tuple[sp.Matrix, sp.Matrix]:
-        angle = theta + (steer if steer is not None else 0)
-        return (
-            sp.Matrix([sp.cos(angle), sp.sin(angle)]),
-            sp.Matrix([-sp.sin(angle), sp.cos(angle)]),
-        )
-
-    a, b, _, steer = WHEELS[0]
-    forward, lateral = heading(steer)
-    rows.append(_row((body_point_velocity(a, b).T * lateral)[0, 0]))
-    forward, lateral = heading(None)
-    rows.append(_row((body_point_velocity(0, c).T * lateral)[0, 0]))
-    for a, b, spin, steer in (WHEELS[0], WHEELS[1], *WHEELS[2:]):
-        forward, _ = heading(steer)
-        rows.append(_row((body_point_velocity(a, b).T * forward)[0, 0] - R_w * v[spin]))
-    return sp.Matrix(rows)
+    lateral = [BODY.wheel_slip(WHEELS[k], R_w)[1] for k in (0, 2)]
+    rolling = [BODY.wheel_slip(wheel, R_w)[0] for wheel in WHEELS]
+    return sp.Matrix([ackermann_row, *(BODY.row(e) for e in lateral + rolling)])
 
 
 def kinetic_energy() -> sp.Expr:
@@ -255,14 +202,7 @@ def kinetic_energy() -> sp.Expr:
     sympy.Expr
         T(q̂, q̂̇).
     """
-    v = _VELOCITY
-    speed2 = lambda vec: (vec.T * vec)[0, 0]  # noqa: E731
-    T = m_r * speed2(body_point_velocity(x_cm, y_cm)) / 2 + J_r * v[theta] ** 2 / 2
-    for a, b, spin, steer in WHEELS:
-        yaw = v[theta] + (v[steer] if steer is not None else 0)
-        T += m_w * speed2(body_point_velocity(a, b)) / 2 + J_wy * v[spin] ** 2 / 2
-        T += J_wz * yaw**2 / 2
-    return T
+    return BODY.kinetic_energy(m_r, J_r, (x_cm, y_cm), WHEELS, (m_w, J_wy, J_wz))
 
 
 def input_matrix() -> sp.Matrix:
@@ -286,8 +226,8 @@ def look_ahead_output() -> sp.Matrix:
     sympy.Matrix
         2-vector over q̂.
     """
-    centre = sp.Matrix([x_b, y_b]) + _rotation(theta) * sp.Matrix([L, c])
-    return centre + l * sp.Matrix([sp.cos(theta + delta_p), sp.sin(theta + delta_p)])
+    centre = sp.Matrix([x_b, y_b]) + rotation(theta) * sp.Matrix([L, c])
+    return centre + l * heading_vector(theta + delta_p)
 
 
 def rover_system(params: RoverParameters | None = None) -> ConstrainedSystem:
