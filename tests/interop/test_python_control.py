@@ -152,8 +152,8 @@ def test_disturbance_inputs_under_ors(drive, manifold):
     model, plant, _, reference, q0, eta0 = drive
     ors = OutputTracker(model, manifold, SwitchingLaw(0.31, 1.0, 1e-4, 0.05))
     system = closed_loop_system(plant, ors, reference, disturbance=True, outputs=("y", "s", "tau"))
-    assert system.input_labels == ["d_tau_1", "d_tau_2"]
-    assert system.output_labels == ["y_1", "y_2", "s_1", "s_2", "tau_1", "tau_2"]
+    assert system.input_labels == ["d_tau_L", "d_tau_R"]
+    assert system.output_labels == ["y_1", "y_2", "s_1", "s_2", "tau_L", "tau_R"]
     z0 = closed_loop_initial_state(ors, reference, q0, eta0)
     push = np.array([0.2, 0.0])
     T = TIMES[:6]
