@@ -10,7 +10,7 @@ from pfaffian.sim.integrators import rk4_step
 from pfaffian.sim.plant import UncertainPlant
 
 DT = 1e-3
-VEHICLES = ["differential-drive", "chaplygin-sleigh"]
+VEHICLES = ["car", "differential-drive", "chaplygin-sleigh"]
 
 
 @pytest.fixture(scope="module", params=VEHICLES)

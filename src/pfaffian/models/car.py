@@ -62,6 +62,8 @@ from pfaffian.models.parameters import PhysicalParameters
 from pfaffian.models.planar import PlanarBody, heading_vector, rotation
 
 x, y, theta = sp.symbols("x y theta", real=True)
+#: The body pose (x, y, θ): rear-axle midpoint, m, and heading, rad.
+POSE = (x, y, theta)
 delta_L, delta_R = sp.symbols("delta_L delta_R", real=True)
 psi_RL, psi_RR, psi_FL, psi_FR = sp.symbols("psi_RL psi_RR psi_FL psi_FR", real=True)
 #: q̂, the unrestricted coordinates.
@@ -158,6 +160,24 @@ class CarParameters(PhysicalParameters):
 
 #: A small passenger car: wheelbase 2.5 m, track 1.5 m, wheels of radius 0.3 m, 1200 kg.
 DEFAULT_PARAMETERS = CarParameters()
+
+
+#: Runtime parameters of the payload-and-friction uncertainty
+#: (:mod:`pfaffian.models.planar_uncertainty`) for a car of this size: luggage and passengers
+#: shifting in the cabin, rolling resistance (about 1 % of the weight) and drag.
+PAYLOAD_DEFAULTS: dict[str, float] = {
+    "m_l": 300.0,  # payload mass, kg
+    "x_l_mean": 1.2,  # m, ahead of the rear axle
+    "x_l_amplitude": 0.3,  # m
+    "x_l_frequency": 1 / 3,  # rad/s
+    "y_l_amplitude": 0.2,  # m
+    "y_l_frequency": 1 / 3,  # rad/s
+    "I_zl_mean": 50.0,  # kg m^2
+    "I_zl_amplitude": 15.0,  # kg m^2
+    "I_zl_frequency": 0.5,  # rad/s
+    "friction": 150.0,  # Coulomb rolling resistance, N
+    "drag": 30.0,  # viscous drag, N s/m
+}
 
 
 def car_parameters(parameters: CarParameters | Mapping[str, float] | None) -> CarParameters:

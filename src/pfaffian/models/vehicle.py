@@ -9,6 +9,7 @@ compiled loop, metrics, figures — is the same code for every vehicle.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -16,6 +17,7 @@ from dataclasses import dataclass, field
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
 from pfaffian.mechanics.uncertainty import Uncertainty
+from pfaffian.models.parameters import PhysicalParameters
 
 
 @dataclass(frozen=True)
@@ -104,22 +106,27 @@ class Vehicle:
         return {name: p.default for name, p in self.parameters.items()}
 
 
+def _record_parameters(record: PhysicalParameters) -> dict[str, Parameter]:
+    """The :class:`Parameter` of every field of a model's parameter record."""
+    kind = type(record)
+    return {
+        item.name: Parameter(
+            getattr(record, item.name),
+            kind.UNITS.get(item.name, "m"),
+            positive=item.name not in kind.SIGNED,
+        )
+        for item in dataclasses.fields(record)
+    }
+
+
 def _rover() -> Vehicle:
     from pfaffian.models import rover as rv
     from pfaffian.models import rover_uncertainty as ru
 
-    parameters = {
-        name: Parameter(
-            value,
-            "kg" if name.startswith("m_") else ("kg·m²" if name.startswith("J") else "m"),
-            positive=name not in ("x_cm", "y_cm"),
-        )
-        for name, value in vars(rv.PAPER_PARAMETERS).items()
-    }
     return Vehicle(
         name="rover",
         description="six-wheel type (1,1) lunar rover of the paper (Sec. V, Table I)",
-        parameters=parameters,
+        parameters=_record_parameters(rv.PAPER_PARAMETERS),
         reduce=lambda values: rv.lunar_rover(rv.RoverParameters.from_mapping(values)),
         uncertainty=ru.rover_uncertainty,
         variants=ru.VARIANTS,
@@ -144,15 +151,16 @@ def _payload_vehicle(
     description: str,
     module: object,
     factory: Callable[..., ReducedSystem],
-    units: Mapping[str, str],
+    parameters: Mapping[str, Parameter],
     angles: tuple[str, ...],
     torque_groups: Mapping[str, tuple[str, ...]],
     steering: tuple[str, ...] = (),
+    check_parameters: Callable[[Mapping[str, float]], object] | None = None,
 ) -> Vehicle:
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
 
-    ``module`` provides ``POSE`` (x, y, θ symbols), ``DEFAULT_PARAMETERS`` and
-    ``PAYLOAD_DEFAULTS`` (the payload's runtime parameters for a vehicle of that size).
+    ``module`` provides ``POSE`` (the x, y, θ symbols of the body) and ``PAYLOAD_DEFAULTS``
+    (the payload's runtime parameters for a vehicle of that size).
     """
     from pfaffian.models import planar_uncertainty as pu
 
@@ -166,11 +174,10 @@ def _payload_vehicle(
             )
         return pu.payload_uncertainty(system, pose, {**payload, **dict(values)})
 
-    defaults = module.DEFAULT_PARAMETERS  # type: ignore[attr-defined]
     return Vehicle(
         name=name,
         description=description,
-        parameters={k: Parameter(v, units[k]) for k, v in defaults.items()},
+        parameters=parameters,
         reduce=lambda values: factory(values),
         uncertainty=uncertainty,
         variants=pu.VARIANTS,
@@ -181,18 +188,36 @@ def _payload_vehicle(
         angles=angles,
         torque_groups=torque_groups,
         steering=steering,
+        check_parameters=check_parameters,
+    )
+
+
+def _car() -> Vehicle:
+    from pfaffian.models import car
+
+    return _payload_vehicle(
+        "car",
+        "type (1,1) car: Ackermann steering of the front wheels, rear-wheel drive",
+        car,
+        car.car,
+        _record_parameters(car.DEFAULT_PARAMETERS),
+        angles=("theta", "delta_L", "delta_R"),
+        torque_groups={"rear": ("tau_RL", "tau_RR"), "steering": ("tau_delta_L", "tau_delta_R")},
+        steering=("delta_L", "delta_R"),
+        check_parameters=car.CarParameters.from_mapping,
     )
 
 
 def _differential_drive() -> Vehicle:
     from pfaffian.models import differential_drive as dd
 
+    units = {"m": "kg", "I_z": "kg·m²", "I_w": "kg·m²"}
     return _payload_vehicle(
         "differential-drive",
         "type (2,0) differential-drive robot with wheel spin angles",
         dd,
         dd.differential_drive,
-        {"R": "m", "c": "m", "d": "m", "m": "kg", "I_z": "kg·m²", "I_w": "kg·m²", "l": "m"},
+        {k: Parameter(v, units.get(k, "m")) for k, v in dd.DEFAULT_PARAMETERS.items()},
         angles=("theta",),
         torque_groups={"wheels": ("tau_L", "tau_R")},
     )
@@ -201,12 +226,13 @@ def _differential_drive() -> Vehicle:
 def _chaplygin_sleigh() -> Vehicle:
     from pfaffian.models import chaplygin_sleigh as cs
 
+    units = {"m": "kg", "I_c": "kg·m²"}
     return _payload_vehicle(
         "chaplygin-sleigh",
         "knife-edge (no side-slip) planar vehicle: a glider or hovercraft idealisation",
         cs,
         cs.chaplygin_sleigh,
-        {"m": "kg", "I_c": "kg·m²", "a": "m", "l": "m"},
+        {k: Parameter(v, units.get(k, "m")) for k, v in cs.DEFAULT_PARAMETERS.items()},
         angles=("theta",),
         torque_groups={"thrust": ("F_thrust",), "yaw": ("M_yaw",)},
     )
@@ -214,6 +240,7 @@ def _chaplygin_sleigh() -> Vehicle:
 
 _FACTORIES: dict[str, Callable[[], Vehicle]] = {
     "rover": _rover,
+    "car": _car,
     "differential-drive": _differential_drive,
     "chaplygin-sleigh": _chaplygin_sleigh,
 }
