@@ -84,7 +84,12 @@ def test_sleigh_report(sleigh):
 
 @pytest.mark.parametrize(
     ("kwargs", "field"),
-    [({"samples": 1}, "samples"), ({"seed": -1}, "seed"), ({"samples": "8"}, "samples")],
+    [
+        ({"samples": 1}, "samples"),
+        ({"seed": -1}, "seed"),
+        ({"samples": "8"}, "samples"),
+        ({"samples": 10**6}, "samples"),
+    ],
 )
 def test_report_validation(drive, kwargs, field):
     with pytest.raises(ValidationError) as info:

@@ -78,7 +78,7 @@ def numeric_parameters(reduced: ReducedSystem) -> dict[sp.Symbol, sp.Float]:
     return {k: sp.Float(v) for k, v in reduced.system.parameters.items()}
 
 
-def check_count(value: object, field: str, minimum: int) -> int:
+def check_count(value: object, field: str, minimum: int, maximum: int | None = None) -> int:
     """Validate an integer option such as ``samples`` or ``seed``.
 
     Parameters
@@ -89,6 +89,8 @@ def check_count(value: object, field: str, minimum: int) -> int:
         Its name, used in the error.
     minimum : int
         Smallest allowed value.
+    maximum : int, optional
+        Largest allowed value (no limit if omitted).
 
     Returns
     -------
@@ -98,12 +100,13 @@ def check_count(value: object, field: str, minimum: int) -> int:
     Raises
     ------
     ValidationError
-        If it is not an integer ≥ ``minimum``.
+        If it is not an integer in [``minimum``, ``maximum``].
     """
+    allowed = f"an integer ≥ {minimum}" if maximum is None else f"an integer {minimum} … {maximum}"
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise ValidationError(field, f"is {value!r}", f"an integer ≥ {minimum}")
-    if value < minimum:
-        raise ValidationError(field, f"is {value}", f"an integer ≥ {minimum}")
+        raise ValidationError(field, f"is {value!r}", allowed)
+    if value < minimum or (maximum is not None and value > maximum):
+        raise ValidationError(field, f"is {value}", allowed)
     return int(value)
 
 

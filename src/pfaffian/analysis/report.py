@@ -156,6 +156,10 @@ class SystemAnalysis:
         return report
 
 
+#: Most sample states an analysis takes (each costs symbolic-numeric rank work).
+MAX_SAMPLES = 200
+
+
 def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAnalysis:
     """Run the whole control analysis of Section III on a reduced system.
 
@@ -164,7 +168,7 @@ def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAn
     reduced : ReducedSystem
         The system; output-dependent analyses need ``output=`` given to ``reduce_system``.
     samples : int, optional
-        Number of random sample states (≥ 2), shared by every rank decision.
+        Number of random sample states (2 … 200), shared by every rank decision.
     seed : int, optional
         Seed of the sample states (≥ 0).
 
@@ -180,7 +184,7 @@ def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAn
     """
     if not isinstance(reduced, ReducedSystem):
         raise ValidationError("reduced", f"is a {type(reduced).__name__}", "a ReducedSystem")
-    samples = check_count(samples, "samples", 2)
+    samples = check_count(samples, "samples", 2, MAX_SAMPLES)
     seed = check_count(seed, "seed", 0)
     classification = reduced.classification
     reach = reachability(reduced, samples, seed)
@@ -248,7 +252,7 @@ def analysis_report(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> 
     reduced : ReducedSystem
         The system (e.g. ``pfaffian.models.model_by_name("rover")``).
     samples : int, optional
-        Number of random sample states (≥ 2).
+        Number of random sample states (2 … 200).
     seed : int, optional
         Seed of the sample states (≥ 0).
 
