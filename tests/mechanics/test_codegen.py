@@ -39,6 +39,20 @@ def test_backends_agree_and_into_writes_in_place():
     assert plain.g(np.array([0.0, 0.0])) == 0.0
 
 
+def test_powers_and_tan_print_without_pow_tan_or_raising_branches():
+    # negative integer powers as reciprocals, half-integer powers through sqrt, tan as
+    # sin/cos: same values, no pow/tan calls, no numba zero-power raise paths
+    half = sp.Rational(1, 2)
+    exprs = [a**-2, (a + b) ** -3, a ** (3 * half), (a + 1) ** (-3 * half), a ** (5 * half)]
+    exprs += [b / a ** (3 * half), sp.tan(a) * sp.cos(a) + sp.tan(b)]
+    source = generate_source([Kernel("p", (("x", (a, b)),), sp.Matrix(exprs))])
+    assert "**(-" not in source and "**(1.5)" not in source and "tan" not in source
+    x = np.array([0.7, 1.9])
+    expected = [float(e.subs({a: x[0], b: x[1]})) for e in exprs]
+    for backend in ("numba", "python"):
+        np.testing.assert_allclose(load_module(source, backend).p(x), expected, rtol=1e-14)
+
+
 def test_unknown_symbol_is_an_error():
     with pytest.raises(ValidationError, match="neither arguments nor constants"):
         generate_source([Kernel("f", (("x", (a,)),), sp.Matrix([a * b]))])

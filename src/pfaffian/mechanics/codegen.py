@@ -34,12 +34,13 @@ from pathlib import Path
 from types import ModuleType
 
 import sympy as sp
+from sympy.printing.precedence import precedence
 from sympy.printing.pycode import PythonCodePrinter
 
 from pfaffian.errors import ValidationError
 
 #: Bump when the generated code changes shape, so that old cache entries are not reused.
-CODEGEN_VERSION = "2"
+CODEGEN_VERSION = "3"
 
 
 def _derivation_code_hash() -> str:
@@ -95,13 +96,32 @@ def cache_directory() -> Path:
 
 
 class _Printer(PythonCodePrinter):
-    """Python printer emitting ``math.*`` calls that numba compiles, floats for rationals."""
+    """Python printer emitting ``math.*`` calls that numba compiles, floats for rationals.
+
+    Powers are written so that compiled code stays straight-line and free of library calls:
+    a negative integer power as a reciprocal (numba's ``x**-k`` branches to raise on zero,
+    and that branch keeps the reference counts of every array argument alive), a
+    half-integer power through ``math.sqrt`` (``x**1.5`` → ``x*math.sqrt(x)``, sharing the
+    square root with ``math.sqrt(x)`` elsewhere) instead of ``pow``.
+    """
 
     def _print_Rational(self, expr: sp.Rational) -> str:
         return repr(float(expr))
 
     def _print_Half(self, expr: sp.Rational) -> str:
         return "0.5"
+
+    def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
+        base, exponent = expr.base, expr.exp
+        if exponent.is_Integer and exponent < -1:
+            return f"(1.0/{self.parenthesize(base, precedence(expr))}**{-exponent})"
+        if exponent.is_Rational and exponent.q == 2 and abs(exponent.p) > 1:
+            power = (abs(exponent.p) - 1) // 2
+            factor = self.parenthesize(base, precedence(expr))
+            whole = factor if power == 1 else f"{factor}**{power}"
+            value = f"{whole}*math.sqrt({self._print(base)})"
+            return f"({value})" if exponent > 0 else f"(1.0/({value}))"
+        return super()._print_Pow(expr, rational=rational)
 
     def _print_sign(self, expr: sp.Expr) -> str:
         arg = self._print(expr.args[0])
@@ -152,6 +172,9 @@ def _body(
     targets: list[str] = []
     for out, expression in outputs:
         matrix = sp.Matrix(expression).xreplace(numbers).xreplace(replacements)
+        # tan as sin/cos: the sine and cosine of the angle are usually needed anyway, and
+        # compiled code evaluates both in one sincos call
+        matrix = matrix.replace(sp.tan, lambda angle: sp.sin(angle) / sp.cos(angle))
         unknown = matrix.free_symbols - set(replacements.values())
         if unknown:
             names = ", ".join(sorted(str(s) for s in unknown))
