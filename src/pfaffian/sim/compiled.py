@@ -115,7 +115,11 @@ def compile_plant_model(
             "lagrangian_uncertainty": uncertainty.is_lagrangian,
             "closed_loop": True,
         }
-        return kernels, metadata, LOOP_SOURCE
+        sizes = (
+            f"N_COORDINATES = {len(red.coordinates)}\nN_ETA = {len(eta)}\n"
+            f"N_INPUTS = {red.system.n_inputs}\nN_FULL = {len(red.system.coordinates)}\n"
+        )
+        return kernels, metadata, sizes + LOOP_SOURCE
 
     return compile_reduced_system(
         reduced,
@@ -236,7 +240,7 @@ def run_compiled(
         "scalars": np.empty((rows, 3)),
     }
     metrics = np.zeros(_FIXED + len(angles) + 3 * s)
-    ws = module.make_workspace(n, b, s, nfull)
+    ws = module.make_workspace()
 
     def loop(length: int) -> int:
         return module.closed_loop(
