@@ -1,5 +1,6 @@
 """Code generation: both backends, the description-keyed cache, invalidation, errors."""
 
+import re
 import uuid
 
 import numpy as np
@@ -51,6 +52,16 @@ def test_powers_and_tan_print_without_pow_tan_or_raising_branches():
     expected = [float(e.subs({a: x[0], b: x[1]})) for e in exprs]
     for backend in ("numba", "python"):
         np.testing.assert_allclose(load_module(source, backend).p(x), expected, rtol=1e-14)
+
+
+def test_sines_of_sums_of_other_arguments_use_the_angle_sum_identities():
+    exprs = [sp.sin(a + b) * sp.cos(a - b), sp.sin(a) + sp.cos(b), sp.cos(3 * a)]
+    source = generate_source([Kernel("p", (("x", (a, b)),), sp.Matrix(exprs))])
+    calls = set(re.findall(r"math\.(?:sin|cos)\(([^()]*)\)", source))
+    assert calls == {"a", "b", "3*a"}  # sin/cos of a ± b from those of a and b
+    x = np.array([0.7, -1.9])
+    expected = [float(e.subs({a: x[0], b: x[1]})) for e in exprs]
+    np.testing.assert_allclose(load_module(source, "numba").p(x), expected, rtol=1e-14)
 
 
 def test_unknown_symbol_is_an_error():

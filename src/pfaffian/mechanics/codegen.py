@@ -143,6 +143,40 @@ def _identifier(name: str, taken: set[str]) -> str:
     return candidate
 
 
+def _angle_sums(entries: list[sp.Expr]) -> list[sp.Expr]:
+    """Rewrite sin and cos of sums of other arguments through the angle-sum identities.
+
+    Where an argument c of sin or cos is a ± d for arguments a and d that also occur, sin(c)
+    and cos(c) become sin a cos d ± cos a sin d and cos a cos d ∓ sin a sin d: one
+    transcendental pair fewer to evaluate (compiled code gets sin and cos of one argument
+    from one sincos call). The most complex arguments are rewritten first, each only through
+    arguments that remain.
+    """
+    basis = {f.args[0] for e in entries for f in e.atoms(sp.sin, sp.cos)}
+    rules: dict[sp.Expr, sp.Expr] = {}
+    for c in sorted(basis, key=lambda a: (sp.count_ops(a), sp.default_sort_key(a)), reverse=True):
+        for a in sorted(basis - {c}, key=sp.default_sort_key):
+            d = sp.expand(c - a)
+            if d != c and d in basis:
+                sign = 1
+            elif d != -c and -d in basis:
+                d, sign = -d, -1
+            else:
+                continue
+            sa, ca, sd, cd = sp.sin(a), sp.cos(a), sp.sin(d), sp.cos(d)
+            rules[sp.sin(c)] = sa * cd + sign * ca * sd
+            rules[sp.cos(c)] = ca * cd - sign * sa * sd
+            basis.discard(c)
+            break
+    rewritten = entries
+    for _ in rules:  # a rule may use an argument rewritten later: apply to a fixed point
+        again = [e.xreplace(rules) for e in rewritten]
+        if again == rewritten:
+            break
+        rewritten = again
+    return rewritten
+
+
 def _body(
     name: str,
     arguments: Sequence[tuple[str, tuple[sp.Symbol, ...] | sp.Symbol]],
@@ -189,7 +223,9 @@ def _body(
                 f"{out}[{index}]" if cols == 1 else f"{out}[{index // cols}, {index % cols}]"
             )
     temporaries = sp.numbered_symbols("x_", real=True)
-    subexpressions, reduced = sp.cse(entries, symbols=temporaries, order="none")
+    subexpressions, reduced = sp.cse(
+        _angle_sums(entries), symbols=temporaries, order="none", optimizations="basic"
+    )
     for symbol, value in subexpressions:
         lines.append(f"    {symbol} = {printer.doprint(value)}")
     finals = [printer.doprint(value) for value in reduced]
