@@ -115,7 +115,7 @@ def compile_plant_model(
             "lagrangian_uncertainty": uncertainty.is_lagrangian,
             "closed_loop": True,
         }
-        sizes = (
+        sizes = (  # compile-time constants of the loop: numba unrolls the loops over them
             f"N_COORDINATES = {len(red.coordinates)}\nN_ETA = {len(eta)}\n"
             f"N_INPUTS = {red.system.n_inputs}\nN_FULL = {len(red.system.coordinates)}\n"
         )
