@@ -9,7 +9,7 @@ import sympy as sp
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import codegen
-from pfaffian.mechanics.codegen import Kernel, generate_source, load_module
+from pfaffian.mechanics.codegen import JointKernel, Kernel, generate_source, load_module
 from pfaffian.mechanics.numeric import compile_kernels
 from pfaffian.models.differential_drive import differential_drive
 
@@ -62,6 +62,22 @@ def test_sines_of_sums_of_other_arguments_use_the_angle_sum_identities():
     x = np.array([0.7, -1.9])
     expected = [float(e.subs({a: x[0], b: x[1]})) for e in exprs]
     np.testing.assert_allclose(load_module(source, "numba").p(x), expected, rtol=1e-14)
+
+
+def test_joint_kernel_writes_every_output_from_python_and_from_compiled_callers():
+    joint = JointKernel(
+        "terms", (("x", (a, b)),), (("u", sp.Matrix([sp.sin(a) * b])), ("v", sp.Matrix([[b**2]])))
+    )
+    caller = "@jit\ndef call_terms(x, u, v):\n    terms(x, u, v)\n    return u[0] + v[0, 0]\n"
+    source = generate_source([joint], extra=caller)
+    assert "@jit_inline\ndef terms(" in source  # inlined into compiled callers
+    x = np.array([0.4, 3.0])
+    for backend in ("numba", "python"):
+        module = load_module(source, backend)
+        u, v = np.zeros(1), np.zeros((1, 1))
+        module.terms(x, u, v)
+        np.testing.assert_allclose([u[0], v[0, 0]], [3 * np.sin(0.4), 9.0])
+        assert module.call_terms(x, u, v) == pytest.approx(3 * np.sin(0.4) + 9.0)
 
 
 def test_unknown_symbol_is_an_error():

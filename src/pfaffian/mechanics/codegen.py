@@ -10,7 +10,8 @@ scalar ``math`` code, and each kernel comes in two forms::
 
 With the ``"numba"`` backend every function is decorated with ``numba.njit(cache=True)``,
 so the kernels can be called from other compiled code (the closed loop) and their machine
-code is cached on disk; the ``"python"`` backend runs the same source as plain Python.
+code is cached on disk; a :class:`JointKernel` is also inlined into the compiled code that
+calls it. The ``"python"`` backend runs the same source as plain Python.
 
 :func:`load_module` keeps generated modules in a cache directory keyed by a hash of the
 source, so a second process imports the module (and numba's cached machine code) instead of
@@ -129,7 +130,8 @@ class _Printer(PythonCodePrinter):
 
 
 #: Names a generated identifier must not shadow.
-RESERVED = {"out", "math", "np", "jit", "numba", "json", "BACKEND", "METADATA"} | set(dir(builtins))
+RESERVED = {"out", "math", "np", "jit", "jit_inline", "numba", "json", "BACKEND", "METADATA"}
+RESERVED |= set(dir(builtins))
 
 
 def _identifier(name: str, taken: set[str]) -> str:
@@ -262,7 +264,9 @@ class JointKernel:
 
     Generates ``NAME(arg1, ..., out_1, ..., out_k)`` writing every output; used where a
     compiled loop needs many model terms at the same state (one call, trigonometric
-    functions of the state evaluated once).
+    functions of the state evaluated once). With the numba backend the function is inlined
+    into the compiled code that calls it (``inline="always"``, at numba-IR level): no call
+    with a dozen array arguments at every evaluation.
 
     Parameters
     ----------
@@ -282,7 +286,7 @@ class JointKernel:
 def _joint_source(kernel: JointKernel, constants: Mapping[sp.Symbol, float]) -> str:
     arg_names, lines, _ = _body(kernel.name, kernel.arguments, kernel.outputs, constants)
     params = ", ".join([*arg_names, *(out for out, _ in kernel.outputs)])
-    return f"@jit\ndef {kernel.name}({params}):\n" + "\n".join(lines) + "\n"
+    return f"@jit_inline\ndef {kernel.name}({params}):\n" + "\n".join(lines) + "\n"
 
 
 def generate_source(
@@ -318,9 +322,11 @@ def generate_source(
         "if BACKEND == 'numba':",
         "    import numba",
         "    jit = numba.njit(cache=True, error_model='numpy')",
+        "    jit_inline = numba.njit(cache=True, error_model='numpy', inline='always')",
         "else:",
         "    def jit(function):",
         "        return function",
+        "    jit_inline = jit",
         "",
     ]
     parts += [
