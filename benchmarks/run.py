@@ -18,7 +18,6 @@ from __future__ import annotations
 import json
 import os
 import platform
-import resource
 import statistics
 import subprocess
 import sys
@@ -46,19 +45,34 @@ def median_time(function, repeats: int) -> float:
     return statistics.median(function() for _ in range(repeats))
 
 
-def cli_process(cache: str, duration: float | None = None) -> tuple[float, dict, int]:
+#: Runs a command and reports its wall time and peak memory on stderr. A child's ru_maxrss
+#: starts at its parent's resident size (Linux carries the forked image's high-water mark
+#: over exec), so the command is started from this small process, not from the benchmark.
+_MEASURE = """
+import resource, subprocess, sys, time
+start = time.perf_counter()
+code = subprocess.call(sys.argv[1:])
+elapsed = time.perf_counter() - start
+print(elapsed, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr)
+sys.exit(code)
+"""
+
+
+def cli_process(cache: str) -> tuple[float, dict, int]:
     """Run ``pfaffian simulate`` as a fresh process; (elapsed s, metrics JSON, max RSS KB)."""
     command = [sys.executable, "-m", "pfaffian.cli", "simulate", "scenarios/paper.toml",
                "--controller", "ors", "--json"]  # fmt: skip
-    if duration is not None:
-        command += ["--duration", str(duration)]
     env = {**os.environ, "PFAFFIAN_CACHE_DIR": cache}
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    start = time.perf_counter()
-    done = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True, check=True)
-    elapsed = time.perf_counter() - start
-    rss = max(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, before)
-    return elapsed, json.loads(done.stdout), rss
+    done = subprocess.run(
+        [sys.executable, "-c", _MEASURE, *command],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    elapsed, rss = done.stderr.split()[-2:]
+    return float(elapsed), json.loads(done.stdout), int(rss)
 
 
 def main() -> None:
@@ -74,10 +88,16 @@ def main() -> None:
         "scenario": "scenarios/paper.toml, ORS, uncertain plant (paper variant), Euler, dt = 1 ms",
     }
 
-    # (c) compiled, full run
+    # (c) compiled, full run (a run takes well under a second: many repeats)
     run_case(case)  # load machine code
-    compiled_wall = median_time(lambda: run_case(case)[1].wall_s, 7)
-    results["compiled"] = {"full_run_s": compiled_wall, "us_per_step": compiled_wall / steps * 1e6}
+    walls = [run_case(case)[1].wall_s for _ in range(21)]
+    compiled_wall = statistics.median(walls)
+    results["compiled"] = {
+        "full_run_s": compiled_wall,
+        "us_per_step": compiled_wall / steps * 1e6,
+        "us_per_step_best": min(walls) / steps * 1e6,
+        "repeats": len(walls),
+    }
 
     # (b) reference path, shortened
     short = Settings(case.settings.dt_s, SHORT_STEPS, "euler", 1)
@@ -133,16 +153,18 @@ def main() -> None:
         "failed": sum(isinstance(o, Exception) for o in outcomes),
     }
 
-    # whole processes: cold compile, then warm starts
+    # whole processes: cold compile (derivation, code generation, JIT and the full run), then
+    # warm starts
     with tempfile.TemporaryDirectory() as cache:
-        cold, _, _ = cli_process(cache, duration=1.0)
+        cold, _, cold_rss = cli_process(cache)
         warm = [cli_process(cache) for _ in range(3)]
     results["process"] = {
         "cold_compile_s": cold,
+        "cold_peak_rss_MB": cold_rss / 1024,
         "warm_start_s_median": statistics.median(w[0] for w in warm),
         "warm_loop_wall_s": statistics.median(w[1]["wall_s"] for w in warm),
         "warm_steps": warm[0][1]["steps"],
-        "peak_rss_MB": max(w[2] for w in warm) / 1024,
+        "warm_peak_rss_MB": max(w[2] for w in warm) / 1024,
     }
     out = ROOT / "benchmarks" / "results.json"
     out.write_text(json.dumps(results, indent=2) + "\n")
