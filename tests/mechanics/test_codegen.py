@@ -1,5 +1,6 @@
 """Code generation: both backends, the description-keyed cache, invalidation, errors."""
 
+import re
 import uuid
 
 import numpy as np
@@ -8,7 +9,7 @@ import sympy as sp
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import codegen
-from pfaffian.mechanics.codegen import Kernel, generate_source, load_module
+from pfaffian.mechanics.codegen import JointKernel, Kernel, generate_source, load_module
 from pfaffian.mechanics.numeric import compile_kernels
 from pfaffian.models.differential_drive import differential_drive
 
@@ -37,6 +38,46 @@ def test_backends_agree_and_into_writes_in_place():
     np.testing.assert_allclose(out, expected)
     assert fast.g(x) == pytest.approx(-0.6)
     assert plain.g(np.array([0.0, 0.0])) == 0.0
+
+
+def test_powers_and_tan_print_without_pow_tan_or_raising_branches():
+    # negative integer powers as reciprocals, half-integer powers through sqrt, tan as
+    # sin/cos: same values, no pow/tan calls, no numba zero-power raise paths
+    half = sp.Rational(1, 2)
+    exprs = [a**-2, (a + b) ** -3, a ** (3 * half), (a + 1) ** (-3 * half), a ** (5 * half)]
+    exprs += [b / a ** (3 * half), sp.tan(a) * sp.cos(a) + sp.tan(b)]
+    source = generate_source([Kernel("p", (("x", (a, b)),), sp.Matrix(exprs))])
+    assert "**(-" not in source and "**(1.5)" not in source and "tan" not in source
+    x = np.array([0.7, 1.9])
+    expected = [float(e.subs({a: x[0], b: x[1]})) for e in exprs]
+    for backend in ("numba", "python"):
+        np.testing.assert_allclose(load_module(source, backend).p(x), expected, rtol=1e-14)
+
+
+def test_sines_of_sums_of_other_arguments_use_the_angle_sum_identities():
+    exprs = [sp.sin(a + b) * sp.cos(a - b), sp.sin(a) + sp.cos(b), sp.cos(3 * a)]
+    source = generate_source([Kernel("p", (("x", (a, b)),), sp.Matrix(exprs))])
+    calls = set(re.findall(r"math\.(?:sin|cos)\(([^()]*)\)", source))
+    assert calls == {"a", "b", "3*a"}  # sin/cos of a ± b from those of a and b
+    x = np.array([0.7, -1.9])
+    expected = [float(e.subs({a: x[0], b: x[1]})) for e in exprs]
+    np.testing.assert_allclose(load_module(source, "numba").p(x), expected, rtol=1e-14)
+
+
+def test_joint_kernel_writes_every_output_from_python_and_from_compiled_callers():
+    joint = JointKernel(
+        "terms", (("x", (a, b)),), (("u", sp.Matrix([sp.sin(a) * b])), ("v", sp.Matrix([[b**2]])))
+    )
+    caller = "@jit\ndef call_terms(x, u, v):\n    terms(x, u, v)\n    return u[0] + v[0, 0]\n"
+    source = generate_source([joint], extra=caller)
+    assert "@jit_inline\ndef terms(" in source  # inlined into compiled callers
+    x = np.array([0.4, 3.0])
+    for backend in ("numba", "python"):
+        module = load_module(source, backend)
+        u, v = np.zeros(1), np.zeros((1, 1))
+        module.terms(x, u, v)
+        np.testing.assert_allclose([u[0], v[0, 0]], [3 * np.sin(0.4), 9.0])
+        assert module.call_terms(x, u, v) == pytest.approx(3 * np.sin(0.4) + 9.0)
 
 
 def test_unknown_symbol_is_an_error():

@@ -10,7 +10,8 @@ scalar ``math`` code, and each kernel comes in two forms::
 
 With the ``"numba"`` backend every function is decorated with ``numba.njit(cache=True)``,
 so the kernels can be called from other compiled code (the closed loop) and their machine
-code is cached on disk; the ``"python"`` backend runs the same source as plain Python.
+code is cached on disk; a :class:`JointKernel` is also inlined into the compiled code that
+calls it. The ``"python"`` backend runs the same source as plain Python.
 
 :func:`load_module` keeps generated modules in a cache directory keyed by a hash of the
 source, so a second process imports the module (and numba's cached machine code) instead of
@@ -34,12 +35,13 @@ from pathlib import Path
 from types import ModuleType
 
 import sympy as sp
+from sympy.printing.precedence import precedence
 from sympy.printing.pycode import PythonCodePrinter
 
 from pfaffian.errors import ValidationError
 
 #: Bump when the generated code changes shape, so that old cache entries are not reused.
-CODEGEN_VERSION = "2"
+CODEGEN_VERSION = "3"
 
 
 def _derivation_code_hash() -> str:
@@ -95,7 +97,14 @@ def cache_directory() -> Path:
 
 
 class _Printer(PythonCodePrinter):
-    """Python printer emitting ``math.*`` calls that numba compiles, floats for rationals."""
+    """Python printer emitting ``math.*`` calls that numba compiles, floats for rationals.
+
+    Powers are written so that compiled code stays straight-line and free of library calls:
+    a negative integer power as a reciprocal (numba's ``x**-k`` branches to raise on zero,
+    and that branch keeps the reference counts of every array argument alive), a
+    half-integer power through ``math.sqrt`` (``x**1.5`` → ``x*math.sqrt(x)``, sharing the
+    square root with ``math.sqrt(x)`` elsewhere) instead of ``pow``.
+    """
 
     def _print_Rational(self, expr: sp.Rational) -> str:
         return repr(float(expr))
@@ -103,13 +112,26 @@ class _Printer(PythonCodePrinter):
     def _print_Half(self, expr: sp.Rational) -> str:
         return "0.5"
 
+    def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
+        base, exponent = expr.base, expr.exp
+        if exponent.is_Integer and exponent < -1:
+            return f"(1.0/{self.parenthesize(base, precedence(expr))}**{-exponent})"
+        if exponent.is_Rational and exponent.q == 2 and abs(exponent.p) > 1:
+            power = (abs(exponent.p) - 1) // 2
+            factor = self.parenthesize(base, precedence(expr))
+            whole = factor if power == 1 else f"{factor}**{power}"
+            value = f"{whole}*math.sqrt({self._print(base)})"
+            return f"({value})" if exponent > 0 else f"(1.0/({value}))"
+        return super()._print_Pow(expr, rational=rational)
+
     def _print_sign(self, expr: sp.Expr) -> str:
         arg = self._print(expr.args[0])
         return f"(0.0 if {arg} == 0.0 else math.copysign(1.0, {arg}))"
 
 
 #: Names a generated identifier must not shadow.
-RESERVED = {"out", "math", "np", "jit", "numba", "json", "BACKEND", "METADATA"} | set(dir(builtins))
+RESERVED = {"out", "math", "np", "jit", "jit_inline", "numba", "json", "BACKEND", "METADATA"}
+RESERVED |= set(dir(builtins))
 
 
 def _identifier(name: str, taken: set[str]) -> str:
@@ -121,6 +143,40 @@ def _identifier(name: str, taken: set[str]) -> str:
         candidate, k = f"{base}_{k}", k + 1
     taken.add(candidate)
     return candidate
+
+
+def _angle_sums(entries: list[sp.Expr]) -> list[sp.Expr]:
+    """Rewrite sin and cos of sums of other arguments through the angle-sum identities.
+
+    Where an argument c of sin or cos is a ± d for arguments a and d that also occur, sin(c)
+    and cos(c) become sin a cos d ± cos a sin d and cos a cos d ∓ sin a sin d: one
+    transcendental pair fewer to evaluate (compiled code gets sin and cos of one argument
+    from one sincos call). The most complex arguments are rewritten first, each only through
+    arguments that remain.
+    """
+    basis = {f.args[0] for e in entries for f in e.atoms(sp.sin, sp.cos)}
+    rules: dict[sp.Expr, sp.Expr] = {}
+    for c in sorted(basis, key=lambda a: (sp.count_ops(a), sp.default_sort_key(a)), reverse=True):
+        for a in sorted(basis - {c}, key=sp.default_sort_key):
+            d = sp.expand(c - a)
+            if d != c and d in basis:
+                sign = 1
+            elif d != -c and -d in basis:
+                d, sign = -d, -1
+            else:
+                continue
+            sa, ca, sd, cd = sp.sin(a), sp.cos(a), sp.sin(d), sp.cos(d)
+            rules[sp.sin(c)] = sa * cd + sign * ca * sd
+            rules[sp.cos(c)] = ca * cd - sign * sa * sd
+            basis.discard(c)
+            break
+    rewritten = entries
+    for _ in rules:  # a rule may use an argument rewritten later: apply to a fixed point
+        again = [e.xreplace(rules) for e in rewritten]
+        if again == rewritten:
+            break
+        rewritten = again
+    return rewritten
 
 
 def _body(
@@ -152,6 +208,9 @@ def _body(
     targets: list[str] = []
     for out, expression in outputs:
         matrix = sp.Matrix(expression).xreplace(numbers).xreplace(replacements)
+        # tan as sin/cos: the sine and cosine of the angle are usually needed anyway, and
+        # compiled code evaluates both in one sincos call
+        matrix = matrix.replace(sp.tan, lambda angle: sp.sin(angle) / sp.cos(angle))
         unknown = matrix.free_symbols - set(replacements.values())
         if unknown:
             names = ", ".join(sorted(str(s) for s in unknown))
@@ -166,7 +225,9 @@ def _body(
                 f"{out}[{index}]" if cols == 1 else f"{out}[{index // cols}, {index % cols}]"
             )
     temporaries = sp.numbered_symbols("x_", real=True)
-    subexpressions, reduced = sp.cse(entries, symbols=temporaries, order="none")
+    subexpressions, reduced = sp.cse(
+        _angle_sums(entries), symbols=temporaries, order="none", optimizations="basic"
+    )
     for symbol, value in subexpressions:
         lines.append(f"    {symbol} = {printer.doprint(value)}")
     finals = [printer.doprint(value) for value in reduced]
@@ -203,7 +264,9 @@ class JointKernel:
 
     Generates ``NAME(arg1, ..., out_1, ..., out_k)`` writing every output; used where a
     compiled loop needs many model terms at the same state (one call, trigonometric
-    functions of the state evaluated once).
+    functions of the state evaluated once). With the numba backend the function is inlined
+    into the compiled code that calls it (``inline="always"``, at numba-IR level): no call
+    with a dozen array arguments at every evaluation.
 
     Parameters
     ----------
@@ -223,7 +286,7 @@ class JointKernel:
 def _joint_source(kernel: JointKernel, constants: Mapping[sp.Symbol, float]) -> str:
     arg_names, lines, _ = _body(kernel.name, kernel.arguments, kernel.outputs, constants)
     params = ", ".join([*arg_names, *(out for out, _ in kernel.outputs)])
-    return f"@jit\ndef {kernel.name}({params}):\n" + "\n".join(lines) + "\n"
+    return f"@jit_inline\ndef {kernel.name}({params}):\n" + "\n".join(lines) + "\n"
 
 
 def generate_source(
@@ -259,9 +322,11 @@ def generate_source(
         "if BACKEND == 'numba':",
         "    import numba",
         "    jit = numba.njit(cache=True, error_model='numpy')",
+        "    jit_inline = numba.njit(cache=True, error_model='numpy', inline='always')",
         "else:",
         "    def jit(function):",
         "        return function",
+        "    jit_inline = jit",
         "",
     ]
     parts += [
