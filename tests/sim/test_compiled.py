@@ -5,6 +5,7 @@ import pytest
 
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import build_case, run_case
+from pfaffian.experiments.scenario import load_scenario
 from pfaffian.sim.compiled import run_batch, run_compiled
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.simulate import Settings
@@ -43,6 +44,22 @@ def test_compiled_matches_reference_path(short_scenario, integrator, controller)
         if b[key] is not None:
             assert a[key] == pytest.approx(b[key], rel=1e-9), key
     assert a["convergence_time_s"] == b["convergence_time_s"]
+
+
+@pytest.mark.parametrize("integrator", ["euler", "rk4"])
+@pytest.mark.parametrize("stem", ["car-lane-change", "differential-drive", "chaplygin-sleigh"])
+def test_compiled_matches_reference_path_on_other_vehicles(stem, integrator):
+    scenario = load_scenario(f"scenarios/vehicles/{stem}.toml").with_changes(
+        {
+            "simulation": {"duration_s": 1.0, "log_every": 1, "integrator": integrator},
+            "metrics": {"steady_state_start_s": 0.5},
+        }
+    )
+    case = build_case(scenario, "ors")
+    compiled, _ = run_case(case, "compiled")
+    reference, _ = run_case(case, "reference")
+    for key in SIGNALS:
+        assert relative_gap(compiled[key], reference[key]) < 1e-9, key
 
 
 def test_decimated_log_and_metrics_from_every_step(short_scenario):
