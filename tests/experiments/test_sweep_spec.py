@@ -245,7 +245,7 @@ def test_uncertainty_scale_multiplies_magnitudes_and_keeps_rates_consistent():
     by_scale = {c.settings["uncertainty_scale"]: c.uncertainty for c in spec.cases}
     one, two, zero = by_scale[1.0], by_scale[2.0], by_scale[0.0]
     assert one == {k: v for k, v in PAPER_UNCERTAINTY.items()}
-    for name in SCALED:
+    for name in set(SCALED) & set(one):
         assert two[name] == pytest.approx(2 * one[name])
         assert zero[name] == 0.0
     for rate in PRINTED_RATES:
@@ -306,4 +306,24 @@ def test_physical_check():
     with pytest.raises(ValidationError) as info:
         physical_check("m_l", -1.0)
     assert info.value.field == "distributions.m_l"
-    assert set(DISTRIBUTABLE) <= set(PAPER_UNCERTAINTY)
+    from pfaffian.models.planar_uncertainty import PAYLOAD_RANGES
+
+    assert set(DISTRIBUTABLE) <= set(PAPER_UNCERTAINTY) | set(PAYLOAD_RANGES)
+
+
+def test_any_vehicle_can_be_swept_with_its_own_parameters():
+    spec = load_sweep_spec(SCENARIOS / "vehicles" / "car-sweep.toml")
+    assert spec.base.model == "car"
+    case = spec.cases[0]
+    assert "drag" in case.uncertainty and "m_u_mean" not in case.uncertainty
+    assert len(spec.cases) == 16
+    scaled = spec.uncertainty(spec.draws(0), 2.0)
+    assert scaled["drag"] == 2.0 * spec.base.values["uncertainty"]["drag"]
+    raw = {
+        "scenario": "car-lane-change.toml",
+        "distributions": {"m_u_mean": {"kind": "uniform", "low": 0.1, "high": 0.2}},
+    }
+    with pytest.raises(ValidationError) as info:
+        parse_sweep_spec(raw, SCENARIOS / "vehicles")
+    assert info.value.field == "distributions.m_u_mean"
+    assert "car" in str(info.value)

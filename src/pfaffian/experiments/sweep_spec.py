@@ -8,10 +8,11 @@ a scenario, and ``duration_s`` for shortened runs), and then varies:
   ``"ors"``), the controller settings κ, ε₁, ε₂, β₀, t_f, K_v, K_e (keys ``kappa``, ``eps1``,
   ``eps2``, ``beta0``, ``tf_s``, ``Kv``, ``Ke``), and ``uncertainty_scale``, a factor on every
   uncertainty magnitude (:data:`SCALED`);
-* **distributions** (``[distributions]``) – each uncertain parameter of the rover
-  (:data:`DISTRIBUTABLE`: payload mass, its path amplitudes and frequencies, inertia law,
-  unbalanced mass and radius, friction) drawn from ``uniform``, ``normal`` or
-  ``truncated_normal``, ``samples`` times.
+* **distributions** (``[distributions]``) – each uncertain parameter of the scenario's
+  vehicle (:data:`DISTRIBUTABLE`: payload mass, its path amplitudes and frequencies, inertia
+  law, the rover's unbalanced mass and radius, friction, drag) drawn from ``uniform``,
+  ``normal`` or ``truncated_normal``, ``samples`` times. Any vehicle's scenario can be swept;
+  a parameter must belong to its uncertainty model.
 
 Example::
 
@@ -91,6 +92,8 @@ DISTRIBUTABLE: dict[str, tuple[float, float, str]] = {
     "m_u_frequency": (0.0, math.inf, "rad/s"),
     "R_u": (0.0, math.inf, "m"),
     "friction": (0.0, math.inf, "N"),
+    "x_l_mean": (-math.inf, math.inf, "m"),
+    "drag": (0.0, math.inf, "N·s/m"),
 }
 #: Magnitudes multiplied by the uncertainty scale (frequencies, R_u and g_u are not).
 SCALED = (
@@ -102,6 +105,7 @@ SCALED = (
     "m_u_mean",
     "m_u_amplitude",
     "friction",
+    "drag",
 )
 #: Printed rates of the paper variant and the (amplitude, frequency) whose product they are.
 PRINTED_RATES = {
@@ -561,8 +565,11 @@ class SweepSpec:
         base.pop("variant")
         values = {**base, **draws}
         for name in SCALED:
-            values[name] = values[name] * scale
+            if name in values:  # the vehicle's uncertainty model has this magnitude
+                values[name] = values[name] * scale
         for rate, (amplitude, frequency) in PRINTED_RATES.items():
+            if rate not in values:
+                continue
             nominal = base[amplitude] * base[frequency]
             product = values[amplitude] * values[frequency]
             values[rate] = base[rate] * product / nominal if nominal else product
@@ -713,6 +720,14 @@ def parse_sweep_spec(
 
     dist_raw = _table("distributions", raw.get("distributions", {}))
     distributions = {name: parse_distribution(name, value) for name, value in dist_raw.items()}
+    runtime = set(base.values["uncertainty"]) - {"variant"}
+    for name in distributions:
+        if name not in runtime:
+            raise ValidationError(
+                f"distributions.{name}",
+                f"is not an uncertainty parameter of model {base.model!r}",
+                ", ".join(sorted(runtime & set(DISTRIBUTABLE))),
+            )
     samples = _integer("samples", raw.get("samples", 1), 1, MAX_CASES)
     if samples > 1 and not distributions:
         raise ValidationError(
@@ -791,4 +806,6 @@ def physical_check(name: str, value: float) -> None:
 
 def _physical_range(name: str) -> str:
     low, high, unit = DISTRIBUTABLE[name]
+    if math.isinf(low):
+        return f"any finite value, {unit}"
     return f"≥ {low:g} {unit}" if math.isinf(high) else f"{low:g} … {high:g} {unit}"
