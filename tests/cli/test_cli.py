@@ -159,3 +159,20 @@ def test_sweep_errors_exit_2(tmp_path):
     empty.mkdir()
     done = run("sweep-report", str(empty))
     assert done.returncode == 2 and "cases.parquet" in done.stderr
+
+
+@pytest.mark.parametrize("model", ["car", "differential-drive", "chaplygin-sleigh"])
+def test_simulate_runs_every_vehicle(model, tmp_path, capsys):
+    scenario = tmp_path / f"{model}.toml"
+    scenario.write_text(
+        f'model = "{model}"\n[reference]\nkind = "lane-change"\nspeed_mps = 1.0\n'
+        "[simulation]\nduration_s = 2.0\n[metrics]\nsteady_state_start_s = 1.0\n"
+    )
+    out = tmp_path / "out"
+    assert (
+        cli.main(["simulate", str(scenario), "--controller", "ors", "--out", str(out), "--json"])
+        == 0
+    )
+    record = json.loads(capsys.readouterr().out)
+    assert record["steps"] == 2000 and record["max_output_error_m"] < 1.0
+    assert (out / "ors.nc").is_file()
