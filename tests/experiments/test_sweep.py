@@ -19,8 +19,10 @@ from pfaffian.errors import ValidationError
 from pfaffian.experiments import sweep as sweep_module
 from pfaffian.experiments.case import build_case, run_case
 from pfaffian.experiments.sweep import (
+    LOCAL_CLUSTER_CONFIG,
     SweepError,
     choose_batch_size,
+    dask_client,
     derive_case,
     run_in_process,
     run_sweep,
@@ -338,6 +340,46 @@ def test_choose_batch_size():
     assert choose_batch_size(12, 2, 2000) == 1  # at least 8 tasks per worker
     assert choose_batch_size(1000, 2, 2000) == 63
     assert choose_batch_size(1, 8, 120_000) == 1
+
+
+WORKER_ENVIRONMENT = (
+    "MALLOC_TRIM_THRESHOLD_",
+    "OMP_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+)
+
+
+def _worker_settings() -> dict:
+    import dask
+
+    return {
+        **{name: os.environ.get(name) for name in WORKER_ENVIRONMENT},
+        **{key: dask.config.get(key) for key in LOCAL_CLUSTER_CONFIG if "environ" not in key},
+    }
+
+
+def test_local_cluster_workers_get_the_sweep_settings(monkeypatch):
+    import dask
+    import distributed  # noqa: F401 (its configuration defaults)
+
+    for name in WORKER_ENVIRONMENT:  # as in a fresh shell (other clusters set some of them)
+        monkeypatch.setenv(name, "unset")
+        monkeypatch.delenv(name)
+    profile = dask.config.get("distributed.worker.profile.enabled")
+    with dask_client(None, 1) as client:
+        (settings,) = client.run(_worker_settings).values()
+    assert settings == {
+        "MALLOC_TRIM_THRESHOLD_": None,  # glibc's adaptive mmap threshold: no page faults
+        "OMP_NUM_THREADS": "1",
+        "MKL_NUM_THREADS": "1",
+        "OPENBLAS_NUM_THREADS": "1",
+        "distributed.worker.profile.enabled": False,
+        "distributed.admin.tick.interval": "1s",
+        "distributed.worker.memory.monitor-interval": "1s",
+        "distributed.admin.system-monitor.interval": "5s",
+    }
+    assert dask.config.get("distributed.worker.profile.enabled") == profile  # restored
 
 
 def test_sweep_error_is_a_pfaffian_error():

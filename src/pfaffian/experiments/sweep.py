@@ -92,6 +92,26 @@ FLUSH_INTERVAL_S = 2.0
 #: How long to wait for the scheduler, and for the workers of an existing cluster, s.
 CONNECT_TIMEOUT_S = 10.0
 WORKER_WAIT_S = 60.0
+#: Dask settings in force while :func:`dask_client` starts a local cluster. Its worker
+#: processes start without Dask's default ``MALLOC_TRIM_THRESHOLD_`` (any explicit value
+#: turns off glibc's adaptive mmap threshold, so every array above 128 KiB, e.g. each logged
+#: series of a full-length case, is a fresh mmap: about 1600 page faults and 1 % more CPU per
+#: case) and with single-threaded numeric libraries (one thread per worker, one worker per
+#: core). Dask's periodic bookkeeping runs less often: the task profiler (it cannot see into
+#: the compiled loop, which holds the GIL), the event-loop tick, the memory and system
+#: monitors. By default they take about 4 % of a core while the cases run (scheduler, nanny
+#: and client, and the worker's own threads), which the cases lose when the machine has no
+#: idle core; with these settings, under 1 %.
+LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.nanny.pre-spawn-environ.OMP_NUM_THREADS": 1,
+    "distributed.nanny.pre-spawn-environ.MKL_NUM_THREADS": 1,
+    "distributed.nanny.pre-spawn-environ.OPENBLAS_NUM_THREADS": 1,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
 _TEXT_LIMIT = 1000
 
 
@@ -577,7 +597,9 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     scheduler : str or None
         Scheduler address (``tcp://host:8786``); ``None`` starts a
         :class:`~distributed.LocalCluster` of ``workers`` processes with one thread each
-        (dashboard on a free port).
+        (dashboard on a free port), configured with :data:`LOCAL_CLUSTER_CONFIG`. Variables
+        already in this process's environment take precedence over the workers' environment
+        there (Dask's rule).
     workers : int or None
         Local workers (default: the usable cores); with a scheduler, wait until this many
         workers are connected (default: one).
@@ -594,6 +616,7 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     SweepError
         If no worker connects in :data:`WORKER_WAIT_S`.
     """
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler:
@@ -617,13 +640,14 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         finally:
             client.close()
         return
-    cluster = LocalCluster(
-        n_workers=workers or _default_workers(),
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=":0",
-        silence_logs=logging.ERROR,
-    )
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):  # read by the servers as they start
+        cluster = LocalCluster(
+            n_workers=workers or _default_workers(),
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.ERROR,
+        )
     try:
         client = Client(cluster)
         try:
