@@ -40,7 +40,7 @@ from pfaffian.experiments.sweep_store import (
 )
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
-WALL = ["wall_s", "case_wall_s"]
+TIMES = ["wall_s", "case_wall_s", "case_cpu_s"]
 
 #: 2 OPID points (tf) + 4 ORS points (kappa x tf), 2 samples: 12 cases. t_f = 0.05 s makes
 #: the gains so large that ORS diverges under Euler at dt = 1 ms (a physical failure).
@@ -72,7 +72,7 @@ def tiny(**changes):
 
 
 def comparable(table: pd.DataFrame) -> pd.DataFrame:
-    return table.drop(columns=WALL).reset_index(drop=True)
+    return table.drop(columns=TIMES).reset_index(drop=True)
 
 
 @pytest.fixture(scope="module")
@@ -123,6 +123,10 @@ def test_tiny_sweep_on_two_workers(two_worker_run, spec):
     for name in ("cases.parquet", "summary.parquet", "summary.md", "sweep.json"):
         assert (out / name).exists()
     assert part_files(out) == []
+    # CPU time of the whole case: positive, not above its wall time (but for the clocks)
+    assert (table["case_cpu_s"] > 0).all()
+    assert (table["case_cpu_s"] <= 1.05 * table["case_wall_s"] + 1e-3).all()
+    assert summary.simulation_cpu_s == pytest.approx(table["case_cpu_s"].sum())
     assert summary.to_dict()["complete"] is True
     assert "12 run" in summary.describe()
 

@@ -24,7 +24,8 @@ Columns of the table: ``case``, ``point``, ``sample``, ``controller``, ``key``; 
 ``friction``, …); ``status`` (:data:`STATUSES`), ``error``, ``warning``; the metrics of
 :class:`~pfaffian.sim.metrics.Metrics` flattened (``max_angle_error_rad_theta``,
 ``peak_torque_Nm_front``, …; NaN where undefined or the case failed); ``wall_s`` (the
-integration loop) and ``case_wall_s`` (the whole case), s.
+integration loop) and ``case_wall_s`` (the whole case), wall times, s; ``case_cpu_s``, the
+CPU time of the whole case, s (below ``case_wall_s`` when the case waited for a core).
 """
 
 from __future__ import annotations
@@ -331,7 +332,7 @@ def run_one(
     row = case_identity(case)
     row.update(status="ok", error=None, warning=None)
     row.update(dict.fromkeys(columns))
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.thread_time()
     notes: tuple[str, ...] = ()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -347,6 +348,7 @@ def run_one(
             text = str(error) if row["status"] != "error" else f"{type(error).__name__}: {error}"
             row["error"] = text[:_TEXT_LIMIT]
     row["case_wall_s"] = time.perf_counter() - start
+    row["case_cpu_s"] = time.thread_time() - cpu_start
     messages = list(dict.fromkeys([*notes, *(str(w.message) for w in caught)]))
     row["warning"] = "; ".join(messages)[:_TEXT_LIMIT] if messages else None
     return row
@@ -446,6 +448,8 @@ class SweepSummary:
         From the first submitted batch to the last result, s.
     simulation_s : float
         Sum of the cases' own wall times (``case_wall_s``) of the cases run, s.
+    simulation_cpu_s : float
+        Sum of their CPU times (``case_cpu_s``), s.
     files : list of pathlib.Path
         Files written (table and summary).
     errors : list of str
@@ -465,6 +469,7 @@ class SweepSummary:
     startup_s: float
     execution_s: float
     simulation_s: float
+    simulation_cpu_s: float
     files: list[Path] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
 
@@ -519,7 +524,7 @@ class SweepSummary:
                 f"  {self.workers} worker{'s' if self.workers != 1 else ''}, batches of up to "
                 f"{self.batch_size}: start-up "
                 f"{self.startup_s:.1f} s, execution {self.execution_s:.1f} s "
-                f"(simulation {self.simulation_s:.1f} s"
+                f"(simulation {self.simulation_s:.1f} s, CPU {self.simulation_cpu_s:.1f} s"
                 + (f", efficiency {eff:.0%})" if eff is not None else ")")
             )
         lines.append(f"  wall time {self.wall_s:.1f} s; results in {self.out_dir}")
@@ -769,7 +774,7 @@ def run_sweep(
     skipped = len(cases) - len(pending)
     run = not_run = n_workers = 0
     size: int | None = None
-    startup = execution = simulation = 0.0
+    startup = execution = simulation = simulation_cpu = 0.0
     errors: list[str] = []
     if pending:
         t0 = time.perf_counter()
@@ -786,7 +791,7 @@ def run_sweep(
                     or choose_batch_size(len(pending), n_workers, steps)
                 )
                 update = _progress(progress, len(cases), skipped, spec.name)
-                run, not_run, simulation, errors, execution = _execute(
+                run, not_run, simulation, simulation_cpu, errors, execution = _execute(
                     client, spec, folder, pending, size, skipped, update
                 )
         finally:
@@ -806,6 +811,7 @@ def run_sweep(
             "startup_s": startup,
             "execution_s": execution,
             "simulation_s": simulation,
+            "simulation_cpu_s": simulation_cpu,
         }
         if run
         else previous
@@ -827,6 +833,7 @@ def run_sweep(
         startup_s=startup,
         execution_s=execution,
         simulation_s=simulation,
+        simulation_cpu_s=simulation_cpu,
         files=files,
         errors=errors,
     )
@@ -840,7 +847,7 @@ def _execute(
     size: int,
     skipped: int,
     update: Callable[[int, int], None],
-) -> tuple[int, int, float, list[str], float]:
+) -> tuple[int, int, float, float, list[str], float]:
     from distributed import as_completed
 
     batches = split_batches(pending, size, len(client.scheduler_info(n_workers=-1)["workers"]))
@@ -860,7 +867,7 @@ def _execute(
         )
         futures[future] = (name, batch)
     run = not_run = failed = 0
-    simulation = 0.0
+    simulation = simulation_cpu = 0.0
     errors: list[str] = []
     buffer: list[dict[str, Any]] = []
     flushed = time.perf_counter()
@@ -891,7 +898,8 @@ def _execute(
             run += len(rows)
             failed += sum(row["status"] != "ok" for row in rows)
             simulation += sum(row["case_wall_s"] for row in rows)
+            simulation_cpu += sum(row["case_cpu_s"] for row in rows)
             update(skipped + run + not_run, failed)
     finally:
         flush()  # also on Ctrl-C: every received row is kept
-    return run, not_run, simulation, errors, time.perf_counter() - start
+    return run, not_run, simulation, simulation_cpu, errors, time.perf_counter() - start
