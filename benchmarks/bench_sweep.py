@@ -4,16 +4,25 @@ For a shortened (10 s) and the full (120 s) paper scenario, the same cases run
 
 * in a plain loop in this process (the baseline: the workers' own code, no Dask), and
 * through :func:`pfaffian.experiments.sweep.run_sweep` on an embedded local cluster with 1
-  and with 2 worker processes.
+  and with 2 worker processes, with the sweep's cluster settings
+  (:data:`~pfaffian.experiments.sweep.LOCAL_CLUSTER_CONFIG`) and, for comparison, with
+  Dask's defaults.
 
 Reported per configuration: the execution time (first batch submitted to last result) and
 the cases per second it gives, the whole call's wall time (cluster start-up and worker
-preparation included), and the simulation time the workers spent in the cases. The Dask
-overhead is the 1-worker execution time against the baseline; the scaling is the 1-worker
-over the 2-worker execution time. The machine may be shared, so every measurement is repeated,
-interleaved; both the best run (the least disturbed: the estimate of the undisturbed cost,
-used for the targets) and the median are kept, with the load average. "In the workers" is
-Dask's own share: worker time (execution × workers) not spent in the cases.
+preparation included), and the wall and CPU time the workers spent in the cases.
+
+The overhead per case against the plain loop is the worker time per case (execution time
+× workers / cases) minus the plain loop's time per case; its fraction is relative to the
+plain loop. The CPU overhead compares the cases' CPU time in the workers with the plain
+loop's (it does not depend on other jobs' load). "In the workers" is Dask's own share:
+worker time (execution × workers) not spent in the cases. The scaling is the 1-worker over
+the 2-worker execution time.
+
+The machine may be shared, so every measurement is repeated, each repeat running all
+configurations back to back in a rotating order; ratios are taken within a repeat (paired)
+and their median over the repeats is reported, with the range, next to the medians of the
+raw numbers and the load average.
 
 Run::
 
@@ -30,12 +39,21 @@ import platform
 import statistics
 import tempfile
 import time
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "paper.toml"
 TARGET_OVERHEAD = 0.05
 TARGET_SCALING = 1.8
+#: Configurations: (name, workers, with Dask's default cluster settings).
+CONFIGS = (
+    ("plain_loop", 0, False),
+    ("dask_1_worker", 1, False),
+    ("dask_2_workers", 2, False),
+    ("dask_1_worker_dask_defaults", 1, True),
+    ("dask_2_workers_dask_defaults", 2, True),
+)
 
 
 def make_spec(duration_s: float, cases: int):
@@ -69,14 +87,36 @@ def plain_loop(spec) -> dict:
     return {
         "wall_s": wall,
         "simulation_s": sum(r["case_wall_s"] for r in rows),
+        "simulation_cpu_s": sum(r["case_cpu_s"] for r in rows),
         "cases_per_s": len(rows) / wall,
     }
 
 
-def dask_run(spec, workers: int) -> dict:
+@contextmanager
+def dask_defaults():
+    """Run the embedded cluster with Dask's default settings (the state before the fix).
+
+    Dask's nanny copies its worker environment into this process's (``MALLOC_TRIM_THRESHOLD_``
+    among it), from where later clusters would inherit it; the environment is restored.
+    """
+    from pfaffian.experiments import sweep
+
+    saved_config, saved_environ = sweep.LOCAL_CLUSTER_CONFIG, dict(os.environ)
+    sweep.LOCAL_CLUSTER_CONFIG = {}
+    try:
+        yield
+    finally:
+        sweep.LOCAL_CLUSTER_CONFIG = saved_config
+        for name in set(os.environ) - set(saved_environ):
+            del os.environ[name]
+        os.environ.update(saved_environ)
+
+
+def dask_run(spec, workers: int, defaults: bool) -> dict:
     from pfaffian.experiments.sweep import run_sweep
 
-    with tempfile.TemporaryDirectory(prefix="bench-sweep-") as folder:
+    settings = dask_defaults() if defaults else nullcontext()
+    with tempfile.TemporaryDirectory(prefix="bench-sweep-") as folder, settings:
         summary = run_sweep(spec, Path(folder) / "out", workers=workers, progress=False)
     assert summary.complete and summary.run == len(spec.cases), summary.describe()
     return {
@@ -84,6 +124,7 @@ def dask_run(spec, workers: int) -> dict:
         "wall_s": summary.wall_s,
         "startup_s": summary.startup_s,
         "simulation_s": summary.simulation_s,
+        "simulation_cpu_s": summary.simulation_cpu_s,
         "batch_size": summary.batch_size,
         "cases_per_s": summary.run / summary.execution_s,
         "cases_per_s_end_to_end": summary.run / summary.wall_s,
@@ -92,15 +133,24 @@ def dask_run(spec, workers: int) -> dict:
 
 
 def median_of(runs: list[dict]) -> dict:
+    return {key: statistics.median(r[key] for r in runs) for key in runs[0]}
+
+
+def paired(values: list[float]) -> dict:
+    """Median and range over the repeats of a ratio taken within each repeat."""
+    return {"median": statistics.median(values), "min": min(values), "max": max(values)}
+
+
+def compare(plain: dict, run: dict, workers: int, cases: int) -> dict:
+    """One repeat's overheads of a Dask run against the plain loop of the same repeat."""
+    worker_time = run["execution_s"] * workers
     return {
-        key: statistics.median(r[key] for r in runs) if runs[0][key] is not None else None
-        for key in runs[0]
+        "overhead_fraction": worker_time / plain["wall_s"] - 1,
+        "overhead_per_case_ms": 1e3 * (worker_time - plain["wall_s"]) / cases,
+        "cpu_overhead_fraction": run["simulation_cpu_s"] / plain["simulation_cpu_s"] - 1,
+        "dask_share_in_workers": 1 / run["efficiency"] - 1,
+        "case_wall_over_cpu": run["simulation_s"] / run["simulation_cpu_s"],
     }
-
-
-def best_of(runs: list[dict], time_key: str) -> dict:
-    """The least disturbed run (shortest time): the estimate of the undisturbed cost."""
-    return min(runs, key=lambda r: r[time_key])  # fmt: skip
 
 
 def bench(duration_s: float, cases: int, repeats: int) -> dict:
@@ -108,37 +158,60 @@ def bench(duration_s: float, cases: int, repeats: int) -> dict:
 
     spec = make_spec(duration_s, cases)
     worker_template(spec.base, spec.base_fingerprint)  # warm this process (baseline)
-    plain, one, two = [], [], []
-    for _ in range(repeats):
-        plain.append(plain_loop(spec))
-        one.append(dask_run(spec, 1))
-        two.append(dask_run(spec, 2))
+    runs: dict[str, list[dict]] = {name: [] for name, _, _ in CONFIGS}
+    for repeat in range(repeats):
+        shift = repeat % len(CONFIGS)
+        for name, workers, defaults in CONFIGS[shift:] + CONFIGS[:shift]:
+            runs[name].append(
+                plain_loop(spec) if workers == 0 else dask_run(spec, workers, defaults)
+            )
     n = len(spec.cases)
-
-    def summary(base: dict, w1: dict, w2: dict) -> dict:
-        overhead = w1["execution_s"] - base["wall_s"]
-        return {
-            "plain_loop": base,
-            "dask_1_worker": w1,
-            "dask_2_workers": w2,
-            "overhead_fraction_1_worker": overhead / base["wall_s"],
-            "overhead_per_case_ms": 1e3 * overhead / n,
-            "dask_overhead_fraction_in_workers_1": 1 / w1["efficiency"] - 1,
-            "dask_overhead_fraction_in_workers_2": 1 / w2["efficiency"] - 1,
-            "scaling_1_to_2_workers": w1["execution_s"] / w2["execution_s"],
-        }
-
+    comparisons = {}
+    for name, workers, _ in CONFIGS[1:]:
+        per_repeat = [
+            compare(p, r, workers, n) for p, r in zip(runs["plain_loop"], runs[name], strict=True)
+        ]
+        comparisons[name] = {key: paired([c[key] for c in per_repeat]) for key in per_repeat[0]}
+    scaling = {
+        label: paired(
+            [a["execution_s"] / b["execution_s"] for a, b in zip(runs[one], runs[two], strict=True)]
+        )
+        for label, one, two in (
+            ("sweep_settings", "dask_1_worker", "dask_2_workers"),
+            ("dask_defaults", "dask_1_worker_dask_defaults", "dask_2_workers_dask_defaults"),
+        )
+    }
     return {
         "duration_s": duration_s,
         "steps_per_case": round(duration_s / spec.base.values["simulation"]["dt_s"]),
         "cases": n,
         "repeats": repeats,
-        "best": summary(
-            best_of(plain, "wall_s"), best_of(one, "execution_s"), best_of(two, "execution_s")
-        ),
-        "median": summary(median_of(plain), median_of(one), median_of(two)),
-        "raw": {"plain_loop": plain, "dask_1_worker": one, "dask_2_workers": two},
+        "median": {name: median_of(r) for name, r in runs.items()},
+        "vs_plain_loop": comparisons,
+        "scaling_1_to_2_workers": scaling,
+        "raw": runs,
     }
+
+
+def report(key: str, result: dict) -> None:
+    median, versus = result["median"], result["vs_plain_loop"]
+    print(
+        f"{key}: {result['cases']} cases, medians of {result['repeats']}; plain loop "
+        f"{median['plain_loop']['cases_per_s']:.1f} cases/s"
+    )
+    for name, _, _ in CONFIGS[1:]:
+        c = versus[name]
+        print(
+            f"  {name}: {median[name]['cases_per_s']:.1f} cases/s; overhead vs plain "
+            f"{100 * c['overhead_fraction']['median']:+.1f} % "
+            f"({c['overhead_per_case_ms']['median']:+.2f} ms/case; range "
+            f"{100 * c['overhead_fraction']['min']:+.1f}…{100 * c['overhead_fraction']['max']:+.1f}"
+            f" %), CPU per case {100 * c['cpu_overhead_fraction']['median']:+.1f} %, in the "
+            f"workers {100 * c['dask_share_in_workers']['median']:.1f} %",
+            flush=True,
+        )
+    for label, s in result["scaling_1_to_2_workers"].items():
+        print(f"  scaling 1 -> 2 workers ({label}): {s['median']:.2f}x")
 
 
 def main() -> None:
@@ -155,22 +228,8 @@ def main() -> None:
     for duration, cases in configs:
         key = "full_120s" if duration >= 120 else f"short_{duration:g}s"
         results[key] = bench(duration, cases, repeats)
-        for label in ("best", "median"):
-            r = results[key][label]
-            print(
-                f"{key} ({label} of {repeats}): {results[key]['cases']} cases; plain "
-                f"{r['plain_loop']['cases_per_s']:.1f} cases/s, dask 1 worker "
-                f"{r['dask_1_worker']['cases_per_s']:.1f}, 2 workers "
-                f"{r['dask_2_workers']['cases_per_s']:.1f} cases/s; overhead vs plain "
-                f"{100 * r['overhead_fraction_1_worker']:.1f} % "
-                f"({r['overhead_per_case_ms']:.2f} ms/case), in the workers "
-                f"{100 * r['dask_overhead_fraction_in_workers_1']:.1f} % (1) / "
-                f"{100 * r['dask_overhead_fraction_in_workers_2']:.1f} % (2); scaling "
-                f"{r['scaling_1_to_2_workers']:.2f}x; start-up "
-                f"{r['dask_2_workers']['startup_s']:.1f} s (2 workers)",
-                flush=True,
-            )
-    full = results["full_120s"]["best"]
+        report(key, results[key])
+    full = results["full_120s"]
     record = {
         "machine": {
             "cpus": os.cpu_count(),
@@ -182,8 +241,10 @@ def main() -> None:
         "targets": {
             "overhead_fraction_full": TARGET_OVERHEAD,
             "scaling_1_to_2": TARGET_SCALING,
-            "overhead_met": full["overhead_fraction_1_worker"] < TARGET_OVERHEAD,
-            "scaling_met": full["scaling_1_to_2_workers"] >= TARGET_SCALING,
+            "overhead_met": full["vs_plain_loop"]["dask_1_worker"]["overhead_fraction"]["median"]
+            < TARGET_OVERHEAD,
+            "scaling_met": full["scaling_1_to_2_workers"]["sweep_settings"]["median"]
+            >= TARGET_SCALING,
         },
         "results": results,
         "bench_wall_s": time.perf_counter() - started,
