@@ -19,8 +19,10 @@ from pfaffian.errors import ValidationError
 from pfaffian.experiments import sweep as sweep_module
 from pfaffian.experiments.case import build_case, run_case
 from pfaffian.experiments.sweep import (
+    LOCAL_CLUSTER_CONFIG,
     SweepError,
     choose_batch_size,
+    dask_client,
     derive_case,
     run_in_process,
     run_sweep,
@@ -38,7 +40,7 @@ from pfaffian.experiments.sweep_store import (
 )
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
-WALL = ["wall_s", "case_wall_s"]
+TIMES = ["wall_s", "case_wall_s", "case_cpu_s"]
 
 #: 2 OPID points (tf) + 4 ORS points (kappa x tf), 2 samples: 12 cases. t_f = 0.05 s makes
 #: the gains so large that ORS diverges under Euler at dt = 1 ms (a physical failure).
@@ -70,7 +72,7 @@ def tiny(**changes):
 
 
 def comparable(table: pd.DataFrame) -> pd.DataFrame:
-    return table.drop(columns=WALL).reset_index(drop=True)
+    return table.drop(columns=TIMES).reset_index(drop=True)
 
 
 @pytest.fixture(scope="module")
@@ -121,6 +123,10 @@ def test_tiny_sweep_on_two_workers(two_worker_run, spec):
     for name in ("cases.parquet", "summary.parquet", "summary.md", "sweep.json"):
         assert (out / name).exists()
     assert part_files(out) == []
+    # CPU time of the whole case: positive, not above its wall time (but for the clocks)
+    assert (table["case_cpu_s"] > 0).all()
+    assert (table["case_cpu_s"] <= 1.05 * table["case_wall_s"] + 1e-3).all()
+    assert summary.simulation_cpu_s == pytest.approx(table["case_cpu_s"].sum())
     assert summary.to_dict()["complete"] is True
     assert "12 run" in summary.describe()
 
@@ -338,6 +344,46 @@ def test_choose_batch_size():
     assert choose_batch_size(12, 2, 2000) == 1  # at least 8 tasks per worker
     assert choose_batch_size(1000, 2, 2000) == 63
     assert choose_batch_size(1, 8, 120_000) == 1
+
+
+WORKER_ENVIRONMENT = (
+    "MALLOC_TRIM_THRESHOLD_",
+    "OMP_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+)
+
+
+def _worker_settings() -> dict:
+    import dask
+
+    return {
+        **{name: os.environ.get(name) for name in WORKER_ENVIRONMENT},
+        **{key: dask.config.get(key) for key in LOCAL_CLUSTER_CONFIG if "environ" not in key},
+    }
+
+
+def test_local_cluster_workers_get_the_sweep_settings(monkeypatch):
+    import dask
+    import distributed  # noqa: F401 (its configuration defaults)
+
+    for name in WORKER_ENVIRONMENT:  # as in a fresh shell (other clusters set some of them)
+        monkeypatch.setenv(name, "unset")
+        monkeypatch.delenv(name)
+    profile = dask.config.get("distributed.worker.profile.enabled")
+    with dask_client(None, 1) as client:
+        (settings,) = client.run(_worker_settings).values()
+    assert settings == {
+        "MALLOC_TRIM_THRESHOLD_": None,  # glibc's adaptive mmap threshold: no page faults
+        "OMP_NUM_THREADS": "1",
+        "MKL_NUM_THREADS": "1",
+        "OPENBLAS_NUM_THREADS": "1",
+        "distributed.worker.profile.enabled": False,
+        "distributed.admin.tick.interval": "1s",
+        "distributed.worker.memory.monitor-interval": "1s",
+        "distributed.admin.system-monitor.interval": "5s",
+    }
+    assert dask.config.get("distributed.worker.profile.enabled") == profile  # restored
 
 
 def test_sweep_error_is_a_pfaffian_error():

@@ -24,7 +24,8 @@ Columns of the table: ``case``, ``point``, ``sample``, ``controller``, ``key``; 
 ``friction``, …); ``status`` (:data:`STATUSES`), ``error``, ``warning``; the metrics of
 :class:`~pfaffian.sim.metrics.Metrics` flattened (``max_angle_error_rad_theta``,
 ``peak_torque_Nm_front``, …; NaN where undefined or the case failed); ``wall_s`` (the
-integration loop) and ``case_wall_s`` (the whole case), s.
+integration loop) and ``case_wall_s`` (the whole case), wall times, s; ``case_cpu_s``, the
+CPU time of the whole case, s (below ``case_wall_s`` when the case waited for a core).
 """
 
 from __future__ import annotations
@@ -92,6 +93,26 @@ FLUSH_INTERVAL_S = 2.0
 #: How long to wait for the scheduler, and for the workers of an existing cluster, s.
 CONNECT_TIMEOUT_S = 10.0
 WORKER_WAIT_S = 60.0
+#: Dask settings in force while :func:`dask_client` starts a local cluster. Its worker
+#: processes start without Dask's default ``MALLOC_TRIM_THRESHOLD_`` (any explicit value
+#: turns off glibc's adaptive mmap threshold, so every array above 128 KiB, e.g. each logged
+#: series of a full-length case, is a fresh mmap: about 1600 page faults and 1 % more CPU per
+#: case) and with single-threaded numeric libraries (one thread per worker, one worker per
+#: core). Dask's periodic bookkeeping runs less often: the task profiler (it cannot see into
+#: the compiled loop, which holds the GIL), the event-loop tick, the memory and system
+#: monitors. By default they take about 4 % of a core while the cases run (scheduler, nanny
+#: and client, and the worker's own threads), which the cases lose when the machine has no
+#: idle core; with these settings, under 1 %.
+LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.nanny.pre-spawn-environ.OMP_NUM_THREADS": 1,
+    "distributed.nanny.pre-spawn-environ.MKL_NUM_THREADS": 1,
+    "distributed.nanny.pre-spawn-environ.OPENBLAS_NUM_THREADS": 1,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
 _TEXT_LIMIT = 1000
 
 
@@ -311,7 +332,7 @@ def run_one(
     row = case_identity(case)
     row.update(status="ok", error=None, warning=None)
     row.update(dict.fromkeys(columns))
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.thread_time()
     notes: tuple[str, ...] = ()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -327,6 +348,7 @@ def run_one(
             text = str(error) if row["status"] != "error" else f"{type(error).__name__}: {error}"
             row["error"] = text[:_TEXT_LIMIT]
     row["case_wall_s"] = time.perf_counter() - start
+    row["case_cpu_s"] = time.thread_time() - cpu_start
     messages = list(dict.fromkeys([*notes, *(str(w.message) for w in caught)]))
     row["warning"] = "; ".join(messages)[:_TEXT_LIMIT] if messages else None
     return row
@@ -426,6 +448,8 @@ class SweepSummary:
         From the first submitted batch to the last result, s.
     simulation_s : float
         Sum of the cases' own wall times (``case_wall_s``) of the cases run, s.
+    simulation_cpu_s : float
+        Sum of their CPU times (``case_cpu_s``), s.
     files : list of pathlib.Path
         Files written (table and summary).
     errors : list of str
@@ -445,6 +469,7 @@ class SweepSummary:
     startup_s: float
     execution_s: float
     simulation_s: float
+    simulation_cpu_s: float
     files: list[Path] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
 
@@ -499,7 +524,7 @@ class SweepSummary:
                 f"  {self.workers} worker{'s' if self.workers != 1 else ''}, batches of up to "
                 f"{self.batch_size}: start-up "
                 f"{self.startup_s:.1f} s, execution {self.execution_s:.1f} s "
-                f"(simulation {self.simulation_s:.1f} s"
+                f"(simulation {self.simulation_s:.1f} s, CPU {self.simulation_cpu_s:.1f} s"
                 + (f", efficiency {eff:.0%})" if eff is not None else ")")
             )
         lines.append(f"  wall time {self.wall_s:.1f} s; results in {self.out_dir}")
@@ -577,7 +602,9 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     scheduler : str or None
         Scheduler address (``tcp://host:8786``); ``None`` starts a
         :class:`~distributed.LocalCluster` of ``workers`` processes with one thread each
-        (dashboard on a free port).
+        (dashboard on a free port), configured with :data:`LOCAL_CLUSTER_CONFIG`. Variables
+        already in this process's environment take precedence over the workers' environment
+        there (Dask's rule).
     workers : int or None
         Local workers (default: the usable cores); with a scheduler, wait until this many
         workers are connected (default: one).
@@ -594,6 +621,7 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     SweepError
         If no worker connects in :data:`WORKER_WAIT_S`.
     """
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler:
@@ -617,13 +645,14 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         finally:
             client.close()
         return
-    cluster = LocalCluster(
-        n_workers=workers or _default_workers(),
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=":0",
-        silence_logs=logging.ERROR,
-    )
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):  # read by the servers as they start
+        cluster = LocalCluster(
+            n_workers=workers or _default_workers(),
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.ERROR,
+        )
     try:
         client = Client(cluster)
         try:
@@ -745,7 +774,7 @@ def run_sweep(
     skipped = len(cases) - len(pending)
     run = not_run = n_workers = 0
     size: int | None = None
-    startup = execution = simulation = 0.0
+    startup = execution = simulation = simulation_cpu = 0.0
     errors: list[str] = []
     if pending:
         t0 = time.perf_counter()
@@ -762,7 +791,7 @@ def run_sweep(
                     or choose_batch_size(len(pending), n_workers, steps)
                 )
                 update = _progress(progress, len(cases), skipped, spec.name)
-                run, not_run, simulation, errors, execution = _execute(
+                run, not_run, simulation, simulation_cpu, errors, execution = _execute(
                     client, spec, folder, pending, size, skipped, update
                 )
         finally:
@@ -782,6 +811,7 @@ def run_sweep(
             "startup_s": startup,
             "execution_s": execution,
             "simulation_s": simulation,
+            "simulation_cpu_s": simulation_cpu,
         }
         if run
         else previous
@@ -803,6 +833,7 @@ def run_sweep(
         startup_s=startup,
         execution_s=execution,
         simulation_s=simulation,
+        simulation_cpu_s=simulation_cpu,
         files=files,
         errors=errors,
     )
@@ -816,7 +847,7 @@ def _execute(
     size: int,
     skipped: int,
     update: Callable[[int, int], None],
-) -> tuple[int, int, float, list[str], float]:
+) -> tuple[int, int, float, float, list[str], float]:
     from distributed import as_completed
 
     batches = split_batches(pending, size, len(client.scheduler_info(n_workers=-1)["workers"]))
@@ -836,7 +867,7 @@ def _execute(
         )
         futures[future] = (name, batch)
     run = not_run = failed = 0
-    simulation = 0.0
+    simulation = simulation_cpu = 0.0
     errors: list[str] = []
     buffer: list[dict[str, Any]] = []
     flushed = time.perf_counter()
@@ -867,7 +898,8 @@ def _execute(
             run += len(rows)
             failed += sum(row["status"] != "ok" for row in rows)
             simulation += sum(row["case_wall_s"] for row in rows)
+            simulation_cpu += sum(row["case_cpu_s"] for row in rows)
             update(skipped + run + not_run, failed)
     finally:
         flush()  # also on Ctrl-C: every received row is kept
-    return run, not_run, simulation, errors, time.perf_counter() - start
+    return run, not_run, simulation, simulation_cpu, errors, time.perf_counter() - start
