@@ -312,7 +312,7 @@ def test_physical_check():
 
 
 def test_any_vehicle_can_be_swept_with_its_own_parameters():
-    spec = load_sweep_spec(SCENARIOS / "vehicles" / "car-sweep.toml")
+    spec = load_sweep_spec(SCENARIOS / "car-sweep.toml")
     assert spec.base.model == "car"
     case = spec.cases[0]
     assert "drag" in case.uncertainty and "m_u_mean" not in case.uncertainty
