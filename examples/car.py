@@ -13,11 +13,9 @@ import argparse
 
 from pfaffian.analysis import analysis_report, analysis_summary
 from pfaffian.errors import ValidationError
-from pfaffian.experiments.comparison import compare_controllers, shortened
-from pfaffian.experiments.scenario import load_scenario
 from pfaffian.mechanics import reduce_system
 from pfaffian.models import car
-from pfaffian.plotting.comparison import write_comparison
+from pfaffian.plotting.comparison import compare_scenarios
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -36,11 +34,9 @@ def main(argv: list[str] | None = None) -> None:
     except ValidationError as error:
         print(f"parallel steering refused: {error}")
     print(analysis_summary(analysis_report(reduced)))
-    for stem in ("car", "car-lane-change"):
-        scenario = load_scenario(f"scenarios/vehicles/{stem}.toml")
-        if args.duration:
-            scenario = shortened(scenario, args.duration)
-        print(write_comparison(compare_controllers(scenario), f"{args.out}/{stem}"))
+    scenarios = [f"scenarios/vehicles/{stem}.toml" for stem in ("car", "car-lane-change")]
+    for table in compare_scenarios(scenarios, args.out, args.duration).values():
+        print(table)
 
 
 if __name__ == "__main__":

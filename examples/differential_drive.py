@@ -10,10 +10,8 @@ change of the look-ahead point while a payload shifts on board.
 import argparse
 
 from pfaffian.analysis import analysis_report, analysis_summary
-from pfaffian.experiments.comparison import compare_controllers, shortened
-from pfaffian.experiments.scenario import load_scenario
 from pfaffian.models.differential_drive import differential_drive
-from pfaffian.plotting.comparison import write_comparison
+from pfaffian.plotting.comparison import compare_scenarios
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -26,12 +24,12 @@ def main(argv: list[str] | None = None) -> None:
     for constraint in reduced.classification.holonomic:
         print(f"detected holonomic constraint: {constraint.function} = 0 ({constraint.source})")
     print(analysis_summary(analysis_report(reduced)))
-    for stem in ("differential-drive", "differential-drive-lane-change"):
-        scenario = load_scenario(f"scenarios/vehicles/{stem}.toml")
-        if args.duration:
-            scenario = shortened(scenario, args.duration)
-        comparison = compare_controllers(scenario)
-        print(write_comparison(comparison, f"{args.out}/{stem}"))
+    scenarios = [
+        f"scenarios/vehicles/{stem}.toml"
+        for stem in ("differential-drive", "differential-drive-lane-change")
+    ]
+    for table in compare_scenarios(scenarios, args.out, args.duration).values():
+        print(table)
 
 
 if __name__ == "__main__":

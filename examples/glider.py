@@ -12,10 +12,8 @@ shifting payload and drag.
 import argparse
 
 from pfaffian.analysis import analysis_report, analysis_summary
-from pfaffian.experiments.comparison import compare_controllers, shortened
-from pfaffian.experiments.scenario import load_scenario
 from pfaffian.models.chaplygin_sleigh import chaplygin_sleigh
-from pfaffian.plotting.comparison import write_comparison
+from pfaffian.plotting.comparison import compare_scenarios
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -28,11 +26,12 @@ def main(argv: list[str] | None = None) -> None:
     print(analysis_summary(report))
     eigenvalues = report["zero_dynamics"]["eigenvalues"]
     print(f"heading at 1 m/s: forward {eigenvalues['forward']}, backward {eigenvalues['backward']}")
-    for stem in ("chaplygin-sleigh", "chaplygin-sleigh-lane-change"):
-        scenario = load_scenario(f"scenarios/vehicles/{stem}.toml")
-        if args.duration:
-            scenario = shortened(scenario, args.duration)
-        print(write_comparison(compare_controllers(scenario), f"{args.out}/{stem}"))
+    scenarios = [
+        f"scenarios/vehicles/{stem}.toml"
+        for stem in ("chaplygin-sleigh", "chaplygin-sleigh-lane-change")
+    ]
+    for table in compare_scenarios(scenarios, args.out, args.duration).values():
+        print(table)
 
 
 if __name__ == "__main__":

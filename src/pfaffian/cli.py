@@ -114,9 +114,13 @@ def _gains(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------- analyze
 def _analyze(args: argparse.Namespace) -> int:
     from pfaffian.analysis import analysis_report
-    from pfaffian.models import model_by_name
+    from pfaffian.models.vehicle import vehicle_by_name
 
-    report = analysis_report(model_by_name(args.model), samples=args.samples, seed=args.seed)
+    if ":" in args.model and os.getcwd() not in sys.path:
+        sys.path.insert(0, os.getcwd())  # a vehicle module of the user's, next to them
+    vehicle = vehicle_by_name(args.model)
+    reduced = vehicle.reduce(vehicle.default_parameters())
+    report = analysis_report(reduced, samples=args.samples, seed=args.seed)
     if args.json:
         print(_json(report))
     else:
@@ -281,11 +285,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     analyze = commands.add_parser(
         "analyze",
-        help="control analysis of a shipped model (Sec. III)",
+        help="control analysis of a model (Sec. III)",
         description="Reachability, feedback linearizability, input-output linearization, "
         "observability and zero dynamics of a model. Example: pfaffian analyze rover --json",
     )
-    analyze.add_argument("model", choices=sorted(MODELS), help="shipped model")
+    analyze.add_argument(
+        "model",
+        help=f"a shipped model ({', '.join(MODELS)}) or module:attribute of your own Vehicle "
+        "(the module is looked up from the current folder)",
+    )
     analyze.add_argument("--samples", type=int, default=8, help="random sample states")
     analyze.add_argument("--seed", type=int, default=0, help="seed of the sample states")
     analyze.add_argument("--json", action="store_true", help="JSON on stdout")

@@ -10,7 +10,10 @@ EXAMPLES = sorted(Path("examples").glob("*.py"))
 
 
 def test_every_vehicle_has_an_example():
-    assert {p.stem for p in EXAMPLES} >= {"rover", "differential_drive", "glider"}
+    from pfaffian.models import MODELS
+
+    named = {"chaplygin-sleigh": "glider"}
+    assert {p.stem for p in EXAMPLES} >= {named.get(m, m.replace("-", "_")) for m in MODELS}
 
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.stem)

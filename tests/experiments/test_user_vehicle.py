@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+import sys
 
 import pytest
 
@@ -29,6 +30,17 @@ def test_module_attribute_vehicle_runs_from_the_command_line(tmp_path, capsys):
     assert main(["simulate", str(scenario), "--controller", "ors", "--json"]) == 0
     record = json.loads(capsys.readouterr().out)
     assert record["steps"] == 2000
+
+
+def test_analyze_takes_a_module_attribute_vehicle(tmp_path, monkeypatch, capsys):
+    (tmp_path / "my_glider.py").write_text(MODULE)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    assert main(["analyze", "my_glider:vehicle", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert (report["closure_dimension"], report["det_F"]) == (3, "l")
+    assert main(["analyze", "no_such_vehicle"]) == 2
+    assert "model" in capsys.readouterr().err
 
 
 def test_registered_vehicle_is_selectable_by_name():

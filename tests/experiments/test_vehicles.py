@@ -39,6 +39,7 @@ BAD = [
     ({"rover": {"L": 1.0}}, "rover", "[vehicle]"),
     ({"model": DD, "vehicle": {"L": 1.0}}, "vehicle.L", "R, c"),
     ({"model": DD, "vehicle": {"R": -0.1}}, "vehicle.R", "> 0"),
+    ({"model": "car", "vehicle": {"c": 5.0}}, "vehicle.c", "L / (2 tan"),
     ({"model": CS, "uncertainty": {"m_u_mean": 1.0}}, "uncertainty.m_u_mean", "drag"),
     ({"model": CS, "uncertainty": {"variant": "paper"}}, "uncertainty.variant", "derived"),
     ({"model": CS, "uncertainty": {"friction": -1.0}}, "uncertainty.friction", "N"),

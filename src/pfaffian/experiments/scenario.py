@@ -392,7 +392,11 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
     if simulation["log_every"] > steps:
         raise ValidationError("simulation.log_every", f"exceeds the {steps} steps", f"≤ {steps}")
     if vehicle.check_parameters is not None:
-        vehicle.check_parameters(values["vehicle"])
+        try:
+            vehicle.check_parameters(values["vehicle"])
+        except ValidationError as error:  # the model names its own record (car.c): re-home it
+            key = error.field.rpartition(".")[2]
+            raise ValidationError(f"vehicle.{key}", error.message, error.allowed) from None
     uncertainty = dict(values["uncertainty"])
     uncertainty.pop("variant")
     vehicle.check_uncertainty(uncertainty)

@@ -40,7 +40,7 @@ PAYLOAD_DEFAULTS: dict[str, float] = {
     "I_zl_mean": 0.01,  # kg m^2
     "I_zl_amplitude": 0.003,  # kg m^2
     "I_zl_frequency": 0.5,  # rad/s
-    "friction": 0.5,  # Coulomb resistance, N
+    "friction": 0.0,  # Coulomb resistance, N: none without a rolling contact
     "drag": 0.5,  # viscous drag, N s/m
 }
 

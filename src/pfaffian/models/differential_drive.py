@@ -4,7 +4,9 @@ q̂ = [x, y, θ, φ_L, φ_R]: position of the axle midpoint (m), heading (rad) a
 angles of the left and right wheels (rad). Three Pfaffian rows: no lateral slip of the axle,
 and rolling without slip of each wheel. One combination of the rolling rows is integrable,
 θ − (R/2c)(φ_R − φ_L) = 0 (compare the rover's eq. 79), the other two rows are
-nonholonomic. Inputs are the two wheel torques. The output is the look-ahead point, a
+nonholonomic. The third support is an ideal skid: a frictionless point contact, which adds
+neither a coordinate nor a constraint (its friction, if any, belongs to the uncertainty).
+Inputs are the two wheel torques. The output is the look-ahead point, a
 distance l ahead of the axle midpoint along the heading (the analogue of the rover's eq. 87);
 its decoupling matrix has det F = R² l / (2c), so the robot is input–output linearizable.
 """

@@ -21,6 +21,7 @@ import sympy as sp
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem
 from pfaffian.mechanics.uncertainty import Uncertainty
+from pfaffian.models.planar import heading_vector, rotation
 
 t = sp.Symbol("t", real=True)
 
@@ -117,8 +118,8 @@ def payload_uncertainty(
         if symbol not in velocity:
             raise ValidationError(f"pose.{name}", f"{symbol} is not a coordinate of the system")
     x, y, theta = pose
-    heading = sp.Matrix([sp.cos(theta), sp.sin(theta)])
-    rot = sp.Matrix([[sp.cos(theta), -sp.sin(theta)], [sp.sin(theta), sp.cos(theta)]])
+    heading = heading_vector(theta)
+    rot = rotation(theta)
     r_l = sp.Matrix(
         [
             P["x_l_mean"] - P["x_l_amplitude"] * sp.cos(P["x_l_frequency"] * t),

@@ -7,8 +7,9 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from pfaffian.experiments.comparison import Comparison
+from pfaffian.experiments.comparison import Comparison, compare_controllers, shortened
 from pfaffian.experiments.outputs import atomic_directory
+from pfaffian.experiments.scenario import load_scenario
 from pfaffian.files import dumps_json
 from pfaffian.plotting.diagnostics import monitor_figure, path_figure, sliding_figure
 from pfaffian.plotting.files import save_figure
@@ -128,3 +129,33 @@ def write_comparison(comparison: Comparison, out: str | Path) -> str:
         for stem, figure in figures.items():
             save_figure(figure, work / "figures", stem)
     return table
+
+
+def compare_scenarios(
+    paths: list[str | Path], out_dir: str | Path, duration_s: float | None = None
+) -> dict[str, str]:
+    """OPID against ORS on each of several scenario files, each written to its own folder.
+
+    Parameters
+    ----------
+    paths : list of str or pathlib.Path
+        Scenario files.
+    out_dir : str or pathlib.Path
+        Parent folder; each comparison goes to ``out_dir/<file stem>``
+        (:func:`write_comparison`).
+    duration_s : float, optional
+        Shorten every run (:func:`~pfaffian.experiments.comparison.shortened`).
+
+    Returns
+    -------
+    dict of str to str
+        File stem → metrics table.
+    """
+    tables = {}
+    for path in paths:
+        scenario = load_scenario(path)
+        if duration_s is not None:
+            scenario = shortened(scenario, duration_s)
+        stem = Path(path).stem
+        tables[stem] = write_comparison(compare_controllers(scenario), Path(out_dir) / stem)
+    return tables
