@@ -1,5 +1,7 @@
 """docs/defining-a-vehicle.md runs as written: a new vehicle from an empty file to ORS vs OPID."""
 
+import json
+import sys
 from pathlib import Path
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "defining-a-vehicle.md"
@@ -14,3 +16,27 @@ def test_tutorial_runs(tmp_path, monkeypatch, capsys, run_markdown):
     assert (tmp_path / "results" / "unicycle" / "path.png").is_file()
     metrics = namespace["metrics"]
     assert metrics["ORS"].assumption9_fraction == 1.0
+
+
+def test_tutorial_command_line_section_runs(tmp_path, monkeypatch, capsys):
+    """Section 8: sections 1, 2, 5, 6 as a module, the page's TOML next to it, `compare`."""
+    import re
+
+    from pfaffian.cli import main
+
+    text = PAGE.read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.DOTALL)
+    module = "\n".join(blocks[i] for i in (0, 1, 4, 5))
+    module = "\n".join(
+        line for line in module.splitlines() if "register_vehicle(vehicle)" not in line
+    )
+    (tmp_path / "my_unicycle.py").write_text(module)
+    (toml,) = re.findall(r"```toml\n(.*?)```", text, flags=re.DOTALL)
+    short = "[simulation]\nduration_s = 20.0\n[metrics]\nsteady_state_start_s = 10.0\n"
+    (tmp_path / "unicycle.toml").write_text(toml + short)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    assert main(["compare", "unicycle.toml", "--out", "results/unicycle", "--json"]) == 0
+    metrics = json.loads(capsys.readouterr().out.strip().splitlines()[-1])  # after its prints
+    assert metrics["ORS"]["max_output_error_m"] < 0.2 * metrics["OPID"]["max_output_error_m"]
+    assert (tmp_path / "results" / "unicycle" / "figures" / "path.png").is_file()
