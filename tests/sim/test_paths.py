@@ -101,3 +101,13 @@ def test_invalid_paths_name_the_field(make, field):
     with pytest.raises(ValidationError) as error:
         make()
     assert error.value.field == field
+
+
+def test_table_refuses_a_near_singular_decoupling_matrix():
+    # a look-ahead of 1 nm: det F = R² l / (2c) ≈ 2e-11, the output barely sees the heading
+    model = differential_drive({"l": 1e-9}).numeric()
+    path = PATHS[0]
+    q0 = start_configuration(model, (0, 1), path.output(np.zeros(1))[0][0])
+    with pytest.raises(ValidationError) as error:
+        output_path_table(model, path, q0, 1e-2, 200)
+    assert error.value.field == "reference" and "near-singular" in str(error.value)

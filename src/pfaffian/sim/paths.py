@@ -194,6 +194,10 @@ class LaneChangePath:
 #: Path kinds by the name used in scenario files.
 PATHS: dict[str, type] = {"figure-eight": FigureEightPath, "lane-change": LaneChangePath}
 
+#: Largest condition number of F accepted along a path, and at how many nodes it is checked.
+MAX_CONDITION = 1e8
+CONDITION_SAMPLES = 200
+
 #: Any output path.
 OutputPath = FigureEightPath | LaneChangePath
 
@@ -233,7 +237,8 @@ def output_path_table(
     Raises
     ------
     ValidationError
-        If h(q_d(0)) is not y_d(0), or F becomes singular along the path (non-finite q_d).
+        If h(q_d(0)) is not y_d(0), or F is singular or near-singular (cond F above
+        :data:`MAX_CONDITION` at one of :data:`CONDITION_SAMPLES` nodes) along the path.
     """
     h, times, mid = sample_grid(dt_s, steps)
     y, y_dot, y_ddot = path.output(times)
@@ -251,6 +256,15 @@ def output_path_table(
         raise ValidationError(
             "reference", "the decoupling matrix F became singular along the path (Assumption 5)"
         )
+    for j in np.linspace(0, times.size - 1, min(times.size, CONDITION_SAMPLES)).astype(int):
+        condition = np.linalg.cond(model.F(q[j]))
+        if not condition <= MAX_CONDITION:
+            raise ValidationError(
+                "reference",
+                f"the decoupling matrix F is near-singular along the path (cond F = "
+                f"{condition:.3g} at t = {times[j]:g} s; Assumption 5)",
+                f"cond F ≤ {MAX_CONDITION:g}",
+            )
     return ReferenceTable(h, q, eta, y, y_dot, y_ddot)
 
 
