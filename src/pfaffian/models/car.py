@@ -60,6 +60,7 @@ from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
 from pfaffian.models.parameters import PhysicalParameters
 from pfaffian.models.planar import PlanarBody, heading_vector, rotation
+from pfaffian.models.planar_uncertainty import payload_defaults
 
 x, y, theta = sp.symbols("x y theta", real=True)
 #: The body pose (x, y, θ): rear-axle midpoint, m, and heading, rad.
@@ -164,20 +165,16 @@ DEFAULT_PARAMETERS = CarParameters()
 
 #: Runtime parameters of the payload-and-friction uncertainty
 #: (:mod:`pfaffian.models.planar_uncertainty`) for a car of this size: luggage and passengers
-#: shifting in the cabin, rolling resistance (about 1 % of the weight) and drag.
-PAYLOAD_DEFAULTS: dict[str, float] = {
-    "m_l": 300.0,  # payload mass, kg
-    "x_l_mean": 1.2,  # m, ahead of the rear axle
-    "x_l_amplitude": 0.3,  # m
-    "x_l_frequency": 1 / 3,  # rad/s
-    "y_l_amplitude": 0.2,  # m
-    "y_l_frequency": 1 / 3,  # rad/s
-    "I_zl_mean": 50.0,  # kg m^2
-    "I_zl_amplitude": 15.0,  # kg m^2
-    "I_zl_frequency": 0.5,  # rad/s
-    "friction": 150.0,  # Coulomb rolling resistance, N
-    "drag": 30.0,  # viscous drag, N s/m
-}
+#: shifting in the cabin 1.2 m ahead of the rear axle, rolling resistance (about 1 % of the
+#: weight) and drag.
+PAYLOAD_DEFAULTS: dict[str, float] = payload_defaults(
+    m_l=300.0,
+    amplitudes=(0.3, 0.2),
+    inertia=(50.0, 15.0),
+    friction=150.0,
+    drag=30.0,
+    x_l_mean=1.2,
+)  # kg, m, kg·m², N, N·s/m
 
 
 def car_parameters(parameters: CarParameters | Mapping[str, float] | None) -> CarParameters:

@@ -16,6 +16,7 @@ from collections.abc import Mapping
 import sympy as sp
 
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
+from pfaffian.models.planar_uncertainty import payload_defaults
 
 x, y, theta = sp.symbols("x y theta", real=True)
 m, I_c, a, l = sp.symbols("m I_c a l", positive=True)
@@ -28,21 +29,12 @@ POSE = (x, y, theta)
 DEFAULT_PARAMETERS: dict[str, float] = {"m": 2.0, "I_c": 0.3, "a": 0.4, "l": 0.5}
 
 
-#: Runtime parameters of the payload-and-friction uncertainty
-#: (:mod:`pfaffian.models.planar_uncertainty`) for a robot of this size.
-PAYLOAD_DEFAULTS: dict[str, float] = {
-    "m_l": 0.5,  # payload mass, kg
-    "x_l_mean": 0.0,  # m, ahead of the reference point
-    "x_l_amplitude": 0.05,  # m
-    "x_l_frequency": 1 / 3,  # rad/s
-    "y_l_amplitude": 0.03,  # m
-    "y_l_frequency": 1 / 3,  # rad/s
-    "I_zl_mean": 0.01,  # kg m^2
-    "I_zl_amplitude": 0.003,  # kg m^2
-    "I_zl_frequency": 0.5,  # rad/s
-    "friction": 0.0,  # Coulomb resistance, N: none without a rolling contact
-    "drag": 0.5,  # viscous drag, N s/m
-}
+#: Runtime parameters of the payload-and-drag uncertainty
+#: (:mod:`pfaffian.models.planar_uncertainty`) for a vehicle of this size: no Coulomb
+#: resistance, since a glider or hovercraft has no rolling contact.
+PAYLOAD_DEFAULTS: dict[str, float] = payload_defaults(
+    m_l=0.5, amplitudes=(0.05, 0.03), inertia=(0.01, 0.003), friction=0.0, drag=0.5
+)  # kg, m, kg·m², N, N·s/m
 
 
 def chaplygin_sleigh_system(parameters: Mapping[str, float] | None = None) -> ConstrainedSystem:

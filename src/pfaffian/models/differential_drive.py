@@ -18,6 +18,7 @@ from collections.abc import Mapping
 import sympy as sp
 
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
+from pfaffian.models.planar_uncertainty import payload_defaults
 
 x, y, theta, phi_L, phi_R = sp.symbols("x y theta phi_L phi_R", real=True)
 R, c, d, m, I_z, I_w, l = sp.symbols("R c d m I_z I_w l", positive=True)
@@ -40,19 +41,9 @@ DEFAULT_PARAMETERS: dict[str, float] = {
 
 #: Runtime parameters of the payload-and-friction uncertainty
 #: (:mod:`pfaffian.models.planar_uncertainty`) for a robot of this size.
-PAYLOAD_DEFAULTS: dict[str, float] = {
-    "m_l": 2.0,  # payload mass, kg
-    "x_l_mean": 0.0,  # m, ahead of the reference point
-    "x_l_amplitude": 0.05,  # m
-    "x_l_frequency": 1 / 3,  # rad/s
-    "y_l_amplitude": 0.03,  # m
-    "y_l_frequency": 1 / 3,  # rad/s
-    "I_zl_mean": 0.02,  # kg m^2
-    "I_zl_amplitude": 0.005,  # kg m^2
-    "I_zl_frequency": 0.5,  # rad/s
-    "friction": 2.0,  # Coulomb resistance, N
-    "drag": 1.0,  # viscous drag, N s/m
-}
+PAYLOAD_DEFAULTS: dict[str, float] = payload_defaults(
+    m_l=2.0, amplitudes=(0.05, 0.03), inertia=(0.02, 0.005), friction=2.0, drag=1.0
+)  # kg, m, kg·m², N, N·s/m
 
 
 def differential_drive_system(parameters: Mapping[str, float] | None = None) -> ConstrainedSystem:

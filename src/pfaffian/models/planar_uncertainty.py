@@ -45,6 +45,54 @@ VARIANTS = ("derived",)
 P = {name: sp.Symbol(name, real=True) for name in PAYLOAD_RANGES}
 
 
+def payload_defaults(
+    m_l: float,
+    amplitudes: tuple[float, float],
+    inertia: tuple[float, float],
+    friction: float,
+    drag: float,
+    x_l_mean: float = 0.0,
+    frequencies: tuple[float, float, float] = (1 / 3, 1 / 3, 0.5),
+) -> dict[str, float]:
+    """Default runtime parameters for a vehicle of some size (Table I's frequencies).
+
+    Parameters
+    ----------
+    m_l : float
+        Payload mass, kg.
+    amplitudes : tuple of float
+        (A_x, A_y) of its path in the body frame, m.
+    inertia : tuple of float
+        (I₀, A_I) of its yaw inertia, kg·m².
+    friction : float
+        Coulomb resistance, N.
+    drag : float
+        Viscous drag, N·s/m.
+    x_l_mean : float, optional
+        Mean position x₀ of the payload ahead of the reference point, m.
+    frequencies : tuple of float, optional
+        (ω_x, ω_y, ω_I), rad/s (default: Table I's 1/3, 1/3, 1/2).
+
+    Returns
+    -------
+    dict
+        Every key of :data:`PAYLOAD_RANGES`.
+    """
+    return {
+        "m_l": m_l,
+        "x_l_mean": x_l_mean,
+        "x_l_amplitude": amplitudes[0],
+        "x_l_frequency": frequencies[0],
+        "y_l_amplitude": amplitudes[1],
+        "y_l_frequency": frequencies[1],
+        "I_zl_mean": inertia[0],
+        "I_zl_amplitude": inertia[1],
+        "I_zl_frequency": frequencies[2],
+        "friction": friction,
+        "drag": drag,
+    }
+
+
 def check_payload_values(values: Mapping[str, float]) -> dict[str, float]:
     """Validate a complete set of payload parameters.
 
