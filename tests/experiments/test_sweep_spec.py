@@ -13,15 +13,18 @@ from hypothesis import strategies as st
 
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.sweep_spec import (
-    DISTRIBUTABLE,
     PRINTED_RATES,
     SCALED,
+    drawable,
     load_sweep_spec,
     parse_distribution,
     parse_sweep_spec,
     physical_check,
 )
 from pfaffian.models.rover_uncertainty import PAPER_UNCERTAINTY
+from pfaffian.models.vehicle import vehicle_by_name
+
+ROVER_RANGES = drawable(vehicle_by_name("rover"))
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
@@ -284,6 +287,7 @@ def test_truncated_normal_stays_in_bounds(mean, std, low, width, seed):
     dist = parse_distribution(
         "m_l",
         {"kind": "truncated_normal", "mean": mean, "std": std, "low": low, "high": low + width},
+        ROVER_RANGES,
     )
     value = dist.sample(np.random.default_rng(seed))
     assert low <= value <= low + width
@@ -292,8 +296,10 @@ def test_truncated_normal_stays_in_bounds(mean, std, low, width, seed):
 
 def test_distribution_moments():
     rng = np.random.default_rng(3)
-    uniform = parse_distribution("friction", {"kind": "uniform", "low": 100.0, "high": 200.0})
-    normal = parse_distribution("m_l", {"kind": "normal", "mean": 250.0, "std": 10.0})
+    uniform = parse_distribution(
+        "friction", {"kind": "uniform", "low": 100.0, "high": 200.0}, ROVER_RANGES
+    )
+    normal = parse_distribution("m_l", {"kind": "normal", "mean": 250.0, "std": 10.0}, ROVER_RANGES)
     u = np.array([uniform.sample(rng) for _ in range(4000)])
     n = np.array([normal.sample(rng) for _ in range(4000)])
     assert u.min() >= 100 and u.max() <= 200 and abs(u.mean() - 150) < 3
@@ -302,13 +308,12 @@ def test_distribution_moments():
 
 
 def test_physical_check():
-    physical_check("m_l", 0.0)
+    physical_check("m_l", 0.0, ROVER_RANGES)
     with pytest.raises(ValidationError) as info:
-        physical_check("m_l", -1.0)
+        physical_check("m_l", -1.0, ROVER_RANGES)
     assert info.value.field == "distributions.m_l"
-    from pfaffian.models.planar_uncertainty import PAYLOAD_RANGES
-
-    assert set(DISTRIBUTABLE) <= set(PAPER_UNCERTAINTY) | set(PAYLOAD_RANGES)
+    assert set(ROVER_RANGES) == set(PAPER_UNCERTAINTY) - {"g_u", *PRINTED_RATES}
+    assert set(drawable(vehicle_by_name("car"))) == set(vehicle_by_name("car").uncertainty_defaults)
 
 
 def test_any_vehicle_can_be_swept_with_its_own_parameters():
@@ -326,4 +331,4 @@ def test_any_vehicle_can_be_swept_with_its_own_parameters():
     with pytest.raises(ValidationError) as info:
         parse_sweep_spec(raw, SCENARIOS / "vehicles")
     assert info.value.field == "distributions.m_u_mean"
-    assert "car" in str(info.value)
+    assert "drag" in info.value.allowed and "m_u_mean" not in info.value.allowed

@@ -337,8 +337,9 @@ def run_one(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
+            ranges = base.vehicle.uncertainty_ranges
             for name in case.drawn:
-                physical_check(name, case.uncertainty[name])
+                physical_check(name, case.uncertainty[name], ranges)
             scenario = base.with_changes(case.changes)
             built, notes = derive_case(template, scenario, case.controller)
             _, metrics = run_case(built)

@@ -9,10 +9,10 @@ a scenario, and ``duration_s`` for shortened runs), and then varies:
   ``eps2``, ``beta0``, ``tf_s``, ``Kv``, ``Ke``), and ``uncertainty_scale``, a factor on every
   uncertainty magnitude (:data:`SCALED`);
 * **distributions** (``[distributions]``) – each uncertain parameter of the scenario's
-  vehicle (:data:`DISTRIBUTABLE`: payload mass, its path amplitudes and frequencies, inertia
+  vehicle (:func:`drawable`: payload mass, its path amplitudes and frequencies, inertia
   law, the rover's unbalanced mass and radius, friction, drag) drawn from ``uniform``,
-  ``normal`` or ``truncated_normal``, ``samples`` times. Any vehicle's scenario can be swept;
-  a parameter must belong to its uncertainty model.
+  ``normal`` or ``truncated_normal``, ``samples`` times, within the vehicle's physical
+  ranges. Any vehicle's scenario can be swept.
 
 Example::
 
@@ -65,6 +65,7 @@ import numpy as np
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import CONTROLLERS
 from pfaffian.experiments.scenario import Scenario, load_scenario, read_toml
+from pfaffian.models.vehicle import Vehicle
 
 #: Controller settings that a grid may vary (keys of the scenario's ``[controller]``).
 CONTROLLER_AXES = ("kappa", "eps1", "eps2", "beta0", "tf_s", "Kv", "Ke")
@@ -77,24 +78,6 @@ MAX_SCALE = 100.0
 #: Largest number of cases of one sweep.
 MAX_CASES = 1_000_000
 
-#: Parameters that may be drawn, with their physical range (low, high) and unit.
-DISTRIBUTABLE: dict[str, tuple[float, float, str]] = {
-    "m_l": (0.0, math.inf, "kg"),
-    "x_l_amplitude": (0.0, math.inf, "m"),
-    "x_l_frequency": (0.0, math.inf, "rad/s"),
-    "y_l_amplitude": (0.0, math.inf, "m"),
-    "y_l_frequency": (0.0, math.inf, "rad/s"),
-    "I_zl_mean": (0.0, math.inf, "kg·m²"),
-    "I_zl_amplitude": (0.0, math.inf, "kg·m²"),
-    "I_zl_frequency": (0.0, math.inf, "rad/s"),
-    "m_u_mean": (0.0, math.inf, "kg"),
-    "m_u_amplitude": (0.0, math.inf, "kg"),
-    "m_u_frequency": (0.0, math.inf, "rad/s"),
-    "R_u": (0.0, math.inf, "m"),
-    "friction": (0.0, math.inf, "N"),
-    "x_l_mean": (-math.inf, math.inf, "m"),
-    "drag": (0.0, math.inf, "N·s/m"),
-}
 #: Magnitudes multiplied by the uncertainty scale (frequencies, R_u and g_u are not).
 SCALED = (
     "m_l",
@@ -114,6 +97,34 @@ PRINTED_RATES = {
     "I_zl_rate_printed": ("I_zl_amplitude", "I_zl_frequency"),
     "m_u_rate_printed": ("m_u_amplitude", "m_u_frequency"),
 }
+#: Runtime parameters that are never drawn: the printed rates follow their amplitude and
+#: frequency, and g_u is the gravity of the Moon.
+NOT_DRAWN = ("g_u", *PRINTED_RATES)
+
+Ranges = Mapping[str, tuple[float, float, str]]
+
+
+def drawable(vehicle: Vehicle) -> dict[str, tuple[float, float, str]]:
+    """The uncertainty parameters of a vehicle that a sweep may draw, with their ranges.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The base scenario's vehicle.
+
+    Returns
+    -------
+    dict
+        Name → (low, high, unit): the vehicle's own physical ranges
+        (:attr:`~pfaffian.models.vehicle.Vehicle.uncertainty_ranges`).
+    """
+    return {
+        name: limits
+        for name, limits in vehicle.uncertainty_ranges.items()
+        if name in vehicle.uncertainty_defaults and name not in NOT_DRAWN
+    }
+
+
 #: Distribution kinds and their keys.
 DISTRIBUTION_KEYS = {
     "uniform": ("low", "high"),
@@ -178,7 +189,7 @@ class Distribution:
     Parameters
     ----------
     name : str
-        The parameter (a key of :data:`DISTRIBUTABLE`).
+        The parameter (a key of :func:`drawable` of the vehicle).
     kind : str
         ``"uniform"`` (``low``, ``high``), ``"normal"`` (``mean``, ``std``) or
         ``"truncated_normal"`` (``mean``, ``std``, ``low``, ``high``: a normal conditioned on
@@ -227,7 +238,7 @@ class Distribution:
         return {"kind": self.kind, **self.parameters}
 
 
-def parse_distribution(name: str, raw: Any) -> Distribution:
+def parse_distribution(name: str, raw: Any, ranges: Ranges) -> Distribution:
     """Validate one ``[distributions]`` entry.
 
     Parameters
@@ -236,6 +247,8 @@ def parse_distribution(name: str, raw: Any) -> Distribution:
         The parameter.
     raw : Any
         The TOML table (``kind`` and its keys).
+    ranges : Mapping
+        The parameters that may be drawn and their physical ranges (:func:`drawable`).
 
     Returns
     -------
@@ -249,10 +262,8 @@ def parse_distribution(name: str, raw: Any) -> Distribution:
         parameter's physical range.
     """
     where = f"distributions.{name}"
-    if name not in DISTRIBUTABLE:
-        raise ValidationError(
-            where, "is not a parameter that can be drawn", ", ".join(DISTRIBUTABLE)
-        )
+    if name not in ranges:
+        raise ValidationError(where, "is not a parameter that can be drawn", ", ".join(ranges))
     table = _table(where, raw)
     kind = table.get("kind")
     if kind not in DISTRIBUTION_KEYS:
@@ -264,8 +275,8 @@ def parse_distribution(name: str, raw: Any) -> Distribution:
         raise ValidationError(
             f"{where}.{missing[0]}", f"is missing (kind {kind!r})", ", ".join(keys)
         )
-    low_phys, high_phys, unit = DISTRIBUTABLE[name]
-    physical = _physical_range(name)
+    low_phys, high_phys, unit = ranges[name]
+    physical = _physical_range(ranges[name])
     values = {key: _number(f"{where}.{key}", table[key], f"a number, {unit}") for key in keys}
     if "std" in values and values["std"] <= 0:
         raise ValidationError(f"{where}.std", f"is {values['std']}", f"> 0 {unit}")
@@ -719,15 +730,10 @@ def parse_sweep_spec(
             grid[axis] = (tuple(value) if isinstance(value, list) else value,)
 
     dist_raw = _table("distributions", raw.get("distributions", {}))
-    distributions = {name: parse_distribution(name, value) for name, value in dist_raw.items()}
-    runtime = set(base.values["uncertainty"]) - {"variant"}
-    for name in distributions:
-        if name not in runtime:
-            raise ValidationError(
-                f"distributions.{name}",
-                f"is not an uncertainty parameter of model {base.model!r}",
-                ", ".join(sorted(runtime & set(DISTRIBUTABLE))),
-            )
+    ranges = drawable(base.vehicle)
+    distributions = {
+        name: parse_distribution(name, value, ranges) for name, value in dist_raw.items()
+    }
     samples = _integer("samples", raw.get("samples", 1), 1, MAX_CASES)
     if samples > 1 and not distributions:
         raise ValidationError(
@@ -783,15 +789,17 @@ def load_sweep_spec(path: str | Path) -> SweepSpec:
     return parse_sweep_spec(read_toml(path, "spec"), path.parent, str(path))
 
 
-def physical_check(name: str, value: float) -> None:
+def physical_check(name: str, value: float, ranges: Ranges) -> None:
     """Check a drawn value against the parameter's physical range.
 
     Parameters
     ----------
     name : str
-        The parameter (a key of :data:`DISTRIBUTABLE`).
+        The parameter (a key of ``ranges``).
     value : float
         The drawn value.
+    ranges : Mapping
+        Physical ranges (:func:`drawable`).
 
     Raises
     ------
@@ -799,13 +807,13 @@ def physical_check(name: str, value: float) -> None:
         Naming ``distributions.<name>`` if the value is outside the range (a plain normal
         can draw a negative mass: the case is recorded as invalid).
     """
-    low, high, _ = DISTRIBUTABLE[name]
+    low, high, _ = ranges[name]
     if not low <= value <= high:
-        raise ValidationError(f"distributions.{name}", f"drew {value:.6g}", _physical_range(name))
+        raise ValidationError(
+            f"distributions.{name}", f"drew {value:.6g}", _physical_range(ranges[name])
+        )
 
 
-def _physical_range(name: str) -> str:
-    low, high, unit = DISTRIBUTABLE[name]
-    if math.isinf(low):
-        return f"any finite value, {unit}"
-    return f"≥ {low:g} {unit}" if math.isinf(high) else f"{low:g} … {high:g} {unit}"
+def _physical_range(limits: tuple[float, float, str]) -> str:
+    low, high, unit = limits
+    return f"{low:g} … {high:g} {unit}"
