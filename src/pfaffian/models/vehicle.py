@@ -178,7 +178,7 @@ def _payload_vehicle(
         name=name,
         description=description,
         parameters=parameters,
-        reduce=lambda values: factory(values),
+        reduce=factory,
         uncertainty=uncertainty,
         variants=pu.VARIANTS,
         uncertainty_defaults=dict(payload),

@@ -16,7 +16,7 @@ from pfaffian.plotting.files import save_figure
 from pfaffian.plotting.paper import error_figure, reference_figure, torque_figure
 from pfaffian.plotting.style import first_result
 from pfaffian.plotting.tables import metrics_table
-from pfaffian.sim.metrics import MetricSpec
+from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.result import SimulationResult
 
 #: Stems of :func:`comparison_figures`, in order.
@@ -74,7 +74,7 @@ def comparison_figures(
     return figures
 
 
-def write_run(directory: Path, label: str, result: SimulationResult, metrics: object) -> None:
+def write_run(directory: Path, label: str, result: SimulationResult, metrics: Metrics) -> None:
     """One run's files: ``label.nc``, ``label.csv`` and ``label_metrics.json``.
 
     Parameters
@@ -90,7 +90,7 @@ def write_run(directory: Path, label: str, result: SimulationResult, metrics: ob
     """
     result.to_netcdf(directory / f"{label}.nc")
     result.to_csv(directory / f"{label}.csv")
-    (directory / f"{label}_metrics.json").write_text(metrics.to_json() + "\n")  # type: ignore[attr-defined]
+    (directory / f"{label}_metrics.json").write_text(metrics.to_json() + "\n")
 
 
 def write_comparison(comparison: Comparison, out: str | Path) -> str:
