@@ -7,7 +7,9 @@ from pathlib import Path
 
 import pytest
 
-os.environ.setdefault("PFAFFIAN_CACHE_DIR", tempfile.mkdtemp(prefix="pfaffian-test-cache-"))
+if "PFAFFIAN_CACHE_DIR" not in os.environ:  # removed when the test session's process exits
+    _CACHE = tempfile.TemporaryDirectory(prefix="pfaffian-test-cache-")
+    os.environ["PFAFFIAN_CACHE_DIR"] = _CACHE.name
 
 
 def _run_markdown(page):

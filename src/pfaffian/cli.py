@@ -1,8 +1,10 @@
 """The ``pfaffian`` command line.
 
-Human output and progress go to stderr, machine-readable output (``--json``) to stdout.
-Exit status: 0 on success, 2 on bad input (one line on stderr naming the field), 1 when a
-run fails (divergence, singular matrix).
+Results (tables, ``--json``) go to stdout, diagnostics and progress to stderr. Exit status:
+0 on success, 2 on bad input (one line on stderr naming the field), 1 when a run fails
+(divergence, singular matrix, a failed assumption with ``--require-assumptions``), 130 on
+Ctrl-C (see :mod:`pfaffian.console`). Result folders are checked before any work and never
+replace a user's files (:mod:`pfaffian.folders`).
 
 Examples::
 
@@ -18,18 +20,17 @@ import argparse
 import os
 import sys
 import time
-import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from pfaffian.errors import PfaffianError, ValidationError
+from pfaffian import __version__
+from pfaffian.console import ArgumentParser, run_command
+from pfaffian.console import say as _say
+from pfaffian.errors import ValidationError
+from pfaffian.folders import check_output_folder
 
 Command = Callable[[argparse.Namespace], int]
-
-
-def _say(text: str) -> None:
-    print(text, file=sys.stderr, flush=True)
 
 
 def _json(value: Any) -> str:
@@ -38,26 +39,22 @@ def _json(value: Any) -> str:
     return dumps_json(value)
 
 
-def _output_folder(value: str | None) -> Path | None:
-    """Check ``--out`` before any work is done: a creatable folder, not a file, not '.'."""
-    if value is None:
+def _output_folder(args: argparse.Namespace, resume: bool = False) -> Path | None:
+    """Check ``--out`` before any work is done (:func:`pfaffian.folders.check_output_folder`)."""
+    if args.out is None:
         return None
-    if not value.strip():
-        raise ValidationError("out", "is empty", "a folder path")
-    path = Path(value).expanduser().resolve()
-    if path == Path.cwd().resolve() or path == path.parent:
-        raise ValidationError("out", f"{value!r} is the current or root folder", "a sub-folder")
-    if path.exists() and not path.is_dir():
-        raise ValidationError("out", f"{value} exists and is not a folder", "a folder path")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise ValidationError(
-            "out", f"cannot create {path.parent} ({error.strerror})", "a writable location"
-        ) from None
-    if not os.access(path.parent, os.W_OK):
-        raise ValidationError("out", f"{path.parent} is not writable", "a writable location")
-    return path
+    overwrite = getattr(args, "overwrite", False)
+    return check_output_folder(
+        args.out, args.command, overwrite=overwrite, resume=resume, field="--out"
+    )
+
+
+def _check_assumptions(args: argparse.Namespace, metrics: Any, label: str) -> bool:
+    """Warn (one line each) about failed Assumptions 9/11; whether the run may pass."""
+    failed = metrics.assumption_warnings()
+    for line in failed:
+        _say(f"pfaffian: warning: {label}: {line} (Theorem 1 does not apply)")
+    return not (failed and args.require_assumptions)
 
 
 # --------------------------------------------------------------------------- demo
@@ -114,28 +111,33 @@ def _gains(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------- analyze
 def _analyze(args: argparse.Namespace) -> int:
     from pfaffian.analysis import analysis_report
-    from pfaffian.models.vehicle import vehicle_by_name
+    from pfaffian.analysis.report import SINGULAR_F
+    from pfaffian.models.vehicle import module_search_path, vehicle_by_name
+    from pfaffian.plotting.analysis_table import analysis_table
 
-    if ":" in args.model and os.getcwd() not in sys.path:
-        sys.path.insert(0, os.getcwd())  # a vehicle module of the user's, next to them
-    vehicle = vehicle_by_name(args.model)
+    with module_search_path(os.getcwd()):  # a vehicle module of the user's, next to them
+        vehicle = vehicle_by_name(args.model)
+    _say(f"analyze {args.model}: deriving the reduced equations")
     reduced = vehicle.reduce(vehicle.default_parameters())
-    report = analysis_report(reduced, samples=args.samples, seed=args.seed)
-    if args.json:
-        print(_json(report))
-    else:
-        for key, value in report.items():
-            print(f"{key}: {value}")
+    report = analysis_report(
+        reduced,
+        samples=args.samples,
+        seed=args.seed,
+        progress=lambda stage: _say(f"analyze {args.model}: {stage}"),
+    )
+    if report["det_F"] == "0":
+        _say(f"pfaffian: warning: {SINGULAR_F}: this output cannot be tracked")
+    print(_json(report) if args.json else analysis_table(report))
     return 0
 
 
 # --------------------------------------------------------------------------- simulate
 def _simulate(args: argparse.Namespace) -> int:
     from pfaffian.experiments.case import build_case, run_case
-    from pfaffian.experiments.outputs import atomic_directory
+    from pfaffian.folders import atomic_directory
 
     scenario = _load(args)
-    out = _output_folder(args.out)
+    out = _output_folder(args)
     started = time.perf_counter()
     case = build_case(scenario, args.controller)
     settings = case.settings
@@ -145,23 +147,21 @@ def _simulate(args: argparse.Namespace) -> int:
     )
     result, metrics = run_case(case, args.engine, _progress_bar(case.settings.steps, args.engine))
     _say(f"loop {metrics.wall_s:.3f} s, whole command {time.perf_counter() - started:.2f} s")
+    passed = _check_assumptions(args, metrics, args.controller.upper())
     if out is not None:
         from pfaffian.plotting.comparison import write_run
 
-        with atomic_directory(out) as work:
+        options = {"overwrite": args.overwrite, "arguments": args.arguments, "field": "--out"}
+        with atomic_directory(out, args.command, **options) as work:
             write_run(work, args.controller, result, metrics)
         _say(f"wrote {out}")
     if args.json:
-        print(_json(metrics.to_dict()))
+        print(_json(metrics.report()))
     else:
-        for key in (
-            "max_position_error_m",
-            "rms_position_error_m",
-            "max_output_error_m",
-            "chattering_Nm",
-        ):
-            _say(f"  {key} = {getattr(metrics, key)}")
-    return 0
+        from pfaffian.plotting.tables import metrics_table
+
+        print(metrics_table({args.controller.upper(): metrics}))
+    return 0 if passed else 1
 
 
 def _progress_bar(steps: int, engine: str) -> Callable[[int, int], None] | None:
@@ -194,7 +194,7 @@ def _compare(args: argparse.Namespace) -> int:
     from pfaffian.plotting.comparison import write_comparison
 
     scenario = _load(args)
-    out = _output_folder(args.out)
+    out = _output_folder(args)
     started = time.perf_counter()
     comparison = compare_controllers(
         scenario,
@@ -202,30 +202,44 @@ def _compare(args: argparse.Namespace) -> int:
         progress=lambda _label, steps: _progress_bar(steps, args.engine),
         report=_say,
     )
-    table = write_comparison(comparison, out)
+    passed = all(
+        [_check_assumptions(args, m, label) for label, m in comparison.metrics.items()]
+    )
+    table = write_comparison(comparison, out, args.overwrite, args.arguments)
     _say(f"wrote {out} in {time.perf_counter() - started:.1f} s")
     if args.json:
-        print(_json({label: m.to_dict() for label, m in comparison.metrics.items()}))
+        print(_json({label: m.report() for label, m in comparison.metrics.items()}))
     else:
         print(table)
-    return 0
+    return 0 if passed else 1
 
 
 # --------------------------------------------------------------------------- sweeps
 def _sweep(args: argparse.Namespace) -> int:
     from pfaffian.experiments.sweep import run_sweep
+    from pfaffian.folders import remove_manifest, write_manifest, written_files
     from pfaffian.plotting.sweep import sweep_report
 
-    out = _output_folder(args.out)
-    summary = run_sweep(
-        args.spec,
-        out,
-        scheduler=args.scheduler,
-        workers=args.workers,
-        progress=sys.stderr.isatty(),
-        batch_size=args.batch_size,
-    )
+    out = _output_folder(args, resume=True)
+    created = not out.exists()
+    out.mkdir(exist_ok=True)
+    write_manifest(out, "sweep", written_files(out), args.arguments)
+    try:
+        summary = run_sweep(
+            args.spec,
+            out,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            progress=sys.stderr.isatty(),
+            batch_size=args.batch_size,
+        )
+    except ValidationError:
+        if created and not written_files(out):  # a bad spec: leave no empty sweep folder
+            remove_manifest(out)
+            out.rmdir()
+        raise
     figures = sweep_report(out)
+    write_manifest(out, "sweep", written_files(out), args.arguments)
     _say(summary.describe())
     _say(f"wrote {out} ({len(figures)} figure files)")
     if args.json:
@@ -234,12 +248,15 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _sweep_report(args: argparse.Namespace) -> int:
+    from pfaffian.folders import read_manifest, write_manifest, written_files
     from pfaffian.plotting.sweep import sweep_report
 
-    folder = Path(args.directory)
+    folder = check_output_folder(args.directory, "sweep", resume=True, field="directory")
     if not (folder / "cases.parquet").exists():
         raise ValidationError("directory", f"{folder} holds no cases.parquet", "a sweep folder")
+    arguments = (read_manifest(folder) or {}).get("arguments")
     written = sweep_report(folder)
+    write_manifest(folder, "sweep", written_files(folder), arguments)
     for path in written:
         print(path)
     return 0
@@ -254,11 +271,12 @@ def build_parser() -> argparse.ArgumentParser:
     argparse.ArgumentParser
         Parser with one sub-parser per subcommand.
     """
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="pfaffian",
         description="Robust optimal output-tracking control of constrained mechanical systems.",
         epilog="Run 'pfaffian COMMAND --help' for the options and examples of a command.",
     )
+    parser.add_argument("--version", action="version", version=f"pfaffian {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
 
     demo = commands.add_parser(
@@ -317,6 +335,16 @@ def build_parser() -> argparse.ArgumentParser:
                 "--out", required=True, help="folder for the outputs (written atomically)"
             )
         sub.add_argument(
+            "--overwrite",
+            action="store_true",
+            help="also replace an earlier result of another pfaffian command in --out",
+        )
+        sub.add_argument(
+            "--require-assumptions",
+            action="store_true",
+            help="exit 1 when Assumption 9 or 11 fails somewhere in a run",
+        )
+        sub.add_argument(
             "--engine",
             choices=("compiled", "reference"),
             default="compiled",
@@ -361,37 +389,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        Exit status: 0 on success, 2 on bad input, 1 on a failed run.
+        Exit status: 0 on success, 2 on bad input, 1 on a failed run, 130 on Ctrl-C
+        (:mod:`pfaffian.console`).
     """
+    arguments = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
-    args = parser.parse_args(argv)
-    handler: Command = args.handler
-    warnings.formatwarning = _one_line_warning
     try:
-        return handler(args)
-    except ValidationError as error:
-        print(f"pfaffian: error: {error}", file=sys.stderr)
-        return 2
-    except PfaffianError as error:
-        print(f"pfaffian: error: {error}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print("pfaffian: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # stdout closed early (e.g. piped into head)
-        sys.stderr.close()
-        return 0
-    except OSError as error:  # writing results failed (disk full, permissions)
-        print(
-            f"pfaffian: error: {error.strerror or error}: {error.filename or ''}", file=sys.stderr
-        )
-        return 1
-
-
-def _one_line_warning(
-    message: Warning | str, category: type[Warning], *_args: object, **_kwargs: object
-) -> str:
-    return f"pfaffian: warning: {category.__name__}: {message}\n"
+        args = parser.parse_args(arguments)
+    except SystemExit as done:  # --help, --version, or an argument error (two lines)
+        return done.code if isinstance(done.code, int) else 0
+    args.arguments = arguments
+    handler: Command = args.handler
+    return run_command(handler, args)
 
 
 if __name__ == "__main__":  # pragma: no cover

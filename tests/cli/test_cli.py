@@ -6,8 +6,7 @@ import sys
 
 import pytest
 
-from pfaffian import cli
-from pfaffian.experiments import outputs
+from pfaffian import cli, folders
 from pfaffian.plotting import comparison
 
 SHORT = ["--duration", "2"]
@@ -53,7 +52,9 @@ def test_simulate_json_keys_and_files(tmp_path, short):
     assert record["steps"] == 3000
     for key in ("max_position_error_m", "rms_output_error_m", "chattering_Nm"):
         assert 0 < record[key] < 1, key
-    assert {p.name for p in out.iterdir()} == {"ors.nc", "ors.csv", "ors_metrics.json", "COMPLETE"}
+    assert {p.name for p in out.iterdir()} == {
+        "ors.nc", "ors.csv", "ors_metrics.json", "COMPLETE", folders.MANIFEST
+    }
 
 
 def test_bad_scenario_exits_2_with_one_line(tmp_path):
@@ -106,7 +107,7 @@ def test_interrupted_run_leaves_no_complete_folder(tmp_path, monkeypatch, short)
     ("args", "fragment"),
     [
         (["--out", ""], "out: is empty"),
-        (["--out", "."], "current or root folder"),
+        (["--out", "."], "is the current folder"),
         (SHORT, "metrics.steady_state_start_s"),
     ],
 )
@@ -126,15 +127,16 @@ def test_json_never_contains_nan():
 
 def test_existing_folder_is_replaced_only_when_complete(tmp_path):
     out = tmp_path / "results"
-    out.mkdir()
-    (out / "old.txt").write_text("old")
-    with pytest.raises(RuntimeError), outputs.atomic_directory(out) as work:
+    with folders.atomic_directory(out, "test") as work:
+        (work / "old.txt").write_text("old")
+    with pytest.raises(RuntimeError), folders.atomic_directory(out, "test") as work:
         (work / "new.txt").write_text("new")
         raise RuntimeError("crash")
     assert (out / "old.txt").exists()
-    with outputs.atomic_directory(out) as work:
+    with folders.atomic_directory(out, "test") as work:
         (work / "new.txt").write_text("new")
-    assert {p.name for p in out.iterdir()} == {"new.txt", "COMPLETE"}
+    assert {p.name for p in out.iterdir()} == {"new.txt", "COMPLETE", folders.MANIFEST}
+    assert folders.read_manifest(out)["files"] == ["COMPLETE", "new.txt"]
     assert [p.name for p in tmp_path.iterdir()] == ["results"]
 
 

@@ -12,6 +12,7 @@ entries are ``None`` and ``null_reasons`` says why.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,6 +35,9 @@ from pfaffian.analysis.zero_dynamics import (
 )
 from pfaffian.errors import PfaffianError, ValidationError
 from pfaffian.mechanics.reduction import ReducedSystem
+
+#: What the report says of an output whose decoupling matrix has det F ≡ 0.
+SINGULAR_F = "the decoupling matrix F is singular everywhere (det F ≡ 0)"
 
 #: Speed of the output point along the straight references of the zero-dynamics test, m/s.
 REFERENCE_SPEED = 1.0
@@ -160,7 +164,12 @@ class SystemAnalysis:
 MAX_SAMPLES = 200
 
 
-def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAnalysis:
+def analyse(
+    reduced: ReducedSystem,
+    samples: int = 8,
+    seed: int = 0,
+    progress: Callable[[str], None] | None = None,
+) -> SystemAnalysis:
     """Run the whole control analysis of Section III on a reduced system.
 
     Parameters
@@ -171,6 +180,9 @@ def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAn
         Number of random sample states (2 … 200), shared by every rank decision.
     seed : int, optional
         Seed of the sample states (≥ 0).
+    progress : callable, optional
+        ``progress(stage)`` is called before each stage (``"reachability (Prop. 1)"`` …),
+        e.g. to show a status line; the analysis itself prints nothing.
 
     Returns
     -------
@@ -186,8 +198,12 @@ def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAn
         raise ValidationError("reduced", f"is a {type(reduced).__name__}", "a ReducedSystem")
     samples = check_count(samples, "samples", 2, MAX_SAMPLES)
     seed = check_count(seed, "seed", 0)
+    stage = progress or (lambda _stage: None)
+    stage("constraint classification")
     classification = reduced.classification
+    stage("reachability (Prop. 1)")
     reach = reachability(reduced, samples, seed)
+    stage("feedback linearizability (Prop. 2)")
     result = SystemAnalysis(
         model=reduced.system.name,
         state=tuple(str(s) for s in reduced.state),
@@ -210,15 +226,25 @@ def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAn
         ):  # fmt: skip
             result.null_reasons[key] = reason
         return result
+    stage("relative degree and det F (eqs 18-26)")
     result.relative_degree = relative_degree(reduced, samples, seed)
     result.det_F = decoupling_determinant(reduced)
-    result.output_acceleration = output_acceleration_check(reduced, samples, seed)
+    singular = result.det_F == 0
+    if singular:
+        reason = f"{SINGULAR_F}: the input-output linearization (eqs 18-26) does not exist"
+        for key in ("output_acceleration_residual", "zero_dynamics"):
+            result.null_reasons[key] = reason
+    else:
+        result.output_acceleration = output_acceleration_check(reduced, samples, seed)
+    stage("observability (Prop. 6)")
     result.observability_drift = observability(reduced, "drift", samples, seed)
     result.observability_inputs = observability(reduced, "drift_and_inputs", samples, seed)
     if result.observability_drift.unobservable is None:
         result.null_reasons["unobservable"] = (
             "the annihilator at moving states is not constant across the samples"
         )
+    if singular:
+        return result
     degrees = result.relative_degree
     if any(r is None for r in degrees):
         result.null_reasons["zero_dynamics"] = "an output has no finite relative degree"
@@ -228,6 +254,7 @@ def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAn
     if not internal:
         result.null_reasons["zero_dynamics"] = "no observable internal states"
         return result
+    stage("zero dynamics (eqs 33, 97)")
     try:
         result.zero_dynamics = zero_dynamics_stability(reduced, internal, REFERENCE_SPEED)
     except PfaffianError as error:
@@ -235,7 +262,12 @@ def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAn
     return result
 
 
-def analysis_report(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> dict[str, Any]:
+def analysis_report(
+    reduced: ReducedSystem,
+    samples: int = 8,
+    seed: int = 0,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
     """The control analysis of a reduced system as a JSON-serialisable dict.
 
     Keys include ``reachability_rank``, ``state_dimension``, ``closure_dimension``,
@@ -255,13 +287,15 @@ def analysis_report(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> 
         Number of random sample states (2 … 200).
     seed : int, optional
         Seed of the sample states (≥ 0).
+    progress : callable, optional
+        See :func:`analyse`.
 
     Returns
     -------
     dict
         The report; ``json.dumps`` accepts it.
     """
-    return analyse(reduced, samples, seed).as_dict()
+    return analyse(reduced, samples, seed, progress).as_dict()
 
 
 def analysis_summary(report: dict[str, Any]) -> str:

@@ -16,7 +16,6 @@ print one line and exit with status 2.
 from __future__ import annotations
 
 import math
-import sys
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -26,7 +25,7 @@ from typing import Any
 from pfaffian.control.switching import EPS1_MAX
 from pfaffian.errors import ValidationError
 from pfaffian.models.rover import RoverParameters
-from pfaffian.models.vehicle import Vehicle, vehicle_by_name
+from pfaffian.models.vehicle import Vehicle, module_search_path, vehicle_by_name
 from pfaffian.sim.simulate import INTEGRATORS
 
 
@@ -427,12 +426,8 @@ def load_scenario(path: str | Path) -> Scenario:
         If the file is missing, is not valid TOML, or a value is invalid.
     """
     raw = read_toml(path, "scenario")
-    model = raw.get("model")
-    if isinstance(model, str) and ":" in model:
-        folder = str(Path(path).resolve().parent)
-        if folder not in sys.path:
-            sys.path.insert(0, folder)  # a vehicle module next to the scenario file
-    return parse_scenario(raw, str(path))
+    with module_search_path(Path(path).parent):  # a vehicle module next to the scenario file
+        return parse_scenario(raw, str(path))
 
 
 def read_toml(path: str | Path, field: str) -> dict[str, Any]:
@@ -457,9 +452,13 @@ def read_toml(path: str | Path, field: str) -> dict[str, Any]:
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise ValidationError(field, f"cannot read {path} ({error.strerror})") from None
+    except UnicodeDecodeError as error:
+        raise ValidationError(
+            field, f"{path} is not UTF-8 text (byte {error.start})", "a UTF-8 TOML file"
+        ) from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:

@@ -28,6 +28,7 @@ import pandas as pd
 
 from pfaffian.errors import ValidationError
 from pfaffian.files import atomic_write
+from pfaffian.folders import MANIFEST
 
 SWEEP_FILE = "sweep.json"
 CASES_FILE = "cases.parquet"
@@ -106,7 +107,7 @@ def prepare_folder(out_dir: str | os.PathLike[str], fingerprint: str) -> Path:
                     f"{stored.get('cases')} cases)",
                     "a new folder, or the same specification to resume",
                 )
-        elif any(not p.name.startswith(".") for p in folder.iterdir()):
+        elif any(not p.name.startswith(".") and p.name != MANIFEST for p in folder.iterdir()):
             raise ValidationError(
                 "out", f"{folder} is not empty and holds no {SWEEP_FILE}", "an empty or new folder"
             )

@@ -16,7 +16,8 @@ calls it. The ``"python"`` backend runs the same source as plain Python.
 :func:`load_module` keeps generated modules in a cache directory keyed by a hash of the
 source, so a second process imports the module (and numba's cached machine code) instead of
 redoing any symbolic work. The directory is ``$PFAFFIAN_CACHE_DIR`` or
-``~/.cache/pfaffian``.
+``~/.cache/pfaffian``. Stored sources carry a SHA-256 of their text: a damaged entry (a
+crash, a full disk, a stray edit) is detected, removed and rebuilt instead of imported.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import builtins
 import hashlib
 import importlib.util
 import keyword
+import logging
 import os
 import re
 import sys
@@ -39,6 +41,9 @@ from sympy.printing.precedence import precedence
 from sympy.printing.pycode import PythonCodePrinter
 
 from pfaffian.errors import ValidationError
+from pfaffian.files import atomic_write
+
+LOG = logging.getLogger(__name__)
 
 #: Bump when the generated code changes shape, so that old cache entries are not reused.
 CODEGEN_VERSION = "3"
@@ -348,8 +353,8 @@ def load_module(source: str, backend: str = "numba", cache: bool = True) -> Modu
     backend : {"numba", "python"}
         Backend the module's ``jit`` decorator uses.
     cache : bool, optional
-        Keep the file in the cache directory (``False``: a private temporary directory, so
-        numba caching is also disabled in effect).
+        Keep the file in the cache directory (``False``: a private temporary directory,
+        removed when the process exits, so numba caching is also disabled in effect).
 
     Returns
     -------
@@ -362,20 +367,39 @@ def load_module(source: str, backend: str = "numba", cache: bool = True) -> Modu
     module_name = f"pfaffian_kernels_{digest}_{backend}"
     if module_name in sys.modules:
         return sys.modules[module_name]
-    directory = cache_directory() if cache else Path(tempfile.mkdtemp(prefix="pfaffian-"))
+    directory = cache_directory() if cache else _private_directory()
     path = directory / f"{module_name}.py"
     text = f"BACKEND = {backend!r}\n" + source
-    if not path.exists() or path.read_text() != text:
-        fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
-        with os.fdopen(fd, "w") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
+    if not path.exists() or path.read_bytes() != text.encode():
+        _write_text(path, text)
     spec = importlib.util.spec_from_file_location(module_name, path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     sys.modules[module_name] = module
-    spec.loader.exec_module(module)
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[module_name]
+        raise
     return module
+
+
+def _write_text(path: Path, text: str) -> None:
+    atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+
+
+_PRIVATE: list[tempfile.TemporaryDirectory[str]] = []
+
+
+def _private_directory() -> Path:
+    """One temporary directory per process for uncached modules, removed at exit."""
+    if not _PRIVATE:
+        _PRIVATE.append(tempfile.TemporaryDirectory(prefix="pfaffian-"))
+    return Path(_PRIVATE[0].name)
+
+
+def _checksum(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def cached_source(key: str) -> str | None:
@@ -392,10 +416,21 @@ def cached_source(key: str) -> str | None:
     Returns
     -------
     str or None
-        The stored source, or ``None`` on a cache miss.
+        The stored source, or ``None`` on a cache miss or a damaged entry (which is
+        removed, so that it is rebuilt).
     """
     path = _source_path(key)
-    return path.read_text() if path.exists() else None
+    try:
+        header, _, source = path.read_text(encoding="utf-8").partition("\n")
+    except FileNotFoundError:
+        return None
+    except (OSError, UnicodeDecodeError):
+        header, source = "", ""
+    if header == f"# sha256 {_checksum(source)}":
+        return source
+    LOG.warning("kernel cache entry %s is damaged; rebuilding it", path.name)
+    path.unlink(missing_ok=True)
+    return None
 
 
 def _source_path(key: str) -> Path:
@@ -412,8 +447,4 @@ def store_source(key: str, source: str) -> None:
     source : str
         Generated module source.
     """
-    directory = cache_directory()
-    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
-    with os.fdopen(fd, "w") as handle:
-        handle.write(source)
-    os.replace(tmp, _source_path(key))
+    _write_text(_source_path(key), f"# sha256 {_checksum(source)}\n{source}")

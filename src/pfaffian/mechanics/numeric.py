@@ -29,6 +29,7 @@ nothing; compiled code (the closed loop) calls those.
 from __future__ import annotations
 
 import json
+import logging
 from collections.abc import Sequence
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
@@ -44,6 +45,9 @@ from pfaffian.mechanics.codegen import (
 )
 from pfaffian.mechanics.system import fingerprint
 
+#: Reports a cache miss ("deriving and compiling ...") at level INFO; the command line shows
+#: it, the library itself never prints.
+LOG = logging.getLogger(__name__)
 if TYPE_CHECKING:
     from pfaffian.mechanics.reduction import ReducedSystem
 
@@ -333,8 +337,11 @@ def compile_kernels(
     build: Any,
     backend: str = "numba",
     cache: bool = True,
+    name: str = "model",
 ) -> NumericModel:
     """Compile kernels, or load them from the cache when the description is unchanged.
+
+    A cache miss is announced on :data:`LOG` (level INFO) before the symbolic work starts.
 
     Parameters
     ----------
@@ -346,6 +353,8 @@ def compile_kernels(
         Code backend.
     cache : bool
         Use the disk cache.
+    name : str, optional
+        What is compiled, for the announcement.
 
     Returns
     -------
@@ -355,6 +364,11 @@ def compile_kernels(
     key = fingerprint(*key_parts)
     source = cached_source(key) if cache else None
     if source is None:
+        LOG.info(
+            "deriving and compiling the %s model — first run, about 20 s to a minute "
+            "(cached afterwards)",
+            name,
+        )
         kernels, constants, metadata, extra = build()
         metadata = {**metadata, "kernels": [k.name for k in kernels]}
         meta = f"METADATA = json.loads({json.dumps(json.dumps(metadata))})\n"
@@ -413,4 +427,5 @@ def compile_reduced_system(
             extra += more_source
         return kernels, system.parameters, metadata, extra
 
-    return compile_kernels((reduced.fingerprint, *extra_key), build, backend, cache)
+    key = (reduced.fingerprint, *extra_key)
+    return compile_kernels(key, build, backend, cache, name=reduced.system.name)

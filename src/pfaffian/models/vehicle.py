@@ -11,8 +11,12 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-from collections.abc import Callable, Mapping
+import os
+import sys
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
@@ -279,16 +283,54 @@ def register_vehicle(vehicle: Vehicle) -> Vehicle:
     return vehicle
 
 
+@contextmanager
+def module_search_path(folder: str | os.PathLike[str] | None) -> Iterator[None]:
+    """Search ``folder`` first for modules imported inside the block.
+
+    ``sys.path`` is restored on exit (modules imported meanwhile stay imported), so loading a
+    user's vehicle module leaves no trace on the module search path.
+
+    Parameters
+    ----------
+    folder : path-like or None
+        The folder (``None``: no change).
+    """
+    entry = None if folder is None else str(Path(folder).resolve())
+    if entry is None or entry in sys.path:
+        yield
+        return
+    sys.path.insert(0, entry)
+    try:
+        yield
+    finally:
+        if entry in sys.path:
+            sys.path.remove(entry)
+
+
 def _import_vehicle(spec: str) -> Vehicle:
     """``"module:attribute"`` → the Vehicle (or a factory of one) at that attribute."""
     module_name, _, attribute = spec.partition(":")
     try:
         module = importlib.import_module(module_name)
-    except ImportError as error:
+    except SyntaxError as error:
+        where = f"{Path(error.filename or module_name).name} line {error.lineno}"
         raise ValidationError(
-            "model", f"cannot import {module_name!r} ({error})", "NAME or module:attribute"
+            "model", f"module {module_name!r} has a syntax error ({error.msg}, {where})"
         ) from None
-    vehicle = getattr(module, attribute, None)
+    except ModuleNotFoundError as error:  # the module, or a module it imports
+        message = f"cannot import {module_name!r} ({error})"
+        raise ValidationError("model", message, "NAME or module:attribute") from None
+    except Exception as error:  # a module of the user's raised on import: report, do not crash
+        raise ValidationError(
+            "model", f"importing {module_name!r} failed ({type(error).__name__}: {error})"
+        ) from None
+    if not hasattr(module, attribute):
+        raise ValidationError(
+            "model",
+            f"module {module_name!r} has no attribute {attribute!r}",
+            "module:attribute of a Vehicle",
+        )
+    vehicle = getattr(module, attribute)
     if callable(vehicle) and not isinstance(vehicle, Vehicle):
         try:
             vehicle = vehicle()
@@ -298,7 +340,9 @@ def _import_vehicle(spec: str) -> Vehicle:
             ) from None
     if not isinstance(vehicle, Vehicle):
         raise ValidationError(
-            "model", f"{spec!r} is not a Vehicle", "module:attribute of a Vehicle"
+            "model",
+            f"{spec!r} is a {type(vehicle).__name__}, not a Vehicle",
+            "module:attribute of a Vehicle",
         )
     return vehicle
 

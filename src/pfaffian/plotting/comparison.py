@@ -8,9 +8,9 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 from pfaffian.experiments.comparison import Comparison, compare_controllers, shortened
-from pfaffian.experiments.outputs import atomic_directory
 from pfaffian.experiments.scenario import load_scenario
 from pfaffian.files import dumps_json
+from pfaffian.folders import atomic_directory
 from pfaffian.plotting.diagnostics import monitor_figure, path_figure, sliding_figure
 from pfaffian.plotting.files import save_figure
 from pfaffian.plotting.paper import error_figure, reference_figure, torque_figure
@@ -93,29 +93,46 @@ def write_run(directory: Path, label: str, result: SimulationResult, metrics: Me
     (directory / f"{label}_metrics.json").write_text(metrics.to_json() + "\n")
 
 
-def write_comparison(comparison: Comparison, out: str | Path) -> str:
+def write_comparison(
+    comparison: Comparison,
+    out: str | Path,
+    overwrite: bool = False,
+    arguments: list[str] | None = None,
+) -> str:
     """Write a comparison to a fresh folder atomically; returns the metrics table.
 
     The folder holds each run's files (:func:`write_run`), ``metrics.md`` (the table, with the
     paper's values for the paper's experiment), ``metrics.json`` (non-finite values as
-    ``null``) and ``figures/`` (:func:`comparison_figures`, PNG and SVG).
+    ``null``; each run's ``assumption_warnings``), ``figures/`` (:func:`comparison_figures`,
+    PNG and SVG) and the manifest of :mod:`pfaffian.folders`.
 
     Parameters
     ----------
     comparison : Comparison
         Both runs.
     out : str or pathlib.Path
-        Output folder (replaced as a whole only when everything was written).
+        Output folder (replaced as a whole only when everything was written; only a new or
+        empty folder or an earlier ``compare`` result, see
+        :func:`~pfaffian.folders.check_output_folder`).
+    overwrite : bool, optional
+        Also replace a result of another command.
+    arguments : list of str, optional
+        The command line, recorded in the manifest.
 
     Returns
     -------
     str
         The markdown metrics table.
+
+    Raises
+    ------
+    ValidationError
+        Naming ``out`` if the folder may not be written.
     """
     scenario = comparison.scenario
     table = metrics_table(comparison.metrics, comparison.paper_values)
-    records = {label: m.to_dict() for label, m in comparison.metrics.items()}
-    with atomic_directory(Path(out)) as work:
+    records = {label: m.report() for label, m in comparison.metrics.items()}
+    with atomic_directory(out, "compare", overwrite=overwrite, arguments=arguments) as work:
         for label, result in comparison.results.items():
             write_run(work, label.lower(), result, comparison.metrics[label])
         (work / "metrics.md").write_text(table + "\n")

@@ -205,15 +205,49 @@ class Metrics:
         """
         return {**asdict(self), "units": UNITS}
 
+    def assumption_warnings(self) -> list[str]:
+        """One line for each of Assumptions 9 and 11 that failed somewhere in the run.
+
+        Theorem 1 guarantees tracking only while both hold; a failed assumption does not stop
+        the run, so callers report these lines (the command line prints them and exits 1
+        with ``--require-assumptions``).
+
+        Returns
+        -------
+        list of str
+            E.g. ``"Assumption 9 (‖F M_r⁻¹ΔM_r F⁻¹‖_F < ε₁) held in 0.0 % of the run,
+            worst margin -7.35"``; empty when both held throughout.
+        """
+        checks = (
+            ("9 (‖F M_r⁻¹ΔM_r F⁻¹‖_F < ε₁)", self.assumption9_fraction, self.min_eps1_margin, ""),
+            ("11 (‖σ_e‖ < ε₂)", self.assumption11_fraction, self.min_eps2_margin, " m/s²"),
+        )
+        return [
+            f"Assumption {name} held in {100 * fraction:.1f} % of the run, "
+            f"worst margin {margin:.3g}{unit}"
+            for name, fraction, margin, unit in checks
+            if fraction < 1.0
+        ]
+
+    def report(self) -> dict[str, Any]:
+        """:meth:`to_dict` with ``assumption_warnings`` (what ``metrics.json`` files hold).
+
+        Returns
+        -------
+        dict
+            The metrics, ``units`` and ``assumption_warnings``.
+        """
+        return {**self.to_dict(), "assumption_warnings": self.assumption_warnings()}
+
     def to_json(self) -> str:
-        """JSON text of :meth:`to_dict`.
+        """JSON text of :meth:`report`.
 
         Returns
         -------
         str
             Indented JSON.
         """
-        return json.dumps(self.to_dict(), indent=2)
+        return json.dumps(self.report(), indent=2)
 
 
 def _max(values: np.ndarray) -> float | None:

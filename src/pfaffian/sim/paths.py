@@ -253,9 +253,13 @@ def output_path_table(
     eta = np.empty((times.size, model.n_eta))
     model.module.output_path_rk4(q0, y_dot, y_dot_mid, h, q, eta)
     if not (np.isfinite(q).all() and np.isfinite(eta).all()):
-        raise ValidationError(
-            "reference", "the decoupling matrix F became singular along the path (Assumption 5)"
-        )
+        where = "became singular along the path"
+        if _singular_everywhere(model, q0):
+            where = (
+                f"is singular everywhere (det F ≡ 0: singular at q_d(0) and at "
+                f"{SINGULARITY_PROBES} random configurations; the output cannot be tracked)"
+            )
+        raise ValidationError("reference", f"the decoupling matrix F {where} (Assumption 5)")
     for j in np.linspace(0, times.size - 1, min(times.size, CONDITION_SAMPLES)).astype(int):
         condition = np.linalg.cond(model.F(q[j]))
         if not condition <= MAX_CONDITION:
@@ -266,6 +270,18 @@ def output_path_table(
                 f"cond F ≤ {MAX_CONDITION:g}",
             )
     return ReferenceTable(h, q, eta, y, y_dot, y_ddot)
+
+
+#: Random configurations (about q_d(0), unit spread) at which a singular F is re-checked.
+SINGULARITY_PROBES = 8
+
+
+def _singular_everywhere(model: NumericModel, q0: np.ndarray) -> bool:
+    """Whether F is numerically singular at q0 and at :data:`SINGULARITY_PROBES` others."""
+    probes = q0 + np.random.default_rng(0).standard_normal((SINGULARITY_PROBES, q0.size))
+    return all(
+        not np.linalg.cond(model.F(q)) <= 1 / np.finfo(float).eps for q in [q0, *probes]
+    )
 
 
 def start_configuration(
