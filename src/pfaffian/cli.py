@@ -20,7 +20,7 @@ import argparse
 import os
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -49,12 +49,21 @@ def _output_folder(args: argparse.Namespace, resume: bool = False) -> Path | Non
     )
 
 
-def _check_assumptions(args: argparse.Namespace, metrics: Any, label: str) -> bool:
-    """Warn (one line each) about failed Assumptions 9/11; whether the run may pass."""
-    failed = metrics.assumption_warnings()
-    for line in failed:
-        _say(f"pfaffian: warning: {label}: {line} (Theorem 1 does not apply)")
+def _check_assumptions(args: argparse.Namespace, metrics: Mapping[str, Any]) -> bool:
+    """Warn (one line each) about failed Assumptions 9/11; whether the command may pass."""
+    failed = False
+    for label, metric in metrics.items():
+        for line in metric.assumption_warnings():
+            _say(f"pfaffian: warning: {label}: {line} (Theorem 1 does not apply)")
+            failed = True
     return not (failed and args.require_assumptions)
+
+
+def _status(passed: bool) -> int:
+    """Exit status after the results are out: 1 if an assumption failed under --require."""
+    if not passed:
+        _say("pfaffian: error: an assumption of Theorem 1 failed (--require-assumptions)")
+    return 0 if passed else 1
 
 
 # --------------------------------------------------------------------------- demo
@@ -147,7 +156,7 @@ def _simulate(args: argparse.Namespace) -> int:
     )
     result, metrics = run_case(case, args.engine, _progress_bar(case.settings.steps, args.engine))
     _say(f"loop {metrics.wall_s:.3f} s, whole command {time.perf_counter() - started:.2f} s")
-    passed = _check_assumptions(args, metrics, args.controller.upper())
+    passed = _check_assumptions(args, {args.controller.upper(): metrics})
     if out is not None:
         from pfaffian.plotting.comparison import write_run
 
@@ -161,7 +170,7 @@ def _simulate(args: argparse.Namespace) -> int:
         from pfaffian.plotting.tables import metrics_table
 
         print(metrics_table({args.controller.upper(): metrics}))
-    return 0 if passed else 1
+    return _status(passed)
 
 
 def _progress_bar(steps: int, engine: str) -> Callable[[int, int], None] | None:
@@ -202,16 +211,14 @@ def _compare(args: argparse.Namespace) -> int:
         progress=lambda _label, steps: _progress_bar(steps, args.engine),
         report=_say,
     )
-    passed = all(
-        [_check_assumptions(args, m, label) for label, m in comparison.metrics.items()]
-    )
+    passed = _check_assumptions(args, comparison.metrics)
     table = write_comparison(comparison, out, args.overwrite, args.arguments)
     _say(f"wrote {out} in {time.perf_counter() - started:.1f} s")
     if args.json:
         print(_json({label: m.report() for label, m in comparison.metrics.items()}))
     else:
         print(table)
-    return 0 if passed else 1
+    return _status(passed)
 
 
 # --------------------------------------------------------------------------- sweeps
@@ -400,7 +407,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return done.code if isinstance(done.code, int) else 0
     args.arguments = arguments
     handler: Command = args.handler
-    return run_command(handler, args)
+    return run_command(handler, args, INTERRUPTED.get(args.command, "interrupted"))
+
+
+#: The line printed after Ctrl-C, per command (default: ``interrupted``).
+INTERRUPTED = {
+    "simulate": "interrupted; no result was written, an earlier one in --out is intact",
+    "compare": "interrupted; no result was written, an earlier one in --out is intact",
+    "sweep": "interrupted; the stored cases are kept, rerun the same command to resume",
+}
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -122,7 +122,7 @@ def console_reporting() -> Iterator[None]:
 def run_command(
     handler: Callable[[argparse.Namespace], int],
     args: argparse.Namespace,
-    interrupted: str = "interrupted; nothing was written, earlier results are intact",
+    interrupted: str = "interrupted",
 ) -> int:
     """Run a command's handler under the failure contract of the module docstring.
 

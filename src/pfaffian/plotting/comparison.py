@@ -129,10 +129,10 @@ def write_comparison(
     ValidationError
         Naming ``out`` if the folder may not be written.
     """
-    scenario = comparison.scenario
-    table = metrics_table(comparison.metrics, comparison.paper_values)
-    records = {label: m.report() for label, m in comparison.metrics.items()}
     with atomic_directory(out, "compare", overwrite=overwrite, arguments=arguments) as work:
+        scenario = comparison.scenario
+        table = metrics_table(comparison.metrics, comparison.paper_values)
+        records = {label: m.report() for label, m in comparison.metrics.items()}
         for label, result in comparison.results.items():
             write_run(work, label.lower(), result, comparison.metrics[label])
         (work / "metrics.md").write_text(table + "\n")

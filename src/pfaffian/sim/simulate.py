@@ -172,6 +172,8 @@ def simulate(
         except ValidationError as error:  # an internal non-finite value, not bad user input
             raise SimulationDivergedError(t, f"controller failed: {error}") from None
         eta_dot = plant.acceleration(t, q, eta, sample.tau)
+        if not np.all(np.isfinite(eta_dot)):
+            raise SimulationDivergedError(t, "non-finite acceleration")
         return np.concatenate([model.N(q) @ eta, eta_dot, sample.e, int_e]), sample
 
     logs = []
