@@ -64,3 +64,14 @@ def user_folder(tmp_path):
         (tmp_path / f"{name}.toml").write_text(f'model = "{name}:vehicle"\n{SHORT_RUN}')
     (tmp_path / "misspelt.toml").write_text(f'model = "faults_glider:vehicl"\n{SHORT_RUN}')
     return tmp_path
+
+
+@pytest.fixture
+def sleigh_scenario(tmp_path):
+    """A 2 s lane change of the shipped Chaplygin sleigh."""
+    path = tmp_path / "sleigh.toml"
+    path.write_text(
+        'model = "chaplygin-sleigh"\n[reference]\nkind = "lane-change"\nspeed_mps = 1.0\n'
+        + SHORT_RUN
+    )
+    return path

@@ -16,7 +16,7 @@ def _rows(report: dict[str, Any]) -> list[tuple[str, str]]:
             "constraints",
             f"{report['holonomic']} holonomic, {report['nonholonomic']} nonholonomic",
         ),
-        ("involutive closure of D = im N̂", f"dimension {report['closure_dimension']}"),
+        ("involutive closure of D", f"dimension {report['closure_dimension']}"),
         (
             "reachability rank (Prop. 1)",
             f"{report['reachability_rank']} of {len(state)}: "
