@@ -5,7 +5,7 @@ For a shortened (10 s) and the full (120 s) paper scenario, the same cases run
 * in a plain loop in this process (the baseline: the workers' own code, no Dask), and
 * through :func:`pfaffian.experiments.sweep.run_sweep` on an embedded local cluster with 1
   and with 2 worker processes, with the sweep's cluster settings
-  (:data:`~pfaffian.experiments.sweep.LOCAL_CLUSTER_CONFIG`) and, for comparison, with
+  (:data:`~pfaffian.experiments.cluster.LOCAL_CLUSTER_CONFIG`) and, for comparison, with
   Dask's defaults.
 
 Reported per configuration: the execution time (first batch submitted to last result) and
@@ -79,7 +79,7 @@ def make_spec(duration_s: float, cases: int):
 
 
 def plain_loop(spec) -> dict:
-    from pfaffian.experiments.sweep import run_in_process
+    from pfaffian.experiments.sweep_runner import run_in_process
 
     start = time.perf_counter()
     rows = run_in_process(spec)
@@ -99,14 +99,14 @@ def dask_defaults():
     Dask's nanny copies its worker environment into this process's (``MALLOC_TRIM_THRESHOLD_``
     among it), from where later clusters would inherit it; the environment is restored.
     """
-    from pfaffian.experiments import sweep
+    from pfaffian.experiments import cluster
 
-    saved_config, saved_environ = sweep.LOCAL_CLUSTER_CONFIG, dict(os.environ)
-    sweep.LOCAL_CLUSTER_CONFIG = {}
+    saved_config, saved_environ = cluster.LOCAL_CLUSTER_CONFIG, dict(os.environ)
+    cluster.LOCAL_CLUSTER_CONFIG = {}
     try:
         yield
     finally:
-        sweep.LOCAL_CLUSTER_CONFIG = saved_config
+        cluster.LOCAL_CLUSTER_CONFIG = saved_config
         for name in set(os.environ) - set(saved_environ):
             del os.environ[name]
         os.environ.update(saved_environ)
@@ -154,7 +154,7 @@ def compare(plain: dict, run: dict, workers: int, cases: int) -> dict:
 
 
 def bench(duration_s: float, cases: int, repeats: int) -> dict:
-    from pfaffian.experiments.sweep import worker_template
+    from pfaffian.experiments.sweep_runner import worker_template
 
     spec = make_spec(duration_s, cases)
     worker_template(spec.base, spec.base_fingerprint)  # warm this process (baseline)

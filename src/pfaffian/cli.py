@@ -213,18 +213,27 @@ def _compare(args: argparse.Namespace) -> int:
 
 # --------------------------------------------------------------------------- sweeps
 def _sweep(args: argparse.Namespace) -> int:
-    from pfaffian.experiments.sweep import run_sweep
+    from pfaffian.experiments.cluster import check_workers
+    from pfaffian.experiments.sweep import SweepInterrupted, run_sweep
+    from pfaffian.experiments.sweep_batches import check_batch_size
     from pfaffian.plotting.sweep import sweep_report
 
+    check_workers(args.workers, local=args.scheduler is None, field="--workers")
+    check_batch_size(args.batch_size, field="--batch-size")
     out = _output_folder(args.out)
-    summary = run_sweep(
-        args.spec,
-        out,
-        scheduler=args.scheduler,
-        workers=args.workers,
-        progress=sys.stderr.isatty(),
-        batch_size=args.batch_size,
-    )
+    try:
+        summary = run_sweep(
+            args.spec,
+            out,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            progress=sys.stderr.isatty(),
+            batch_size=args.batch_size,
+            report=_say,
+        )
+    except SweepInterrupted as interrupted:
+        _say(f"pfaffian: {interrupted}")
+        return 130
     figures = sweep_report(out)
     _say(summary.describe())
     _say(f"wrote {out} ({len(figures)} figure files)")

@@ -16,19 +16,13 @@ import pandas as pd
 import pytest
 
 from pfaffian.errors import ValidationError
+from pfaffian.experiments import cluster as cluster_module
 from pfaffian.experiments import sweep as sweep_module
 from pfaffian.experiments.case import build_case, run_case
-from pfaffian.experiments.sweep import (
-    LOCAL_CLUSTER_CONFIG,
-    SweepError,
-    choose_batch_size,
-    dask_client,
-    derive_case,
-    run_in_process,
-    run_sweep,
-    split_batches,
-    worker_template,
-)
+from pfaffian.experiments.cluster import LOCAL_CLUSTER_CONFIG, SweepError, dask_client
+from pfaffian.experiments.sweep import run_sweep
+from pfaffian.experiments.sweep_batches import choose_batch_size, split_batches
+from pfaffian.experiments.sweep_runner import derive_case, run_in_process, worker_template
 from pfaffian.experiments.sweep_spec import load_sweep_spec, parse_sweep_spec
 from pfaffian.experiments.sweep_store import (
     CASES_FILE,
@@ -281,7 +275,7 @@ def test_invalid_draws_are_recorded(warm):
 
 # --------------------------------------------------------------------------- inputs, files
 def test_bad_arguments(spec, tmp_path, monkeypatch):
-    monkeypatch.setattr(sweep_module, "CONNECT_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(cluster_module, "CONNECT_TIMEOUT_S", 1.0)
     for kwargs, field in (
         ({"workers": 0}, "workers"),
         ({"workers": 1.5}, "workers"),

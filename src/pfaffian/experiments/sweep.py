@@ -1,422 +1,102 @@
-"""Monte-Carlo and parameter sweeps on Dask.
+"""Monte-Carlo and parameter sweeps on Dask: the orchestration.
 
 :func:`run_sweep` expands a :class:`~pfaffian.experiments.sweep_spec.SweepSpec` into cases,
-skips those already stored in the output folder, and runs the rest on ``dask.distributed``:
-an embedded :class:`~distributed.LocalCluster` (worker processes with one thread each) or an
-existing cluster given by its scheduler address. Cases travel in batches (one task runs K
-cases; :func:`split_batches`), so that scheduling costs little against the simulations and
-the workers finish together; in each worker process the compiled model is loaded once
-(:func:`~pfaffian.experiments.case.rover_model` is cached per process and on disk) and the
-reference trajectory, which no sweep axis changes, is computed once per sweep and reused.
+skips those already stored in the output folder, and runs the rest on ``dask.distributed``
+(:mod:`~pfaffian.experiments.cluster`: an embedded local cluster or an existing one). Cases
+are generated and submitted as a stream: cut into batches
+(:mod:`~pfaffian.experiments.sweep_batches`; one task runs one batch with
+:func:`~pfaffian.experiments.sweep_runner.run_batch`), with at most
+:data:`IN_FLIGHT_PER_WORKER` batches per worker submitted and not yet received, so the memory
+of this process does not grow with the number of cases.
+
+No step waits on one particular worker. The workers are prepared (model loaded, reference
+computed) by one task per worker that may run on any worker; when a worker is lost, at any
+moment, the scheduler runs its batches again on the others (Dask's own rescheduling; a batch
+whose workers died more than ``distributed.scheduler.allowed-failures`` times is reported as
+not run and runs again on the next call). Waits poll the cluster: without a connected worker
+for :data:`~pfaffian.experiments.cluster.WORKER_WAIT_S` the call gives up the rest (reported,
+stored cases kept).
 
 Finished batches are stored as they arrive, as Parquet part files
 (:mod:`~pfaffian.experiments.sweep_store`; at most every :data:`FLUSH_INTERVAL_S`, and at
 once when the run ends or is interrupted), so an interrupted sweep resumes where it stopped;
-a case that diverges or raises is recorded with its status and error and does not stop the
-others. At the end the parts are consolidated into ``cases.parquet`` (one row per case,
-sorted by case index) and the summary is written
+Ctrl-C raises :class:`SweepInterrupted` (a ``KeyboardInterrupt`` that says how many cases
+are stored) after the cluster is shut down without Dask's noise. At the end the parts are
+consolidated into ``cases.parquet`` (one row per case, sorted by case index; its columns are
+listed in :mod:`~pfaffian.experiments.sweep_runner`) and the summary is written
 (:mod:`~pfaffian.experiments.sweep_report`). The table does not depend on the number of
-workers or the order in which batches finish (only the wall-time columns do).
-
-Columns of the table: ``case``, ``point``, ``sample``, ``controller``, ``key``; the settings
-``kappa``, ``eps1``, ``eps2``, ``beta0``, ``tf_s``, ``Kv_1``, ``Kv_2``, ``Ke_1``, ``Ke_2``,
-``uncertainty_scale`` (κ and β₀ are NaN for OPID); every uncertainty parameter (``m_l``,
-``friction``, …); ``status`` (:data:`STATUSES`), ``error``, ``warning``; the metrics of
-:class:`~pfaffian.sim.metrics.Metrics` flattened (``max_angle_error_rad_theta``,
-``peak_torque_Nm_front``, …; NaN where undefined or the case failed); ``wall_s`` (the
-integration loop) and ``case_wall_s`` (the whole case), wall times, s; ``case_cpu_s``, the
-CPU time of the whole case, s (below ``case_wall_s`` when the case waited for a core).
+workers, on lost workers or on the order in which batches finish (only the wall-time
+columns do).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
-import logging
-import math
 import os
-import sys
 import time
 import uuid
-import warnings
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from pfaffian.control import OptimalSlidingManifold
-from pfaffian.errors import PfaffianError, SingularityError, ValidationError
-from pfaffian.experiments.case import (
-    Case,
-    build_case,
-    controlled_parts,
-    run_case,
+from pfaffian.errors import ValidationError
+from pfaffian.experiments.cluster import (
+    WORKER_WAIT_S,
+    SweepError,
+    check_workers,
+    connected_workers,
+    dask_client,
 )
-from pfaffian.experiments.scenario import Scenario
+from pfaffian.experiments.sweep_batches import (
+    Batch,
+    batch_sizes,
+    check_batch_size,
+    choose_batch_size,
+    stream_batches,
+)
+from pfaffian.experiments.sweep_progress import Progress, Report
 from pfaffian.experiments.sweep_report import write_summary
-from pfaffian.experiments.sweep_spec import (
-    CONTROLLER_AXES,
-    CaseSpec,
-    SweepSpec,
-    load_sweep_spec,
-    physical_check,
-)
+from pfaffian.experiments.sweep_runner import STATUSES, run_batch, warm_worker
+from pfaffian.experiments.sweep_spec import SweepSpec, load_sweep_spec
 from pfaffian.experiments.sweep_store import (
     consolidate,
     prepare_folder,
     read_sweep_file,
-    stored_rows,
+    stored_cases,
     write_part,
     write_sweep_file,
 )
-from pfaffian.sim.metrics import Metrics
-from pfaffian.sim.simulate import SimulationDivergedError
 
-#: Case outcomes: ``ok``; ``diverged`` (non-finite state); ``singular`` (F or the mass
-#: matrix); ``invalid`` (the case's values are out of range, e.g. a drawn negative mass);
-#: ``error`` (any other exception, recorded with its type).
-STATUSES = ("ok", "diverged", "singular", "invalid", "error")
-#: Rough cost of one integration step and of one case's setup on this kind of machine, s
-#: (only used to choose the batch size).
-STEP_COST_S = 1.3e-6
-CASE_COST_S = 2e-3
-#: Target duration of one task, s, and the least number of tasks per worker.
-TASK_TARGET_S = 1.0
-TASKS_PER_WORKER = 8
+__all__ = ["SweepError", "SweepInterrupted", "SweepSummary", "run_sweep"]
+
 #: Finished batches are stored at most this often (one part file per flush), s.
 FLUSH_INTERVAL_S = 2.0
-#: How long to wait for the scheduler, and for the workers of an existing cluster, s.
-CONNECT_TIMEOUT_S = 10.0
-WORKER_WAIT_S = 60.0
-#: Dask settings in force while :func:`dask_client` starts a local cluster. Its worker
-#: processes start without Dask's default ``MALLOC_TRIM_THRESHOLD_`` (any explicit value
-#: turns off glibc's adaptive mmap threshold, so every array above 128 KiB, e.g. each logged
-#: series of a full-length case, is a fresh mmap: about 1600 page faults and 1 % more CPU per
-#: case) and with single-threaded numeric libraries (one thread per worker, one worker per
-#: core). Dask's periodic bookkeeping runs less often: the task profiler (it cannot see into
-#: the compiled loop, which holds the GIL), the event-loop tick, the memory and system
-#: monitors. By default they take about 4 % of a core while the cases run (scheduler, nanny
-#: and client, and the worker's own threads), which the cases lose when the machine has no
-#: idle core; with these settings, under 1 %.
-LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
-    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
-    "distributed.nanny.pre-spawn-environ.OMP_NUM_THREADS": 1,
-    "distributed.nanny.pre-spawn-environ.MKL_NUM_THREADS": 1,
-    "distributed.nanny.pre-spawn-environ.OPENBLAS_NUM_THREADS": 1,
-    "distributed.worker.profile.enabled": False,
-    "distributed.admin.tick.interval": "1s",
-    "distributed.worker.memory.monitor-interval": "1s",
-    "distributed.admin.system-monitor.interval": "5s",
-}
-_TEXT_LIMIT = 1000
+#: Batches submitted and not yet received, per worker (at least 4 in all).
+IN_FLIGHT_PER_WORKER = 3
+#: How often a wait looks for finished tasks, and how often it checks the workers, s.
+POLL_S = 0.05
+WATCH_S = 1.0
+#: How long to wait for a finished batch's rows to arrive before waiting for it again, s.
+GATHER_TIMEOUT_S = 30.0
 
 
-class SweepError(PfaffianError):
-    """A sweep could not run: no workers, or the workers cannot prepare the model.
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep, after its received rows were stored.
 
     Parameters
     ----------
-    message : str
-        What happened.
+    stored : int
+        Cases of the sweep stored in its folder (a rerun resumes after them).
     """
 
-    def __init__(self, message: str) -> None:
-        super().__init__(message)
+    def __init__(self, stored: int) -> None:
+        self.stored = stored
+        super().__init__(f"interrupted; {stored} cases stored; rerun to resume")
 
 
-# --------------------------------------------------------------------------- one case
-def flatten_metrics(metrics: Metrics) -> dict[str, Any]:
-    """The metrics as flat columns (``max_angle_error_rad_theta``, ``peak_torque_Nm_front``).
-
-    Parameters
-    ----------
-    metrics : Metrics
-        A run's metrics.
-
-    Returns
-    -------
-    dict
-        Column → value (``None`` where undefined).
-    """
-    record = metrics.to_dict()
-    record.pop("units", None)
-    flat: dict[str, Any] = {}
-    for name, value in record.items():
-        if isinstance(value, dict):
-            for part, item in value.items():
-                flat[f"{name}_{part}"] = item
-        else:
-            flat[name] = value
-    return flat
-
-
-def case_identity(case: CaseSpec) -> dict[str, Any]:
-    """The identifying and input columns of a case's row.
-
-    Parameters
-    ----------
-    case : CaseSpec
-        The case.
-
-    Returns
-    -------
-    dict
-        ``case``, ``point``, ``sample``, ``controller``, ``key``, the settings (pairs split
-        into ``_1``/``_2``), ``uncertainty_scale`` and every uncertainty parameter.
-    """
-    row: dict[str, Any] = {
-        "case": case.index,
-        "point": case.point,
-        "sample": case.sample,
-        "controller": case.controller,
-        "key": case.key,
-    }
-    for axis in CONTROLLER_AXES:
-        value = case.settings[axis]
-        if axis in ("Kv", "Ke"):
-            row[f"{axis}_1"], row[f"{axis}_2"] = (float(v) for v in value)
-        else:
-            row[axis] = math.nan if value is None else float(value)
-    row["uncertainty_scale"] = float(case.settings["uncertainty_scale"])
-    row.update({name: float(value) for name, value in case.uncertainty.items()})
-    return row
-
-
-@lru_cache(maxsize=64)
-def _manifold(Kv: tuple[float, ...], Ke: tuple[float, ...], tf_s: float) -> tuple[Any, tuple]:
-    """The sliding manifold of some weights, and the warnings its design raised."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        manifold = OptimalSlidingManifold(np.diag(Kv), np.diag(Ke), tf_s)
-        _ = manifold.K_I, manifold.K_p, manifold.K_d
-    return manifold, tuple(str(w.message) for w in caught)
-
-
-def _template_key(scenario: Scenario) -> str:
-    values = {k: v for k, v in scenario.values.items() if k not in ("uncertainty", "controller")}
-    values["variant"] = scenario.values["uncertainty"]["variant"]
-    return hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()
-
-
-def derive_case(template: Case, scenario: Scenario, controller: str) -> tuple[Case, tuple]:
-    """A case from a template that shares its model, reference, initial state and settings.
-
-    Equal to :func:`~pfaffian.experiments.case.build_case` ``(scenario, controller)`` when the
-    scenario differs from the template's only in ``[uncertainty]`` parameters and
-    ``[controller]`` settings (what a sweep varies), without recomputing the reference
-    trajectory (as costly as the run itself for the paper's scenario). Otherwise it falls
-    back to :func:`~pfaffian.experiments.case.build_case`.
-
-    Parameters
-    ----------
-    template : Case
-        A case of the same rover, variant, reference, simulation and metric settings.
-    scenario : Scenario
-        The case's scenario.
-    controller : str
-        ``"opid"`` or ``"ors"``.
-
-    Returns
-    -------
-    case : Case
-        The case.
-    warnings : tuple of str
-        Warnings of the manifold design (cached designs replay them, so every case reports
-        its own).
-
-    Raises
-    ------
-    ValidationError
-        For an unknown controller.
-    """
-    if _template_key(scenario) != _template_key(template.scenario):
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            case = build_case(scenario, controller)
-        return case, tuple(str(w.message) for w in caught)
-    ctl = scenario.section("controller")
-    manifold, notes = _manifold(tuple(ctl["Kv"]), tuple(ctl["Ke"]), float(ctl["tf_s"]))
-    plant, tracker, spec = controlled_parts(
-        scenario, controller, template.model, manifold, template.spec
-    )
-    case = dataclasses.replace(
-        template,
-        scenario=scenario,
-        controller=controller,
-        plant=plant,
-        tracker=tracker,
-        spec=spec,
-    )
-    return case, notes
-
-
-_TEMPLATES: dict[str, tuple[Case, tuple[str, ...]]] = {}
-
-
-def worker_template(base: Scenario, fingerprint: str) -> tuple[Case, tuple[str, ...]]:
-    """The template case of a sweep in this process, and the metric columns (cached).
-
-    The first call loads (or compiles) the model, computes the reference trajectory, and runs
-    a two-step case so that the compiled loop is loaded before the first timed case.
-
-    Parameters
-    ----------
-    base : Scenario
-        The sweep's base scenario.
-    fingerprint : str
-        Its fingerprint (the cache key).
-
-    Returns
-    -------
-    template : Case
-        OPID case of the base scenario.
-    columns : tuple of str
-        The flattened metric columns.
-    """
-    entry = _TEMPLATES.get(fingerprint)
-    if entry is None:
-        template = build_case(base, "opid")
-        dt = base.values["simulation"]["dt_s"]
-        tiny = base.with_changes(
-            {
-                "simulation": {"duration_s": 2 * dt, "log_every": 1},
-                "metrics": {"steady_state_start_s": 0.0},
-            }
-        )
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            _, metrics = run_case(build_case(tiny, "ors"))
-        entry = (template, tuple(flatten_metrics(metrics)))
-        if len(_TEMPLATES) >= 2:
-            _TEMPLATES.clear()
-        _TEMPLATES[fingerprint] = entry
-    return entry
-
-
-def _status(error: Exception) -> str:
-    if isinstance(error, SimulationDivergedError):
-        return "diverged"
-    if isinstance(error, SingularityError):
-        return "singular"
-    if isinstance(error, ValidationError):
-        return "invalid"
-    return "error"
-
-
-def run_one(
-    template: Case, columns: Sequence[str], base: Scenario, case: CaseSpec
-) -> dict[str, Any]:
-    """Run one case and return its row; failures are recorded, never raised.
-
-    Parameters
-    ----------
-    template : Case
-        The sweep's template case (:func:`worker_template`).
-    columns : sequence of str
-        The metric columns (NaN when the case fails).
-    base : Scenario
-        The sweep's base scenario.
-    case : CaseSpec
-        The case.
-
-    Returns
-    -------
-    dict
-        The row (see the module docstring).
-    """
-    row = case_identity(case)
-    row.update(status="ok", error=None, warning=None)
-    row.update(dict.fromkeys(columns))
-    start, cpu_start = time.perf_counter(), time.thread_time()
-    notes: tuple[str, ...] = ()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
-            ranges = base.vehicle.uncertainty_ranges
-            for name in case.drawn:
-                physical_check(name, case.uncertainty[name], ranges)
-            scenario = base.with_changes(case.changes)
-            built, notes = derive_case(template, scenario, case.controller)
-            _, metrics = run_case(built)
-            row.update(flatten_metrics(metrics))
-        except Exception as error:  # a failing case must not stop the sweep
-            row["status"] = _status(error)
-            text = str(error) if row["status"] != "error" else f"{type(error).__name__}: {error}"
-            row["error"] = text[:_TEXT_LIMIT]
-    row["case_wall_s"] = time.perf_counter() - start
-    row["case_cpu_s"] = time.thread_time() - cpu_start
-    messages = list(dict.fromkeys([*notes, *(str(w.message) for w in caught)]))
-    row["warning"] = "; ".join(messages)[:_TEXT_LIMIT] if messages else None
-    return row
-
-
-def run_batch(base: Scenario, fingerprint: str, cases: Sequence[CaseSpec]) -> list[dict[str, Any]]:
-    """Run a batch of cases (the body of one Dask task).
-
-    Parameters
-    ----------
-    base : Scenario
-        The sweep's base scenario.
-    fingerprint : str
-        Its fingerprint.
-    cases : sequence of CaseSpec
-        The cases.
-
-    Returns
-    -------
-    list of dict
-        One row per case, in the given order.
-    """
-    template, columns = worker_template(base, fingerprint)
-    return [run_one(template, columns, base, case) for case in cases]
-
-
-def warm_worker(base: Scenario, fingerprint: str) -> dict[str, Any]:
-    """Prepare a worker process (model, reference, compiled loop) and report on it.
-
-    Parameters
-    ----------
-    base : Scenario
-        The sweep's base scenario.
-    fingerprint : str
-        Its fingerprint.
-
-    Returns
-    -------
-    dict
-        ``pid`` and ``seconds`` spent.
-    """
-    start = time.perf_counter()
-    worker_template(base, fingerprint)
-    return {"pid": os.getpid(), "seconds": time.perf_counter() - start}
-
-
-def run_in_process(spec: SweepSpec, cases: Sequence[CaseSpec] | None = None) -> list[dict]:
-    """Run cases in this process with the same code as the workers (no Dask).
-
-    The baseline of the benchmarks, and a way to debug one case.
-
-    Parameters
-    ----------
-    spec : SweepSpec
-        The sweep.
-    cases : sequence of CaseSpec, optional
-        The cases (default: all of them).
-
-    Returns
-    -------
-    list of dict
-        The rows.
-    """
-    return run_batch(spec.base, spec.base_fingerprint, spec.cases if cases is None else cases)
-
-
-# --------------------------------------------------------------------------- the sweep
 @dataclass
 class SweepSummary:
     """What a call of :func:`run_sweep` did.
@@ -533,140 +213,117 @@ class SweepSummary:
         return "\n".join(lines)
 
 
-def choose_batch_size(pending: int, workers: int, steps: int) -> int:
-    """Cases per task: about :data:`TASK_TARGET_S` of work, at least 8 tasks per worker.
+@dataclass
+class Execution:
+    """What the batches of one call did.
 
     Parameters
     ----------
-    pending : int
-        Cases to run.
-    workers : int
-        Workers available.
-    steps : int
-        Integration steps per case.
+    run : int
+        Cases whose rows were received.
+    failed : int
+        Of those, cases that did not succeed.
+    batches : int
+        Batches received or given up.
+    simulation_s, simulation_cpu_s : float
+        Sums of the cases' ``case_wall_s`` and ``case_cpu_s``, s.
+    execution_s : float
+        From the first submitted batch to the last result, s.
+    errors : list of str
+        Batch-level failures (batches given up; a rerun runs them).
+    """
+
+    run: int = 0
+    failed: int = 0
+    batches: int = 0
+    simulation_s: float = 0.0
+    simulation_cpu_s: float = 0.0
+    execution_s: float = 0.0
+    errors: list[str] = field(default_factory=list)
+
+    def add(self, rows: list[dict[str, Any]]) -> None:
+        """Count the rows of one received batch.
+
+        Parameters
+        ----------
+        rows : list of dict
+            The rows.
+        """
+        self.batches += 1
+        self.run += len(rows)
+        self.failed += sum(row["status"] != "ok" for row in rows)
+        self.simulation_s += sum(row["case_wall_s"] for row in rows)
+        self.simulation_cpu_s += sum(row["case_cpu_s"] for row in rows)
+
+
+class _PartWriter:
+    """Received rows, stored as one part file per flush (:data:`FLUSH_INTERVAL_S`)."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        self.rows: list[dict[str, Any]] = []
+        self.stored = 0
+        self._flushed = time.perf_counter()
+
+    def add(self, rows: list[dict[str, Any]]) -> None:
+        self.rows.extend(rows)
+        self.flush_if_due()
+
+    def flush_if_due(self) -> None:
+        if time.perf_counter() - self._flushed >= FLUSH_INTERVAL_S:
+            self.flush()
+
+    def flush(self) -> None:
+        if self.rows:
+            name = f"part-{self.rows[0]['case']:07d}-{uuid.uuid4().hex[:12]}"
+            write_part(self.folder, self.rows, name)
+            self.stored += len(self.rows)
+            self.rows = []
+        self._flushed = time.perf_counter()
+
+
+class _Watch:
+    """Bounds every wait on the cluster: gives up without a worker for ``WORKER_WAIT_S``."""
+
+    def __init__(self, client: Any, idle: Callable[[], None] = lambda: None) -> None:
+        self.client, self.idle = client, idle
+        self._checked = self._seen = time.perf_counter()
+
+    def finished(self, pending: Any) -> list[Any]:
+        """The futures of an ``as_completed`` that are done, waiting until there is one."""
+        while True:
+            ready = pending.next_batch(block=False)
+            if ready:
+                return ready
+            self.idle()
+            now = time.perf_counter()
+            if now - self._checked >= WATCH_S:
+                self._checked = now
+                if connected_workers(self.client):
+                    self._seen = now
+                elif now - self._seen > WORKER_WAIT_S:
+                    raise SweepError(f"no worker connected for {WORKER_WAIT_S:.0f} s")
+            time.sleep(POLL_S)
+
+
+def _prepare(client: Any, spec: SweepSpec) -> int:
+    """Prepare the connected workers (one task each, which any worker may run).
 
     Returns
     -------
     int
-        The batch size (≥ 1).
-    """
-    estimate = steps * STEP_COST_S + CASE_COST_S
-    by_time = math.ceil(TASK_TARGET_S / estimate)
-    by_balance = math.ceil(pending / (TASKS_PER_WORKER * max(workers, 1)))
-    return max(1, min(by_time, by_balance))
-
-
-def split_batches(cases: Sequence[CaseSpec], size: int, workers: int) -> list[list[CaseSpec]]:
-    """Cut the cases into batches of ``size``, smaller towards the end (guided scheduling).
-
-    A batch holds ``min(size, ⌈remaining / (2·workers)⌉)`` cases, so the last tasks are
-    single cases and the workers finish together; Dask runs tasks roughly in submission
-    order.
-
-    Parameters
-    ----------
-    cases : sequence of CaseSpec
-        The cases, in order.
-    size : int
-        Largest batch.
-    workers : int
-        Workers that share them.
-
-    Returns
-    -------
-    list of list of CaseSpec
-        The batches, in order.
-    """
-    batches: list[list[CaseSpec]] = []
-    start = 0
-    while start < len(cases):
-        remaining = len(cases) - start
-        count = max(1, min(size, math.ceil(remaining / (2 * max(workers, 1)))))
-        batches.append(list(cases[start : start + count]))
-        start += count
-    return batches
-
-
-def _default_workers() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        return os.cpu_count() or 1
-
-
-@contextmanager
-def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
-    """A ``distributed.Client``: of an existing cluster, or of an embedded local cluster.
-
-    Parameters
-    ----------
-    scheduler : str or None
-        Scheduler address (``tcp://host:8786``); ``None`` starts a
-        :class:`~distributed.LocalCluster` of ``workers`` processes with one thread each
-        (dashboard on a free port), configured with :data:`LOCAL_CLUSTER_CONFIG`. Variables
-        already in this process's environment take precedence over the workers' environment
-        there (Dask's rule).
-    workers : int or None
-        Local workers (default: the usable cores); with a scheduler, wait until this many
-        workers are connected (default: one).
-
-    Yields
-    ------
-    distributed.Client
-        The client (closed, and the local cluster shut down, on exit).
+        The number of workers connected when the preparation started.
 
     Raises
     ------
     ValidationError
-        Naming ``scheduler`` if it cannot be reached.
+        If the model cannot be built from the user's input.
     SweepError
-        If no worker connects in :data:`WORKER_WAIT_S`.
+        If a worker fails to prepare it, or no worker is left.
     """
-    import dask
-    from distributed import Client, LocalCluster
+    from distributed import as_completed
 
-    if scheduler:
-        try:
-            client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
-        except (OSError, TimeoutError, ValueError) as error:
-            raise ValidationError(
-                "scheduler",
-                f"cannot connect to {scheduler} ({error})",
-                "the address of a running `dask scheduler`, e.g. tcp://host:8786",
-            ) from None
-        try:
-            try:
-                client.wait_for_workers(workers or 1, timeout=WORKER_WAIT_S)
-            except TimeoutError:
-                raise SweepError(
-                    f"fewer than {workers or 1} workers connected to {scheduler} in "
-                    f"{WORKER_WAIT_S:.0f} s (start them with `dask worker {scheduler}`)"
-                ) from None
-            yield client
-        finally:
-            client.close()
-        return
-    with dask.config.set(LOCAL_CLUSTER_CONFIG):  # read by the servers as they start
-        cluster = LocalCluster(
-            n_workers=workers or _default_workers(),
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            silence_logs=logging.ERROR,
-        )
-    try:
-        client = Client(cluster)
-        try:
-            yield client
-        finally:
-            client.close()
-    finally:
-        cluster.close()
-
-
-def _warm(client: Any, spec: SweepSpec) -> int:
-    """Prepare every connected worker; return their number."""
-    addresses = list(client.scheduler_info(n_workers=-1)["workers"])
+    addresses = connected_workers(client)
     tag = uuid.uuid4().hex[:8]
     futures = [
         client.submit(
@@ -674,44 +331,94 @@ def _warm(client: Any, spec: SweepSpec) -> int:
             spec.base,
             spec.base_fingerprint,
             workers=[address],
-            allow_other_workers=False,
+            allow_other_workers=True,  # a lost worker's preparation runs elsewhere (cached)
             pure=False,
             key=f"pfaffian-warm-{tag}-{i}",
         )
         for i, address in enumerate(addresses)
     ]
-    for address, future in zip(addresses, futures, strict=True):
-        try:
-            future.result()
-        except ValidationError:
-            raise
-        except Exception as error:
-            raise SweepError(
-                f"worker {address} cannot prepare the model: {type(error).__name__}: {error}"
-            ) from None
+    pending, watch = as_completed(futures), _Watch(client)
+    while not pending.is_empty():
+        for future in watch.finished(pending):
+            try:
+                future.result()
+            except ValidationError:
+                raise
+            except Exception as error:
+                raise SweepError(
+                    f"a worker cannot prepare the model: {type(error).__name__}: {error}"
+                ) from None
+            finally:
+                future.release()
     return len(addresses)
 
 
-def _progress(progress: bool | Callable[[int, int], None], total: int, done: int, name: str):
-    if callable(progress):
-        progress(done, total)
-        return lambda n, failed: progress(n, total)
-    if not progress:
-        return lambda n, failed: None
-    from tqdm import tqdm
+def _execute(
+    client: Any,
+    spec: SweepSpec,
+    batches: Iterator[Batch],
+    limit: int,
+    writer: _PartWriter,
+    update: Callable[[Execution], None],
+) -> Execution:
+    """Submit the batches as a stream (at most ``limit`` in flight) and store their rows."""
+    from distributed import as_completed
 
-    bar = tqdm(
-        total=total, initial=done, unit="case", desc=name, file=sys.stderr, dynamic_ncols=True
-    )
+    tag = uuid.uuid4().hex[:8]
+    done = Execution()
+    in_flight: dict[Any, Batch] = {}
+    pending = as_completed()
+    watch = _Watch(client, idle=writer.flush_if_due)
+    start = time.perf_counter()
 
-    def update(n: int, failed: int) -> None:
-        bar.update(n - bar.n)
-        bar.set_postfix(failed=failed, refresh=False)
-        if n >= total:
-            bar.close()
+    def submit() -> None:
+        while len(in_flight) < limit and (batch := next(batches, None)) is not None:
+            future = client.submit(
+                run_batch,
+                spec.base,
+                spec.base_fingerprint,
+                batch.cases,
+                pure=False,
+                key=f"pfaffian-sweep-{tag}-{batch.name}",
+            )
+            in_flight[future] = batch
+            pending.add(future)
 
-    update.close = bar.close  # type: ignore[attr-defined]
-    return update
+    try:
+        submit()
+        while in_flight:
+            try:
+                finished = watch.finished(pending)
+            except SweepError as error:  # no worker left: the rest runs on the next call
+                done.errors.append(f"{error}; the remaining cases were not run")
+                break
+            for future in finished:
+                try:
+                    rows = future.result(timeout=GATHER_TIMEOUT_S)
+                except TimeoutError:  # its data was lost with a worker and is recomputed
+                    pending.add(future)
+                    continue
+                except Exception as error:  # given up: reported, run again on the next call
+                    batch = in_flight.pop(future)
+                    future.release()
+                    done.batches += 1
+                    done.errors.append(
+                        f"cases {batch.cases[0].index}…{batch.cases[-1].index}: "
+                        f"{type(error).__name__}: {error}"
+                    )
+                    continue
+                in_flight.pop(future)
+                future.release()
+                writer.add(rows)
+                done.add(rows)
+                update(done)
+            submit()
+    finally:
+        for future in in_flight:
+            future.release()
+        writer.flush()  # also on Ctrl-C: every received row is kept
+        done.execution_s = time.perf_counter() - start
+    return done
 
 
 def run_sweep(
@@ -721,6 +428,7 @@ def run_sweep(
     workers: int | None = None,
     progress: bool | Callable[[int, int], None] = True,
     batch_size: int | None = None,
+    report: Report | None = None,
 ) -> SweepSummary:
     """Run a sweep (or resume it) and write its table and summary.
 
@@ -735,14 +443,17 @@ def run_sweep(
         Address of a running Dask scheduler (``tcp://host:8786``); default: an embedded
         local cluster.
     workers : int, optional
-        Local worker processes (default: the usable cores); with ``scheduler``, the workers
-        to wait for (default: one).
+        Local worker processes (default: the usable cores; at most 4 per core); with
+        ``scheduler``, the workers to wait for (default: one).
     progress : bool or callable, optional
         ``True``: a progress bar on stderr; a callable: ``progress(done, total)`` after each
         batch; ``False``: silent.
     batch_size : int, optional
         Cases per task (default: the specification's ``batch_size``, else
-        :func:`choose_batch_size`).
+        :func:`~pfaffian.experiments.sweep_batches.choose_batch_size`).
+    report : callable, optional
+        Receives a few lines for a person: a large sweep's size and ETA
+        (:mod:`~pfaffian.experiments.sweep_progress`).
 
     Returns
     -------
@@ -755,49 +466,55 @@ def run_sweep(
         For a bad specification, folder, scheduler address, worker count or batch size.
     SweepError
         If the cluster has no workers or they cannot prepare the model.
+    SweepInterrupted
+        On Ctrl-C, after the received rows are stored and the cluster is shut down.
     """
     started = time.perf_counter()
     if not isinstance(spec, SweepSpec):
         spec = load_sweep_spec(spec)
-    for name, value in (("workers", workers), ("batch_size", batch_size)):
-        if value is not None and (
-            isinstance(value, bool) or not isinstance(value, int) or value < 1
-        ):
-            raise ValidationError(name, f"is {value!r}", "an integer ≥ 1")
+    check_workers(workers, local=scheduler is None)
+    check_batch_size(batch_size)
     folder = prepare_folder(out_dir, spec.fingerprint)
     meta = spec.to_dict()
     previous = read_sweep_file(folder).get("last_run") if (folder / "sweep.json").exists() else None
     write_sweep_file(folder, {**meta, "last_run": previous})
-    cases = spec.cases
-    stored = stored_rows(folder)
-    done = set(stored["key"]) if not stored.empty else set()
-    pending = [case for case in cases if case.key not in done]
-    skipped = len(cases) - len(pending)
-    run = not_run = n_workers = 0
+    total = spec.case_count
+    done = np.zeros(total, dtype=bool)
+    indices = stored_cases(folder)
+    done[indices[indices < total]] = True
+    skipped = int(done.sum())
+    pending = total - skipped
+    n_workers = 0
     size: int | None = None
-    startup = execution = simulation = simulation_cpu = 0.0
-    errors: list[str] = []
+    startup = 0.0
+    execution = Execution()
     if pending:
         t0 = time.perf_counter()
-        update: Callable[[int, int], None] | None = None
+        writer = _PartWriter(folder)
+        shown = Progress(progress, report, total, skipped, spec.name)
         try:
             with dask_client(scheduler, workers) as client:
-                n_workers = _warm(client, spec)
+                n_workers = _prepare(client, spec)
                 startup = time.perf_counter() - t0
                 simulation_settings = spec.base.values["simulation"]
                 steps = round(simulation_settings["duration_s"] / simulation_settings["dt_s"])
-                size = (
-                    batch_size
-                    or spec.batch_size
-                    or choose_batch_size(len(pending), n_workers, steps)
+                size = batch_size or spec.batch_size or choose_batch_size(pending, n_workers, steps)
+                shown.start(sum(1 for _ in batch_sizes(pending, size, n_workers)), size, n_workers)
+                cases = (case for case in spec.iter_cases() if not done[case.index])
+                execution = _execute(
+                    client,
+                    spec,
+                    stream_batches(cases, pending, size, n_workers),
+                    max(4, IN_FLIGHT_PER_WORKER * n_workers),
+                    writer,
+                    lambda e: shown.update(skipped + e.run, e.failed, e.batches),
                 )
-                update = _progress(progress, len(cases), skipped, spec.name)
-                run, not_run, simulation, simulation_cpu, errors, execution = _execute(
-                    client, spec, folder, pending, size, skipped, update
-                )
+        except KeyboardInterrupt:
+            raise SweepInterrupted(skipped + writer.stored) from None
         finally:
-            getattr(update, "close", lambda: None)()
-    table = consolidate(folder, [case.key for case in cases])
+            shown.close()
+    not_run = pending - execution.run
+    table = consolidate(folder, (case.key for case in spec.iter_cases()))
     counts = {s: int(n) for s, n in table["status"].value_counts().items()} if len(table) else {}
     counts = {s: counts[s] for s in STATUSES if s in counts}
     wall = time.perf_counter() - started
@@ -806,15 +523,15 @@ def run_sweep(
             "workers": n_workers,
             "scheduler": scheduler,
             "batch_size": size,
-            "run": run,
+            "run": execution.run,
             "skipped": skipped,
             "wall_s": wall,
             "startup_s": startup,
-            "execution_s": execution,
-            "simulation_s": simulation,
-            "simulation_cpu_s": simulation_cpu,
+            "execution_s": execution.execution_s,
+            "simulation_s": execution.simulation_s,
+            "simulation_cpu_s": execution.simulation_cpu_s,
         }
-        if run
+        if execution.run
         else previous
     )
     meta["last_run"] = last_run
@@ -823,84 +540,18 @@ def run_sweep(
     return SweepSummary(
         out_dir=folder,
         name=spec.name,
-        cases=len(cases),
+        cases=total,
         skipped=skipped,
-        run=run,
+        run=execution.run,
         not_run=not_run,
         status_counts=counts,
         workers=n_workers,
         batch_size=size,
         wall_s=time.perf_counter() - started,
         startup_s=startup,
-        execution_s=execution,
-        simulation_s=simulation,
-        simulation_cpu_s=simulation_cpu,
+        execution_s=execution.execution_s,
+        simulation_s=execution.simulation_s,
+        simulation_cpu_s=execution.simulation_cpu_s,
         files=files,
-        errors=errors,
+        errors=execution.errors,
     )
-
-
-def _execute(
-    client: Any,
-    spec: SweepSpec,
-    folder: Path,
-    pending: list[CaseSpec],
-    size: int,
-    skipped: int,
-    update: Callable[[int, int], None],
-) -> tuple[int, int, float, float, list[str], float]:
-    from distributed import as_completed
-
-    batches = split_batches(pending, size, len(client.scheduler_info(n_workers=-1)["workers"]))
-    tag = uuid.uuid4().hex[:8]
-    start = time.perf_counter()
-    futures = {}
-    for batch in batches:
-        digest = hashlib.sha256("".join(c.key for c in batch).encode()).hexdigest()[:12]
-        name = f"part-{batch[0].index:07d}-{digest}"
-        future = client.submit(
-            run_batch,
-            spec.base,
-            spec.base_fingerprint,
-            batch,
-            pure=False,
-            key=f"pfaffian-sweep-{tag}-{name}",
-        )
-        futures[future] = (name, batch)
-    run = not_run = failed = 0
-    simulation = simulation_cpu = 0.0
-    errors: list[str] = []
-    buffer: list[dict[str, Any]] = []
-    flushed = time.perf_counter()
-
-    def flush() -> None:
-        nonlocal flushed
-        if buffer:
-            write_part(folder, buffer, f"part-{buffer[0]['case']:07d}-{uuid.uuid4().hex[:12]}")
-            buffer.clear()
-        flushed = time.perf_counter()
-
-    try:
-        for future in as_completed(futures):
-            _, batch = futures.pop(future)
-            try:
-                rows = future.result()
-            except Exception as error:  # a lost batch is reported and retried later
-                not_run += len(batch)
-                errors.append(
-                    f"cases {batch[0].index}…{batch[-1].index}: {type(error).__name__}: {error}"
-                )
-                continue
-            finally:
-                future.release()
-            buffer.extend(rows)
-            if time.perf_counter() - flushed >= FLUSH_INTERVAL_S:
-                flush()
-            run += len(rows)
-            failed += sum(row["status"] != "ok" for row in rows)
-            simulation += sum(row["case_wall_s"] for row in rows)
-            simulation_cpu += sum(row["case_cpu_s"] for row in rows)
-            update(skipped + run + not_run, failed)
-    finally:
-        flush()  # also on Ctrl-C: every received row is kept
-    return run, not_run, simulation, simulation_cpu, errors, time.perf_counter() - start

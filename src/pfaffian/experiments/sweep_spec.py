@@ -54,7 +54,7 @@ import itertools
 import json
 import math
 import zlib
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -215,17 +215,37 @@ class Distribution:
         float
             The value.
         """
+        return float(self.sample_each([rng])[0])
+
+    def sample_each(self, rngs: Sequence[np.random.Generator]) -> np.ndarray:
+        """One draw from each generator (vectorised; equal to :meth:`sample` for each).
+
+        The truncated normal is drawn by inversion, as ``scipy.stats.truncnorm.rvs`` does
+        (one uniform number per generator through the quantile function), with the quantile
+        function evaluated once for all generators.
+
+        Parameters
+        ----------
+        rngs : sequence of numpy.random.Generator
+            The generators.
+
+        Returns
+        -------
+        numpy.ndarray
+            The values, one per generator.
+        """
         p = self.parameters
         if self.kind == "uniform":
-            return float(rng.uniform(p["low"], p["high"]))
+            return np.array([rng.uniform(p["low"], p["high"]) for rng in rngs], dtype=float)
         if self.kind == "normal":
-            return float(rng.normal(p["mean"], p["std"]))
+            return np.array([rng.normal(p["mean"], p["std"]) for rng in rngs], dtype=float)
         from scipy.stats import truncnorm
 
         a = (p["low"] - p["mean"]) / p["std"]
         b = (p["high"] - p["mean"]) / p["std"]
-        value = truncnorm.rvs(a, b, loc=p["mean"], scale=p["std"], random_state=rng)
-        return float(min(max(value, p["low"]), p["high"]))
+        uniform = np.array([rng.uniform() for rng in rngs], dtype=float)
+        values = truncnorm.ppf(uniform, a, b, loc=p["mean"], scale=p["std"])
+        return np.clip(values, p["low"], p["high"])
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-compatible form (as in the TOML file).
@@ -552,10 +572,24 @@ class SweepSpec:
         dict of str to float
             Parameter → value.
         """
-        return {
-            name: dist.sample(np.random.default_rng([self.seed, sample, zlib.crc32(name.encode())]))
-            for name, dist in self.distributions.items()
-        }
+        return dict(zip(self.distributions, self.draw_table[sample].tolist(), strict=True))
+
+    @cached_property
+    def draw_table(self) -> np.ndarray:
+        """Every sample's draws (before scaling): row = sample, column = distribution.
+
+        Drawn in blocks of samples, each sample with its own generator (see the module
+        docstring), so a sweep of many samples holds one float per draw.
+        """
+        table = np.empty((self.samples, len(self.distributions)))
+        block = 4096
+        for column, (name, dist) in enumerate(self.distributions.items()):
+            code = zlib.crc32(name.encode())
+            for start in range(0, self.samples, block):
+                stop = min(start + block, self.samples)
+                rngs = [np.random.default_rng([self.seed, k, code]) for k in range(start, stop)]
+                table[start:stop, column] = dist.sample_each(rngs)
+        return table
 
     def uncertainty(self, draws: Mapping[str, float], scale: float) -> dict[str, float]:
         """Every runtime uncertainty parameter for some draws and an uncertainty scale.
@@ -588,14 +622,28 @@ class SweepSpec:
 
     @cached_property
     def cases(self) -> list[CaseSpec]:
-        """Every case, in index order (points, then samples)."""
-        draws = [self.draws(sample) for sample in range(self.samples)]
+        """Every case, in index order (points, then samples); see :meth:`iter_cases`."""
+        return list(self.iter_cases())
+
+    @property
+    def case_count(self) -> int:
+        """The number of cases (grid points × samples), without generating them."""
+        return len(self.points) * self.samples
+
+    def iter_cases(self) -> Iterator[CaseSpec]:
+        """The cases one at a time, in index order (a large sweep is never held in memory).
+
+        Yields
+        ------
+        CaseSpec
+            Every case: grid points, then samples.
+        """
         drawn = tuple(self.distributions)
-        cases: list[CaseSpec] = []
+        index = 0
         for point_index, point in enumerate(self.points):
             settings = {axis: point[axis] for axis in GRID_AXES if axis != "controller"}
             for sample in range(self.samples):
-                uncertainty = self.uncertainty(draws[sample], point["uncertainty_scale"])
+                uncertainty = self.uncertainty(self.draws(sample), point["uncertainty_scale"])
                 key = _fingerprint(
                     {
                         "base": self.base_fingerprint,
@@ -603,24 +651,29 @@ class SweepSpec:
                         "changes": case_changes(settings, uncertainty),
                     }
                 )
-                cases.append(
-                    CaseSpec(
-                        len(cases),
-                        point_index,
-                        sample,
-                        point["controller"],
-                        settings,
-                        uncertainty,
-                        drawn,
-                        key,
-                    )
+                yield CaseSpec(
+                    index,
+                    point_index,
+                    sample,
+                    point["controller"],
+                    settings,
+                    uncertainty,
+                    drawn,
+                    key,
                 )
-        return cases
+                index += 1
 
     @cached_property
     def fingerprint(self) -> str:
-        """Hash of the case keys: two specifications with the same cases have the same one."""
-        return _fingerprint([case.key for case in self.cases])
+        """Hash of the case keys: two specifications with the same cases have the same one.
+
+        Computed over the stream of cases; equal to the hash of the JSON list of the keys.
+        """
+        digest = hashlib.sha256(b"[")
+        for case in self.iter_cases():
+            digest.update(f'{"," if case.index else ""}"{case.key}"'.encode())
+        digest.update(b"]")
+        return digest.hexdigest()
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-compatible description (written to ``sweep.json``).
@@ -649,7 +702,7 @@ class SweepSpec:
             "report": self.report.to_dict(),
             "variant": self.base.values["uncertainty"]["variant"],
             "base_scenario": self.base.values,
-            "cases": len(self.cases),
+            "cases": self.case_count,
             "points": len(self.points),
             "fingerprint": self.fingerprint,
         }

@@ -20,10 +20,11 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from pfaffian.errors import ValidationError
@@ -223,6 +224,19 @@ def rows_frame(rows: Iterable[dict[str, Any]]) -> pd.DataFrame:
     return frame
 
 
+def _stored_frames(folder: Path, columns: list[str] | None = None) -> Iterator[pd.DataFrame]:
+    """The readable, non-empty stored tables (``cases.parquet``, then the part files)."""
+    for path in [folder / CASES_FILE, *part_files(folder)]:
+        if not path.exists():
+            continue
+        try:
+            frame = pd.read_parquet(path, columns=columns)
+        except Exception:  # a broken part is re-run, never trusted
+            continue
+        if not frame.empty:
+            yield frame
+
+
 def stored_rows(out_dir: str | os.PathLike[str]) -> pd.DataFrame:
     """Every stored row (``cases.parquet`` and the part files), one per key (the newest).
 
@@ -238,30 +252,42 @@ def stored_rows(out_dir: str | os.PathLike[str]) -> pd.DataFrame:
     pandas.DataFrame
         The rows (empty if nothing is stored).
     """
-    folder = Path(out_dir)
-    frames = []
-    for path in [folder / CASES_FILE, *part_files(folder)]:
-        if not path.exists():
-            continue
-        try:
-            frames.append(pd.read_parquet(path))
-        except Exception:  # a broken part is re-run, never trusted
-            continue
-    frames = [frame for frame in frames if not frame.empty]
+    frames = list(_stored_frames(Path(out_dir)))
     if not frames:
         return pd.DataFrame()
     rows = pd.concat(frames, ignore_index=True)
     return rows.drop_duplicates("key", keep="last").reset_index(drop=True)
 
 
-def consolidate(out_dir: str | os.PathLike[str], order: Sequence[str]) -> pd.DataFrame:
+def stored_cases(out_dir: str | os.PathLike[str]) -> np.ndarray:
+    """The indices of the stored cases (``cases.parquet`` and the part files).
+
+    Only the ``case`` column is read. A folder holds one sweep (its fingerprint, the hash of
+    the ordered case keys, is checked by :func:`prepare_folder`), so an index names a case.
+    Unreadable part files are ignored (their cases run again).
+
+    Parameters
+    ----------
+    out_dir : path-like
+        The sweep folder.
+
+    Returns
+    -------
+    numpy.ndarray
+        Sorted unique case indices (int64).
+    """
+    found = [f["case"].to_numpy(np.int64) for f in _stored_frames(Path(out_dir), ["case"])]
+    return np.unique(np.concatenate([np.empty(0, dtype=np.int64), *found]))
+
+
+def consolidate(out_dir: str | os.PathLike[str], order: Iterable[str]) -> pd.DataFrame:
     """Write ``cases.parquet`` from the stored rows of the given keys, then remove the parts.
 
     Parameters
     ----------
     out_dir : path-like
         The sweep folder.
-    order : sequence of str
+    order : iterable of str
         Case keys in index order (rows of other keys are dropped).
 
     Returns
