@@ -223,10 +223,14 @@ def _compare(args: argparse.Namespace) -> int:
 
 # --------------------------------------------------------------------------- sweeps
 def _sweep(args: argparse.Namespace) -> int:
-    from pfaffian.experiments.sweep import run_sweep
+    from pfaffian.experiments.cluster import check_workers
+    from pfaffian.experiments.sweep import SweepInterrupted, run_sweep
+    from pfaffian.experiments.sweep_batches import check_batch_size
     from pfaffian.folders import remove_manifest, write_manifest, written_files
     from pfaffian.plotting.sweep import sweep_report
 
+    check_workers(args.workers, local=args.scheduler is None, field="--workers")
+    check_batch_size(args.batch_size, field="--batch-size")
     out = _output_folder(args, resume=True)
     created = not out.exists()
     out.mkdir(exist_ok=True)
@@ -239,12 +243,17 @@ def _sweep(args: argparse.Namespace) -> int:
             workers=args.workers,
             progress=sys.stderr.isatty(),
             batch_size=args.batch_size,
+            report=_say,
         )
     except ValidationError:
         if created and not written_files(out):  # a bad spec: leave no empty sweep folder
             remove_manifest(out)
             out.rmdir()
         raise
+    except SweepInterrupted as interrupted:
+        write_manifest(out, "sweep", written_files(out), args.arguments)
+        _say(f"pfaffian: {interrupted}")
+        return 130
     figures = sweep_report(out)
     write_manifest(out, "sweep", written_files(out), args.arguments)
     _say(summary.describe())
