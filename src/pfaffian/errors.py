@@ -51,3 +51,20 @@ class SingularityError(PfaffianError, ArithmeticError):
         self.what = what
         self.detail = detail
         super().__init__(f"{what} is singular: {detail}")
+
+
+class ConvergenceError(PfaffianError, ArithmeticError):
+    """An iterative solve (Newton's method for implicit coordinates) did not converge.
+
+    Parameters
+    ----------
+    what : str
+        The iteration, e.g. ``"Newton's method for the dependent coordinates"``.
+    detail : str
+        Where it happened and the residual reached.
+    """
+
+    def __init__(self, what: str, detail: str) -> None:
+        self.what = what
+        self.detail = detail
+        super().__init__(f"{what} did not converge: {detail}")

@@ -1,0 +1,388 @@
+"""Reduced dynamics with implicit holonomic constraints, evaluated numerically (eqs 3–10).
+
+When a holonomic constraint φ(q̂) = 0 has no closed-form solution (the bicycle's pitch as a
+function of lean and steer; a bead on x + sin x/2 + y + sin y/2 = 0), the inclusion
+ι_Q: q ↦ q̂ is evaluated numerically: the dependent coordinates q_d are solved from
+φ(q, q_d) = 0 by Newton's method from the previous value, and the Jacobian follows from the
+implicit function theorem, J = [I; −(∂φ/∂q_d)⁻¹ ∂φ/∂q] (eq. 5).
+
+The reduced equations of eq. (8) are then assembled at a state from the small symbolic
+pieces of the description, never from the large products of the symbolic reduction:
+with the admissible velocities q̂̇ = N̂(q̂) η (Â N̂ = 0, N̂ the identity on the rows of the
+quasi-velocities η, eq. 6) and Ṅ̂ = −Â_D⁻¹ Â̇ N̂ on the dependent rows (from d/dt(Â N̂) = 0),
+
+    M_r = N̂ᵀ M̂ N̂,   C_r η + g_r = N̂ᵀ (M̂ Ṅ̂ η + Ĉ q̂̇ + ĝ),   B_r = N̂ᵀ B̂,
+
+which equal eq. (8) because dφ lies in the row space of Â, so that N̂ = J N. All arithmetic
+is analytic, so every function here also accepts complex arguments: complex-step
+derivatives through the Newton solve and the linear solves are exact to rounding
+(:mod:`pfaffian.analysis.linearization`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from functools import cached_property
+
+import numpy as np
+import sympy as sp
+
+from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
+from pfaffian.mechanics.sampling import numeric_rank
+from pfaffian.mechanics.system import ConstrainedSystem
+
+#: Newton's method stops when the largest |φ_i| is below this (units of φ).
+NEWTON_TOLERANCE = 1e-14
+#: Newton iterations before :class:`~pfaffian.errors.ConvergenceError`.
+NEWTON_MAX_ITERATIONS = 50
+#: Reciprocal condition number below which ∂φ/∂q_d counts as singular.
+SINGULAR_RCOND = 1e-12
+
+
+def compile_matrix(
+    matrix: sp.MatrixBase, arguments: Sequence[sp.Symbol], parameters: dict[sp.Symbol, float]
+) -> Callable[..., np.ndarray]:
+    """Compile a symbolic matrix to a numpy function of one flat argument vector.
+
+    Parameters
+    ----------
+    matrix : sympy.MatrixBase
+        Expressions in ``arguments`` and the parameters.
+    arguments : sequence of sympy.Symbol
+        The variables, in the order of the argument vector.
+    parameters : dict
+        Parameter values substituted before compiling.
+
+    Returns
+    -------
+    callable
+        ``f(values) -> ndarray`` of the matrix's shape; complex values give complex results.
+    """
+    values = {k: sp.Float(v) for k, v in parameters.items()}
+    expressions = sp.Matrix(matrix).xreplace(values)
+    shape = expressions.shape
+    function = sp.lambdify([list(arguments)], list(expressions), modules="numpy", cse=True)
+
+    def evaluate(point: np.ndarray) -> np.ndarray:
+        entries = function(point)
+        dtype = complex if np.iscomplexobj(point) else float
+        return np.array(entries, dtype=dtype).reshape(shape)
+
+    return evaluate
+
+
+class ImplicitReduction:
+    """Reduced quasi-velocity dynamics of a system with implicit holonomic constraints.
+
+    Parameters
+    ----------
+    system : ConstrainedSystem
+        The unrestricted description; the differentials dφ must lie in the row space of Â
+        (the time derivative of each holonomic constraint is a combination of the rows).
+    holonomic : sequence of sympy.Expr
+        The p holonomic constraint functions φ(q̂), zero on Q.
+    dependent : sequence of sympy.Symbol
+        The p coordinates q_d solved from φ = 0 (∂φ/∂q_d invertible near the states used).
+    quasi_velocities : sequence of sympy.Symbol
+        n̂ − r velocity symbols of ``system`` chosen as η (the remaining velocities must be
+        solvable from Â q̂̇ = 0).
+    samples : int, optional
+        Sample points of Q at which the description is checked.
+
+    Raises
+    ------
+    ValidationError
+        Naming ``holonomic``, ``dependent`` or ``quasi_velocities``: wrong counts, unknown
+        symbols, a dφ outside the row space of Â at a sample point, or dependent velocities
+        that the constraints do not determine.
+    """
+
+    def __init__(
+        self,
+        system: ConstrainedSystem,
+        *,
+        holonomic: Sequence[sp.Expr],
+        dependent: Sequence[sp.Symbol],
+        quasi_velocities: Sequence[sp.Symbol],
+        samples: int = 4,
+    ) -> None:
+        self.system = system
+        if isinstance(holonomic, sp.Basic) or isinstance(dependent, sp.Basic):
+            raise ValidationError("holonomic", "is a single expression", "a sequence")
+        self.holonomic = sp.Matrix([sp.sympify(h) for h in holonomic])
+        self.dependent = tuple(dependent)
+        index = {q: k for k, q in enumerate(system.coordinates)}
+        if len(self.dependent) != self.holonomic.rows or not self.dependent:
+            raise ValidationError(
+                "dependent",
+                f"lists {len(self.dependent)} coordinates for {self.holonomic.rows} constraints",
+                "one dependent coordinate per holonomic constraint, at least one",
+            )
+        unknown = [q for q in self.dependent if q not in index]
+        if unknown or len(set(self.dependent)) != len(self.dependent):
+            raise ValidationError(
+                "dependent", f"{list(self.dependent)} are not distinct coordinates of the system"
+            )
+        stray = self.holonomic.free_symbols - set(system.coordinates) - set(system.parameters)
+        if stray:
+            raise ValidationError(
+                "holonomic",
+                f"uses symbols without a value: {', '.join(sorted(map(str, stray)))}",
+                "coordinates and parameters",
+            )
+        self._dependent_index = [index[q] for q in self.dependent]
+        self._kept_index = [
+            k for k in range(system.n_coordinates) if k not in self._dependent_index
+        ]
+        self.coordinates = tuple(system.coordinates[k] for k in self._kept_index)
+        self.quasi_velocities = tuple(quasi_velocities)
+        velocity_index = {v: k for k, v in enumerate(system.velocities)}
+        wrong = [v for v in self.quasi_velocities if v not in velocity_index]
+        if wrong or len(self.quasi_velocities) != system.n_coordinates - system.n_constraints:
+            raise ValidationError(
+                "quasi_velocities",
+                f"is {list(self.quasi_velocities)}",
+                f"{system.n_coordinates - system.n_constraints} distinct velocities among "
+                f"{list(system.velocities)}",
+            )
+        self._independent = [velocity_index[v] for v in self.quasi_velocities]
+        self._dependent_velocities = [
+            k for k in range(system.n_coordinates) if k not in self._independent
+        ]
+        self._guess = np.zeros(len(self.dependent))
+        self._check(samples)
+
+    # ------------------------------------------------------------------ sizes and names
+    @property
+    def n(self) -> int:
+        """n = n̂ − p, the dimension of Q."""
+        return len(self.coordinates)
+
+    @property
+    def state(self) -> tuple[sp.Symbol, ...]:
+        """x = [q, η] (eq. 9)."""
+        return (*self.coordinates, *self.quasi_velocities)
+
+    @property
+    def n_inputs(self) -> int:
+        """s, the number of inputs."""
+        return self.system.n_inputs
+
+    # ------------------------------------------------------------------ compiled pieces
+    def _compile(self, matrix: sp.MatrixBase, *extra: Sequence[sp.Symbol]) -> Callable:
+        arguments = [*self.system.coordinates, *(s for group in extra for s in group)]
+        return compile_matrix(matrix, arguments, self.system.parameters)
+
+    @cached_property
+    def _phi(self) -> Callable[[np.ndarray], np.ndarray]:
+        return self._compile(self.holonomic)
+
+    @cached_property
+    def _phi_gradient(self) -> Callable[[np.ndarray], np.ndarray]:
+        return self._compile(self.holonomic.jacobian(sp.Matrix(self.system.coordinates)))
+
+    @cached_property
+    def _mass(self) -> Callable[[np.ndarray], np.ndarray]:
+        return self._compile(self.system.mass_matrix)
+
+    @cached_property
+    def _constraints(self) -> Callable[[np.ndarray], np.ndarray]:
+        return self._compile(self.system.constraints)
+
+    @cached_property
+    def _constraints_rate(self) -> Callable[[np.ndarray], np.ndarray]:
+        """Â̇ = Σ_k ∂Â/∂q̂_k q̂̇_k, a function of [q̂, q̂̇]."""
+        system = self.system
+        rate = sp.zeros(*system.constraints.shape)
+        for q, qd in zip(system.coordinates, system.velocities, strict=True):
+            if system.constraints.has(q):
+                rate += system.constraints.diff(q) * qd
+        return self._compile(rate, system.velocities)
+
+    @cached_property
+    def _coriolis(self) -> Callable[[np.ndarray], np.ndarray]:
+        """Ĉ(q̂, q̂̇) q̂̇ = (Σ_i ∂M̂/∂q̂_i q̂̇_i) q̂̇ − ½ ∂(q̂̇ᵀM̂q̂̇)/∂q̂ (Christoffel, eq. 2)."""
+        system = self.system
+        M = system.mass_matrix
+        qd = sp.Matrix(system.velocities)
+        rate = sp.zeros(system.n_coordinates, 1)
+        energy_gradient = sp.zeros(system.n_coordinates, 1)
+        for k, (q, v) in enumerate(zip(system.coordinates, system.velocities, strict=True)):
+            if M.has(q):
+                dM_qd = M.diff(q) * qd
+                rate += dM_qd * v
+                energy_gradient[k] = (qd.T * dM_qd)[0, 0] / 2
+        return self._compile(rate - energy_gradient, system.velocities)
+
+    @cached_property
+    def _potential_forces(self) -> Callable[[np.ndarray], np.ndarray]:
+        return self._compile(self.system.potential_forces)
+
+    @cached_property
+    def _inputs(self) -> Callable[[np.ndarray], np.ndarray]:
+        return self._compile(self.system.inputs)
+
+    # ------------------------------------------------------------------ the inclusion ι_Q
+    def full_coordinates(self, q: np.ndarray, guess: np.ndarray | None = None) -> np.ndarray:
+        """ι_Q(q): solve φ(q, q_d) = 0 for the dependent coordinates by Newton's method.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Restricted coordinates, n entries (real or complex).
+        guess : numpy.ndarray, optional
+            Starting value of q_d (default: the last solution found).
+
+        Returns
+        -------
+        numpy.ndarray
+            q̂, n̂ entries.
+
+        Raises
+        ------
+        SingularityError
+            If ∂φ/∂q_d is singular at an iterate.
+        ConvergenceError
+            If Newton's method does not reach :data:`NEWTON_TOLERANCE`.
+        """
+        q = np.asarray(q)
+        dtype = complex if np.iscomplexobj(q) else float
+        full = np.zeros(self.system.n_coordinates, dtype=dtype)
+        full[self._kept_index] = q
+        full[self._dependent_index] = self._guess if guess is None else guess
+        for _ in range(NEWTON_MAX_ITERATIONS):
+            residual = self._phi(full)[:, 0]
+            jacobian = self._phi_gradient(full)[:, self._dependent_index]
+            if 1 / np.linalg.cond(jacobian.real) < SINGULAR_RCOND:
+                raise SingularityError(
+                    "∂φ/∂q_d of the holonomic constraints",
+                    f"at q = {np.real(q).tolist()}: the dependent coordinates "
+                    f"{list(self.dependent)} are not determined there",
+                )
+            step = np.linalg.solve(jacobian, residual)
+            full[self._dependent_index] -= step
+            if np.max(np.abs(residual)) < NEWTON_TOLERANCE and np.max(np.abs(step)) < 1e-12:
+                break
+        else:
+            raise ConvergenceError(
+                "Newton's method for the dependent coordinates",
+                f"|φ| = {np.max(np.abs(residual)):.3g} after {NEWTON_MAX_ITERATIONS} "
+                f"iterations at q = {np.real(q).tolist()}",
+            )
+        if not np.iscomplexobj(full):
+            self._guess = full[self._dependent_index].copy()
+        return full
+
+    def inclusion_jacobian(self, q_hat: np.ndarray) -> np.ndarray:
+        """J = ∂ι_Q/∂q by the implicit function theorem (eq. 5), n̂×n.
+
+        Parameters
+        ----------
+        q_hat : numpy.ndarray
+            A point of Q in the full coordinates.
+
+        Returns
+        -------
+        numpy.ndarray
+            J, with the identity on the kept rows.
+        """
+        gradient = self._phi_gradient(q_hat)
+        J = np.zeros((self.system.n_coordinates, self.n), dtype=gradient.dtype)
+        J[self._kept_index, :] = np.eye(self.n)
+        J[self._dependent_index, :] = -np.linalg.solve(
+            gradient[:, self._dependent_index], gradient[:, self._kept_index]
+        )
+        return J
+
+    # ------------------------------------------------------------------ quasi-velocities
+    def full_null_basis(self, q_hat: np.ndarray) -> np.ndarray:
+        """N̂(q̂) with Â N̂ = 0 and the identity on the rows of η (eq. 6), n̂×(n̂−r)."""
+        A = self._constraints(q_hat)
+        N = np.zeros((self.system.n_coordinates, len(self._independent)), dtype=A.dtype)
+        N[self._independent, :] = np.eye(len(self._independent))
+        N[self._dependent_velocities, :] = -np.linalg.solve(
+            A[:, self._dependent_velocities], A[:, self._independent]
+        )
+        return N
+
+    def reduced_terms(
+        self, q_hat: np.ndarray, eta: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """M_r, C_r η + g_r, B_r (eq. 8) and q̂̇ at a point of Q.
+
+        Parameters
+        ----------
+        q_hat : numpy.ndarray
+            Full coordinates on Q (from :meth:`full_coordinates`).
+        eta : numpy.ndarray
+            Quasi-velocities.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(M_r, bias, B_r, q_hat_dot)``.
+        """
+        N = self.full_null_basis(q_hat)
+        q_hat_dot = N @ eta
+        A = self._constraints(q_hat)
+        phase = np.concatenate([q_hat, q_hat_dot])
+        N_dot = np.zeros_like(N)
+        N_dot[self._dependent_velocities, :] = -np.linalg.solve(
+            A[:, self._dependent_velocities], self._constraints_rate(phase) @ N
+        )
+        M = self._mass(q_hat)
+        forces = (
+            M @ (N_dot @ eta) + self._coriolis(phase)[:, 0] + self._potential_forces(q_hat)[:, 0]
+        )
+        return N.T @ M @ N, N.T @ forces, N.T @ self._inputs(q_hat), q_hat_dot
+
+    def rates(self, x: np.ndarray, tau: np.ndarray | None = None) -> np.ndarray:
+        """ẋ = f(x) + G(x) τ (eqs 9–10) at x = [q, η].
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            State, n + (n̂ − r) entries (real or complex).
+        tau : numpy.ndarray, optional
+            Inputs (default zero), N·m or N.
+
+        Returns
+        -------
+        numpy.ndarray
+            [q̇, η̇].
+        """
+        x = np.asarray(x)
+        q, eta = x[: self.n], x[self.n :]
+        q_hat = self.full_coordinates(q)
+        M_r, bias, B_r, q_hat_dot = self.reduced_terms(q_hat, eta)
+        force = -bias if tau is None else B_r @ np.asarray(tau) - bias
+        return np.concatenate([q_hat_dot[self._kept_index], np.linalg.solve(M_r, force)])
+
+    # ------------------------------------------------------------------ checks
+    def _check(self, samples: int) -> None:
+        """dφ in the row space of Â and η admissible, at sample points of Q."""
+        system = self.system
+        rng = np.random.default_rng(11)
+        ranges = [system.coordinate_ranges.get(q, (-1.0, 1.0)) for q in self.coordinates]
+        r = system.n_constraints
+        for _ in range(samples):
+            q = np.array([rng.uniform(0.5 * lo, 0.5 * hi) for lo, hi in ranges])
+            q_hat = self.full_coordinates(q, np.zeros(len(self.dependent)))
+            A = self._constraints(q_hat)
+            where = ", ".join(
+                f"{s}={v:.3g}" for s, v in zip(system.coordinates, q_hat, strict=True)
+            )
+            if numeric_rank(A[:, self._dependent_velocities]) < r:
+                raise ValidationError(
+                    "quasi_velocities",
+                    f"the remaining velocities are not determined by the constraints at {where}",
+                    "a choice whose complement makes the constraint columns invertible",
+                )
+            gradient = self._phi_gradient(q_hat)
+            if numeric_rank(np.vstack([A, gradient])) > r:
+                raise ValidationError(
+                    "holonomic",
+                    f"dφ is not a combination of the constraint rows at {where}",
+                    "holonomic constraints whose time derivatives are rows of Â",
+                )
+        self._guess = np.zeros(len(self.dependent))
