@@ -109,14 +109,14 @@ class ImplicitReduction:
         self.system = system
         if isinstance(holonomic, sp.Basic) or isinstance(dependent, sp.Basic):
             raise ValidationError("holonomic", "is a single expression", "a sequence")
-        self.holonomic = sp.Matrix([sp.sympify(h) for h in holonomic])
+        self.holonomic = sp.Matrix(len(holonomic), 1, [sp.sympify(h) for h in holonomic])
         self.dependent = tuple(dependent)
         index = {q: k for k, q in enumerate(system.coordinates)}
-        if len(self.dependent) != self.holonomic.rows or not self.dependent:
+        if len(self.dependent) != self.holonomic.rows:
             raise ValidationError(
                 "dependent",
                 f"lists {len(self.dependent)} coordinates for {self.holonomic.rows} constraints",
-                "one dependent coordinate per holonomic constraint, at least one",
+                "one dependent coordinate per holonomic constraint",
             )
         unknown = [q for q in self.dependent if q not in index]
         if unknown or len(set(self.dependent)) != len(self.dependent):
@@ -249,6 +249,8 @@ class ImplicitReduction:
         dtype = complex if np.iscomplexobj(q) else float
         full = np.zeros(self.system.n_coordinates, dtype=dtype)
         full[self._kept_index] = q
+        if not self.dependent:
+            return full
         full[self._dependent_index] = self._guess if guess is None else guess
         for _ in range(NEWTON_MAX_ITERATIONS):
             residual = self._phi(full)[:, 0]
@@ -286,9 +288,11 @@ class ImplicitReduction:
         numpy.ndarray
             J, with the identity on the kept rows.
         """
-        gradient = self._phi_gradient(q_hat)
-        J = np.zeros((self.system.n_coordinates, self.n), dtype=gradient.dtype)
+        J = np.zeros((self.system.n_coordinates, self.n), dtype=np.asarray(q_hat).dtype)
         J[self._kept_index, :] = np.eye(self.n)
+        if not self.dependent:
+            return J
+        gradient = self._phi_gradient(q_hat)
         J[self._dependent_index, :] = -np.linalg.solve(
             gradient[:, self._dependent_index], gradient[:, self._kept_index]
         )
@@ -379,7 +383,7 @@ class ImplicitReduction:
                     "a choice whose complement makes the constraint columns invertible",
                 )
             gradient = self._phi_gradient(q_hat)
-            if numeric_rank(np.vstack([A, gradient])) > r:
+            if self.dependent and numeric_rank(np.vstack([A, gradient])) > r:
                 raise ValidationError(
                     "holonomic",
                     f"dφ is not a combination of the constraint rows at {where}",
