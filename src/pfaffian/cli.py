@@ -111,6 +111,23 @@ def _gains(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- validate
+def _validate(args: argparse.Namespace) -> int:
+    from pfaffian.benchmarks import run_benchmarks
+
+    results = run_benchmarks(args.names, args.speeds)
+    if args.json:
+        records = {r.name: r.to_dict() for r in results}
+        print(_json(records[results[0].name] if len(results) == 1 else records))
+    else:
+        for result in results:
+            status = "pass" if result.passed else "FAIL"
+            print(f"{result.name}: {status} (tolerance {result.tolerance:g}; {result.reference})")
+            for quantity, error in result.errors.items():
+                print(f"  {quantity:<48} max |error| = {error:.3g}")
+    return 0 if all(r.passed for r in results) else 1
+
+
 # --------------------------------------------------------------------------- analyze
 def _analyze(args: argparse.Namespace) -> int:
     from pfaffian.analysis import analysis_report
@@ -339,6 +356,21 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--batch-size", type=int, help="cases per Dask task")
     sweep.add_argument("--json", action="store_true", help="summary as JSON on stdout")
     sweep.set_defaults(handler=_sweep)
+
+    validate = commands.add_parser(
+        "validate",
+        help="run the textbook benchmarks and print their agreement with published values",
+        description="Rolling disk, Chaplygin sleigh and the Whipple bicycle through the core. "
+        "Example: pfaffian validate whipple --speeds 3 4.6 --json",
+    )
+    validate.add_argument(
+        "names", nargs="*", help="rolling_disk, chaplygin_sleigh, whipple (default: all)"
+    )
+    validate.add_argument(
+        "--speeds", type=float, nargs="+", help="bicycle forward speeds, m/s (default 0-10)"
+    )
+    validate.add_argument("--json", action="store_true", help="JSON on stdout")
+    validate.set_defaults(handler=_validate)
 
     report = commands.add_parser(
         "sweep-report",

@@ -2,9 +2,9 @@
 
 import pytest
 
-from pfaffian.benchmarks.whipple import WhippleBenchmark
+from pfaffian.benchmarks.whipple import benchmark_bicycle
 
 
 @pytest.fixture(scope="session")
 def whipple():
-    return WhippleBenchmark()
+    return benchmark_bicycle()

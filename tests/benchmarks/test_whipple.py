@@ -5,26 +5,16 @@ import pytest
 
 from pfaffian.benchmarks.whipple import (
     CAPSIZE_SPEED,
+    PRINTED_M,
     TABLE_2,
     WEAVE_SPEED,
     match_eigenvalues,
+    printed_state_matrix,
 )
 from pfaffian.errors import ValidationError
 
-#: Sec. 5.3 of the paper: the printed coefficients of M q̈ + v C1 q̇ + (g K0 + v² K2) q = f.
-M = np.array([[80.81722, 2.31941332208709], [2.31941332208709, 0.29784188199686]])
-C1 = np.array([[0.0, 33.86641391492494], [-0.85035641456978, 1.68540397397560]])
-K0 = np.array([[-80.95, -2.59951685249872], [-2.59951685249872, -0.80329488458618]])
-K2 = np.array([[0.0, 76.59734589573222], [0.0, 2.65431523794604]])
 #: Meijaard's steer axis points down, ours up: δ here = −δ there.
 SIGN = np.diag([1.0, -1.0, 1.0, -1.0])
-
-
-def printed_state_matrix(v, g=9.81):
-    inverse = np.linalg.inv(M)
-    return np.block(
-        [[np.zeros((2, 2)), np.eye(2)], [-inverse @ (g * K0 + v**2 * K2), -inverse @ (v * C1)]]
-    )
 
 
 @pytest.mark.parametrize("speed", sorted(TABLE_2))
@@ -51,7 +41,9 @@ def test_linearization_matches_printed_matrices(whipple, speed):
     # the lean and steer torques enter through M⁻¹ (the third input, the hub torque, only
     # changes the speed, to first order)
     B = SIGN @ lin.B
-    np.testing.assert_allclose(B[2:, :2] @ np.diag([1.0, -1.0]), np.linalg.inv(M), atol=1e-12)
+    np.testing.assert_allclose(
+        B[2:, :2] @ np.diag([1.0, -1.0]), np.linalg.inv(PRINTED_M), atol=1e-12
+    )
     np.testing.assert_allclose(B[:, 2], 0.0, atol=1e-12)
     np.testing.assert_allclose(B[:2, :], 0.0, atol=0)
 

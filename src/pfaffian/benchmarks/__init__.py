@@ -1,0 +1,9 @@
+"""Textbook benchmarks run through the core: rolling disk, Chaplygin sleigh, Whipple bicycle.
+
+:func:`run_benchmarks` runs them and reports each one's agreement with its published or
+closed-form values; ``pfaffian validate`` prints that report.
+"""
+
+from pfaffian.benchmarks.validate import BENCHMARKS, BenchmarkResult, run_benchmarks
+
+__all__ = ["BENCHMARKS", "BenchmarkResult", "run_benchmarks"]

@@ -15,7 +15,7 @@ conserved to first order).
 
 from __future__ import annotations
 
-from functools import cached_property
+from functools import cache, cached_property
 
 import numpy as np
 from scipy.optimize import brentq
@@ -49,6 +49,12 @@ TABLE_2: dict[float, tuple[complex, ...]] = {
     10.0: (-24.62459635017404, -3.72016840437287 - 10.90681139476287j,
            -3.72016840437287 + 10.90681139476287j, 0.16105338653172),
 }  # fmt: skip
+#: Sec. 5.3 of the paper: the printed coefficients of the linear model
+#: M q̈ + v C1 q̇ + (g K0 + v² K2) q = f, q = [φ, δ] in Meijaard's axes (steer axis down).
+PRINTED_M = np.array([[80.81722, 2.31941332208709], [2.31941332208709, 0.29784188199686]])
+PRINTED_C1 = np.array([[0.0, 33.86641391492494], [-0.85035641456978, 1.68540397397560]])
+PRINTED_K0 = np.array([[-80.95, -2.59951685249872], [-2.59951685249872, -0.80329488458618]])
+PRINTED_K2 = np.array([[0.0, 76.59734589573222], [0.0, 2.65431523794604]])
 #: Table 2: speed (m/s) at which the weave mode becomes stable.
 WEAVE_SPEED = 4.29238253634111
 #: Table 2: speed (m/s) at which the capsize mode becomes unstable.
@@ -57,6 +63,28 @@ CAPSIZE_SPEED = 6.02426201538837
 LEAN_AND_STEER = ("phi", "delta", "phi_dot", "delta_dot")
 #: Speeds at which the mode boundaries are bracketed (m/s).
 SCAN_SPEEDS = np.arange(0.5, 10.01, 0.5)
+
+
+def printed_state_matrix(speed: float, g: float = 9.81) -> np.ndarray:
+    """State matrix of the printed linear model at ``speed`` (m/s), states [φ, δ, φ̇, δ̇].
+
+    Parameters
+    ----------
+    speed : float
+        Forward speed, m/s.
+    g : float, optional
+        Gravity, m/s².
+
+    Returns
+    -------
+    numpy.ndarray
+        4×4 matrix in Meijaard's sign convention.
+    """
+    inverse = np.linalg.inv(PRINTED_M)
+    stiffness = g * PRINTED_K0 + speed**2 * PRINTED_K2
+    return np.block(
+        [[np.zeros((2, 2)), np.eye(2)], [-inverse @ stiffness, -inverse @ (speed * PRINTED_C1)]]
+    )
 
 
 def match_eigenvalues(computed: np.ndarray, published: np.ndarray) -> float:
@@ -154,3 +182,9 @@ class WhippleBenchmark:
     def capsize_speed(self) -> float:
         """v_c: the speed (m/s) at which the capsize eigenvalue crosses zero."""
         return self._crossing(self._capsize_real)
+
+
+@cache
+def benchmark_bicycle() -> WhippleBenchmark:
+    """The Table 1 bicycle, built once per process (its kernels take ~20 s to compile)."""
+    return WhippleBenchmark()

@@ -80,7 +80,8 @@ class ImplicitReduction:
         The unrestricted description; the differentials dφ must lie in the row space of Â
         (the time derivative of each holonomic constraint is a combination of the rows).
     holonomic : sequence of sympy.Expr
-        The p holonomic constraint functions φ(q̂), zero on Q.
+        The p holonomic constraint functions φ(q̂), zero on Q; none (p = 0) gives the
+        numeric reduction of a purely nonholonomic system.
     dependent : sequence of sympy.Symbol
         The p coordinates q_d solved from φ = 0 (∂φ/∂q_d invertible near the states used).
     quasi_velocities : sequence of sympy.Symbol
@@ -167,6 +168,31 @@ class ImplicitReduction:
     def n_inputs(self) -> int:
         """s, the number of inputs."""
         return self.system.n_inputs
+
+    @property
+    def n_eta(self) -> int:
+        """n̂ − r, the number of quasi-velocities."""
+        return len(self.quasi_velocities)
+
+    @property
+    def coordinate_names(self) -> list[str]:
+        """Names of q."""
+        return [str(q) for q in self.coordinates]
+
+    @property
+    def quasi_velocity_names(self) -> list[str]:
+        """Names of η."""
+        return [str(v) for v in self.quasi_velocities]
+
+    @property
+    def full_coordinate_names(self) -> list[str]:
+        """Names of q̂."""
+        return [str(q) for q in self.system.coordinates]
+
+    @property
+    def input_names(self) -> list[str]:
+        """Names of τ."""
+        return list(self.system.input_names)
 
     # ------------------------------------------------------------------ compiled pieces
     def _compile(self, matrix: sp.MatrixBase, *extra: Sequence[sp.Symbol]) -> Callable:

@@ -143,7 +143,9 @@ class ConstrainedSystem:
     constraints : matrix-like
         Pfaffian rows Â(q̂), shape r×n̂ (eq. 1): Â q̂̇ = 0.
     inputs : matrix-like
-        Input matrix B̂(q̂), shape n̂×s (columns are the directions of the inputs τ).
+        Input matrix B̂(q̂), shape n̂×s (columns are the directions of the inputs τ);
+        ``sympy.zeros(n̂, 0)`` describes a passive system (analysis, linearization and
+        open-loop simulation; a tracking controller needs s ≥ n̂ − r inputs).
     kinetic_energy : sympy.Expr, optional
         T(q̂, q̂̇), quadratic in the velocities; M̂ is its Hessian in the velocities.
     mass_matrix : matrix-like, optional
@@ -403,7 +405,7 @@ class ConstrainedSystem:
             raise ValidationError("mass_matrix", "is not symmetric", "M̂ = M̂ᵀ")
         points = self.sample_points()
         r, n, s = self.n_constraints, self.n_coordinates, self.n_inputs
-        if s < n - r:
+        if 0 < s < n - r:  # s = 0: a passive system (no inputs), for analysis and open loop
             raise ValidationError(
                 "inputs",
                 f"has {s} columns, fewer than the {n - r} admissible directions",

@@ -44,10 +44,10 @@ from sympy.physics.mechanics import (
     dynamicsymbols,
     inertia,
 )
-from sympy.physics.vector import partial_velocity
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem
+from pfaffian.models.rigid_bodies import partial_velocity_mass_matrix, plain
 
 #: Table 1 of Meijaard et al. (2007), in their axes (z down): lengths m, masses kg,
 #: inertias kg·m², angle rad, gravity m/s².
@@ -174,12 +174,7 @@ class _Kinematics:
 
     def plain(self, expression: sp.Expr) -> sp.Expr:
         """Replace q(t), q'(t) by the real symbols ``<name>``, ``<name>_dot``."""
-        t = dynamicsymbols._t
-        rates = {q.diff(t): sp.Symbol(f"{name}_dot", real=True)
-                 for q, name in zip(self.q, COORDINATE_NAMES, strict=True)}  # fmt: skip
-        positions = {q: sp.Symbol(name, real=True)
-                     for q, name in zip(self.q, COORDINATE_NAMES, strict=True)}  # fmt: skip
-        return sp.sympify(expression).xreplace(rates).xreplace(positions)
+        return plain(expression, self.q, COORDINATE_NAMES)
 
 
 #: Plain real coordinate symbols, in the order of q̂.
@@ -229,22 +224,7 @@ def whipple_system(parameters: Mapping[str, float] | None = None) -> Constrained
     k = _Kinematics()
     N, yaw = k.frame, k.yaw
     s = SYMBOLS
-    rates = [q.diff(dynamicsymbols._t) for q in k.q]
-    n = len(COORDINATES)
-    # M̂_ij = Σ_bodies m v_i·v_j + ω_i·I·ω_j over the partial velocities (Kane); the Hessian of
-    # the kinetic energy, without expanding T
-    M = sp.zeros(n, n)
-    for body in k.bodies:
-        linear = partial_velocity([body.masscenter.vel(N)], rates, N)[0]
-        angular = partial_velocity([body.frame.ang_vel_in(N)], rates, N)[0]
-        for i in range(n):
-            for j in range(i, n):
-                M[i, j] += body.mass * linear[i].dot(linear[j]) + angular[i].dot(
-                    body.central_inertia.dot(angular[j])
-                )
-    for i in range(n):
-        for j in range(i):
-            M[i, j] = M[j, i]
+    M = partial_velocity_mass_matrix(N, k.bodies, k.q)
     M = M.applyfunc(k.plain)
     heights = [body.masscenter.pos_from(k.origin).dot(N.z) for body in k.bodies]
     V = k.plain(s["g"] * sum(body.mass * h for body, h in zip(k.bodies, heights, strict=True)))
@@ -257,7 +237,7 @@ def whipple_system(parameters: Mapping[str, float] | None = None) -> Constrained
         k.front_touch.vel(N).dot(N.z),
     ]
     rows = sp.Matrix([k.plain(c) for c in slips]).jacobian(velocities)
-    inputs = sp.zeros(n, 3)
+    inputs = sp.zeros(len(COORDINATES), 3)
     inputs[3, 0] = 1  # lean torque T_φ on the rear frame (its angular velocity has φ̇ Yaw.x)
     inputs[5, 1] = 1  # steer torque T_δ
     inputs[6, 2] = 1  # rear-hub torque T_R
