@@ -215,30 +215,57 @@ class ImplicitReduction:
     def _constraints(self) -> Callable[[np.ndarray], np.ndarray]:
         return self._compile(self.system.constraints)
 
-    @cached_property
-    def _constraints_rate(self) -> Callable[[np.ndarray], np.ndarray]:
-        """Â̇ = Σ_k ∂Â/∂q̂_k q̂̇_k, a function of [q̂, q̂̇]."""
+    def _derivatives(
+        self, matrix: sp.MatrixBase, symmetric: bool = False
+    ) -> Callable[[np.ndarray], np.ndarray]:
+        """∂X/∂q̂_k stacked over the coordinates: q̂ ↦ array (n̂, rows, cols).
+
+        The parameters are substituted before differentiating (several times fewer
+        operations), and a symmetric X is differentiated on its upper triangle only.
+        """
         system = self.system
-        rate = sp.zeros(*system.constraints.shape)
-        for q, qd in zip(system.coordinates, system.velocities, strict=True):
-            if system.constraints.has(q):
-                rate += system.constraints.diff(q) * qd
-        return self._compile(rate, system.velocities)
+        values = {k: sp.Float(v) for k, v in system.parameters.items()}
+        matrix = sp.Matrix(matrix).xreplace(values)
+        rows, cols = matrix.shape
+        entries = [(i, j) for i in range(rows) for j in range(cols) if not symmetric or j >= i]
+        present = [k for k, q in enumerate(system.coordinates) if matrix.has(q)]
+        derivatives = sp.Matrix(
+            [[matrix[i, j].diff(system.coordinates[k]) for i, j in entries] for k in present]
+        )
+        stacked = self._compile(derivatives) if present else None
+        rows_index = np.array([i for i, _ in entries], dtype=int)
+        cols_index = np.array([j for _, j in entries], dtype=int)
+
+        def evaluate(q_hat: np.ndarray) -> np.ndarray:
+            dtype = complex if np.iscomplexobj(q_hat) else float
+            out = np.zeros((system.n_coordinates, rows, cols), dtype=dtype)
+            if stacked is not None:
+                values = stacked(q_hat)
+                for row, k in enumerate(present):
+                    out[k, rows_index, cols_index] = values[row]
+                    if symmetric:
+                        out[k, cols_index, rows_index] = values[row]
+            return out
+
+        return evaluate
 
     @cached_property
-    def _coriolis(self) -> Callable[[np.ndarray], np.ndarray]:
+    def _constraint_derivatives(self) -> Callable[[np.ndarray], np.ndarray]:
+        return self._derivatives(self.system.constraints)
+
+    @cached_property
+    def _mass_derivatives(self) -> Callable[[np.ndarray], np.ndarray]:
+        return self._derivatives(self.system.mass_matrix, symmetric=True)
+
+    def _constraints_rate(self, q_hat: np.ndarray, q_hat_dot: np.ndarray) -> np.ndarray:
+        """Â̇ = Σ_k ∂Â/∂q̂_k q̂̇_k."""
+        return np.einsum("kij,k->ij", self._constraint_derivatives(q_hat), q_hat_dot)
+
+    def _coriolis(self, q_hat: np.ndarray, q_hat_dot: np.ndarray) -> np.ndarray:
         """Ĉ(q̂, q̂̇) q̂̇ = (Σ_i ∂M̂/∂q̂_i q̂̇_i) q̂̇ − ½ ∂(q̂̇ᵀM̂q̂̇)/∂q̂ (Christoffel, eq. 2)."""
-        system = self.system
-        M = system.mass_matrix
-        qd = sp.Matrix(system.velocities)
-        rate = sp.zeros(system.n_coordinates, 1)
-        energy_gradient = sp.zeros(system.n_coordinates, 1)
-        for k, (q, v) in enumerate(zip(system.coordinates, system.velocities, strict=True)):
-            if M.has(q):
-                dM_qd = M.diff(q) * qd
-                rate += dM_qd * v
-                energy_gradient[k] = (qd.T * dM_qd)[0, 0] / 2
-        return self._compile(rate - energy_gradient, system.velocities)
+        dM = self._mass_derivatives(q_hat)
+        rate = np.einsum("kij,k,j->i", dM, q_hat_dot, q_hat_dot)
+        return rate - 0.5 * np.einsum("kij,i,j->k", dM, q_hat_dot, q_hat_dot)
 
     @cached_property
     def _potential_forces(self) -> Callable[[np.ndarray], np.ndarray]:
@@ -355,14 +382,15 @@ class ImplicitReduction:
         N = self.full_null_basis(q_hat)
         q_hat_dot = N @ eta
         A = self._constraints(q_hat)
-        phase = np.concatenate([q_hat, q_hat_dot])
         N_dot = np.zeros_like(N)
         N_dot[self._dependent_velocities, :] = -np.linalg.solve(
-            A[:, self._dependent_velocities], self._constraints_rate(phase) @ N
+            A[:, self._dependent_velocities], self._constraints_rate(q_hat, q_hat_dot) @ N
         )
         M = self._mass(q_hat)
         forces = (
-            M @ (N_dot @ eta) + self._coriolis(phase)[:, 0] + self._potential_forces(q_hat)[:, 0]
+            M @ (N_dot @ eta)
+            + self._coriolis(q_hat, q_hat_dot)
+            + self._potential_forces(q_hat)[:, 0]
         )
         return N.T @ M @ N, N.T @ forces, N.T @ self._inputs(q_hat), q_hat_dot
 
