@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from pfaffian import __version__
-from pfaffian.console import ArgumentParser, run_command
+from pfaffian.console import argument_parser, run_command
 from pfaffian.console import say as _say
 from pfaffian.errors import ValidationError
 from pfaffian.folders import check_output_folder
@@ -278,7 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
     argparse.ArgumentParser
         Parser with one sub-parser per subcommand.
     """
-    parser = ArgumentParser(
+    parser = argument_parser(
         prog="pfaffian",
         description="Robust optimal output-tracking control of constrained mechanical systems.",
         epilog="Run 'pfaffian COMMAND --help' for the options and examples of a command.",
@@ -385,6 +385,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The line printed after Ctrl-C, per command (default: ``interrupted``).
+INTERRUPTED = {
+    "simulate": "interrupted; no result was written, an earlier one in --out is intact",
+    "compare": "interrupted; no result was written, an earlier one in --out is intact",
+    "sweep": "interrupted; the stored cases are kept, rerun the same command to resume",
+}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line.
 
@@ -408,14 +416,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.arguments = arguments
     handler: Command = args.handler
     return run_command(handler, args, INTERRUPTED.get(args.command, "interrupted"))
-
-
-#: The line printed after Ctrl-C, per command (default: ``interrupted``).
-INTERRUPTED = {
-    "simulate": "interrupted; no result was written, an earlier one in --out is intact",
-    "compare": "interrupted; no result was written, an earlier one in --out is intact",
-    "sweep": "interrupted; the stored cases are kept, rerun the same command to resume",
-}
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -29,7 +29,7 @@ import traceback
 import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from pfaffian.errors import PfaffianError, ValidationError
 
@@ -64,20 +64,32 @@ def say(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
 
 
-class ArgumentParser(argparse.ArgumentParser):
-    """An argument parser whose errors take two lines: the error and where help is."""
+class _TwoLineParser(argparse.ArgumentParser):
+    """An argument parser (and sub-parsers) whose errors take two lines."""
 
     def error(self, message: str) -> NoReturn:
-        """Print the error and a pointer to ``--help`` on stderr, then exit with status 2.
-
-        Parameters
-        ----------
-        message : str
-            What argparse found wrong.
-        """
         say(f"{self.prog}: error: {one_line(message)}")
         say(f"see '{self.prog} --help'")
         raise SystemExit(2)
+
+
+def argument_parser(**options: Any) -> argparse.ArgumentParser:
+    """An :class:`argparse.ArgumentParser` whose errors take two lines on stderr.
+
+    The error, then ``see 'PROG --help'``; the exit status is 2. Its sub-parsers behave
+    the same.
+
+    Parameters
+    ----------
+    **options
+        Keyword arguments of :class:`argparse.ArgumentParser`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser.
+    """
+    return _TwoLineParser(**options)
 
 
 def _warning_line(
