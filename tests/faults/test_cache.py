@@ -106,3 +106,20 @@ def test_uncached_modules_leave_no_folder_behind():
     )
     path = Path(done.stdout.strip())
     assert path.name.startswith("pfaffian_kernels_") and not path.parent.exists()
+
+
+def test_damaged_numba_machine_code_is_recompiled(cache, caplog):
+    source = codegen.generate_source(
+        [Kernel("k", (("q", (x,)),), sp.Matrix([[3 * x - 1]]), scalar=True)]
+    )
+    module = codegen.load_module(source, "numba")
+    assert module.k(np.array([1.0])) == 2.0  # compiles and writes numba's cache
+    stored = sorted((cache / "__pycache__").glob(f"{module.__name__}.*.nb[ic]"))
+    assert {p.suffix for p in stored} == {".nbi", ".nbc"}
+    for path in stored:
+        path.write_bytes(path.read_bytes()[:20])  # truncated
+    del sys.modules[module.__name__]
+    with caplog.at_level(logging.WARNING, logger="pfaffian"):
+        again = codegen.load_module(source, "numba")
+    assert "machine code" in caplog.text and "damaged; recompiling" in caplog.text
+    assert again.k(np.array([1.0])) == 2.0

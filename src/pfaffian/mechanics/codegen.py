@@ -25,9 +25,11 @@ from __future__ import annotations
 import builtins
 import hashlib
 import importlib.util
+import io
 import keyword
 import logging
 import os
+import pickletools
 import re
 import sys
 import tempfile
@@ -372,6 +374,8 @@ def load_module(source: str, backend: str = "numba", cache: bool = True) -> Modu
     text = f"BACKEND = {backend!r}\n" + source
     if not path.exists() or path.read_bytes() != text.encode():
         _write_text(path, text)
+    if backend == "numba":
+        _drop_damaged_machine_code(directory, module_name)
     spec = importlib.util.spec_from_file_location(module_name, path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
@@ -382,6 +386,40 @@ def load_module(source: str, backend: str = "numba", cache: bool = True) -> Modu
         del sys.modules[module_name]
         raise
     return module
+
+
+def _pickles(data: bytes) -> int | None:
+    """How many complete pickles ``data`` holds back to back, ``None`` if it is damaged."""
+    stream = io.BytesIO(data)
+    count = 0
+    try:
+        while stream.tell() < len(data):
+            for _ in pickletools.genops(stream):
+                pass
+            count += 1
+    except Exception:  # truncated or garbled: any decoding error means damage
+        return None
+    return count
+
+
+def _drop_damaged_machine_code(directory: Path, module_name: str) -> None:
+    """Remove numba's cached machine code of a module if any of its files is damaged.
+
+    numba reads ``NAME.*.nbi`` (two pickles: version, index) and ``NAME.*.nbc`` (one
+    pickle each) lazily, at a kernel's first call, and fails there on a damaged file. This
+    checks their pickle structure before the import, so numba compiles afresh instead.
+    """
+    files = sorted((directory / "__pycache__").glob(f"{module_name}.*.nb[ic]"))
+    for file in files:
+        try:
+            found = _pickles(file.read_bytes())
+        except OSError:
+            found = None
+        if found != (2 if file.suffix == ".nbi" else 1):
+            LOG.warning("numba's cached machine code of %s is damaged; recompiling", module_name)
+            for stale in files:
+                stale.unlink(missing_ok=True)
+            return
 
 
 def _write_text(path: Path, text: str) -> None:
