@@ -276,7 +276,8 @@ def _wilson(held: float, n: int, z: float = 1.96) -> tuple[float, float]:
         return math.nan, math.nan
     centre = (held + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(held * (1 - held) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return centre - half, centre + half
+    # rounding near 0 and 1 must not leave the estimate outside its interval or [0, 1]
+    return max(0.0, min(centre - half, held)), min(1.0, max(centre + half, held))
 
 
 def assumption_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure:

@@ -1,0 +1,24 @@
+"""Slowed copies of a sweep's task functions, so that a test can hit a phase of the run.
+
+Importable by the test's ``dask scheduler`` and ``dask worker`` processes (their
+``PYTHONPATH`` holds this folder): the scheduler unpickles the task graph.
+"""
+
+import time
+
+from pfaffian.experiments.sweep_runner import run_batch, warm_worker
+
+PREPARE_DELAY_S = 3.0
+BATCH_DELAY_S = 0.4
+
+
+def slow_warm(base, fingerprint):
+    """:func:`warm_worker` after :data:`PREPARE_DELAY_S`."""
+    time.sleep(PREPARE_DELAY_S)
+    return warm_worker(base, fingerprint)
+
+
+def slow_batch(base, fingerprint, cases):
+    """:func:`run_batch` after :data:`BATCH_DELAY_S`."""
+    time.sleep(BATCH_DELAY_S)
+    return run_batch(base, fingerprint, cases)
