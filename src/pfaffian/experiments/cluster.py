@@ -205,7 +205,7 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
             threads_per_worker=1,
             processes=True,
             dashboard_address=":0",
-            silence_logs=logging.ERROR,
+            silence_logs=logging.CRITICAL,  # lost batches are reported by the sweep itself
         )
     with _closing(cluster), _closing(Client(cluster)) as client:
         yield client
