@@ -68,3 +68,26 @@ def test_upright_pitch_is_zero_and_leaned_pitch_is_implicit(whipple):
 def test_bad_speed_is_refused(whipple):
     with pytest.raises(ValidationError, match="speeds"):
         whipple.linearization(float("nan"))
+
+
+def test_classification_by_numeric_brackets(whipple):
+    closure = whipple.reduction.verify_classification()
+    # dim D̄ = 7 = n̂ − p: one holonomic constraint (pitch), m = 4 nonholonomic
+    assert closure.dimensions == (7, 7, 7)
+    assert closure.labels[:3] == ("X1", "X2", "X3")
+    assert closure.margin > 1e3
+
+
+def test_declaring_no_holonomic_constraint_is_refused(whipple):
+    from pfaffian.mechanics import ImplicitReduction
+
+    system = whipple.reduction.system
+    v = {str(s): s for s in system.velocities}
+    undeclared = ImplicitReduction(
+        system,
+        holonomic=[],
+        dependent=[],
+        quasi_velocities=[v["phi_dot"], v["delta_dot"], v["theta_R_dot"]],
+    )
+    with pytest.raises(ValidationError, match="p = 1"):
+        undeclared.verify_classification()

@@ -322,8 +322,9 @@ def solve_inclusion(
             if not candidates:
                 raise ValidationError(
                     f"holonomic[{k}]",
-                    "no coordinate can be eliminated automatically",
-                    "pass `eliminate=` or an explicit inclusion map",
+                    f"no coordinate can be eliminated automatically from {sp.sstr(f)} = 0",
+                    "pass `eliminate=`, an explicit inclusion map, or keep the coordinate "
+                    "implicit with pfaffian.mechanics.ImplicitReduction",
                 )
             chosen.append(candidates[0])
         eliminate = chosen
@@ -339,7 +340,16 @@ def solve_inclusion(
         raise ValidationError("eliminate", f"{unknown} are not coordinates")
     if not funcs:
         return tuple(coordinates), sp.Matrix(list(coordinates))
-    solutions = sp.solve(funcs, list(eliminate), dict=True)
+    try:
+        solutions = sp.solve(funcs, list(eliminate), dict=True)
+    except NotImplementedError:
+        raise ValidationError(
+            "eliminate",
+            f"sympy cannot solve {sp.sstr(funcs)} = 0 for {list(eliminate)} in closed form",
+            "coordinates with a closed-form solution; otherwise keep them as implicit "
+            "coordinates: pfaffian.mechanics.ImplicitReduction(system, holonomic=[...], "
+            f"dependent={list(eliminate)}, quasi_velocities=[...]) solves them by Newton's method",
+        ) from None
     if len(solutions) != 1 or set(solutions[0]) != set(eliminate):
         raise ValidationError(
             "eliminate",

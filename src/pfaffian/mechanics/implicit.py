@@ -28,6 +28,8 @@ import numpy as np
 import sympy as sp
 
 from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
+from pfaffian.mechanics.holonomic import closed_combinations
+from pfaffian.mechanics.numeric_lie import NumericClosure, numeric_closure
 from pfaffian.mechanics.sampling import numeric_rank
 from pfaffian.mechanics.system import ConstrainedSystem
 
@@ -35,7 +37,7 @@ from pfaffian.mechanics.system import ConstrainedSystem
 NEWTON_TOLERANCE = 1e-14
 #: Newton iterations before :class:`~pfaffian.errors.ConvergenceError`.
 NEWTON_MAX_ITERATIONS = 50
-#: Reciprocal condition number below which ∂φ/∂q_d counts as singular.
+#: ∂φ/∂q_d counts as singular when its smallest singular value is below this times |∂φ/∂q̂|.
 SINGULAR_RCOND = 1e-12
 
 
@@ -81,12 +83,17 @@ class ImplicitReduction:
         (the time derivative of each holonomic constraint is a combination of the rows).
     holonomic : sequence of sympy.Expr
         The p holonomic constraint functions φ(q̂), zero on Q; none (p = 0) gives the
-        numeric reduction of a purely nonholonomic system.
+        numeric reduction of a purely nonholonomic system; ``None`` detects them as the
+        closed constant-coefficient combinations of the rows of Â that sympy integrates
+        (:func:`pfaffian.mechanics.holonomic.closed_combinations`).
     dependent : sequence of sympy.Symbol
         The p coordinates q_d solved from φ = 0 (∂φ/∂q_d invertible near the states used).
     quasi_velocities : sequence of sympy.Symbol
         n̂ − r velocity symbols of ``system`` chosen as η (the remaining velocities must be
         solvable from Â q̂̇ = 0).
+    initial : sequence of float, optional
+        Starting values of q_d for Newton's method (default zero: Assumption 12 puts
+        q̂ = 0 on Q).
     samples : int, optional
         Sample points of Q at which the description is checked.
 
@@ -102,14 +109,17 @@ class ImplicitReduction:
         self,
         system: ConstrainedSystem,
         *,
-        holonomic: Sequence[sp.Expr],
+        holonomic: Sequence[sp.Expr] | None,
         dependent: Sequence[sp.Symbol],
         quasi_velocities: Sequence[sp.Symbol],
+        initial: Sequence[float] | None = None,
         samples: int = 4,
     ) -> None:
         self.system = system
         if isinstance(holonomic, sp.Basic) or isinstance(dependent, sp.Basic):
             raise ValidationError("holonomic", "is a single expression", "a sequence")
+        if holonomic is None:
+            holonomic = self._detected()
         self.holonomic = sp.Matrix(len(holonomic), 1, [sp.sympify(h) for h in holonomic])
         self.dependent = tuple(dependent)
         index = {q: k for k, q in enumerate(system.coordinates)}
@@ -150,8 +160,28 @@ class ImplicitReduction:
         self._dependent_velocities = [
             k for k in range(system.n_coordinates) if k not in self._independent
         ]
-        self._guess = np.zeros(len(self.dependent))
+        start = np.zeros(len(self.dependent)) if initial is None else np.asarray(initial, float)
+        if start.shape != (len(self.dependent),) or not np.all(np.isfinite(start)):
+            raise ValidationError(
+                "initial", f"is {initial!r}", f"{len(self.dependent)} finite numbers"
+            )
+        self._initial = start
+        self._guess = start.copy()
         self._check(samples)
+
+    def _detected(self) -> list[sp.Expr]:
+        """Potentials of the closed combinations of the constraint rows."""
+        system = self.system
+        found = closed_combinations(system.constraints, system.coordinates, system.sample_points())
+        potentials = [c.potential for c in found if c.potential is not None]
+        if not potentials:
+            raise ValidationError(
+                "holonomic",
+                "no closed combination of the constraint rows with a closed-form potential "
+                "was detected",
+                "give the holonomic constraint functions with holonomic=[...]",
+            )
+        return potentials
 
     # ------------------------------------------------------------------ sizes and names
     @property
@@ -307,8 +337,11 @@ class ImplicitReduction:
         full[self._dependent_index] = self._guess if guess is None else guess
         for _ in range(NEWTON_MAX_ITERATIONS):
             residual = self._phi(full)[:, 0]
-            jacobian = self._phi_gradient(full)[:, self._dependent_index]
-            if 1 / np.linalg.cond(jacobian.real) < SINGULAR_RCOND:
+            gradient = self._phi_gradient(full)
+            jacobian = gradient[:, self._dependent_index]
+            scale = np.linalg.norm(gradient.real, 2)
+            smallest = np.linalg.svd(jacobian.real, compute_uv=False)[-1]
+            if not np.isfinite(scale) or smallest <= SINGULAR_RCOND * scale:
                 raise SingularityError(
                     "∂φ/∂q_d of the holonomic constraints",
                     f"at q = {np.real(q).tolist()}: the dependent coordinates "
@@ -416,6 +449,47 @@ class ImplicitReduction:
         force = -bias if tau is None else B_r @ np.asarray(tau) - bias
         return np.concatenate([q_hat_dot[self._kept_index], np.linalg.solve(M_r, force)])
 
+    # ------------------------------------------------------------------ classification
+    def verify_classification(self, samples: int = 3, seed: int = 0) -> NumericClosure:
+        """Check the declared p against the numeric involutive closure of D = ker Â.
+
+        The closure is grown by numeric Lie brackets of N̂'s columns at random points of q̂
+        (:func:`pfaffian.mechanics.numeric_lie.numeric_closure`); it must have dimension
+        n̂ − p, so that the declared holonomic constraints are all there are and the other
+        m = r − p constraints are completely nonholonomic.
+
+        Parameters
+        ----------
+        samples : int, optional
+            Number of random points.
+        seed : int, optional
+            Seed of the points.
+
+        Returns
+        -------
+        NumericClosure
+            Dimensions, singular values and the independent brackets.
+
+        Raises
+        ------
+        ValidationError
+            If dim D̄ ≠ n̂ − p at a sample point (field ``holonomic``).
+        """
+        system = self.system
+        points = system.sample_points(samples, seed).values
+        closure = numeric_closure(self.full_null_basis, list(points))
+        p = len(self.dependent)
+        expected = system.n_coordinates - p
+        if any(d != expected for d in closure.dimensions):
+            raise ValidationError(
+                "holonomic",
+                f"the numeric involutive closure has dimensions {list(closure.dimensions)} at "
+                f"the sample points, so p = {system.n_coordinates - closure.dimension}, but "
+                f"{p} holonomic constraints are declared",
+                f"p = n̂ − dim D̄ constraints (dim D̄ = {expected} for the declared p = {p})",
+            )
+        return closure
+
     # ------------------------------------------------------------------ checks
     def _check(self, samples: int) -> None:
         """dφ in the row space of Â and η admissible, at sample points of Q."""
@@ -425,7 +499,7 @@ class ImplicitReduction:
         r = system.n_constraints
         for _ in range(samples):
             q = np.array([rng.uniform(0.5 * lo, 0.5 * hi) for lo, hi in ranges])
-            q_hat = self.full_coordinates(q, np.zeros(len(self.dependent)))
+            q_hat = self.full_coordinates(q, self._initial)
             A = self._constraints(q_hat)
             where = ", ".join(
                 f"{s}={v:.3g}" for s, v in zip(system.coordinates, q_hat, strict=True)
@@ -443,4 +517,4 @@ class ImplicitReduction:
                     f"dφ is not a combination of the constraint rows at {where}",
                     "holonomic constraints whose time derivatives are rows of Â",
                 )
-        self._guess = np.zeros(len(self.dependent))
+        self._guess = self._initial.copy()
