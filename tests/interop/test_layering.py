@@ -6,8 +6,8 @@ from pathlib import Path
 import pfaffian
 
 ROOT = Path(pfaffian.__file__).parent
-#: Layers the interop package may use (DESIGN.md: describe, control, simulate).
-ALLOWED = {"errors", "mechanics", "control", "sim", "interop"}
+#: Layers the interop package may use (DESIGN.md: describe, analyse, control, simulate).
+ALLOWED = {"errors", "mechanics", "analysis", "control", "sim", "interop"}
 
 
 def imported_pfaffian_modules(path):

@@ -26,8 +26,19 @@ from pfaffian.sim.simulate import Settings, SimulationDivergedError, component_n
 InputLaw = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 
 
-class _Dynamics:
-    """(t, x, τ) → ẋ, the names and ι_Q of a plant of either kind."""
+class PlantDynamics:
+    """(t, x, τ) → ẋ, the component names and ι_Q of a plant of either kind.
+
+    Parameters
+    ----------
+    plant : NominalPlant or ImplicitReduction
+        The dynamics.
+
+    Raises
+    ------
+    ValidationError
+        For another type (field ``plant``).
+    """
 
     def __init__(self, plant: NominalPlant | ImplicitReduction) -> None:
         if isinstance(plant, ImplicitReduction):
@@ -88,7 +99,7 @@ def simulate_open_loop(
     SimulationDivergedError
         If the state or the inputs become non-finite.
     """
-    dynamics = _Dynamics(plant)
+    dynamics = PlantDynamics(plant)
     n, s = dynamics.n, dynamics.s
     eta_size = len(dynamics.names["quasi_velocity"])
     for field, value, size in (("q0", q0, n), ("eta0", eta0, eta_size)):
