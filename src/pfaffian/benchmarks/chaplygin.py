@@ -22,7 +22,20 @@ from pfaffian.sim.simulate import Settings
 
 
 def closed_form(t: np.ndarray, v0: float, omega0: float) -> tuple[np.ndarray, np.ndarray]:
-    """v(t) (m/s) and ω(t) (rad/s) of the unforced sleigh."""
+    """v(t) (m/s) and ω(t) (rad/s) of the unforced sleigh.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Times, s.
+    v0, omega0 : float
+        Initial forward speed (m/s) and yaw rate (rad/s).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        v(t) and ω(t).
+    """
     p = DEFAULT_PARAMETERS
     J = p["I_c"] + p["m"] * p["a"] ** 2
     c = np.sqrt(v0**2 + J / p["m"] * omega0**2)

@@ -66,7 +66,18 @@ def rolling_disk_system() -> ConstrainedSystem:
 
 
 def closed_form_eigenvalues(spin: float) -> np.ndarray:
-    """0 and ±√Λ of the upright disk at spin rate Ω (rad/s), 1/s."""
+    """0 and ±√Λ of the upright disk, 1/s.
+
+    Parameters
+    ----------
+    spin : float
+        Spin rate Ω, rad/s.
+
+    Returns
+    -------
+    numpy.ndarray
+        The three eigenvalues (complex).
+    """
     p = {str(k): v for k, v in PARAMETERS.items()}
     mass, radius = p["m"], p["R"]
     lam = (

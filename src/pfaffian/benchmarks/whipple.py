@@ -130,13 +130,34 @@ class WhippleBenchmark:
         )
 
     def upright(self, speed: float) -> np.ndarray:
-        """The state of upright straight running at forward speed v (m/s)."""
+        """The state of upright straight running.
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed v, m/s.
+
+        Returns
+        -------
+        numpy.ndarray
+            x = [q, η] with the rear wheel rate v / r_R (rad/s), zeros elsewhere.
+        """
         x0 = np.zeros(len(self.reduction.state))
         x0[-1] = speed / self.parameters["r_R"]  # rear wheel rate, rad/s
         return x0
 
     def linearization(self, speed: float) -> Linearization:
-        """Lean-and-steer linearization about upright running at ``speed`` (m/s).
+        """Lean-and-steer linearization about upright running.
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed v, m/s.
+
+        Returns
+        -------
+        Linearization
+            A, B over [φ, δ, φ̇, δ̇].
 
         Raises
         ------
@@ -148,7 +169,18 @@ class WhippleBenchmark:
         return linearize(self.reduction, self.upright(speed), keep=LEAN_AND_STEER)
 
     def eigenvalues(self, speed: float) -> np.ndarray:
-        """The four lean-and-steer eigenvalues at ``speed`` (1/s)."""
+        """The four lean-and-steer eigenvalues (1/s).
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed v, m/s.
+
+        Returns
+        -------
+        numpy.ndarray
+            Sorted by real part.
+        """
         return self.linearization(speed).eigenvalues()
 
     def _weave_real(self, speed: float) -> float:

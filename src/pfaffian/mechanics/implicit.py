@@ -386,7 +386,18 @@ class ImplicitReduction:
 
     # ------------------------------------------------------------------ quasi-velocities
     def full_null_basis(self, q_hat: np.ndarray) -> np.ndarray:
-        """N̂(q̂) with Â N̂ = 0 and the identity on the rows of η (eq. 6), n̂×(n̂−r)."""
+        """N̂(q̂) with Â N̂ = 0 and the identity on the rows of η (eq. 6).
+
+        Parameters
+        ----------
+        q_hat : numpy.ndarray
+            Full coordinates (real or complex; any point, not only on Q).
+
+        Returns
+        -------
+        numpy.ndarray
+            n̂×(n̂−r).
+        """
         A = self._constraints(q_hat)
         N = np.zeros((self.system.n_coordinates, len(self._independent)), dtype=A.dtype)
         N[self._independent, :] = np.eye(len(self._independent))
