@@ -9,10 +9,11 @@ PAGE = Path(__file__).resolve().parents[2] / "docs" / "benchmarks.md"
 
 def test_benchmarks_page_runs(whipple, capsys, run_markdown):
     namespace = run_markdown(PAGE)
-    assert namespace["__blocks__"] == 5
+    assert namespace["__blocks__"] == 7
     printed = capsys.readouterr().out
     assert "8 5 ('T_phi', 'T_delta', 'T_R')" in printed
     assert "weave 4.2923825363411" in printed
+    assert printed.count("x + y + sin(x)/2 + sin(y)/2 [ 0.7 -0.7]") == 2
     assert namespace["bicycle"].coordinate_names == [
         "x", "y", "psi", "phi", "delta", "theta_R", "theta_F"
     ]  # fmt: skip
