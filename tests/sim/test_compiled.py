@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pfaffian.errors import ValidationError
+from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.experiments.case import build_case, run_case
 from pfaffian.experiments.scenario import load_scenario
 from pfaffian.sim.compiled import run_batch, run_compiled
@@ -145,3 +145,11 @@ def test_divergence_is_reported_as_divergence(short_scenario, engine, integrator
     )
     with pytest.raises(SimulationDivergedError, match="diverged"):
         run_case(build_case(wild, "ors"), engine)
+
+
+@pytest.mark.parametrize("engine", ["compiled", "reference"])
+def test_both_engines_refuse_a_singular_decoupling_matrix(short_scenario, engine):
+    # a look-ahead of 1e-12 m: the output barely sees the heading, F is singular (Assumption 5)
+    bad = short_scenario.with_changes({"vehicle": {"l": 1e-12}})
+    with pytest.raises(SingularityError, match="singular"):
+        run_case(build_case(bad, "ors"), engine)

@@ -30,11 +30,9 @@ import numpy as np
 from pfaffian.control.allocation import Allocator, PseudoInverseAllocator
 from pfaffian.control.sliding_manifold import OptimalSlidingManifold
 from pfaffian.control.switching import SwitchingLaw
-from pfaffian.errors import SingularityError, ValidationError
+from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
-
-#: Condition number of F above which the linearising feedback refuses to act.
-F_COND_MAX = 1e10
+from pfaffian.mechanics.solver import solve
 
 
 @dataclass(frozen=True)
@@ -193,14 +191,11 @@ class OutputTracker:
         Raises
         ------
         SingularityError
-            If the decoupling matrix F is singular at q (Assumption 5 violated).
+            If the decoupling matrix F is singular at q (Assumption 5 violated) under the
+            rule of :mod:`pfaffian.mechanics.solver`, the compiled loop's rule.
         """
         m, manifold = self.model, self.manifold
         F = m.F(q)
-        if np.linalg.cond(F) > F_COND_MAX:
-            raise SingularityError(
-                "decoupling matrix F", f"cond(F) = {np.linalg.cond(F):.3g} at q = {q.tolist()}"
-            )
         e = m.output(q) - y_d
         e_dot = F @ eta - y_dot_d
         v_eq = manifold.equivalent_control(np.concatenate([int_e, e, e_dot]))
@@ -210,7 +205,7 @@ class OutputTracker:
         else:
             v_s, beta = self.switching.control(s, v_eq), self.switching.beta(v_eq)
         u = y_ddot_d + v_eq + v_s
-        mu = np.linalg.solve(F, u - m.w(q, eta))
+        mu = solve(F, u - m.w(q, eta), "decoupling matrix F", f"at q = {q.tolist()}")
         generalized_force = m.bias(q, eta) + m.M_r(q) @ mu
         tau = self.allocator.allocate(m.B_r(q), generalized_force)
         return ControlSample(tau, e, e_dot, s, v_eq, v_s, beta, u)

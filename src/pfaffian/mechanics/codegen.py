@@ -45,9 +45,10 @@ CODEGEN_VERSION = "3"
 
 
 def _derivation_code_hash() -> str:
-    """Hash of the sources of ``pfaffian.mechanics``: a change there invalidates the cache."""
+    """Hash of the sources and templates of ``pfaffian.mechanics``: an edit invalidates caches."""
     digest = hashlib.sha256(CODEGEN_VERSION.encode())
-    for path in sorted(Path(__file__).parent.glob("*.py")):
+    here = Path(__file__).parent
+    for path in sorted([*here.glob("*.py"), *here.glob("*.py.tmpl")]):
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 
@@ -289,6 +290,45 @@ def _joint_source(kernel: JointKernel, constants: Mapping[sp.Symbol, float]) -> 
     return f"@jit_inline\ndef {kernel.name}({params}):\n" + "\n".join(lines) + "\n"
 
 
+#: The lines that open and close a template's stub header (see :func:`read_template`).
+STUB_HEADER = (
+    "# --- stub header: stripped at generation (the generated module defines these names) ---",
+    "# --- end of stub header ---",
+)
+
+
+def read_template(path: Path) -> str:
+    """Source of a template appended to generated modules, without its stub header.
+
+    A template (``*.py.tmpl``) is Python that calls kernels of the module it is appended to.
+    Its stub header imports those names from typed declarations (``generated.pyi``) so that
+    ruff and mypy check the template; the lines from the first line of
+    :data:`STUB_HEADER` to the second are removed here, and the names resolve to the
+    generated module's own.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The template.
+
+    Returns
+    -------
+    str
+        The source to append.
+
+    Raises
+    ------
+    ValidationError
+        If the template has no stub header.
+    """
+    text = path.read_text()
+    opening, closing = STUB_HEADER
+    start, end = text.find(opening + "\n"), text.find(closing + "\n")
+    if start < 0 or end < start:
+        raise ValidationError("template", f"{path.name} has no stub header", "\n".join(STUB_HEADER))
+    return text[:start] + text[end + len(closing) + 1 :]
+
+
 def generate_source(
     kernels: Sequence[Kernel | JointKernel],
     constants: Mapping[sp.Symbol, float] | None = None,
@@ -315,7 +355,8 @@ def generate_source(
     """
     constants = dict(constants or {})
     parts = [
-        f'"""{title} (pfaffian codegen v{CODEGEN_VERSION}; do not edit)."""',
+        f'"""{title} (pfaffian codegen v{CODEGEN_VERSION}, derivation code '
+        f'{DERIVATION_CODE_HASH}; do not edit)."""',
         "import math",
         "import numpy as np",
         "",

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
@@ -40,6 +41,7 @@ from pfaffian.mechanics.codegen import (
     cached_source,
     generate_source,
     load_module,
+    read_template,
     store_source,
 )
 from pfaffian.mechanics.system import fingerprint
@@ -153,142 +155,13 @@ def report_of(reduced: ReducedSystem) -> dict[str, Any]:
     }
 
 
+_HERE = Path(__file__).parent
+
 #: Batch routines over the kernels, appended to every generated module (no allocation per
-#: sample; compiled with the kernels by the numba backend).
-BATCH_SOURCE = """
-@jit
-def kinematics_rk4(q0, eta, eta_mid, h, out):
-    # RK4 for q' = N(q) eta(t) on a uniform grid; eta at the nodes, eta_mid at midpoints.
-    n = q0.shape[0]
-    k = eta.shape[1]
-    Nq = np.empty((n, k))
-    x = np.empty(n)
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    out[0, :] = q0
-    for j in range(out.shape[0] - 1):
-        for stage in range(4):
-            if stage == 0:
-                for i in range(n):
-                    x[i] = out[j, i]
-            elif stage == 3:
-                for i in range(n):
-                    x[i] = out[j, i] + h * k3[i]
-            else:
-                prev = k1 if stage == 1 else k2
-                for i in range(n):
-                    x[i] = out[j, i] + 0.5 * h * prev[i]
-            N_into(x, Nq)
-            target = k1 if stage == 0 else (k2 if stage == 1 else (k3 if stage == 2 else k4))
-            for i in range(n):
-                acc = 0.0
-                for c in range(k):
-                    if stage == 0:
-                        e = eta[j, c]
-                    elif stage == 3:
-                        e = eta[j + 1, c]
-                    else:
-                        e = eta_mid[j, c]
-                    acc += Nq[i, c] * e
-                target[i] = acc
-        for i in range(n):
-            out[j + 1, i] = out[j, i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-"""
-
-OUTPUT_BATCH_SOURCE = """
-@jit
-def output_table(q, eta, eta_dot, y, y_dot, y_ddot):
-    # y = h(q), y' = F eta, y'' = w + F eta' at every row.
-    b = y.shape[1]
-    F = np.empty((b, b))
-    w = np.empty(b)
-    yk = np.empty(b)
-    for j in range(q.shape[0]):
-        output_into(q[j], yk)
-        F_into(q[j], F)
-        w_into(q[j], eta[j], w)
-        for i in range(b):
-            y[j, i] = yk[i]
-            acc1 = 0.0
-            acc2 = 0.0
-            for c in range(b):
-                acc1 += F[i, c] * eta[j, c]
-                acc2 += F[i, c] * eta_dot[j, c]
-            y_dot[j, i] = acc1
-            y_ddot[j, i] = w[i] + acc2
-
-
-@jit
-def solve_into(A, rhs, work, out):
-    # out = A^-1 rhs by Gaussian elimination with partial pivoting (A is not modified).
-    b = rhs.shape[0]
-    for i in range(b):
-        for c in range(b):
-            work[i, c] = A[i, c]
-        out[i] = rhs[i]
-    for c in range(b):
-        pivot = c
-        for i in range(c + 1, b):
-            if abs(work[i, c]) > abs(work[pivot, c]):
-                pivot = i
-        if pivot != c:
-            for k in range(b):
-                work[c, k], work[pivot, k] = work[pivot, k], work[c, k]
-            out[c], out[pivot] = out[pivot], out[c]
-        for i in range(c + 1, b):
-            factor = work[i, c] / work[c, c]
-            for k in range(c, b):
-                work[i, k] -= factor * work[c, k]
-            out[i] -= factor * out[c]
-    for c in range(b - 1, -1, -1):
-        acc = out[c]
-        for k in range(c + 1, b):
-            acc -= work[c, k] * out[k]
-        out[c] = acc / work[c, c]
-
-
-@jit
-def output_path_rk4(q0, y_dot, y_dot_mid, h, out, eta_out):
-    # RK4 for q' = N(q) F(q)^-1 y_dot(t) (the zero dynamics of an output path, eq. 20);
-    # y_dot at the nodes, y_dot_mid at the midpoints; eta_out = F(q)^-1 y_dot at the nodes.
-    n = q0.shape[0]
-    b = y_dot.shape[1]
-    Nq = np.empty((n, b))
-    F = np.empty((b, b))
-    work = np.empty((b, b))
-    e = np.empty(b)
-    x = np.empty(n)
-    k = np.empty((4, n))
-    out[0, :] = q0
-    for j in range(out.shape[0]):
-        F_into(out[j], F)
-        solve_into(F, y_dot[j], work, eta_out[j])
-        if j == out.shape[0] - 1:
-            break
-        for stage in range(4):
-            if stage == 0:
-                for i in range(n):
-                    x[i] = out[j, i]
-                for c in range(b):
-                    e[c] = eta_out[j, c]
-            else:
-                step = h if stage == 3 else 0.5 * h
-                for i in range(n):
-                    x[i] = out[j, i] + step * k[stage - 1, i]
-                F_into(x, F)
-                solve_into(F, y_dot[j + 1] if stage == 3 else y_dot_mid[j], work, e)
-            N_into(x, Nq)
-            for i in range(n):
-                acc = 0.0
-                for c in range(b):
-                    acc += Nq[i, c] * e[c]
-                k[stage, i] = acc
-        for i in range(n):
-            increment = k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i]
-            out[j + 1, i] = out[j, i] + h / 6.0 * increment
-"""
+#: sample; compiled with the kernels by the numba backend) and, for a model with an output,
+#: the output routines.
+KINEMATICS_SOURCE = read_template(_HERE / "kinematics.py.tmpl")
+OUTPUT_BATCH_SOURCE = read_template(_HERE / "output_batch.py.tmpl")
 
 
 def standard_kernels(reduced: ReducedSystem) -> list[Kernel]:
@@ -405,7 +278,7 @@ def compile_reduced_system(
             "input_names": list(system.input_names),
             "report": report_of(reduced),
         }
-        extra = BATCH_SOURCE + (OUTPUT_BATCH_SOURCE if reduced.has_output else "")
+        extra = KINEMATICS_SOURCE + (OUTPUT_BATCH_SOURCE if reduced.has_output else "")
         if extra_kernels is not None:
             more, more_meta, more_source = extra_kernels(reduced)
             kernels += more

@@ -27,13 +27,30 @@ import numpy as np
 from pfaffian.control.allocation import PseudoInverseAllocator
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import SingularityError, ValidationError
-from pfaffian.mechanics.codegen import JointKernel
+from pfaffian.mechanics.codegen import JointKernel, read_template
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.mechanics.reduction import ReducedSystem
 from pfaffian.mechanics.uncertainty import (
     Uncertainty,
     reduce_uncertainty,
     uncertain_kernel_list,
+)
+from pfaffian.sim.loop_layout import (
+    LOOP_TERMS,
+    LoopInputs,
+    LoopLogs,
+    LoopSizes,
+    MetricBlocks,
+    MetricParameters,
+    Scalar,
+    Signal,
+    Slot,
+    Status,
+    SwitchingParameters,
+    initial_metrics,
+    make_logs,
+    make_workspace,
+    metric_blocks,
 )
 from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.plant import UncertainPlant
@@ -46,16 +63,18 @@ from pfaffian.sim.simulate import (
     run_attributes,
 )
 
-#: Source of this module: it defines the kernels of the compiled model, so it is part of the
-#: cache key (with the loop template and the derivation code of pfaffian.mechanics).
-_BUILD_SOURCE = Path(__file__).read_text()
+_HERE = Path(__file__).parent
 
-#: Source of the loop, appended to the generated module.
-LOOP_SOURCE = (Path(__file__).parent / "closed_loop.py.tmpl").read_text()
+#: Sources that shape the loop's generated code: this module (the kernels of the compiled
+#: model), the layout both sides read and the loop itself (without its stub header). They
+#: are part of the cache key and of the generated text, so editing one recompiles.
+_BUILD_SOURCES = tuple((_HERE / name).read_text() for name in ("compiled.py", "loop_layout.py"))
+LOOP_SOURCE = read_template(_HERE / "closed_loop.py.tmpl")
 
-# Must match the M_* constants of the template.
-_FIXED = 16
-_STATUS = {1: "non-finite state", 2: "singular decoupling or mass matrix"}
+_STATUS_TEXT = {
+    Status.DIVERGED: "non-finite state",
+    Status.SINGULAR: "singular decoupling or mass matrix",
+}
 
 
 def compile_plant_model(
@@ -81,7 +100,7 @@ def compile_plant_model(
     -------
     NumericModel
         Kernels of :mod:`pfaffian.mechanics.numeric` and :mod:`pfaffian.mechanics.uncertainty`
-        plus ``closed_loop`` and ``make_workspace``.
+        plus ``closed_loop`` (its records: :mod:`pfaffian.sim.loop_layout`).
     """
     from pfaffian.mechanics.numeric import compile_reduced_system
     from pfaffian.mechanics.system import fingerprint
@@ -96,17 +115,18 @@ def compile_plant_model(
             ("t", uncertainty.time),
             ("theta", tuple(uncertainty.parameters)),
         )
-        outputs = (
-            ("y", red.output),
-            ("F", red.F),
-            ("w", red.w),
-            ("M", red.M_r),
-            ("bias", red.bias),
-            ("B", red.B_r),
-            ("dM", terms.delta_M_r),
-            ("dbias", terms.delta_bias(eta)),
-            ("N", red.N),
-        )
+        values = {
+            "y": red.output,
+            "F": red.F,
+            "w": red.w,
+            "M": red.M_r,
+            "bias": red.bias,
+            "B": red.B_r,
+            "dM": terms.delta_M_r,
+            "dbias": terms.delta_bias(eta),
+            "N": red.N,
+        }
+        outputs = tuple((name, values[name]) for name in LOOP_TERMS)
         kernels.append(JointKernel("loop_terms", arguments, outputs))
         metadata = {
             "uncertainty": uncertainty.name,
@@ -116,6 +136,7 @@ def compile_plant_model(
             "closed_loop": True,
         }
         sizes = (  # compile-time constants of the loop: numba unrolls the loops over them
+            f"# closed loop {fingerprint(LOOP_SOURCE, *_BUILD_SOURCES)}\n"
             f"N_COORDINATES = {len(red.coordinates)}\nN_ETA = {len(eta)}\n"
             f"N_INPUTS = {red.system.n_inputs}\nN_FULL = {len(red.system.coordinates)}\n"
         )
@@ -126,7 +147,7 @@ def compile_plant_model(
         backend=backend,
         cache=cache,
         extra_kernels=build,
-        extra_key=(uncertainty.fingerprint, fingerprint(LOOP_SOURCE), fingerprint(_BUILD_SOURCE)),
+        extra_key=(uncertainty.fingerprint, fingerprint(LOOP_SOURCE, *_BUILD_SOURCES)),
     )
 
 
@@ -191,8 +212,6 @@ def run_compiled(
         If F or the true mass matrix became singular.
     """
     model = _check(plant, tracker)
-    module = model.module
-    n, b, s = model.n, model.n_eta, model.n_inputs
     dt, steps = settings.dt_s, settings.steps
     if not math.isclose(reference.spacing_s, dt / 2, rel_tol=1e-12) or (
         reference.samples < 2 * steps + 1
@@ -200,105 +219,102 @@ def run_compiled(
         raise ValidationError("reference", "does not cover the run at spacing dt/2")
     y_d0, y_dot_d0, _ = reference.at(0)
     int_e0, int2_e0 = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
-    z0 = np.concatenate([q0, eta0, int_e0, int2_e0]).astype(float)
     manifold, law = tracker.manifold, tracker.switching
-    switching = (
-        np.zeros(5)
-        if law is None
-        else np.array([1.0, law.eps1, law.eps2, law.beta0, law.kappa if law.kappa else 0.0])
-    )
-    if law is not None and law.kappa is None:
+    if law is None:
+        switching = SwitchingParameters(False, 0.0, 0.0, 0.0, 0.0)
+    elif law.kappa is None:
         raise ValidationError("switching.kappa", "the compiled loop needs a boundary layer", "> 0")
+    else:
+        switching = SwitchingParameters(True, law.eps1, law.eps2, law.beta0, law.kappa)
     full_names = model.full_coordinate_names
-    position = np.array([full_names.index(p) for p in spec.position], dtype=np.int64)
-    angles = np.array([full_names.index(a) for a in spec.angles], dtype=np.int64)
-    a = dt / (dt + 1 / (2 * math.pi * spec.chattering_corner_hz))
-    metric_params = np.array(
-        [
-            spec.steady_state_start_s,
-            spec.convergence_tolerance_m,
-            a,
-            spec.speed_window_start_s,
-            spec.kappa if spec.kappa is not None else -1.0,
-            spec.eps1,
-            spec.eps2,
-        ]
+    blocks = metric_blocks(len(spec.angles), model.n_inputs)
+    inputs = LoopInputs(
+        z0=np.concatenate([q0, eta0, int_e0, int2_e0]).astype(float),
+        theta=plant.theta,
+        ref_y=reference.y,
+        ref_y_dot=reference.y_dot,
+        ref_y_ddot=reference.y_ddot,
+        ref_q=reference.q,
+        K_I=manifold.K_I,
+        K_p=manifold.K_p,
+        K_d=manifold.K_d,
+        switching=switching,
+        metric=MetricParameters(
+            steady_state_start_s=spec.steady_state_start_s,
+            convergence_tolerance_m=spec.convergence_tolerance_m,
+            lowpass_a=dt / (dt + 1 / (2 * math.pi * spec.chattering_corner_hz)),
+            speed_window_start_s=spec.speed_window_start_s,
+            kappa=spec.kappa if spec.kappa is not None else -1.0,
+            eps1=spec.eps1,
+            eps2=spec.eps2,
+        ),
+        blocks=blocks,
+        position=np.array([full_names.index(p) for p in spec.position], dtype=np.int64),
+        angles=np.array([full_names.index(a) for a in spec.angles], dtype=np.int64),
+        exclusions=np.array(spec.chattering_exclusions, dtype=float).reshape(-1, 2),
+        dt_s=float(dt),
+        steps=int(steps),
+        rk4=settings.integrator == "rk4",
+        log_every=int(settings.log_every),
     )
-    exclusions = np.array(spec.chattering_exclusions, dtype=float).reshape(-1, 2)
-    rows = steps // settings.log_every + 1
-    nfull = len(full_names)
-    logs = {
-        "t": np.empty(rows),
-        "z": np.empty((rows, n + b)),
-        "full": np.empty((rows, nfull)),
-        "full_d": np.empty((rows, nfull)),
-        "full_dot": np.empty((rows, nfull)),
-        "y": np.empty((rows, b)),
-        "yd": np.empty((rows, b)),
-        "sample": np.empty((rows, 5, b)),
-        "tau": np.empty((rows, s)),
-        "scalars": np.empty((rows, 3)),
-    }
-    metrics = np.zeros(_FIXED + len(angles) + 3 * s)
-    ws = module.make_workspace()
-
-    def loop(length: int) -> int:
-        return module.closed_loop(
-            z0, plant.theta, reference.y, reference.y_dot, reference.y_ddot, reference.q,
-            manifold.K_I, manifold.K_p, manifold.K_d, switching, dt, length,
-            settings.integrator == "rk4", settings.log_every, position, angles, metric_params,
-            exclusions, ws, logs["t"], logs["z"], logs["full"], logs["full_d"], logs["full_dot"],
-            logs["y"], logs["yd"], logs["sample"], logs["tau"], logs["scalars"], metrics,
-        )  # fmt: skip
-
-    loop(0)  # compile or load the machine code outside the timed run
+    sizes = LoopSizes(model.n, model.n_eta, model.n_inputs, len(full_names))
+    ws = make_workspace(sizes)
+    logs = make_logs(sizes, steps // settings.log_every + 1)
+    closed_loop = model.module.closed_loop
+    # compile or load the machine code outside the timed run
+    closed_loop(inputs._replace(steps=0), ws, logs, initial_metrics(blocks))
+    metrics = initial_metrics(blocks)
     start = time.perf_counter()
-    status = loop(steps)
+    status = closed_loop(inputs, ws, logs, metrics)
     wall = time.perf_counter() - start
-    if status == 1:
-        raise SimulationDivergedError(float(metrics[14]), _STATUS[1])
-    if status == 2:
-        raise SingularityError("closed loop", f"{_STATUS[2]} at t = {metrics[14]:.4f} s")
+    fail_time = float(metrics[Slot.FAIL_TIME])
+    if status == Status.DIVERGED:
+        raise SimulationDivergedError(fail_time, _STATUS_TEXT[Status.DIVERGED])
+    if status == Status.SINGULAR:
+        raise SingularityError(
+            "closed loop", f"{_STATUS_TEXT[Status.SINGULAR]} at t = {fail_time:.4f} s"
+        )
     result = _result(model, tracker, settings, logs, reference)
-    return result, _metrics(metrics, spec, model, steps, wall, dt, settings.log_every)
+    return result, _metrics(metrics, blocks, spec, model, steps, wall, dt, settings.log_every)
 
 
 def _result(
     model: NumericModel,
     tracker: OutputTracker,
     settings: Settings,
-    logs: dict[str, np.ndarray],
+    logs: LoopLogs,
     reference: ReferenceTable,
 ) -> SimulationResult:
     n = model.n
     every = settings.log_every
-    sample = logs["sample"]
+    sample, scalars = logs.sample, logs.scalars
     series = {
-        "q": logs["z"][:, :n],
-        "eta": logs["z"][:, n:],
-        "q_full": logs["full"],
+        "q": logs.z[:, :n],
+        "eta": logs.z[:, n:],
+        "q_full": logs.full,
         "q_desired": reference.q[: 2 * settings.steps + 1 : 2 * every],
-        "q_full_desired": logs["full_d"],
-        "q_full_dot": logs["full_dot"],
-        "y": logs["y"],
-        "y_desired": logs["yd"],
-        "e": sample[:, 0],
-        "e_dot": sample[:, 1],
-        "s": sample[:, 2],
-        "v_eq": sample[:, 3],
-        "v_s": sample[:, 4],
-        "tau": logs["tau"],
-        "beta": logs["scalars"][:, 0],
-        "uncertainty_ratio": logs["scalars"][:, 1],
-        "sigma_e_norm": logs["scalars"][:, 2],
+        "q_full_desired": logs.full_d,
+        "q_full_dot": logs.full_dot,
+        "y": logs.y,
+        "y_desired": logs.y_d,
+        "e": sample[:, Signal.E],
+        "e_dot": sample[:, Signal.E_DOT],
+        "s": sample[:, Signal.S],
+        "v_eq": sample[:, Signal.V_EQ],
+        "v_s": sample[:, Signal.V_S],
+        "tau": logs.tau,
+        "beta": scalars[:, Scalar.BETA],
+        "uncertainty_ratio": scalars[:, Scalar.UNCERTAINTY_RATIO],
+        "sigma_e_norm": scalars[:, Scalar.SIGMA_E_NORM],
     }
     attributes = {**run_attributes(tracker, settings), "engine": "compiled"}
     names = component_names(model)
-    return SimulationResult(logs["t"], series, names, attributes)
+    return SimulationResult(logs.t, series, names, attributes)
 
 
 def _metrics(
     acc: np.ndarray,
+    blocks: MetricBlocks,
     spec: MetricSpec,
     model: NumericModel,
     steps: int,
@@ -306,51 +322,53 @@ def _metrics(
     dt: float,
     log_every: int,
 ) -> Metrics:
-    count = acc[4]
+    count = acc[Slot.STEADY_COUNT]
     logged = steps // log_every + 1
-    nangles = len(spec.angles)
     s = model.n_inputs
     inputs = list(model.metadata["input_names"])
-    peaks = acc[_FIXED + nangles : _FIXED + nangles + s]
-    chatter_count = acc[15]
-    hp_sum = acc[_FIXED + nangles + s : _FIXED + nangles + 2 * s]
+    peaks = acc[blocks.peaks : blocks.peaks + s]
+    chatter_count = acc[Slot.CHATTER_COUNT]
+    hp_sum = acc[blocks.hp_sumsq : blocks.hp_sumsq + s]
     hp_rms = np.sqrt(hp_sum / chatter_count) if chatter_count else None
-    hp_peak = acc[_FIXED + nangles + 2 * s : _FIXED + nangles + 3 * s]
+    hp_peak = acc[blocks.hp_peak : blocks.hp_peak + s]
     groups = {
         name: (float(max(peaks[inputs.index(m)] for m in members)) if count else None)
         for name, members in spec.torque_groups.items()
     }
     wheel = [v for k, v in groups.items() if k != "steering" and v is not None]
-    last_outside = int(acc[6])
+    last_outside = int(acc[Slot.LAST_OUTSIDE])
     if last_outside < 0:
         settling: float | None = 0.0
     elif last_outside == steps:
         settling = None
     else:
         settling = (last_outside + 1) * dt
+    converged_at = acc[Slot.CONVERGED_AT]
+    speed_count = acc[Slot.SPEED_COUNT]
     return Metrics(
-        max_position_error_m=float(acc[0]) if count else None,
-        rms_position_error_m=float(np.sqrt(acc[1] / count)) if count else None,
-        max_output_error_m=float(acc[2]) if count else None,
-        rms_output_error_m=float(np.sqrt(acc[3] / count)) if count else None,
+        max_position_error_m=float(acc[Slot.POS_MAX]) if count else None,
+        rms_position_error_m=float(np.sqrt(acc[Slot.POS_SUMSQ] / count)) if count else None,
+        max_output_error_m=float(acc[Slot.OUT_MAX]) if count else None,
+        rms_output_error_m=float(np.sqrt(acc[Slot.OUT_SUMSQ] / count)) if count else None,
         max_angle_error_rad={
-            name: (float(acc[_FIXED + i]) if count else None) for i, name in enumerate(spec.angles)
+            name: (float(acc[blocks.angles + i]) if count else None)
+            for i, name in enumerate(spec.angles)
         },
         peak_torque_Nm=groups,
         peak_wheel_torque_Nm=max(wheel) if wheel else None,
         peak_steering_torque_Nm=groups.get("steering"),
         chattering_Nm=float(np.max(hp_rms)) if hp_rms is not None else None,
         chattering_peak_Nm=float(np.max(hp_peak)) if chatter_count else None,
-        convergence_time_s=float(acc[5]) if acc[5] >= 0 else None,
+        convergence_time_s=float(converged_at) if converged_at >= 0 else None,
         settling_time_s=settling,
-        circling_speed_mps=float(acc[7] / acc[8]) if acc[8] else None,
+        circling_speed_mps=(float(acc[Slot.SPEED_SUM] / speed_count) if speed_count else None),
         boundary_layer_fraction=(
-            float(acc[9] / count) if spec.kappa is not None and count else None
+            float(acc[Slot.LAYER_COUNT] / count) if spec.kappa is not None and count else None
         ),
-        assumption9_fraction=float(acc[10] / logged),
-        assumption11_fraction=float(acc[11] / logged),
-        min_eps1_margin=float(acc[12]),
-        min_eps2_margin=float(acc[13]),
+        assumption9_fraction=float(acc[Slot.A9_COUNT] / logged),
+        assumption11_fraction=float(acc[Slot.A11_COUNT] / logged),
+        min_eps1_margin=float(acc[Slot.MIN_EPS1]),
+        min_eps2_margin=float(acc[Slot.MIN_EPS2]),
         wall_s=wall,
         steps=steps,
     )

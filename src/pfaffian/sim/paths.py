@@ -23,6 +23,7 @@ import numpy as np
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.mechanics.solver import PIVOT_RTOL
 from pfaffian.sim.reference import ReferenceTable, sample_grid, smoothstep
 
 
@@ -251,10 +252,17 @@ def output_path_table(
         )
     q = np.empty((times.size, model.n))
     eta = np.empty((times.size, model.n_eta))
-    model.module.output_path_rk4(q0, y_dot, y_dot_mid, h, q, eta)
+    singular_at = model.module.output_path_rk4(q0, y_dot, y_dot_mid, h, q, eta)
+    if singular_at >= 0:
+        raise ValidationError(
+            "reference",
+            f"the decoupling matrix F is near-singular along the path (pivot ≤ "
+            f"{PIVOT_RTOL:g}·max|F| at t = {times[singular_at]:g} s; Assumption 5)",
+            f"cond F ≤ {MAX_CONDITION:g}",
+        )
     if not (np.isfinite(q).all() and np.isfinite(eta).all()):
         raise ValidationError(
-            "reference", "the decoupling matrix F became singular along the path (Assumption 5)"
+            "reference", "the path's zero dynamics became non-finite (Assumption 5: F invertible)"
         )
     for j in np.linspace(0, times.size - 1, min(times.size, CONDITION_SAMPLES)).astype(int):
         condition = np.linalg.cond(model.F(q[j]))

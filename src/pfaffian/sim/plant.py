@@ -12,6 +12,7 @@ import numpy as np
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.mechanics.solver import solve
 
 
 class NominalPlant:
@@ -65,9 +66,16 @@ class NominalPlant:
         -------
         numpy.ndarray
             η̇.
+
+        Raises
+        ------
+        SingularityError
+            If the true mass matrix is singular (the rule of :mod:`pfaffian.mechanics.solver`,
+            shared with the compiled loop).
         """
         mass, bias = self.mass_and_bias(t, q, eta)
-        return np.linalg.solve(mass, self.model.B_r(q) @ tau - bias)
+        force = self.model.B_r(q) @ tau - bias
+        return solve(mass, force, "true mass matrix", f"at t = {t:.4f} s, q = {q.tolist()}")
 
     def derivative(self, t: float, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """ẋ = [N η; η̇] for x = [q, η] (eq. 9).
