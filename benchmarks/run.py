@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from baseline_numpy import NumpyRoverLoop  # noqa: E402
 from pfaffian.experiments.case import build_case, run_case  # noqa: E402
 from pfaffian.experiments.scenario import load_scenario  # noqa: E402
-from pfaffian.sim.compiled import run_batch  # noqa: E402
+from pfaffian.sim.compiled import CompiledCase, run_batch  # noqa: E402
 from pfaffian.sim.plant import UncertainPlant  # noqa: E402
 from pfaffian.sim.simulate import Settings, simulate  # noqa: E402
 
@@ -103,7 +103,8 @@ def main() -> None:
     short = Settings(case.settings.dt_s, SHORT_STEPS, "euler", 1)
 
     def reference() -> float:
-        return simulate(case.plant, case.tracker, case.reference, case.q0, case.eta0, short)[1]
+        run = simulate(case.plant, case.tracker, case.reference, case.q0, case.eta0, short)
+        return float(run.result.attributes["wall_s"])
 
     ref_wall = median_time(reference, 3)
     results["reference_path"] = {
@@ -141,7 +142,9 @@ def main() -> None:
         theta[names.index("friction")] = rng.uniform(0, 200)
         plant = UncertainPlant(case.model, theta)
         batch.append(
-            (plant, case.tracker, case.reference, case.q0, case.eta0, case.settings, case.spec)
+            CompiledCase(
+                plant, case.tracker, case.reference, case.q0, case.eta0, case.settings, case.spec
+            )
         )
     start = time.perf_counter()
     outcomes = run_batch(batch)

@@ -13,9 +13,10 @@ import argparse
 
 from pfaffian.analysis import analysis_report, analysis_summary
 from pfaffian.errors import ValidationError
+from pfaffian.experiments.comparison import compare_scenarios
 from pfaffian.mechanics import reduce_system
 from pfaffian.models import car
-from pfaffian.plotting.comparison import compare_scenarios
+from pfaffian.plotting.comparison import write_comparisons
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -35,7 +36,7 @@ def main(argv: list[str] | None = None) -> None:
         print(f"parallel steering refused: {error}")
     print(analysis_summary(analysis_report(reduced)))
     scenarios = [f"scenarios/vehicles/{stem}.toml" for stem in ("car", "car-lane-change")]
-    for table in compare_scenarios(scenarios, args.out, args.duration).values():
+    for table in write_comparisons(compare_scenarios(scenarios, args.duration), args.out).values():
         print(table)
 
 

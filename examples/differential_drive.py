@@ -10,8 +10,9 @@ change of the look-ahead point while a payload shifts on board.
 import argparse
 
 from pfaffian.analysis import analysis_report, analysis_summary
+from pfaffian.experiments.comparison import compare_scenarios
 from pfaffian.models.differential_drive import differential_drive
-from pfaffian.plotting.comparison import compare_scenarios
+from pfaffian.plotting.comparison import write_comparisons
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -28,7 +29,7 @@ def main(argv: list[str] | None = None) -> None:
         f"scenarios/vehicles/{stem}.toml"
         for stem in ("differential-drive", "differential-drive-lane-change")
     ]
-    for table in compare_scenarios(scenarios, args.out, args.duration).values():
+    for table in write_comparisons(compare_scenarios(scenarios, args.duration), args.out).values():
         print(table)
 
 

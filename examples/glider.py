@@ -12,8 +12,9 @@ shifting payload and drag.
 import argparse
 
 from pfaffian.analysis import analysis_report, analysis_summary
+from pfaffian.experiments.comparison import compare_scenarios
 from pfaffian.models.chaplygin_sleigh import chaplygin_sleigh
-from pfaffian.plotting.comparison import compare_scenarios
+from pfaffian.plotting.comparison import write_comparisons
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -30,7 +31,7 @@ def main(argv: list[str] | None = None) -> None:
         f"scenarios/vehicles/{stem}.toml"
         for stem in ("chaplygin-sleigh", "chaplygin-sleigh-lane-change")
     ]
-    for table in compare_scenarios(scenarios, args.out, args.duration).values():
+    for table in write_comparisons(compare_scenarios(scenarios, args.duration), args.out).values():
         print(table)
 
 

@@ -4,6 +4,7 @@ Uses ``numpydoc.validate`` as python-control does. Checked: a docstring exists (
 a summary (SS01), every parameter is documented (PR01) and no unknown one is (PR02).
 """
 
+import enum
 import importlib
 import inspect
 import pkgutil
@@ -22,6 +23,8 @@ def public_objects():
         for name, obj in vars(module).items():
             if name.startswith("_") or getattr(obj, "__module__", None) != module.__name__:
                 continue
+            if inspect.isclass(obj) and issubclass(obj, enum.Enum):
+                continue  # an enum's members are its documentation, its signature is Enum's
             if inspect.isfunction(obj) or inspect.isclass(obj):
                 yield f"{module.__name__}.{name}", obj
                 if inspect.isclass(obj):

@@ -281,7 +281,7 @@ def build_parser() -> argparse.ArgumentParser:
     gains.add_argument("--json", action="store_true", help="JSON on stdout")
     gains.set_defaults(handler=_gains)
 
-    from pfaffian.models import MODELS
+    from pfaffian.models import VEHICLE_NAMES
 
     analyze = commands.add_parser(
         "analyze",
@@ -291,8 +291,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     analyze.add_argument(
         "model",
-        help=f"a shipped model ({', '.join(MODELS)}) or module:attribute of your own Vehicle "
-        "(the module is looked up from the current folder)",
+        help=f"a shipped vehicle ({', '.join(VEHICLE_NAMES)}) or module:attribute of your own "
+        "Vehicle (the module is looked up from the current folder)",
     )
     analyze.add_argument("--samples", type=int, default=8, help="random sample states")
     analyze.add_argument("--seed", type=int, default=0, help="seed of the sample states")

@@ -10,10 +10,10 @@ EXAMPLES = sorted(Path("examples").glob("*.py"))
 
 
 def test_every_vehicle_has_an_example():
-    from pfaffian.models import MODELS
+    from pfaffian.models import VEHICLE_NAMES
 
     named = {"chaplygin-sleigh": "glider"}
-    assert {p.stem for p in EXAMPLES} >= {named.get(m, m.replace("-", "_")) for m in MODELS}
+    assert {p.stem for p in EXAMPLES} >= {named.get(m, m.replace("-", "_")) for m in VEHICLE_NAMES}
 
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.stem)

@@ -8,7 +8,7 @@ import pytest
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import build_case, run_case
 from pfaffian.experiments.scenario import load_scenario, parse_scenario
-from pfaffian.models import MODELS
+from pfaffian.models import VEHICLE_NAMES
 from pfaffian.models.vehicle import vehicle_by_name
 
 SCENARIOS = sorted(Path("scenarios").glob("**/*.toml"))
@@ -18,7 +18,7 @@ VEHICLE_SCENARIOS = sorted(Path("scenarios/vehicles").glob("*.toml"))
 @pytest.mark.parametrize("path", [p for p in SCENARIOS if "sweep" not in p.name], ids=str)
 def test_shipped_scenarios_load(path):
     scenario = load_scenario(path)
-    assert scenario.model in MODELS
+    assert scenario.model in VEHICLE_NAMES
     assert set(scenario.values["vehicle"]) == set(scenario.vehicle.parameters)
 
 
@@ -27,7 +27,7 @@ def test_every_vehicle_has_a_figure_eight_and_a_lane_change_scenario():
     for path in VEHICLE_SCENARIOS:
         scenario = load_scenario(path)
         kinds.setdefault(scenario.model, set()).add(scenario.values["reference"]["kind"])
-    assert {m for m in MODELS if m != "rover"} <= set(kinds)
+    assert {m for m in VEHICLE_NAMES if m != "rover"} <= set(kinds)
     for model, found in kinds.items():
         assert found == {"figure-eight", "lane-change"}, model
 
@@ -96,7 +96,7 @@ def test_ors_tracks_closer_than_opid(path):
 
 
 def test_catalogue_defaults_are_valid():
-    for name in MODELS:
+    for name in VEHICLE_NAMES:
         vehicle = vehicle_by_name(name)
         assert set(vehicle.uncertainty_defaults) <= set(vehicle.uncertainty_ranges)
         vehicle.check_uncertainty(dict(vehicle.uncertainty_defaults))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pfaffian.models import MODELS
+from pfaffian.models import VEHICLE_NAMES
 from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.sim.integrators import rk4_step
 from pfaffian.sim.plant import NominalPlant
@@ -17,7 +17,7 @@ EXPECTED = {
 }
 
 
-@pytest.fixture(scope="module", params=MODELS)
+@pytest.fixture(scope="module", params=VEHICLE_NAMES)
 def vehicle(request):
     vehicle = vehicle_by_name(request.param)
     reduced = vehicle.reduce(vehicle.default_parameters())
@@ -25,7 +25,7 @@ def vehicle(request):
 
 
 def test_every_shipped_vehicle_is_listed():
-    assert set(EXPECTED) == set(MODELS)
+    assert set(EXPECTED) == set(VEHICLE_NAMES)
 
 
 def test_classification(vehicle):

@@ -6,7 +6,7 @@ import pytest
 from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.experiments.case import build_case, run_case
 from pfaffian.experiments.scenario import load_scenario
-from pfaffian.sim.compiled import run_batch, run_compiled
+from pfaffian.sim.compiled import CompiledCase, run_batch, run_compiled
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.simulate import Settings
 
@@ -83,7 +83,11 @@ def test_batch_runs_many_uncertainty_draws(ors_case):
         theta = case.plant.theta.copy()
         theta[names.index("m_l")] = mass
         plant = UncertainPlant(case.model, theta)
-        batch.append((plant, case.tracker, case.reference, case.q0, case.eta0, settings, case.spec))
+        batch.append(
+            CompiledCase(
+                plant, case.tracker, case.reference, case.q0, case.eta0, settings, case.spec
+            )
+        )
     outcomes = run_batch(batch)
     errors = [metrics.max_output_error_m for _, metrics in outcomes]
     assert len(set(errors)) == 3
@@ -153,3 +157,24 @@ def test_both_engines_refuse_a_singular_decoupling_matrix(short_scenario, engine
     bad = short_scenario.with_changes({"vehicle": {"l": 1e-12}})
     with pytest.raises(SingularityError, match="singular"):
         run_case(build_case(bad, "ors"), engine)
+
+
+def test_both_engines_return_a_run_that_python_control_reads(ors_case):
+    import control
+
+    from pfaffian.sim.metrics import Metrics
+    from pfaffian.sim.simulate import SimulationRun, simulate
+
+    c = ors_case
+    settings = Settings(c.settings.dt_s, 200, "euler", 10)
+    parts = (c.plant, c.tracker, c.reference, c.q0, c.eta0, settings, c.spec)
+    compiled, reference = run_compiled(*parts), simulate(*parts)
+    for run in (compiled, reference):
+        assert isinstance(run, SimulationRun) and isinstance(run.metrics, Metrics)
+        assert run.result.attributes["wall_s"] > 0 and run.result.time.size == 21
+        response = run.result.to_time_response()
+        assert isinstance(response, control.TimeResponseData)
+        np.testing.assert_array_equal(response.outputs, run.result["y"].T)
+        assert response.input_labels == run.result.names["input"]
+    assert relative_gap(compiled.result["tau"], reference.result["tau"]) < 1e-9
+    assert simulate(*parts[:6]).metrics is None  # no spec, no metrics

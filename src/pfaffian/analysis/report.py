@@ -250,7 +250,7 @@ def analysis_report(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> 
     Parameters
     ----------
     reduced : ReducedSystem
-        The system (e.g. ``pfaffian.models.model_by_name("rover")``).
+        The system (e.g. ``vehicle.reduce(vehicle.default_parameters())`` of a vehicle).
     samples : int, optional
         Number of random sample states (2 … 200).
     seed : int, optional

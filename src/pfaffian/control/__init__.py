@@ -10,7 +10,10 @@
   :func:`sigma_from_uncertainty`, :func:`assumption_margins`: monitors of Assumptions 9
   and 11.
 
-This package is pure numpy/scipy and does not import :mod:`pfaffian.mechanics`.
+- :class:`OutputTracker`: OPID and ORS, the linearizing feedback of eqs (11, 25) with the
+  manifold, the switching law and an allocator (Fig. 1); it holds a nominal
+  :class:`~pfaffian.mechanics.numeric.NumericModel` and solves with
+  :mod:`pfaffian.mechanics.solver`. The other classes are pure numpy/scipy.
 """
 
 from pfaffian.control.allocation import (
@@ -33,13 +36,16 @@ from pfaffian.control.sliding_manifold import (
     solve_tpbvp,
 )
 from pfaffian.control.switching import EPS1_MAX, SwitchingLaw, sat
+from pfaffian.control.tracker import ControlSample, OutputTracker
 
 __all__ = [
     "EPS1_MAX",
     "Allocator",
     "AssumptionMargins",
+    "ControlSample",
     "IllConditionedWarning",
     "OptimalSlidingManifold",
+    "OutputTracker",
     "PseudoInverseAllocator",
     "SwitchingLaw",
     "TPBVPSolution",

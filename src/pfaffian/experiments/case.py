@@ -22,7 +22,7 @@ from pfaffian.experiments.scenario import Scenario
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.sim.compiled import compile_plant_model, run_compiled
-from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
+from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.paths import PATHS, output_path_table, start_configuration
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.reference import FigureEightCommand, ReferenceTable, reference_table
@@ -316,28 +316,11 @@ def run_case(
     """
     if engine not in ENGINES:
         raise ValidationError("engine", f"is {engine!r}", " or ".join(ENGINES))
-    settings = case.settings
+    parts = (case.plant, case.tracker, case.reference, case.q0, case.eta0, case.settings)
     if engine == "compiled":
-        result, metrics = run_compiled(
-            case.plant, case.tracker, case.reference, case.q0, case.eta0, settings, case.spec
-        )
-        result.attributes["scenario"] = case.scenario.name
-        return result, metrics
-    full = Settings(settings.dt_s, settings.steps, settings.integrator, 1)
-    result, wall = simulate(
-        case.plant, case.tracker, case.reference, case.q0, case.eta0, full, progress
-    )
-    metrics = compute_metrics(result, case.spec, wall, settings.steps, settings.log_every)
-    every = settings.log_every
-    decimated = SimulationResult(
-        result.time[::every],
-        {k: v[::every] for k, v in result.series.items()},
-        result.names,
-        {
-            **result.attributes,
-            "log_every": every,
-            "scenario": case.scenario.name,
-            "engine": "reference",
-        },
-    )
-    return decimated, metrics
+        result, metrics = run_compiled(*parts, case.spec)
+    else:
+        result, metrics = simulate(*parts, case.spec, progress)
+    assert metrics is not None  # a spec was given
+    result.attributes["scenario"] = case.scenario.name
+    return result, metrics

@@ -1,19 +1,22 @@
 """OPID against ORS on one scenario: the paper's comparison, for any vehicle.
 
 :func:`compare_controllers` runs both controllers of a scenario (same plant, reference and
-uncertainty) and returns their results and metrics; :func:`shortened` cuts a scenario to a
-shorter run for smoke tests and examples. Writing the files and figures belongs to the
-presentation layer (:func:`pfaffian.plotting.comparison.write_comparison`).
+uncertainty) and returns their results and metrics; :func:`compare_scenarios` does so for
+several scenario files; :func:`shortened` cuts a scenario to a shorter run for smoke tests
+and examples. Writing the files and figures belongs to the
+presentation layer (:func:`pfaffian.plotting.comparison.write_comparison`,
+:func:`~pfaffian.plotting.comparison.write_comparisons`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import CONTROLLERS, build_case, run_case
-from pfaffian.experiments.scenario import Scenario
+from pfaffian.experiments.scenario import Scenario, load_scenario
 from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.result import SimulationResult
 
@@ -92,6 +95,32 @@ def compare_controllers(
         if report is not None:
             report(f"  loop {metrics[label].wall_s:.3f} s")
     return Comparison(scenario, results, metrics, case.spec)
+
+
+def compare_scenarios(
+    paths: Sequence[str | Path], duration_s: float | None = None
+) -> dict[str, Comparison]:
+    """OPID against ORS on each of several scenario files.
+
+    Parameters
+    ----------
+    paths : sequence of str or pathlib.Path
+        Scenario files.
+    duration_s : float, optional
+        Shorten every run (:func:`shortened`).
+
+    Returns
+    -------
+    dict of str to Comparison
+        File stem → both runs.
+    """
+    comparisons = {}
+    for path in paths:
+        scenario = load_scenario(path)
+        if duration_s is not None:
+            scenario = shortened(scenario, duration_s)
+        comparisons[Path(path).stem] = compare_controllers(scenario)
+    return comparisons
 
 
 def shortened(scenario: Scenario, duration_s: float) -> Scenario:

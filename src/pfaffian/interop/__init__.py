@@ -8,6 +8,19 @@
   ``control.NonlinearIOSystem``.
 
 This layer sits beside the presentation layer: it may import the mechanics, control and
-simulation layers, and nothing in the core imports it. The submodules are not imported here,
+simulation layers, and nothing in the core imports it. The submodules are imported on first use,
 so ``import pfaffian.interop`` needs neither sympy's mechanics nor python-control.
 """
+from __future__ import annotations
+
+import importlib
+from types import ModuleType
+
+__all__ = ["python_control", "sympy_mechanics"]
+
+
+def __getattr__(name: str) -> ModuleType:
+    """Import a bridge on first use (``pfaffian.interop.python_control``)."""
+    if name in __all__:
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -4,14 +4,17 @@
   mass matrix, potential, constraint rows, inputs, disturbance directions;
 * :func:`reduce_system` – involutive closure, holonomic/nonholonomic classification,
   restriction ι_Q, quasi-velocities and the reduced dynamics (eqs 3–10);
-* :class:`NumericModel` – compiled kernels (``reduce_system(...).numeric()``).
+* :class:`Uncertainty` – uncertain inertia, potential and disturbance terms (eqs 34–40);
+* :func:`compile_reduced_system` – the compiled :class:`NumericModel` of a reduction, with
+  or without an uncertainty (``reduce_system(...).numeric()`` is the same).
 """
 
 from pfaffian.mechanics.holonomic import HolonomicConstraint
 from pfaffian.mechanics.lie import Closure, involutive_closure, lie_bracket
-from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.mechanics.numeric import NumericModel, compile_reduced_system
 from pfaffian.mechanics.reduction import Classification, ReducedSystem, reduce_system
 from pfaffian.mechanics.system import ConstrainedSystem, christoffel_matrix
+from pfaffian.mechanics.uncertainty import Uncertainty
 
 __all__ = [
     "Classification",
@@ -20,7 +23,9 @@ __all__ = [
     "HolonomicConstraint",
     "NumericModel",
     "ReducedSystem",
+    "Uncertainty",
     "christoffel_matrix",
+    "compile_reduced_system",
     "involutive_closure",
     "lie_bracket",
     "reduce_system",

@@ -1,36 +1,19 @@
 """Concrete systems built only from the public core API.
 
-:mod:`pfaffian.models.vehicle` is the catalogue of shipped vehicles (what scenarios select
-with ``model = ...``); :func:`model_by_name` gives the reduction of one with its default
-parameters, and :data:`MODELS` lists their names.
+:mod:`pfaffian.models.vehicle` is the catalogue of shipped vehicles: a :class:`Vehicle` is
+what a scenario selects by name (:data:`VEHICLE_NAMES`, :func:`vehicle_by_name`; your own
+with :func:`register_vehicle`). Each vehicle's module builds its
+:class:`~pfaffian.mechanics.system.ConstrainedSystem` and reduction (``rover``, ``car``,
+``differential_drive``, ``chaplygin_sleigh``). In pfaffian a *model* is always the compiled
+:class:`~pfaffian.mechanics.numeric.NumericModel` of a reduced system.
 """
 
-from __future__ import annotations
+from pfaffian.models.vehicle import (
+    VEHICLE_NAMES,
+    Parameter,
+    Vehicle,
+    register_vehicle,
+    vehicle_by_name,
+)
 
-from pfaffian.mechanics import ReducedSystem
-from pfaffian.models.vehicle import VEHICLE_NAMES, vehicle_by_name
-
-#: Names of the shipped models (the command line's ``pfaffian analyze NAME``).
-MODELS: tuple[str, ...] = VEHICLE_NAMES
-
-
-def model_by_name(name: str) -> ReducedSystem:
-    """The reduction of a shipped model.
-
-    Parameters
-    ----------
-    name : str
-        One of :data:`MODELS`.
-
-    Returns
-    -------
-    ReducedSystem
-        The model with its default parameters.
-
-    Raises
-    ------
-    ValidationError
-        For an unknown name.
-    """
-    vehicle = vehicle_by_name(name)
-    return vehicle.reduce(vehicle.default_parameters())
+__all__ = ["VEHICLE_NAMES", "Parameter", "Vehicle", "register_vehicle", "vehicle_by_name"]

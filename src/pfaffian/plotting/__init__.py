@@ -4,10 +4,16 @@ One function per figure, each returning a detached :class:`matplotlib.figure.Fig
 pyplot state, safe with the Agg backend): :func:`reference_figure` (paper Fig. 3),
 :func:`error_figure` (Fig. 4), :func:`torque_figure` (Fig. 5), :func:`path_figure`,
 :func:`sliding_figure`, :func:`monitor_figure`; :func:`comparison_figures` builds them all.
-:func:`save_figure` writes PNG and SVG atomically; :func:`metrics_table` is markdown.
+:func:`save_figure` writes PNG and SVG atomically; :func:`metrics_table` is markdown;
+:func:`write_comparison` and :func:`write_comparisons` write a comparison's files.
 """
 
-from pfaffian.plotting.comparison import STEMS, comparison_figures
+from pfaffian.plotting.comparison import (
+    STEMS,
+    comparison_figures,
+    write_comparison,
+    write_comparisons,
+)
 from pfaffian.plotting.diagnostics import monitor_figure, path_figure, sliding_figure
 from pfaffian.plotting.files import save_figure
 from pfaffian.plotting.paper import error_figure, reference_figure, torque_figure
@@ -24,4 +30,6 @@ __all__ = [
     "save_figure",
     "sliding_figure",
     "torque_figure",
+    "write_comparison",
+    "write_comparisons",
 ]

@@ -7,9 +7,8 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from pfaffian.experiments.comparison import Comparison, compare_controllers, shortened
+from pfaffian.experiments.comparison import Comparison
 from pfaffian.experiments.outputs import atomic_directory
-from pfaffian.experiments.scenario import load_scenario
 from pfaffian.files import dumps_json
 from pfaffian.plotting.diagnostics import monitor_figure, path_figure, sliding_figure
 from pfaffian.plotting.files import save_figure
@@ -131,31 +130,23 @@ def write_comparison(comparison: Comparison, out: str | Path) -> str:
     return table
 
 
-def compare_scenarios(
-    paths: list[str | Path], out_dir: str | Path, duration_s: float | None = None
-) -> dict[str, str]:
-    """OPID against ORS on each of several scenario files, each written to its own folder.
+def write_comparisons(comparisons: Mapping[str, Comparison], out_dir: str | Path) -> dict[str, str]:
+    """Write several comparisons, each to its own folder ``out_dir/<name>``.
 
     Parameters
     ----------
-    paths : list of str or pathlib.Path
-        Scenario files.
+    comparisons : mapping of str to Comparison
+        Folder name → comparison (e.g. from
+        :func:`~pfaffian.experiments.comparison.compare_scenarios`).
     out_dir : str or pathlib.Path
-        Parent folder; each comparison goes to ``out_dir/<file stem>``
-        (:func:`write_comparison`).
-    duration_s : float, optional
-        Shorten every run (:func:`~pfaffian.experiments.comparison.shortened`).
+        Parent folder (:func:`write_comparison` for each).
 
     Returns
     -------
     dict of str to str
-        File stem → metrics table.
+        Folder name → metrics table.
     """
-    tables = {}
-    for path in paths:
-        scenario = load_scenario(path)
-        if duration_s is not None:
-            scenario = shortened(scenario, duration_s)
-        stem = Path(path).stem
-        tables[stem] = write_comparison(compare_controllers(scenario), Path(out_dir) / stem)
-    return tables
+    return {
+        name: write_comparison(comparison, Path(out_dir) / name)
+        for name, comparison in comparisons.items()
+    }

@@ -21,6 +21,7 @@ import math
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -59,6 +60,7 @@ from pfaffian.sim.result import SimulationResult
 from pfaffian.sim.simulate import (
     Settings,
     SimulationDivergedError,
+    SimulationRun,
     component_names,
     run_attributes,
 )
@@ -177,8 +179,8 @@ def run_compiled(
     eta0: np.ndarray,
     settings: Settings,
     spec: MetricSpec,
-) -> tuple[SimulationResult, Metrics]:
-    """Run one case in the compiled loop.
+) -> SimulationRun:
+    """Run one case in the compiled loop (same arguments and result as ``simulate``).
 
     Parameters
     ----------
@@ -199,10 +201,9 @@ def run_compiled(
 
     Returns
     -------
-    result : SimulationResult
-        Logged every ``settings.log_every`` steps.
-    metrics : Metrics
-        Accumulated at every step inside the loop.
+    SimulationRun
+        The run logged every ``settings.log_every`` steps (``attributes["wall_s"]``: the
+        loop's wall time, s) and the metrics, accumulated at every step inside the loop.
 
     Raises
     ------
@@ -274,8 +275,10 @@ def run_compiled(
         raise SingularityError(
             "closed loop", f"{_STATUS_TEXT[Status.SINGULAR]} at t = {fail_time:.4f} s"
         )
-    result = _result(model, tracker, settings, logs, reference)
-    return result, _metrics(metrics, blocks, spec, model, steps, wall, dt, settings.log_every)
+    result = _result(model, tracker, settings, logs, reference, wall)
+    return SimulationRun(
+        result, _metrics(metrics, blocks, spec, model, steps, wall, dt, settings.log_every)
+    )
 
 
 def _result(
@@ -284,6 +287,7 @@ def _result(
     settings: Settings,
     logs: LoopLogs,
     reference: ReferenceTable,
+    wall: float,
 ) -> SimulationResult:
     n = model.n
     every = settings.log_every
@@ -307,7 +311,7 @@ def _result(
         "uncertainty_ratio": scalars[:, Scalar.UNCERTAINTY_RATIO],
         "sigma_e_norm": scalars[:, Scalar.SIGMA_E_NORM],
     }
-    attributes = {**run_attributes(tracker, settings), "engine": "compiled"}
+    attributes = {**run_attributes(tracker, settings), "engine": "compiled", "wall_s": wall}
     names = component_names(model)
     return SimulationResult(logs.t, series, names, attributes)
 
@@ -374,33 +378,49 @@ def _metrics(
     )
 
 
-def run_batch(
-    cases: Sequence[
-        tuple[
-            UncertainPlant,
-            OutputTracker,
-            ReferenceTable,
-            np.ndarray,
-            np.ndarray,
-            Settings,
-            MetricSpec,
-        ]
-    ],
-) -> list[tuple[SimulationResult, Metrics] | Exception]:
+class CompiledCase(NamedTuple):
+    """The arguments of :func:`run_compiled` for one case of a batch.
+
+    Parameters
+    ----------
+    plant : UncertainPlant
+        True dynamics.
+    tracker : OutputTracker
+        Controller.
+    reference : ReferenceTable
+        Reference at spacing dt/2.
+    q0, eta0 : numpy.ndarray
+        Initial state.
+    settings : Settings
+        Integration settings.
+    spec : MetricSpec
+        Metric definitions.
+    """
+
+    plant: UncertainPlant
+    tracker: OutputTracker
+    reference: ReferenceTable
+    q0: np.ndarray
+    eta0: np.ndarray
+    settings: Settings
+    spec: MetricSpec
+
+
+def run_batch(cases: Sequence[CompiledCase]) -> list[SimulationRun | Exception]:
     """Run many cases of compiled models in one call (no recompilation between cases).
 
     Parameters
     ----------
-    cases : sequence of tuple
+    cases : sequence of CompiledCase
         Arguments of :func:`run_compiled` per case.
 
     Returns
     -------
     list
-        Per case, the ``(result, metrics)`` pair or the exception it raised (a failing case
+        Per case, the :class:`SimulationRun` or the exception it raised (a failing case
         does not stop the batch).
     """
-    outcomes: list[tuple[SimulationResult, Metrics] | Exception] = []
+    outcomes: list[SimulationRun | Exception] = []
     for case in cases:
         try:
             outcomes.append(run_compiled(*case))

@@ -161,45 +161,109 @@ class Monitor(IntEnum):
 
 
 class SwitchingParameters(NamedTuple):
-    """The switching law of Theorem 1 as the loop reads it (zeros and ``False`` for OPID)."""
+    """The switching law of Theorem 1 as the loop reads it (zeros and ``False`` for OPID).
+
+    Parameters
+    ----------
+    enabled : bool
+        ORS (``True``) or OPID.
+    eps1 : float
+        ε₁ of Assumption 9.
+    eps2 : float
+        ε₂ of Assumption 11, m/s².
+    beta0 : float
+        β₀ of eq. (102), m/s².
+    kappa : float
+        Boundary layer κ of eq. (72), m/s.
+    """
 
     enabled: bool
     eps1: float
-    eps2: float  #: m/s²
-    beta0: float  #: m/s²
-    kappa: float  #: boundary layer, m/s
+    eps2: float
+    beta0: float
+    kappa: float
 
 
 class MetricParameters(NamedTuple):
-    """Windows and thresholds of the metrics accumulated in the loop (see MetricSpec)."""
+    """Windows and thresholds of the metrics accumulated in the loop (see MetricSpec).
+
+    Parameters
+    ----------
+    steady_state_start_s : float
+        Start of the steady state, s.
+    convergence_tolerance_m : float
+        Output-error threshold of the convergence and settling times, m.
+    lowpass_a : float
+        First-order low-pass coefficient dt / (dt + 1/(2π f_c)) of the chattering metric.
+    speed_window_start_s : float
+        Start of the circling-speed window, s.
+    kappa : float
+        Boundary layer of the sliding fraction, m/s (−1: not counted).
+    eps1 : float
+        Assumption 9 bound.
+    eps2 : float
+        Assumption 11 bound, m/s².
+    """
 
     steady_state_start_s: float
     convergence_tolerance_m: float
-    lowpass_a: float  #: first-order low-pass coefficient dt / (dt + 1/(2π f_c))
+    lowpass_a: float
     speed_window_start_s: float
-    kappa: float  #: boundary layer of the sliding fraction, m/s (−1: not counted)
+    kappa: float
     eps1: float
-    eps2: float  #: m/s²
+    eps2: float
 
 
 class LoopInputs(NamedTuple):
-    """Everything the loop reads: initial state, reference tables, gains, settings."""
+    """Everything the loop reads: initial state, reference tables, gains, settings.
 
-    z0: FloatArray  #: [q, η, ∫e, ∫∫e] at t = 0
-    theta: FloatArray  #: uncertainty parameters of the true plant
-    ref_y: FloatArray  #: y_d at spacing dt/2, (2 steps + 1, b)
+    Parameters
+    ----------
+    z0 : numpy.ndarray
+        [q, η, ∫e, ∫∫e] at t = 0.
+    theta : numpy.ndarray
+        Uncertainty parameters of the true plant.
+    ref_y, ref_y_dot, ref_y_ddot : numpy.ndarray
+        y_d, ẏ_d, ÿ_d at spacing dt/2, shape (2·steps + 1, b).
+    ref_q : numpy.ndarray
+        q_d at spacing dt/2, shape (2·steps + 1, n).
+    K_I, K_p, K_d : numpy.ndarray
+        Gains of the sliding manifold (eq. 58), b×b.
+    switching : SwitchingParameters
+        The switching law.
+    metric : MetricParameters
+        Metric windows and thresholds.
+    blocks : MetricBlocks
+        Layout of the metric vector.
+    position, angles : numpy.ndarray
+        Indices of the position and metric-angle coordinates among the full coordinates.
+    exclusions : numpy.ndarray
+        Chattering exclusion windows [start, end), s, shape (k, 2).
+    dt_s : float
+        Step, s.
+    steps : int
+        Number of steps.
+    rk4 : bool
+        RK4 (``True``) or Euler.
+    log_every : int
+        Log decimation.
+    """
+
+    z0: FloatArray
+    theta: FloatArray
+    ref_y: FloatArray
     ref_y_dot: FloatArray
     ref_y_ddot: FloatArray
-    ref_q: FloatArray  #: q_d, (2 steps + 1, n)
+    ref_q: FloatArray
     K_I: FloatArray
     K_p: FloatArray
     K_d: FloatArray
     switching: SwitchingParameters
     metric: MetricParameters
     blocks: MetricBlocks
-    position: IndexArray  #: full coordinates of the position, indices
-    angles: IndexArray  #: full coordinates of the metric angles, indices
-    exclusions: FloatArray  #: chattering exclusion windows [start, end), s, (k, 2)
+    position: IndexArray
+    angles: IndexArray
+    exclusions: FloatArray
     dt_s: float
     steps: int
     rk4: bool
@@ -207,12 +271,24 @@ class LoopInputs(NamedTuple):
 
 
 class LoopSizes(NamedTuple):
-    """Sizes of a model's loop."""
+    """Sizes of a model's loop.
 
-    n: int  #: restricted coordinates
-    b: int  #: quasi-velocities n − m (= outputs)
-    s: int  #: inputs
-    nfull: int  #: unrestricted coordinates n̂
+    Parameters
+    ----------
+    n : int
+        Restricted coordinates.
+    b : int
+        Quasi-velocities n − m (= outputs).
+    s : int
+        Inputs.
+    nfull : int
+        Unrestricted coordinates n̂.
+    """
+
+    n: int
+    b: int
+    s: int
+    nfull: int
 
     @property
     def nz(self) -> int:
@@ -228,9 +304,30 @@ Shape = tuple[int | str, ...]
 class Workspace(NamedTuple):
     """Work arrays of one closed loop, allocated once by :func:`make_workspace`.
 
-    ``kd`` holds the derivative of z at each Runge–Kutta stage (row 0: at the step itself);
-    ``samples`` and ``taus`` the control signals of the step's own evaluation (stage 0) and
-    of the later stages (1).
+    Each field's shape is written in its annotation. The loop owns their contents; the
+    names say what the closed loop keeps there.
+
+    Parameters
+    ----------
+    z, ztmp : numpy.ndarray
+        The integrated state [q, η, ∫e, ∫∫e] and the state of the current stage.
+    kd : numpy.ndarray
+        Derivative of z at each Runge–Kutta stage (row 0: at the step itself).
+    q, eta, q_d : numpy.ndarray
+        The stage's q and η, the desired q.
+    y, F, w, M, bias, B, dM, dbias, N : numpy.ndarray
+        The model terms at the stage (:data:`LOOP_TERMS`).
+    mu, force, G, work, eta_dot, Mt : numpy.ndarray
+        μ, the required force, B_r B_rᵀ, the solver's scratch, η̇, the true mass matrix.
+    col, X, Finv, Lam : numpy.ndarray
+        Scratch of the assumption monitors (M_r⁻¹ΔM_r, F⁻¹, Λ).
+    full, full_d, velocity : numpy.ndarray
+        ι_Q(q), ι_Q(q_d) and q̂̇.
+    samples, taus : numpy.ndarray
+        Control signals (:class:`Signal` rows) and torques of the step's own evaluation
+        (stage 0) and of the later stages (1).
+    lowpass, monitor : numpy.ndarray
+        The torques' low-pass state, the monitors (:class:`Monitor`).
     """
 
     z: Annotated[FloatArray, ("nz",)]
@@ -268,7 +365,25 @@ class Workspace(NamedTuple):
 
 
 class LoopLogs(NamedTuple):
-    """What the loop logs every ``log_every``-th step (``rows`` rows)."""
+    """What the loop logs every ``log_every``-th step (``rows`` rows).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Times, s.
+    z : numpy.ndarray
+        [q, η].
+    full, full_d, full_dot : numpy.ndarray
+        ι_Q(q), ι_Q(q_d), q̂̇.
+    y, y_d : numpy.ndarray
+        Output and desired output.
+    sample : numpy.ndarray
+        The first :data:`LOGGED_SIGNALS` rows of :class:`Signal`.
+    tau : numpy.ndarray
+        Torques/forces.
+    scalars : numpy.ndarray
+        Columns of :class:`Scalar`.
+    """
 
     t: Annotated[FloatArray, ("rows",)]
     z: Annotated[FloatArray, ("rows", "n + b")]

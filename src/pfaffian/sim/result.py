@@ -2,8 +2,9 @@
 
 :class:`SimulationResult` stores what a run logged (every ``log_every``-th step) as arrays
 with named components. ``to_dataset()`` gives an :class:`xarray.Dataset` with dimensions
-``time`` and one component dimension per signal family; ``to_netcdf`` and ``to_csv`` write
-files atomically (temporary file, then rename).
+``time`` and one component dimension per signal family; ``to_time_response()`` a
+python-control ``TimeResponseData``; ``to_netcdf`` and ``to_csv`` write files atomically
+(temporary file, then rename).
 """
 
 from __future__ import annotations
@@ -12,11 +13,14 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from pfaffian.files import atomic_write
+
+if TYPE_CHECKING:
+    import control
 
 #: Signal families: array name → (component-dimension name, unit).
 SIGNALS: dict[str, tuple[str, str]] = {
@@ -111,6 +115,40 @@ class SimulationResult:
             for k, v in self.attributes.items()
         }
         return xr.Dataset(variables, coords=coords, attrs=attrs)
+
+    def to_time_response(self) -> control.TimeResponseData:
+        """The result as python-control's time response: outputs y, states [q, η], inputs τ.
+
+        Returns
+        -------
+        control.TimeResponseData
+            Signals with the component names as labels, ``sysname`` the scenario (or model)
+            name; plot it with ``response.plot()``, index it with ``response.outputs``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> names = {"output": ["y_1"], "coordinate": ["x"], "quasi_velocity": ["v"],
+        ...          "input": ["f"]}
+        >>> series = {"y": np.zeros((3, 1)), "q": np.zeros((3, 1)), "eta": np.ones((3, 1)),
+        ...           "tau": np.zeros((3, 1))}
+        >>> response = SimulationResult(np.arange(3.0), series, names).to_time_response()
+        >>> response.state_labels, response.states.shape
+        (['x', 'v'], (2, 3))
+        """
+        import control
+
+        names = self.names
+        return control.TimeResponseData(
+            self.time,
+            self.series["y"].T,
+            np.hstack([self.series["q"], self.series["eta"]]).T,
+            self.series["tau"].T,
+            output_labels=list(names["output"]),
+            state_labels=[*names["coordinate"], *names["quasi_velocity"]],
+            input_labels=list(names["input"]),
+            sysname=str(self.attributes.get("scenario") or self.attributes.get("model", "")),
+        )
 
     def to_netcdf(self, path: str | os.PathLike[str]) -> Path:
         """Write a netCDF file atomically.

@@ -2,7 +2,8 @@
 
 This is the reference path – built from the modular objects (:class:`UncertainPlant`,
 :class:`~pfaffian.control.tracker.OutputTracker`, :class:`ReferenceTable`) and readable
-step by step. It is the oracle for the compiled loop (:mod:`pfaffian.sim.compiled`).
+step by step. It is the oracle for the compiled loop (:mod:`pfaffian.sim.compiled`); both
+engines take the same arguments and return a :class:`SimulationRun`.
 
 The integrated state is z = [q, η, ∫e, ∫∫e]: the controller's integral states are
 integrated with the plant by the same rule (Euler as in the paper, or RK4), so the
@@ -18,6 +19,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -25,6 +27,7 @@ from pfaffian.control.monitors import lambda_matrix, sigma_e
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import PfaffianError, ValidationError
 from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
 from pfaffian.sim.plant import NominalPlant
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult, stack_logs
@@ -96,6 +99,22 @@ class Settings:
         return self.dt_s * self.steps
 
 
+class SimulationRun(NamedTuple):
+    """What both engines return: the logged run and, with a metric spec, its metrics.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        Logged every ``settings.log_every`` steps; ``result.attributes["wall_s"]`` is the
+        wall time of the loop, s.
+    metrics : Metrics or None
+        Computed from every step (``None`` when no :class:`MetricSpec` was given).
+    """
+
+    result: SimulationResult
+    metrics: Metrics | None
+
+
 def simulate(
     plant: NominalPlant,
     tracker: OutputTracker,
@@ -103,10 +122,11 @@ def simulate(
     q0: np.ndarray,
     eta0: np.ndarray,
     settings: Settings,
+    spec: MetricSpec | None = None,
     progress: Callable[[int, int], None] | None = None,
     integral_states: tuple[np.ndarray, np.ndarray] | None = None,
-) -> tuple[SimulationResult, float]:
-    """Run the closed loop.
+) -> SimulationRun:
+    """Run the closed loop in plain Python (the reference engine).
 
     Parameters
     ----------
@@ -122,6 +142,9 @@ def simulate(
         Initial quasi-velocities.
     settings : Settings
         Step, length, integrator and logging.
+    spec : MetricSpec, optional
+        Metric definitions; with one, every step is logged for the metrics and the result
+        decimated to ``settings.log_every`` afterwards.
     progress : callable, optional
         Called as ``progress(step, steps)`` every 1 % of the run.
     integral_states : tuple of numpy.ndarray, optional
@@ -130,10 +153,8 @@ def simulate(
 
     Returns
     -------
-    result : SimulationResult
-        The logged run.
-    wall_s : float
-        Wall time of the loop, s.
+    SimulationRun
+        The logged run and its metrics (``None`` without ``spec``).
 
     Raises
     ------
@@ -142,6 +163,35 @@ def simulate(
     ValidationError
         If the reference is too short or its spacing does not match.
     """
+    if spec is None:
+        return SimulationRun(
+            _run(plant, tracker, reference, q0, eta0, settings, progress, integral_states), None
+        )
+    every_step = Settings(settings.dt_s, settings.steps, settings.integrator, 1)
+    full = _run(plant, tracker, reference, q0, eta0, every_step, progress, integral_states)
+    wall = float(full.attributes["wall_s"])
+    metrics = compute_metrics(full, spec, wall, settings.steps, settings.log_every)
+    every = settings.log_every
+    decimated = SimulationResult(
+        full.time[::every],
+        {k: v[::every] for k, v in full.series.items()},
+        full.names,
+        {**full.attributes, "log_every": every},
+    )
+    return SimulationRun(decimated, metrics)
+
+
+def _run(
+    plant: NominalPlant,
+    tracker: OutputTracker,
+    reference: ReferenceTable,
+    q0: np.ndarray,
+    eta0: np.ndarray,
+    settings: Settings,
+    progress: Callable[[int, int], None] | None,
+    integral_states: tuple[np.ndarray, np.ndarray] | None,
+) -> SimulationResult:
+    """The loop of :func:`simulate`, logged as the settings say."""
     model = tracker.model
     n, b = model.n, tracker.b
     dt = settings.dt_s
@@ -200,8 +250,8 @@ def simulate(
     wall = time.perf_counter() - start
     series = stack_logs(logs)
     names = component_names(model)
-    attributes = {**run_attributes(tracker, settings), "engine": "reference"}
-    return SimulationResult(np.array(log_times), series, names, attributes), wall
+    attributes = {**run_attributes(tracker, settings), "engine": "reference", "wall_s": wall}
+    return SimulationResult(np.array(log_times), series, names, attributes)
 
 
 def component_names(model: NumericModel) -> dict[str, list[str]]:
