@@ -20,10 +20,10 @@ Pipeline (each item a property of :class:`ReducedSystem`):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import sympy as sp
@@ -419,7 +419,8 @@ class ReducedSystem:
         if self._given_inclusion is not None:
             q, iota = self._given_inclusion
             q = tuple(q)
-            iota = sp.Matrix(list(iota) if not isinstance(iota, sp.MatrixBase) else iota)
+            entries = iota if isinstance(iota, sp.MatrixBase) else list(cast(Iterable[Any], iota))
+            iota = sp.Matrix(entries)
             if iota.shape != (system.n_coordinates, 1):
                 raise ValidationError(
                     "inclusion", f"ι_Q has {iota.rows} entries", f"{system.n_coordinates}"
@@ -465,8 +466,19 @@ class ReducedSystem:
         ranges = {q: system.coordinate_ranges.get(q, (-1.0, 1.0)) for q in self.coordinates}
         return SamplePoints.draw(self.coordinates, system.parameters, 6, 5, ranges)
 
-    def _on_Q(self, expression: sp.MatrixBase) -> sp.Matrix:
-        """Substitute q̂ = ι_Q(q) into an expression over q̂."""
+    def on_Q(self, expression: sp.MatrixBase) -> sp.Matrix:
+        """Substitute q̂ = ι_Q(q) into an expression over q̂ (eq. 5).
+
+        Parameters
+        ----------
+        expression : sympy.MatrixBase
+            A matrix over the unrestricted coordinates q̂.
+
+        Returns
+        -------
+        sympy.Matrix
+            The matrix over the restricted coordinates q.
+        """
         substitution = dict(zip(self.system.coordinates, self.inclusion, strict=True))
         return sp.Matrix(expression).xreplace(substitution)
 
@@ -477,7 +489,7 @@ class ReducedSystem:
 
     @cached_property
     def _constraint_rows_on_Q(self) -> sp.Matrix:
-        return self._on_Q(self.system.constraints) * self.J
+        return self.on_Q(self.system.constraints) * self.J
 
     @cached_property
     def E(self) -> sp.Matrix:
@@ -503,7 +515,7 @@ class ReducedSystem:
     @property
     def m(self) -> int:
         """m, the number of (completely) nonholonomic constraints."""
-        return self.A.rows
+        return int(self.A.rows)
 
     # ------------------------------------------------------------------ quasi-velocities
     @cached_property
@@ -569,14 +581,19 @@ class ReducedSystem:
         """η symbols (n − m of them)."""
         return self._quasi[1]
 
-    @cached_property
-    def _qdot(self) -> dict[sp.Symbol, sp.Expr]:
-        """Substitution q̇ → N η."""
-        values = self.N * sp.Matrix(self.quasi_velocities)
-        return dict(zip(self.velocities, values, strict=True))
+    def time_derivative(self, matrix: sp.MatrixBase) -> sp.Matrix:
+        """d/dt of a matrix over q along q̇ = N η (eqs 5 and 7).
 
-    def _time_derivative(self, matrix: sp.MatrixBase) -> sp.Matrix:
-        """d/dt of a matrix over q along q̇ = N η (eqs 5 and 7)."""
+        Parameters
+        ----------
+        matrix : sympy.MatrixBase
+            A matrix over the restricted coordinates q.
+
+        Returns
+        -------
+        sympy.Matrix
+            Its time derivative over (q, η).
+        """
         result = sp.zeros(*matrix.shape)
         for q, qdot in zip(
             self.coordinates, self.N * sp.Matrix(self.quasi_velocities), strict=True
@@ -593,17 +610,17 @@ class ReducedSystem:
     @cached_property
     def M(self) -> sp.Matrix:
         """M(q) = Jᵀ M̂(ι_Q(q)) J (eq. 6)."""
-        return self.J.T * self._on_Q(self.system.mass_matrix) * self.J
+        return self.J.T * self.on_Q(self.system.mass_matrix) * self.J
 
     @cached_property
     def C(self) -> sp.Matrix:
         """C(q, q̇) = Jᵀ(M̂ J̇ + Ĉ(ι_Q, J q̇) J) along q̇ = N η (eq. 6)."""
         system = self.system
-        C_hat = self._on_Q(system.coriolis_matrix).xreplace(
+        C_hat = self.on_Q(system.coriolis_matrix).xreplace(
             dict(zip(system.velocities, self.full_velocities, strict=True))
         )
-        J_dot = self._time_derivative(self.J)
-        return self.J.T * (self._on_Q(system.mass_matrix) * J_dot + C_hat * self.J)
+        J_dot = self.time_derivative(self.J)
+        return self.J.T * (self.on_Q(system.mass_matrix) * J_dot + C_hat * self.J)
 
     @cached_property
     def M_r(self) -> sp.Matrix:
@@ -613,17 +630,17 @@ class ReducedSystem:
     @cached_property
     def C_r(self) -> sp.Matrix:
         """C_r(q, η) = Nᵀ(M Ṅ + C N), the reduced Coriolis matrix (eq. 8)."""
-        return self.N.T * (self.M * self._time_derivative(self.N) + self.C * self.N)
+        return self.N.T * (self.M * self.time_derivative(self.N) + self.C * self.N)
 
     @cached_property
     def g_r(self) -> sp.Matrix:
         """g_r(q) = Nᵀ Jᵀ ĝ(ι_Q(q)), reduced potential forces (eq. 8)."""
-        return self.N.T * self.J.T * self._on_Q(self.system.potential_forces)
+        return self.N.T * self.J.T * self.on_Q(self.system.potential_forces)
 
     @cached_property
     def B(self) -> sp.Matrix:
         """B(q) = Jᵀ B̂(ι_Q(q)) (eq. 6)."""
-        return self.J.T * self._on_Q(self.system.inputs)
+        return self.J.T * self.on_Q(self.system.inputs)
 
     @cached_property
     def B_r(self) -> sp.Matrix:
@@ -676,7 +693,7 @@ class ReducedSystem:
             raise ValidationError(
                 "output", f"uses symbols without a value: {names}", "coordinates and parameters"
             )
-        return self._on_Q(self._output)
+        return self.on_Q(self._output)
 
     @cached_property
     def F(self) -> sp.Matrix:
@@ -698,7 +715,7 @@ class ReducedSystem:
     @cached_property
     def w(self) -> sp.Matrix:
         """Drift of the output acceleration, ÿ = w + F μ (eqs 21, 24): w = d/dt(F) η."""
-        return self._time_derivative(self.F) * sp.Matrix(self.quasi_velocities)
+        return self.time_derivative(self.F) * sp.Matrix(self.quasi_velocities)
 
     # ------------------------------------------------------------------ checks and compile
     def verify(self) -> Classification:

@@ -318,12 +318,12 @@ def reduce_uncertainty(reduced: object, uncertainty: Uncertainty) -> ReducedUnce
         raise ValidationError("uncertainty", "was built for a different system than the reduction")
     J, N = reduced.J, reduced.N  # type: ignore[attr-defined]
     to_velocities = dict(zip(system.velocities, reduced.full_velocities, strict=True))  # type: ignore[attr-defined]
-    on_Q = reduced._on_Q  # type: ignore[attr-defined]
+    on_Q = reduced.on_Q  # type: ignore[attr-defined]
     dM = on_Q(uncertainty.delta_mass_matrix)
     dC = on_Q(uncertainty.delta_coriolis_matrix).xreplace(to_velocities)
     dg = on_Q(uncertainty.delta_potential_forces)
     force = on_Q(uncertainty.disturbance_force).xreplace(to_velocities)
-    derivative = reduced._time_derivative  # type: ignore[attr-defined]
+    derivative = reduced.time_derivative  # type: ignore[attr-defined]
     NT_JT = N.T * J.T
     return ReducedUncertainty(
         delta_M_r=NT_JT * dM * J * N,
@@ -367,7 +367,7 @@ def uncertain_kernel_list(
     if uncertainty.is_lagrangian:
         system = uncertainty.system
         to_velocities = dict(zip(system.velocities, reduced.full_velocities, strict=True))  # type: ignore[attr-defined]
-        on_Q = reduced._on_Q  # type: ignore[attr-defined]
+        on_Q = reduced.on_Q  # type: ignore[attr-defined]
         h = on_Q(sp.Matrix([uncertainty.energy_function])).xreplace(to_velocities)
         if system.potential is None:
             raise ValidationError(
