@@ -22,8 +22,12 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/run.py
 
+TEMPLATES := $(wildcard src/pfaffian/*/*.py.tmpl)
+
 lint: $(STAMP)
 	$(PY) -m ruff check src tests benchmarks examples
+	$(PY) -m mypy
+	for t in $(TEMPLATES); do $(PY) -m mypy $$t || exit 1; done
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

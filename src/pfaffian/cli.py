@@ -21,7 +21,7 @@ import time
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, overload
 
 from pfaffian.errors import PfaffianError, ValidationError
 
@@ -38,6 +38,10 @@ def _json(value: Any) -> str:
     return dumps_json(value)
 
 
+@overload
+def _output_folder(value: str) -> Path: ...
+@overload
+def _output_folder(value: None) -> None: ...
 def _output_folder(value: str | None) -> Path | None:
     """Check ``--out`` before any work is done: a creatable folder, not a file, not '.'."""
     if value is None:

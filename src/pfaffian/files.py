@@ -36,7 +36,7 @@ def publish(path: str | os.PathLike[str]) -> None:
     os.chmod(path, (0o777 if os.path.isdir(path) else 0o666) & ~_UMASK)
 
 
-def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None]) -> Path:
+def atomic_write(path: str | os.PathLike[str], write: Callable[[str], object]) -> Path:
     """Write a file through a temporary file in the same folder, then rename it into place.
 
     A failure leaves no temporary file and no partial target.

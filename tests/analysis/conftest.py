@@ -1,4 +1,4 @@
-"""Analysis fixtures: each model is reduced and analysed once per test session.
+"""Analysis fixtures: each model is reduced and analyzed once per test session.
 
 The rover's symbolic reduction takes ~6 s and its full analysis ~7 s, so every rover test
 reads the one :class:`~pfaffian.analysis.SystemAnalysis` built here (8 sample states,
@@ -7,7 +7,7 @@ seed 0, the defaults of ``analysis_report``).
 
 import pytest
 
-from pfaffian.analysis import analyse
+from pfaffian.analysis import analyze
 from pfaffian.models.chaplygin_sleigh import chaplygin_sleigh
 from pfaffian.models.differential_drive import differential_drive
 from pfaffian.models.rover import lunar_rover
@@ -22,7 +22,7 @@ def rover():
 @pytest.fixture(scope="session")
 def rover_analysis(rover):
     """Every analysis of the rover."""
-    return analyse(rover)
+    return analyze(rover)
 
 
 @pytest.fixture(scope="session")
@@ -34,7 +34,7 @@ def drive():
 @pytest.fixture(scope="session")
 def drive_analysis(drive):
     """Every analysis of the differential drive."""
-    return analyse(drive)
+    return analyze(drive)
 
 
 @pytest.fixture(scope="session")

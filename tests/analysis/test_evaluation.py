@@ -78,7 +78,7 @@ def test_stray_symbols_are_rejected():
 def test_row_rank_is_scale_invariant_and_ignores_zero_rows():
     rows = np.array([[1e-5, 0, 0], [0, 1e5, 0], [0, 0, 0], [1e-5, 1e5, 0]])
     assert row_rank(rows) == 2
-    # without the normalisation the first direction would be lost below 1e-9 relative
+    # without the normalization the first direction would be lost below 1e-9 relative
     from pfaffian.mechanics.sampling import numeric_rank
 
     assert numeric_rank(rows) == 1

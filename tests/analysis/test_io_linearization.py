@@ -116,7 +116,7 @@ def test_linearizing_feedback_validation(F, w, u, field):
     assert info.value.field == field
 
 
-def test_reduced_force_target_realises_mu(drive):
+def test_reduced_force_target_realizes_mu(drive):
     """B_r τ = b (eq. 11) with the drive's B_r = I gives η̇ = M_r⁻¹(B_r τ − C_r η − g_r) = μ."""
     values = numeric_parameters(drive)
     point = dict(zip(drive.state, [0.3, -0.2, 0.7, -0.4, 1.5, -2.0], strict=True))

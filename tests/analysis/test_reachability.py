@@ -1,4 +1,4 @@
-"""Proposition 1: the reachability distribution of the partially linearised system (12)."""
+"""Proposition 1: the reachability distribution of the partially linearized system (12)."""
 
 import numpy as np
 import sympy as sp

@@ -41,7 +41,7 @@ def test_pseudo_inverse_solves_and_is_minimum_norm(seed: int, rows: int, extra: 
 
 @settings(max_examples=50, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), rows=st.integers(1, 3), extra=st.integers(1, 6))
-def test_weighted_minimises_weighted_norm(seed: int, rows: int, extra: int) -> None:
+def test_weighted_minimizes_weighted_norm(seed: int, rows: int, extra: int) -> None:
     B, b = random_system(seed, rows, rows + extra)
     W = random_spd(seed + 2, rows + extra)
     tau = WeightedPseudoInverseAllocator(W).allocate(B, b)

@@ -193,7 +193,7 @@ def test_paper_closed_loop_is_hurwitz(paper: OptimalSlidingManifold) -> None:
     assert kd > 0 and kp > 0 and ki > 0 and kd * kp > ki  # Routh–Hurwitz for a cubic
 
 
-def test_closed_loop_matrix_realises_eq57(paper: OptimalSlidingManifold) -> None:
+def test_closed_loop_matrix_realizes_eq57(paper: OptimalSlidingManifold) -> None:
     y = np.array([0.3, -0.2, 0.5, 0.1, -0.4, 0.7])
     dy = paper.closed_loop_matrix() @ y
     np.testing.assert_allclose(dy[:4], y[2:])
@@ -259,7 +259,7 @@ def test_nominal_loop_stays_on_manifold(paper: OptimalSlidingManifold, which: st
     np.testing.assert_allclose(s, 0.0, atol=1e-12)
 
 
-def test_integral_initialisation_settles_faster(paper: OptimalSlidingManifold) -> None:
+def test_integral_initialization_settles_faster(paper: OptimalSlidingManifold) -> None:
     """The documented reason for the default: the slow pole is barely excited."""
     times = np.array([6.5, 10.0, 17.8])
     e_int = _nominal_trajectory(paper, np.array([0.0, 0.5]), "integral", times)[:, 5]

@@ -247,7 +247,7 @@ def test_argument_validation() -> None:
         assert fragment in str(info.value)
 
 
-def test_law_is_frozen_and_normalises_numbers() -> None:
+def test_law_is_frozen_and_normalizes_numbers() -> None:
     law = SwitchingLaw(np.float32(0.25), 1, 1e-4, 1)
     assert type(law.eps1) is float and type(law.eps2) is float and type(law.kappa) is float
     with pytest.raises(dataclasses.FrozenInstanceError):

@@ -95,7 +95,7 @@ def test_ors_tracks_closer_than_opid(path):
     assert errors["ors"] < 0.2 * errors["opid"], errors
 
 
-def test_catalogue_defaults_are_valid():
+def test_catalog_defaults_are_valid():
     for name in VEHICLE_NAMES:
         vehicle = vehicle_by_name(name)
         assert set(vehicle.uncertainty_defaults) <= set(vehicle.uncertainty_ranges)

@@ -31,7 +31,7 @@ def assert_same(ours, theirs):
 
 
 class Sleigh:
-    """Knife edge at P = (x, y), body frame B at heading θ, centre of mass a ahead of P."""
+    """Knife edge at P = (x, y), body frame B at heading θ, center of mass a ahead of P."""
 
     def __init__(self):
         self.q = dynamicsymbols("x y theta")

@@ -42,7 +42,7 @@ def test_restriction(drive):
 
 
 def test_reduced_dynamics_match_hand_derivation(drive):
-    """Textbook equations of a differential drive with the centre of mass d ahead of the axle."""
+    """Textbook equations of a differential drive with the center of mass d ahead of the axle."""
     d, m, I_z, I_w = sp.symbols("d m I_z I_w", positive=True)
     I_o = I_z + m * d**2
     a = R**2 * m / 4 + R**2 * I_o / (4 * c**2) + I_w

@@ -30,7 +30,7 @@ def free_motion(model, q0, eta0, dt=DT, duration=DURATION):
 
 
 def test_energy_conserved_and_constraints_hold(drive, drive_model):
-    """Differential drive (centre of mass ahead of the axle, so C_r ≠ 0)."""
+    """Differential drive (center of mass ahead of the axle, so C_r ≠ 0)."""
     qs, etas = free_motion(drive_model, np.array([0.3, -0.2, 0.1, 0.4]), np.array([2.0, -1.5]))
     energy = np.array([drive_model.kinetic_energy(q, e) for q, e in zip(qs, etas, strict=True)])
     drift = np.max(np.abs(energy - energy[0])) / energy[0]

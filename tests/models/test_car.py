@@ -81,7 +81,7 @@ def test_ackermann_relation_given_is_verified():
 
 
 def test_inclusion_is_the_ackermann_geometry(car):
-    """cot δ_R − cot δ_L = 2c/L on Q: both front axles point at one centre on the rear axle."""
+    """cot δ_R − cot δ_L = 2c/L on Q: both front axles point at one center on the rear axle."""
     delta_R = car.inclusion[cm.FULL_COORDINATES.index(cm.delta_R)]
     assert delta_R == cm.ackermann(cm.delta_L)
     assert sp.simplify(1 / sp.tan(delta_R) - 1 / sp.tan(cm.delta_L) - 2 * cm.c / cm.L) == 0

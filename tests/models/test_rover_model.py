@@ -153,5 +153,5 @@ def test_parameter_validation(values, field, fragment):
     assert info.value.field == field
 
 
-def test_parameters_allow_any_centre_of_mass():
+def test_parameters_allow_any_center_of_mass():
     assert RoverParameters(x_cm=-0.2, y_cm=0.1).y_cm == 0.1

@@ -13,7 +13,7 @@ INPUTS = ["tau_psi_s", "tau_delta_s", "tau_1", "tau_2", "tau_3", "tau_4", "tau_p
 INPUTS += ["tau_delta_p"]
 GROUPS = {
     "front": ("tau_psi_s", "tau_psi_p"),
-    "centre": ("tau_1", "tau_2"),
+    "center": ("tau_1", "tau_2"),
     "rear": ("tau_3", "tau_4"),
     "steering": ("tau_delta_s", "tau_delta_p"),
 }

@@ -1,4 +1,4 @@
-"""Each figure function returns a detached Figure with the expected, labelled axes."""
+"""Each figure function returns a detached Figure with the expected, labeled axes."""
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
@@ -60,7 +60,7 @@ def test_error_figure(results, labels, columns):
     for ax in grid[-1]:
         assert "(s)" in ax.get_xlabel()
     assert all(vertical_lines_at(ax, 10.0) for ax in grid[:, 0])
-    # both controllers overlaid, with distinct colours and line styles
+    # both controllers overlaid, with distinct colors and line styles
     lines = [line for line in grid[0, 1].get_lines() if len(line.get_xdata()) > 2]
     assert len(lines) == len(labels)
     if len(labels) == 2:

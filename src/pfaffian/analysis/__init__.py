@@ -1,6 +1,6 @@
 """pfaffian.analysis: the control analysis of Section III for any reduced system.
 
-- :func:`reachability` – reachability distribution of the partially linearised system
+- :func:`reachability` – reachability distribution of the partially linearized system
   (Proposition 1, eqs 11–15);
 - :func:`feedback_linearizability` – the distributions F_k of eq. (16) (Proposition 2);
 - :func:`relative_degree`, :func:`decoupling_determinant`, :func:`output_acceleration_check`,
@@ -11,7 +11,7 @@
 - :func:`tracking_error_zero_dynamics`, :func:`straight_reference`,
   :func:`zero_dynamics_stability`, :func:`internal_velocity_matrix` – the zero dynamics of
   observable internal states and their local stability (eqs 27–33, 94–97);
-- :func:`analyse`, :func:`analysis_report`, :func:`analysis_summary` – all of it for one system.
+- :func:`analyze`, :func:`analysis_report`, :func:`analysis_summary` – all of it for one system.
 
 Rank decisions are numeric at random sample states; see :mod:`pfaffian.analysis.evaluation`.
 """
@@ -31,7 +31,7 @@ from pfaffian.analysis.reachability import (
     partially_linearized_fields,
     reachability,
 )
-from pfaffian.analysis.report import SystemAnalysis, analyse, analysis_report, analysis_summary
+from pfaffian.analysis.report import SystemAnalysis, analysis_report, analysis_summary, analyze
 from pfaffian.analysis.zero_dynamics import (
     ZeroDynamics,
     internal_velocity_matrix,
@@ -48,9 +48,9 @@ __all__ = [
     "Reachability",
     "SystemAnalysis",
     "ZeroDynamics",
-    "analyse",
     "analysis_report",
     "analysis_summary",
+    "analyze",
     "decoupling_determinant",
     "feedback_linearizability",
     "internal_velocity_matrix",

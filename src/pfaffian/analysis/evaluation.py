@@ -14,7 +14,7 @@ x = [q, η]. This module holds the numeric half of that job:
   has ~10⁴ operations per entry; its symbolic Hessian-type derivatives would have ~10⁶).
   Expressions containing non-analytic functions (``Abs``, ``sign``, ``Piecewise``, ...) are
   differentiated symbolically instead;
-* :func:`row_rank` decides the rank of a set of covectors (row-normalised, singular values),
+* :func:`row_rank` decides the rank of a set of covectors (row-normalized, singular values),
   :func:`null_space_rref` gives the annihilator in reduced row-echelon form and
   :func:`direction_label` prints a constant direction as ``"psi_1 + psi_2"``.
 """
@@ -186,7 +186,9 @@ def is_analytic(expressions: Sequence[sp.Expr]) -> bool:
     return not any(e.has(*NON_ANALYTIC) for e in expressions)
 
 
-def _compile(expressions: list[sp.Expr], symbols: tuple[sp.Symbol, ...]) -> Callable[..., object]:
+def _compile(
+    expressions: list[sp.Expr], symbols: tuple[sp.Symbol, ...]
+) -> Callable[..., Sequence[object]]:
     """Compile expressions to a numpy function of the symbols (positional arguments).
 
     Common subexpressions are eliminated and the code printed with sympy's ``NumPyPrinter``
@@ -233,7 +235,7 @@ class CompiledColumns:
                 "substitute the parameters first",
             )
         self.analytic = is_analytic(self.expressions)
-        self._function: Callable[..., object] = _compile(self.expressions, self.symbols)
+        self._function: Callable[..., Sequence[object]] = _compile(self.expressions, self.symbols)
         self._symbolic_jacobian: CompiledColumns | None = None
 
     def __len__(self) -> int:
@@ -332,7 +334,7 @@ def row_rank(rows: np.ndarray, rtol: float = RANK_RTOL) -> int:
     """Rank of a set of covectors (rows), scale-invariant per row.
 
     Rows whose norm is below :data:`ZERO_ROW_RTOL` times the largest row norm are zero;
-    the others are normalised to unit length before the singular values are compared
+    the others are normalized to unit length before the singular values are compared
     with ``rtol`` (relative to the largest).
 
     Parameters
@@ -384,7 +386,7 @@ def normalized_rows(rows: np.ndarray) -> np.ndarray:
 
 
 def singular_gap(rows: np.ndarray, rank: int) -> tuple[float, float]:
-    """The smallest kept and the largest dropped normalised singular value.
+    """The smallest kept and the largest dropped normalized singular value.
 
     Parameters
     ----------

@@ -283,7 +283,7 @@ def reduced_force_target(
     Returns
     -------
     numpy.ndarray
-        b, length k; any τ with B_r τ = b (Remark 8) realises η̇ = μ.
+        b, length k; any τ with B_r τ = b (Remark 8) realizes η̇ = μ.
 
     Raises
     ------

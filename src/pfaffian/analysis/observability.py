@@ -144,7 +144,7 @@ class Observability:
     constant_annihilator_rest : bool
         Whether it is the same at every rest sample.
     gap_moving : tuple of float
-        Worst (smallest kept, largest dropped) normalised singular values over the moving
+        Worst (smallest kept, largest dropped) normalized singular values over the moving
         samples.
     rows_moving : numpy.ndarray
         The covectors at the moving samples, shape ``(samples, words, 2n − m)``.

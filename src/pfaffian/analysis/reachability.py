@@ -1,4 +1,4 @@
-"""Local reachability of the partially linearised system (Proposition 1, eqs 11–15).
+"""Local reachability of the partially linearized system (Proposition 1, eqs 11–15).
 
 The input transformation B_r τ = C_r η + g_r + M_r μ (eq. 11) turns the system (9) into
 
@@ -34,7 +34,7 @@ from pfaffian.mechanics.reduction import ReducedSystem
 
 
 def partially_linearized_fields(reduced: ReducedSystem) -> tuple[sp.Matrix, sp.Matrix]:
-    """The drift and input matrix of the partially linearised system, eq. (12).
+    """The drift and input matrix of the partially linearized system, eq. (12).
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """The control analysis of Section III for one reduced system, as a typed record or a dict.
 
-:func:`analyse` runs every analysis of this package with one set of sample states:
+:func:`analyze` runs every analysis of this package with one set of sample states:
 classification (from the core), reachability (Prop. 1), full-state feedback
 linearizability (Prop. 2), relative degree, det F and the ÿ = w + Fμ check (eqs 18–26),
 the observability codistribution in both constructions (Prop. 6) and the tracking-error
@@ -160,7 +160,7 @@ class SystemAnalysis:
 MAX_SAMPLES = 200
 
 
-def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAnalysis:
+def analyze(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAnalysis:
     """Run the whole control analysis of Section III on a reduced system.
 
     Parameters
@@ -223,7 +223,8 @@ def analyse(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> SystemAn
     if any(r is None for r in degrees):
         result.null_reasons["zero_dynamics"] = "an output has no finite relative degree"
         return result
-    internal = observable_internal_coordinates(reduced, result.observability_drift, degrees)
+    finite = [r for r in degrees if r is not None]  # all of them, see above
+    internal = observable_internal_coordinates(reduced, result.observability_drift, finite)
     result.internal = internal
     if not internal:
         result.null_reasons["zero_dynamics"] = "no observable internal states"
@@ -261,7 +262,7 @@ def analysis_report(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> 
     dict
         The report; ``json.dumps`` accepts it.
     """
-    return analyse(reduced, samples, seed).as_dict()
+    return analyze(reduced, samples, seed).as_dict()
 
 
 def analysis_summary(report: dict[str, Any]) -> str:

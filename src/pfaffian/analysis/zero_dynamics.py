@@ -16,7 +16,7 @@ Construction (eqs 27–33 and 94–97, for any reduced system with a square non-
    ``closure_residual``); it fails, with a :class:`~pfaffian.errors.ValidationError`, for
    coordinates whose rates depend on unobservable states.
 4. Tracking-error zero dynamics (eq. 33): with z_e = z − z_d and y − y_d ≡ 0,
-   ż_e = Ω(z_d + z_e, y_d) − Ω(z_d, y_d); its linearisation about z_e = 0 is ż_e = A_z z_e.
+   ż_e = Ω(z_d + z_e, y_d) − Ω(z_d, y_d); its linearization about z_e = 0 is ż_e = A_z z_e.
 5. Lyapunov's indirect method: all eigenvalues of A_z in the open left half-plane → locally
    asymptotically stable; one in the open right half-plane → unstable. A_z must be
    constant along the reference for this to apply directly; the reference is integrated for
@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
+from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
 
 from pfaffian.analysis.evaluation import (
@@ -123,7 +124,7 @@ def internal_velocity_matrix(reduced: ReducedSystem, internal: Internal) -> sp.M
 
 @dataclass
 class ZeroDynamics:
-    """Linearised tracking-error zero dynamics ż_e = A_z z_e about one reference.
+    """Linearized tracking-error zero dynamics ż_e = A_z z_e about one reference.
 
     Parameters
     ----------
@@ -216,7 +217,7 @@ class _ZeroDynamicsModel:
         self.omega = CompiledColumns(list(z.jacobian(q) * qdot), q)
         self.b = h.rows
 
-    def linearisation(self, q_point: np.ndarray) -> tuple[np.ndarray, float]:
+    def linearization(self, q_point: np.ndarray) -> tuple[np.ndarray, float]:
         """A_z at a configuration and the relative closure residual."""
         point = q_point[None, :]
         dz = self.z.jacobian(point)[0]
@@ -231,18 +232,18 @@ class _ZeroDynamicsModel:
             )
         coefficients, *_ = np.linalg.lstsq(basis.T, dOmega.T, rcond=None)
         residual = np.linalg.norm(basis.T @ coefficients - dOmega.T)
-        relative = float(residual / max(1.0, np.linalg.norm(dOmega)))
+        relative = float(residual) / max(1.0, float(np.linalg.norm(dOmega)))
         return coefficients.T[:, : dz.shape[0]], relative
 
 
 def tracking_error_zero_dynamics(
     reduced: ReducedSystem,
     internal: Internal,
-    q_ref: Sequence[float],
-    y_dot_ref: Sequence[float],
+    q_ref: ArrayLike,
+    y_dot_ref: ArrayLike,
     horizon_s: float = 1.0,
 ) -> ZeroDynamics:
-    """Linearised tracking-error zero dynamics of internal coordinates (eqs 33, 97).
+    """Linearized tracking-error zero dynamics of internal coordinates (eqs 33, 97).
 
     See the module docstring for the construction.
 
@@ -291,7 +292,7 @@ def tracking_error_zero_dynamics(
         raise SingularityError(
             "decoupling matrix F", f"condition number {cond:.3g} at the reference q = {q_ref}"
         )
-    A_z, residual = model.linearisation(q_ref)
+    A_z, residual = model.linearization(q_ref)
     if residual > CLOSURE_RTOL:
         raise ValidationError(
             "internal",
@@ -307,7 +308,7 @@ def tracking_error_zero_dynamics(
         rtol=1e-10,
         atol=1e-12,
     )
-    A_end, residual_end = model.linearisation(solution.y[:, -1])
+    A_end, residual_end = model.linearization(solution.y[:, -1])
     return ZeroDynamics(
         internal=names,
         q_ref=q_ref,
@@ -323,7 +324,7 @@ def tracking_error_zero_dynamics(
 
 
 def straight_reference(
-    reduced: ReducedSystem, internal: Internal, q_ref: Sequence[float], speed: float
+    reduced: ReducedSystem, internal: Internal, q_ref: ArrayLike, speed: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Quasi-velocities and output velocity of a straight motion at constant speed.
 
@@ -445,7 +446,7 @@ def zero_dynamics_stability(
     reduced: ReducedSystem,
     internal: Internal,
     speed: float = 1.0,
-    q_ref: Sequence[float] | None = None,
+    q_ref: ArrayLike | None = None,
 ) -> dict[str, ZeroDynamics]:
     """Zero dynamics about straight motion forward and backward at the given speed.
 

@@ -381,7 +381,8 @@ def spd_matrix(value: object, field: str, size: int | None = None) -> np.ndarray
         raise ValidationError(
             field, f"is not positive definite (smallest eigenvalue {eig_min:.3g})", allowed
         ) from exc
-    return array
+    symmetric: np.ndarray = array
+    return symmetric
 
 
 def check_invertible(value: np.ndarray, what: str) -> None:

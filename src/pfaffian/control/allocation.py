@@ -3,7 +3,7 @@
 With more actuators than quasi-velocities (``s > n - m``) the input matrix :math:`B_r` of
 eq. (11) is wide and :math:`B_r \\tau = b`, with :math:`b = C_r\\eta + g_r + M_r\\mu`, has many
 solutions. The paper takes the minimum-norm one (right Moore–Penrose pseudo-inverse);
-:class:`WeightedPseudoInverseAllocator` minimises a weighted norm instead.
+:class:`WeightedPseudoInverseAllocator` minimizes a weighted norm instead.
 """
 
 from __future__ import annotations
@@ -41,11 +41,12 @@ def _min_norm_solution(B: np.ndarray, rhs: np.ndarray, what: str) -> np.ndarray:
             f"(singular values {sv[0]:.3g} ... {smallest:.3g}, relative threshold "
             f"{RANK_RTOL:.0e})",
         )
-    return Vt.T @ ((U.T @ rhs) / sv)
+    tau: np.ndarray = Vt.T @ ((U.T @ rhs) / sv)
+    return tau
 
 
 class Allocator(ABC):
-    """Strategy that turns a required generalised force into actuator torques."""
+    """Strategy that turns a required generalized force into actuator torques."""
 
     @abstractmethod
     def allocate(self, B_r: object, b: object) -> np.ndarray:
@@ -56,7 +57,7 @@ class Allocator(ABC):
         B_r : array_like, shape (k, s)
             Reduced input matrix of eq. (8), with ``k <= s``.
         b : array_like, shape (k,)
-            Required reduced generalised force, :math:`C_r\\eta + g_r + M_r\\mu` (eq. 11),
+            Required reduced generalized force, :math:`C_r\\eta + g_r + M_r\\mu` (eq. 11),
             in the units of :math:`B_r\\tau` (e.g. N·m).
 
         Returns
@@ -89,7 +90,7 @@ class PseudoInverseAllocator(Allocator):
         B_r : array_like, shape (k, s)
             Reduced input matrix of eq. (8), full row rank ``k <= s``.
         b : array_like, shape (k,)
-            Required reduced generalised force (e.g. N·m).
+            Required reduced generalized force (e.g. N·m).
 
         Returns
         -------
@@ -109,7 +110,7 @@ class PseudoInverseAllocator(Allocator):
 
 
 class WeightedPseudoInverseAllocator(Allocator):
-    """Weighted minimum-norm allocation: minimise :math:`\\tau^T W \\tau` s.t. :math:`B_r\\tau = b`.
+    """Weighted minimum-norm allocation: minimize :math:`\\tau^T W \\tau` s.t. :math:`B_r\\tau = b`.
 
     The solution is :math:`\\tau = W^{-1}B_r^T(B_r W^{-1} B_r^T)^{-1} b`, computed as
     :math:`\\tau = L^{-T} (B_r L^{-T})^{+} b` with the Cholesky factor :math:`W = L L^T`.
@@ -147,7 +148,7 @@ class WeightedPseudoInverseAllocator(Allocator):
             Reduced input matrix of eq. (8), full row rank ``k <= s``; ``s`` must equal the
             size of ``W``.
         b : array_like, shape (k,)
-            Required reduced generalised force (e.g. N·m).
+            Required reduced generalized force (e.g. N·m).
 
         Returns
         -------

@@ -125,7 +125,8 @@ def lambda_matrix(F: object, M_r: object, delta_M_r: object) -> np.ndarray:
         If ``F`` or ``M_r`` is numerically singular.
     """
     term = _uncertainty_term(F, M_r, delta_M_r)
-    return np.eye(term.shape[0]) + term
+    Lambda: np.ndarray = np.eye(term.shape[0]) + term
+    return Lambda
 
 
 def sigma_e(Lambda: object, y_ddot: object, u: object, y_ddot_d: object) -> np.ndarray:
@@ -142,7 +143,7 @@ def sigma_e(Lambda: object, y_ddot: object, u: object, y_ddot_d: object) -> np.n
     y_ddot : array_like, shape (b,)
         True output acceleration :math:`\\ddot y`, output unit/s².
     u : array_like, shape (b,)
-        Linearised input :math:`u` applied through eq. (25), output unit/s².
+        Linearized input :math:`u` applied through eq. (25), output unit/s².
     y_ddot_d : array_like, shape (b,)
         Desired output acceleration :math:`\\ddot y_d`, output unit/s².
 
@@ -162,7 +163,8 @@ def sigma_e(Lambda: object, y_ddot: object, u: object, y_ddot_d: object) -> np.n
     acc = check.vector(y_ddot, "y_ddot", size)
     u_arr = check.vector(u, "u", size)
     acc_d = check.vector(y_ddot_d, "y_ddot_d", size)
-    return L @ acc - u_arr + acc_d - L @ acc_d
+    sigma: np.ndarray = L @ acc - u_arr + acc_d - L @ acc_d
+    return sigma
 
 
 def sigma_from_uncertainty(
@@ -196,9 +198,9 @@ def sigma_from_uncertainty(
     eta : array_like, shape (b,)
         Quasi-velocities :math:`\\eta` (eq. 41: :math:`\\eta = F^{-1}\\dot y`).
     delta_g_r : array_like, shape (b,)
-        :math:`\\Delta g_r` of eq. (40), generalised-force unit.
+        :math:`\\Delta g_r` of eq. (40), generalized-force unit.
     varpi_r : array_like, shape (b,)
-        Reduced disturbance :math:`\\varpi_r` of eq. (40), generalised-force unit.
+        Reduced disturbance :math:`\\varpi_r` of eq. (40), generalized-force unit.
 
     Returns
     -------

@@ -191,7 +191,7 @@ class OptimalSlidingManifold:
     @property
     def b(self) -> int:
         """Output dimension ``b`` (int)."""
-        return self._b
+        return int(self._b)
 
     @property
     def Kv(self) -> np.ndarray:
@@ -362,7 +362,8 @@ class OptimalSlidingManifold:
             :math:`A_{cl} = A_c^3 - B_c^3 [K_I\\ K_p\\ K_d]`, s⁻¹ (per integrator level).
         """
         A, B = chain_of_integrators(self._b)
-        return A - B @ self._gain_matrix
+        closed: np.ndarray = A - B @ self._gain_matrix
+        return closed
 
     def characteristic_polynomial(self) -> np.ndarray:
         """Return the characteristic polynomial of the closed loop (57).
@@ -410,7 +411,8 @@ class OptimalSlidingManifold:
             If the last dimension of ``y_e`` is not ``3b`` or an entry is not finite.
         """
         y = check.trailing_vectors(y_e, "y_e", 3 * self._b)
-        return -(y @ self._gain_matrix.T)
+        v_eq: np.ndarray = -(y @ self._gain_matrix.T)
+        return v_eq
 
     def sliding_variable(
         self, e: object, e_dot: object, int_e: object, int2_e: object
@@ -446,7 +448,10 @@ class OptimalSlidingManifold:
         e_dot_arr = check.trailing_vectors(e_dot, "e_dot", b)
         int_arr = check.trailing_vectors(int_e, "int_e", b)
         int2_arr = check.trailing_vectors(int2_e, "int2_e", b)
-        return e_dot_arr + e_arr @ self.K_d.T + int_arr @ self.K_p.T + int2_arr @ self.K_I.T
+        s: np.ndarray = (
+            e_dot_arr + e_arr @ self.K_d.T + int_arr @ self.K_p.T + int2_arr @ self.K_I.T
+        )
+        return s
 
     def initial_integral_states(
         self,
@@ -488,9 +493,9 @@ class OptimalSlidingManifold:
         Notes
         -----
         The two choices are not equivalent. :math:`\\int e` is a state of
-        :math:`y_e` and enters :math:`v_{eq}` (eq. 55): initialising it changes the
+        :math:`y_e` and enters :math:`v_{eq}` (eq. 55): initializing it changes the
         equivalent control and the OPID trajectory (57). :math:`\\int\\!\\int e` enters only
-        :math:`s`: initialising it leaves :math:`v_{eq}` and the OPID loop untouched and just
+        :math:`s`: initializing it leaves :math:`v_{eq}` and the OPID loop untouched and just
         shifts :math:`s`. In both cases the nominal loop keeps :math:`s \\equiv 0`, since
         :math:`\\dot s = v - v_{eq}` when :math:`\\Lambda = I`, :math:`\\sigma_e = 0`.
 
@@ -501,7 +506,7 @@ class OptimalSlidingManifold:
         paper's gains and ``e0 = [0, 0.5]`` m, ``|e|`` stays above 1 cm until 6.5 s with
         ``"integral"`` but until 17.8 s with ``"double_integral"`` (undershoot 2.7 cm vs
         9.3 cm). Choose ``"double_integral"`` to keep the OPID trajectory identical to the
-        un-initialised optimal PID.
+        un-initialized optimal PID.
         """
         b = self._b
         e0_arr = check.vector(e0, "e0", b)

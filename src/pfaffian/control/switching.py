@@ -39,7 +39,8 @@ def sat(x: object) -> np.ndarray:
     numpy.ndarray
         ``-1`` where ``x <= -1``, ``x`` where ``-1 < x < 1``, ``+1`` where ``x >= 1``.
     """
-    return np.clip(np.asarray(x, dtype=float), -1.0, 1.0)
+    clipped: np.ndarray = np.clip(np.asarray(x, dtype=float), -1.0, 1.0)
+    return clipped
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""The output tracker: linearising feedback plus optimal sliding-mode control (Fig. 1).
+"""The output tracker: linearizing feedback plus optimal sliding-mode control (Fig. 1).
 
 One class, two configurations (Sec. V-A):
 
@@ -24,6 +24,7 @@ with the plant. The tracker itself holds no hidden state: same inputs, same outp
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -56,7 +57,7 @@ class ControlSample:
     beta : float
         Switching gain of eq. (102), output unit/s² (0 for OPID).
     u : numpy.ndarray
-        Linearised input u = ÿ_d + v (b), output unit/s².
+        Linearized input u = ÿ_d + v (b), output unit/s².
     """
 
     tau: np.ndarray
@@ -116,7 +117,9 @@ class OutputTracker:
             raise ValidationError(
                 "initial_integral", f"is {initial_integral!r}", '"integral" or "double_integral"'
             )
-        self.initial_integral = initial_integral
+        self.initial_integral: Literal["integral", "double_integral"] = (
+            "integral" if initial_integral == "integral" else "double_integral"
+        )
 
     @property
     def kind(self) -> str:

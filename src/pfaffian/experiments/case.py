@@ -129,7 +129,7 @@ def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndar
     numpy.ndarray
         The vector ``theta``.
     """
-    return np.array([values[name] for name in model.metadata["uncertainty_parameters"]])
+    return np.array([values[name] for name in model.uncertainty_parameters])
 
 
 def _command_reference(
@@ -137,7 +137,7 @@ def _command_reference(
 ) -> tuple[ReferenceTable, tuple[tuple[float, float], ...], np.ndarray]:
     """The paper's reference (Sec. V-A): spin and steering commands of the rover.
 
-    The chattering metric leaves out the torque responses to the steering manoeuvres (ramp
+    The chattering metric leaves out the torque responses to the steering maneuvers (ramp
     plus 1 s) and to the end of the acceleration (1 s): transients of the reference.
     """
     params = scenario.rover
@@ -172,13 +172,14 @@ def _path_reference(
     """An output-path reference (:mod:`pfaffian.sim.paths`) for any vehicle.
 
     The vehicle starts at rest with its output at the path's start; the chattering metric
-    leaves out 1 s after the end of the speed-up and after the path's manoeuvres.
+    leaves out 1 s after the end of the speed-up and after the path's maneuvers.
     """
     ref = scenario.section("reference")
     kind = ref.pop("kind")
     ref.pop("initial_lateral_offset_m")
     path = PATHS[kind](**ref)
-    position = tuple(model.coordinate_names.index(n) for n in scenario.vehicle.position)
+    x, y = (model.coordinate_names.index(n) for n in scenario.vehicle.position)
+    position = (x, y)
     q_d0 = start_configuration(model, position, path.output(np.zeros(1))[0][0])
     table = output_path_table(model, path, q_d0, settings.dt_s, settings.steps)
     transients = tuple((start, end + 1.0) for start, end in path.transients())

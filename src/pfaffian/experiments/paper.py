@@ -41,9 +41,9 @@ def figure_eight_steering(
     acceleration_mps2 : float, optional
         Forward acceleration, m/s².
     first_steer_time_s : float, optional
-        Start of the first manoeuvre, s.
+        Start of the first maneuver, s.
     second_steer_time_s : float, optional
-        Start of the second manoeuvre, s.
+        Start of the second maneuver, s.
     acceleration_time_s : float, optional
         End of the acceleration, s.
     circling_speed_mps : float, optional

@@ -758,7 +758,7 @@ def run_sweep(
     """
     started = time.perf_counter()
     if not isinstance(spec, SweepSpec):
-        spec = load_sweep_spec(spec)
+        spec = load_sweep_spec(Path(spec))
     for name, value in (("workers", workers), ("batch_size", batch_size)):
         if value is not None and (
             isinstance(value, bool) or not isinstance(value, int) or value < 1

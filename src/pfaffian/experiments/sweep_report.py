@@ -21,7 +21,7 @@ import pandas as pd
 from pfaffian.experiments.sweep_spec import GRID_AXES, ReportOptions
 from pfaffian.experiments.sweep_store import write_parquet, write_text
 
-#: Metrics summarised per grid point.
+#: Metrics summarized per grid point.
 SUMMARY_METRICS = (
     "max_position_error_m",
     "rms_position_error_m",

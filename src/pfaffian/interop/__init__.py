@@ -11,6 +11,7 @@ This layer sits beside the presentation layer: it may import the mechanics, cont
 simulation layers, and nothing in the core imports it. The submodules are imported on first use,
 so ``import pfaffian.interop`` needs neither sympy's mechanics nor python-control.
 """
+
 from __future__ import annotations
 
 import importlib

@@ -154,7 +154,7 @@ def _reference_function(reference: object) -> ReferenceFunction:
 
         return tabulated
     if callable(reference):
-        return reference  # type: ignore[return-value]
+        return reference
     raise ValidationError(
         "reference", f"is {reference!r}", "a ReferenceTable or a function t -> (y_d, ẏ_d, ÿ_d)"
     )
@@ -242,7 +242,7 @@ def closed_loop_system(
     ref = _reference_function(reference)
     chosen = _checked_outputs(outputs)
     n, b = model.n, tracker.b
-    input_names = list(model.metadata["input_names"])
+    input_names = model.input_names
 
     def split(x: np.ndarray) -> tuple[np.ndarray, ...]:
         return x[:n], x[n : n + b], x[n + b : n + 2 * b], x[n + 2 * b :]

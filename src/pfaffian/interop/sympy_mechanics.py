@@ -27,6 +27,7 @@ Every error is a :class:`~pfaffian.errors.ValidationError` naming the field
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import TypeAlias
 
 import sympy as sp
 from sympy.core.function import AppliedUndef
@@ -49,7 +50,7 @@ __all__ = ["from_mechanics", "plain_symbols"]
 
 #: A load as sympy accepts it: a ``Force``/``Torque``, or a ``(Point, Vector)`` /
 #: ``(ReferenceFrame, Vector)`` tuple.
-Load = LoadBase | tuple[object, Vector]
+Load: TypeAlias = "LoadBase | tuple[object, Vector]"
 
 
 class _Conversion:

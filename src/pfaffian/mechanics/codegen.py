@@ -97,7 +97,7 @@ def cache_directory() -> Path:
     return path
 
 
-class _Printer(PythonCodePrinter):
+class _Printer(PythonCodePrinter):  # type: ignore[misc]  # sympy has no type information
     """Python printer emitting ``math.*`` calls that numba compiles, floats for rationals.
 
     Powers are written so that compiled code stays straight-line and free of library calls:
@@ -123,7 +123,7 @@ class _Printer(PythonCodePrinter):
             whole = factor if power == 1 else f"{factor}**{power}"
             value = f"{whole}*math.sqrt({self._print(base)})"
             return f"({value})" if exponent > 0 else f"(1.0/({value}))"
-        return super()._print_Pow(expr, rational=rational)
+        return str(super()._print_Pow(expr, rational=rational))
 
     def _print_sign(self, expr: sp.Expr) -> str:
         arg = self._print(expr.args[0])

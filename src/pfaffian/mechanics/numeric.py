@@ -22,21 +22,35 @@ Kernels of every model, for restricted coordinates ``q`` (n), quasi-velocities `
 ``w(q, eta)``             output drift (eq. 21)
 ========================  ======================================================
 
-Every kernel also exists as ``NAME_into(..., out)``, which writes into ``out`` and allocates
-nothing; compiled code (the closed loop) calls those.
+Every kernel also exists in the generated module as ``NAME_into(..., out)``, which writes
+into ``out`` and allocates nothing; compiled code (the templates, the closed loop) calls
+those, typed in ``generated.pyi``. :class:`NumericModel` declares each kernel as a typed
+attribute; with an uncertainty (:func:`compile_reduced_system`) it also has
+
+==============================================  ============================================
+``delta_M_r(q, t, theta)``                      ΔM_r (eq. 38)
+``delta_bias(q, eta, t, theta)``                ΔC_r η + Δg_r − ϖ_r (eqs 35, 39, 40)
+``total_energy(q, eta, t, theta)``              energy function, J (Lagrangian uncertainty)
+``external_power(q, eta, t, theta)``            −∂L_Δ/∂t + ϖ̂·q̂̇, W (Lagrangian uncertainty)
+==============================================  ============================================
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Generic, TypeVar, overload
 
+import numpy as np
 import sympy as sp
+from numpy.typing import NDArray
 
+from pfaffian.errors import ValidationError
 from pfaffian.mechanics.codegen import (
+    JointKernel,
     Kernel,
     cached_source,
     generate_source,
@@ -45,13 +59,68 @@ from pfaffian.mechanics.codegen import (
     store_source,
 )
 from pfaffian.mechanics.system import fingerprint
+from pfaffian.mechanics.uncertainty import (
+    ReducedUncertainty,
+    Uncertainty,
+    reduce_uncertainty,
+    uncertain_kernels,
+)
 
 if TYPE_CHECKING:
     from pfaffian.mechanics.reduction import ReducedSystem
 
 
+FloatArray = NDArray[np.float64]
+
+#: Kernel signatures (arrays in the orders of the model's names; t in s).
+OfQ = Callable[[FloatArray], FloatArray]
+OfState = Callable[[FloatArray, FloatArray], FloatArray]
+ScalarOfState = Callable[[FloatArray, FloatArray], float]
+OfQTime = Callable[[FloatArray, float, FloatArray], FloatArray]
+OfStateTime = Callable[[FloatArray, FloatArray, float, FloatArray], FloatArray]
+ScalarOfStateTime = Callable[[FloatArray, FloatArray, float, FloatArray], float]
+
+_F = TypeVar("_F")
+
+
+class KernelAttribute(Generic[_F]):
+    """A typed kernel of a :class:`NumericModel`, read from its generated module.
+
+    Parameters
+    ----------
+    needs : str
+        What a model must have been compiled with for the kernel to exist (for the error).
+    """
+
+    def __init__(self, needs: str = "") -> None:
+        self.needs = needs
+        self.name = ""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    @overload
+    def __get__(self, model: None, owner: type) -> KernelAttribute[_F]: ...
+
+    @overload
+    def __get__(self, model: NumericModel, owner: type) -> _F: ...
+
+    def __get__(self, model: NumericModel | None, owner: type) -> KernelAttribute[_F] | _F:
+        if model is None:
+            return self
+        if self.name not in model.metadata["kernels"]:
+            raise ValidationError(
+                f"model.{self.name}", "is not a kernel of this model", f"compile it {self.needs}"
+            )
+        function: _F = getattr(model.module, self.name)
+        return function
+
+
 class NumericModel:
     """Compiled kernels of one reduced model, with names and sizes.
+
+    The kernels are typed attributes (see the module docstring); those of an output or an
+    uncertainty raise :class:`~pfaffian.errors.ValidationError` on a model compiled without.
 
     Parameters
     ----------
@@ -63,14 +132,31 @@ class NumericModel:
         ``"numba"`` or ``"python"``.
     """
 
+    M_r: KernelAttribute[OfQ] = KernelAttribute()
+    bias: KernelAttribute[OfState] = KernelAttribute()
+    B_r: KernelAttribute[OfQ] = KernelAttribute()
+    N: KernelAttribute[OfQ] = KernelAttribute()
+    full_coordinates: KernelAttribute[OfQ] = KernelAttribute()
+    full_velocities: KernelAttribute[OfState] = KernelAttribute()
+    constraint_residual: KernelAttribute[OfState] = KernelAttribute()
+    kinetic_energy: KernelAttribute[ScalarOfState] = KernelAttribute()
+    output: KernelAttribute[OfQ] = KernelAttribute("from a reduction with an output")
+    F: KernelAttribute[OfQ] = KernelAttribute("from a reduction with an output")
+    w: KernelAttribute[OfState] = KernelAttribute("from a reduction with an output")
+    delta_M_r: KernelAttribute[OfQTime] = KernelAttribute("with an uncertainty")
+    delta_bias: KernelAttribute[OfStateTime] = KernelAttribute("with an uncertainty")
+    total_energy: KernelAttribute[ScalarOfStateTime] = KernelAttribute(
+        "with a Lagrangian uncertainty"
+    )
+    external_power: KernelAttribute[ScalarOfStateTime] = KernelAttribute(
+        "with a Lagrangian uncertainty"
+    )
+
     def __init__(self, module: ModuleType, source: str, backend: str) -> None:
         self.module = module
         self.source = source
         self.backend = backend
         self.metadata: dict[str, Any] = dict(module.METADATA)
-        for name in self.metadata["kernels"]:
-            setattr(self, name, getattr(module, name))
-            setattr(self, f"{name}_into", getattr(module, f"{name}_into", None))
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (_rebuild, (self.source, self.backend))
@@ -91,6 +177,11 @@ class NumericModel:
         return list(self.metadata["full_coordinates"])
 
     @property
+    def input_names(self) -> list[str]:
+        """Names of the inputs τ, in kernel order."""
+        return list(self.metadata["input_names"])
+
+    @property
     def n(self) -> int:
         """Number of restricted coordinates."""
         return len(self.metadata["coordinates"])
@@ -109,6 +200,21 @@ class NumericModel:
     def has_output(self) -> bool:
         """Whether output, F and w kernels exist."""
         return "output" in self.metadata["kernels"]
+
+    @property
+    def has_uncertainty(self) -> bool:
+        """Whether the uncertain kernels ``delta_M_r`` and ``delta_bias`` exist."""
+        return "delta_M_r" in self.metadata["kernels"]
+
+    @property
+    def uncertainty_parameters(self) -> list[str]:
+        """Names of the runtime uncertainty parameters θ (empty without an uncertainty)."""
+        return list(self.metadata.get("uncertainty_parameters", []))
+
+    @property
+    def uncertainty_defaults(self) -> FloatArray:
+        """Default θ, in the order of :attr:`uncertainty_parameters`."""
+        return np.array(self.metadata.get("uncertainty_defaults", []), dtype=float)
 
     @property
     def report(self) -> dict[str, Any]:
@@ -201,9 +307,15 @@ def standard_kernels(reduced: ReducedSystem) -> list[Kernel]:
     return kernels
 
 
+#: ``build() -> (kernels, constants, metadata, extra_source)`` of :func:`compile_kernels`.
+KernelBuild = Callable[
+    [], tuple[Sequence[Kernel | JointKernel], dict[sp.Symbol, float], dict[str, Any], str]
+]
+
+
 def compile_kernels(
     key_parts: Sequence[object],
-    build: Any,
+    build: KernelBuild,
     backend: str = "numba",
     cache: bool = True,
 ) -> NumericModel:
@@ -237,28 +349,60 @@ def compile_kernels(
     return NumericModel(load_module(source, backend, cache), source, backend)
 
 
+#: What an extension adds to a compiled model: ``build(reduced, uncertainty, terms)`` →
+#: (kernels, metadata, source appended to the module); see :class:`KernelExtension`.
+ExtensionBuild = Callable[
+    ["ReducedSystem", Uncertainty | None, ReducedUncertainty | None],
+    tuple[list[Kernel | JointKernel], dict[str, Any], str],
+]
+
+
+@dataclass(frozen=True)
+class KernelExtension:
+    """Kernels and code that a higher layer compiles into a model (e.g. the closed loop).
+
+    Parameters
+    ----------
+    key : tuple
+        What identifies the generated code in the cache key (fingerprints of its sources).
+    build : callable
+        ``build(reduced, uncertainty, terms)`` → (kernels, metadata, source); ``terms`` are
+        the reduced uncertain terms (``None`` without an uncertainty).
+    """
+
+    key: tuple[object, ...]
+    build: ExtensionBuild
+
+
 def compile_reduced_system(
     reduced: ReducedSystem,
+    uncertainty: Uncertainty | None = None,
+    *,
+    extension: KernelExtension | None = None,
     backend: str = "numba",
     cache: bool = True,
-    extra_kernels: Any = None,
-    extra_key: Sequence[object] = (),
 ) -> NumericModel:
-    """Compile a reduced system's standard kernels (plus optional extra ones).
+    """Compile a reduced system: its standard kernels, uncertain kernels and extensions.
+
+    The one compile entry point (``ReducedSystem.numeric`` and
+    :func:`pfaffian.sim.compiled.compile_plant_model` call it). With an uncertainty the
+    model also has ``delta_M_r(q, t, theta)`` and ``delta_bias(q, eta, t, theta)`` (eqs
+    35–40) and, for a Lagrangian uncertainty, ``total_energy`` (J) and ``external_power``
+    (W) with d/dt total_energy = τᵀB_rᵀη + external_power along motions
+    (:func:`pfaffian.mechanics.uncertainty.uncertain_kernels`).
 
     Parameters
     ----------
     reduced : ReducedSystem
         The reduction.
+    uncertainty : Uncertainty, optional
+        Uncertain terms of the true plant (runtime parameters θ stay inputs).
+    extension : KernelExtension, optional
+        Further kernels and code compiled with the model.
     backend : {"numba", "python"}
         Code backend.
     cache : bool
         Use the disk cache.
-    extra_kernels : callable, optional
-        ``extra_kernels(reduced) -> (kernels, metadata, extra_source)`` adding kernels (used
-        for uncertainty models and compiled loops).
-    extra_key : sequence, optional
-        Parts that identify the extra kernels in the cache key.
 
     Returns
     -------
@@ -266,8 +410,8 @@ def compile_reduced_system(
         The compiled model.
     """
 
-    def build() -> tuple[list[Kernel], dict, dict, str]:
-        kernels = standard_kernels(reduced)
+    def build() -> tuple[list[Kernel | JointKernel], dict[sp.Symbol, float], dict[str, Any], str]:
+        kernels: list[Kernel | JointKernel] = list(standard_kernels(reduced))
         system = reduced.system
         metadata: dict[str, Any] = {
             "name": system.name,
@@ -279,11 +423,21 @@ def compile_reduced_system(
             "report": report_of(reduced),
         }
         extra = KINEMATICS_SOURCE + (OUTPUT_BATCH_SOURCE if reduced.has_output else "")
-        if extra_kernels is not None:
-            more, more_meta, more_source = extra_kernels(reduced)
+        terms = None
+        if uncertainty is not None:
+            terms = reduce_uncertainty(reduced, uncertainty)
+            kernels += uncertain_kernels(reduced, uncertainty, terms)
+            metadata.update(uncertainty.metadata)
+        if extension is not None:
+            more, more_meta, more_source = extension.build(reduced, uncertainty, terms)
             kernels += more
             metadata.update(more_meta)
             extra += more_source
         return kernels, system.parameters, metadata, extra
 
-    return compile_kernels((reduced.fingerprint, *extra_key), build, backend, cache)
+    key = (
+        reduced.fingerprint,
+        None if uncertainty is None else uncertainty.fingerprint,
+        *(() if extension is None else extension.key),
+    )
+    return compile_kernels(key, build, backend, cache)

@@ -45,7 +45,7 @@ from pfaffian.mechanics.sampling import (
     vanishes_identically,
 )
 from pfaffian.mechanics.system import ConstrainedSystem, fingerprint
-from pfaffian.mechanics.uncertainty import Uncertainty, uncertainty_kernels
+from pfaffian.mechanics.uncertainty import Uncertainty
 
 if TYPE_CHECKING:
     from pfaffian.mechanics.numeric import NumericModel
@@ -764,7 +764,7 @@ class ReducedSystem:
             Load from / store to the on-disk kernel cache.
         uncertainty : Uncertainty, optional
             Also compile the uncertain terms (``delta_M_r``, ``delta_bias``, ...), see
-            :func:`pfaffian.mechanics.uncertainty.uncertainty_kernels`.
+            :func:`pfaffian.mechanics.numeric.compile_reduced_system`.
 
         Returns
         -------
@@ -773,15 +773,7 @@ class ReducedSystem:
         """
         from pfaffian.mechanics.numeric import compile_reduced_system
 
-        if uncertainty is None:
-            return compile_reduced_system(self, backend=backend, cache=cache)
-        return compile_reduced_system(
-            self,
-            backend=backend,
-            cache=cache,
-            extra_kernels=uncertainty_kernels(uncertainty),
-            extra_key=(uncertainty.fingerprint,),
-        )
+        return compile_reduced_system(self, uncertainty, backend=backend, cache=cache)
 
 
 def reduce_system(system: ConstrainedSystem, **options: object) -> ReducedSystem:

@@ -139,24 +139,6 @@ def numeric_rank(matrix: np.ndarray, rtol: float = RANK_RTOL) -> int:
     return int(np.sum(singular > rtol * singular[0]))
 
 
-def ranks_at(points: SamplePoints, matrix: sp.MatrixBase) -> list[int]:
-    """Numeric rank of a symbolic matrix at every sample point.
-
-    Parameters
-    ----------
-    points : SamplePoints
-        Where to evaluate.
-    matrix : sympy.MatrixBase
-        Expression in the sampled symbols and the parameters.
-
-    Returns
-    -------
-    list of int
-        The rank at each point.
-    """
-    return [numeric_rank(value) for value in points.evaluate(matrix)]
-
-
 def max_abs_at(points: SamplePoints, matrix: sp.MatrixBase) -> float:
     """Largest absolute entry of a symbolic matrix over all sample points.
 

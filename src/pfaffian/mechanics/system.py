@@ -279,12 +279,12 @@ class ConstrainedSystem:
     @property
     def n_constraints(self) -> int:
         """r, the number of Pfaffian constraint rows."""
-        return self.constraints.rows
+        return int(self.constraints.rows)
 
     @property
     def n_inputs(self) -> int:
         """s, the number of inputs."""
-        return self.inputs.cols
+        return int(self.inputs.cols)
 
     # ------------------------------------------------------------------ derived terms
     @cached_property

@@ -28,13 +28,16 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
-import numpy as np
 import sympy as sp
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.codegen import Kernel
 from pfaffian.mechanics.system import ConstrainedSystem, as_matrix, christoffel_matrix, fingerprint
+
+if TYPE_CHECKING:
+    from pfaffian.mechanics.reduction import ReducedSystem
 
 
 class Uncertainty:
@@ -244,6 +247,16 @@ class Uncertainty:
         T = self._kinetic_energy if self._kinetic_energy is not None else sp.S.Zero
         return -(T - self._potential).diff(self.time)
 
+    @property
+    def metadata(self) -> dict[str, object]:
+        """What a compiled model records of the uncertainty (JSON-compatible)."""
+        return {
+            "uncertainty": self.name,
+            "uncertainty_parameters": [str(p) for p in self.parameters],
+            "uncertainty_defaults": list(self.parameters.values()),
+            "lagrangian_uncertainty": self.is_lagrangian,
+        }
+
     @cached_property
     def fingerprint(self) -> str:
         """Hash of the description (part of the compiled model's cache key)."""
@@ -298,13 +311,13 @@ class ReducedUncertainty:
         return self.delta_C_r * sp.Matrix(eta) + self.delta_g_r - self.varpi_r
 
 
-def reduce_uncertainty(reduced: object, uncertainty: Uncertainty) -> ReducedUncertainty:
+def reduce_uncertainty(reduced: ReducedSystem, uncertainty: Uncertainty) -> ReducedUncertainty:
     """Project the uncertain terms onto the reduced state space (eqs 38–40).
 
     Parameters
     ----------
     reduced : ReducedSystem
-        The nominal reduction (provides ι_Q, J, N and the time-derivative rule).
+        The nominal reduction (provides ι_Q, J, N and the time derivative along q̇ = N η).
     uncertainty : Uncertainty
         Terms over q̂.
 
@@ -312,18 +325,22 @@ def reduce_uncertainty(reduced: object, uncertainty: Uncertainty) -> ReducedUnce
     -------
     ReducedUncertainty
         ΔM_r, ΔC_r, Δg_r, ϖ_r.
+
+    Raises
+    ------
+    ValidationError
+        If the uncertainty was built for another system.
     """
     system = uncertainty.system
-    if system is not reduced.system:  # type: ignore[attr-defined]
+    if system is not reduced.system:
         raise ValidationError("uncertainty", "was built for a different system than the reduction")
-    J, N = reduced.J, reduced.N  # type: ignore[attr-defined]
-    to_velocities = dict(zip(system.velocities, reduced.full_velocities, strict=True))  # type: ignore[attr-defined]
-    on_Q = reduced.on_Q  # type: ignore[attr-defined]
+    J, N = reduced.J, reduced.N
+    to_velocities = dict(zip(system.velocities, reduced.full_velocities, strict=True))
+    on_Q, derivative = reduced.on_Q, reduced.time_derivative
     dM = on_Q(uncertainty.delta_mass_matrix)
     dC = on_Q(uncertainty.delta_coriolis_matrix).xreplace(to_velocities)
     dg = on_Q(uncertainty.delta_potential_forces)
     force = on_Q(uncertainty.disturbance_force).xreplace(to_velocities)
-    derivative = reduced.time_derivative  # type: ignore[attr-defined]
     NT_JT = N.T * J.T
     return ReducedUncertainty(
         delta_M_r=NT_JT * dM * J * N,
@@ -335,10 +352,16 @@ def reduce_uncertainty(reduced: object, uncertainty: Uncertainty) -> ReducedUnce
     )
 
 
-def uncertain_kernel_list(
-    reduced: object, uncertainty: Uncertainty, terms: ReducedUncertainty
+def uncertain_kernels(
+    reduced: ReducedSystem, uncertainty: Uncertainty, terms: ReducedUncertainty
 ) -> list[Kernel]:
-    """The uncertain kernels (see :func:`uncertainty_kernels`) for reduced terms.
+    """The uncertain kernels of a compiled model, for reduced terms.
+
+    ``delta_M_r(q, t, theta)`` and ``delta_bias(q, eta, t, theta)`` and, for a Lagrangian
+    uncertainty, ``total_energy(q, eta, t, theta)`` (J; the energy function of the nominal
+    system plus h_Δ) and ``external_power(q, eta, t, theta)`` (W; −∂L_Δ/∂t plus the power
+    of the disturbance forces), so that d/dt total_energy = τᵀB_rᵀη + external_power along
+    motions of the uncertain plant.
 
     Parameters
     ----------
@@ -352,11 +375,15 @@ def uncertain_kernel_list(
     Returns
     -------
     list of Kernel
-        ``delta_M_r``, ``delta_bias`` and, if Lagrangian, ``total_energy`` and
-        ``external_power``.
+        The kernel descriptions.
+
+    Raises
+    ------
+    ValidationError
+        For a Lagrangian uncertainty on a system given without its potential V.
     """
-    q = ("q", reduced.coordinates)  # type: ignore[attr-defined]
-    eta_symbols = reduced.quasi_velocities  # type: ignore[attr-defined]
+    q = ("q", reduced.coordinates)
+    eta_symbols = reduced.quasi_velocities
     eta = ("eta", eta_symbols)
     t = ("t", uncertainty.time)
     theta = ("theta", tuple(uncertainty.parameters))
@@ -366,8 +393,8 @@ def uncertain_kernel_list(
     ]
     if uncertainty.is_lagrangian:
         system = uncertainty.system
-        to_velocities = dict(zip(system.velocities, reduced.full_velocities, strict=True))  # type: ignore[attr-defined]
-        on_Q = reduced.on_Q  # type: ignore[attr-defined]
+        to_velocities = dict(zip(system.velocities, reduced.full_velocities, strict=True))
+        on_Q = reduced.on_Q
         h = on_Q(sp.Matrix([uncertainty.energy_function])).xreplace(to_velocities)
         if system.potential is None:
             raise ValidationError(
@@ -384,61 +411,9 @@ def uncertain_kernel_list(
                 ]
             )
         ).xreplace(to_velocities)
-        total = sp.Matrix([reduced.kinetic_energy]) + nominal_V + h  # type: ignore[attr-defined]
+        total = sp.Matrix([reduced.kinetic_energy]) + nominal_V + h
         kernels += [
             Kernel("total_energy", (q, eta, t, theta), total, scalar=True),
             Kernel("external_power", (q, eta, t, theta), power, scalar=True),
         ]
     return kernels
-
-
-def uncertainty_kernels(
-    uncertainty: Uncertainty,
-) -> object:
-    """Kernel builder for :func:`~pfaffian.mechanics.numeric.compile_reduced_system`.
-
-    Adds ``delta_M_r(q, t, theta)`` and ``delta_bias(q, eta, t, theta)`` and, for a
-    Lagrangian uncertainty, ``total_energy(q, eta, t, theta)`` (J; the energy function of
-    the nominal system plus h_Δ) and ``external_power(q, eta, t, theta)`` (W; −∂L_Δ/∂t plus
-    the power of the disturbance forces), so that d/dt total_energy = τᵀB_rᵀη +
-    external_power along motions of the uncertain plant.
-
-    Parameters
-    ----------
-    uncertainty : Uncertainty
-        The uncertain terms.
-
-    Returns
-    -------
-    callable
-        ``build(reduced) -> (kernels, metadata, extra_source)``.
-    """
-
-    def build(reduced: object) -> tuple[list[Kernel], dict, str]:
-        terms = reduce_uncertainty(reduced, uncertainty)
-        kernels = uncertain_kernel_list(reduced, uncertainty, terms)
-        metadata = {
-            "uncertainty": uncertainty.name,
-            "uncertainty_parameters": [str(s) for s in uncertainty.parameters],
-            "uncertainty_defaults": list(uncertainty.parameters.values()),
-            "lagrangian_uncertainty": uncertainty.is_lagrangian,
-        }
-        return kernels, metadata, ""
-
-    return build
-
-
-def default_theta(model: object) -> np.ndarray:
-    """The default uncertainty parameter vector of a compiled uncertain model.
-
-    Parameters
-    ----------
-    model : NumericModel
-        A model compiled with an uncertainty.
-
-    Returns
-    -------
-    numpy.ndarray
-        Values in the order of ``model.metadata["uncertainty_parameters"]``.
-    """
-    return np.array(model.metadata["uncertainty_defaults"], dtype=float)  # type: ignore[attr-defined]

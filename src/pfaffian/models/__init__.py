@@ -1,6 +1,6 @@
 """Concrete systems built only from the public core API.
 
-:mod:`pfaffian.models.vehicle` is the catalogue of shipped vehicles: a :class:`Vehicle` is
+:mod:`pfaffian.models.vehicle` is the catalog of shipped vehicles: a :class:`Vehicle` is
 what a scenario selects by name (:data:`VEHICLE_NAMES`, :func:`vehicle_by_name`; your own
 with :func:`register_vehicle`). Each vehicle's module builds its
 :class:`~pfaffian.mechanics.system.ConstrainedSystem` and reduction (``rover``, ``car``,

@@ -10,10 +10,10 @@ Coordinates q̂ = [x, y, θ, δ_L, δ_R, ψ_RL, ψ_RR, ψ_FL, ψ_FR]: the rear-a
 the heading (rad), the steering angles of the left and right front wheels (rad) and the spin
 angles of the rear-left, rear-right, front-left and front-right wheels (rad). Body frame:
 x forward, y to the left; the front axle is a wheelbase L ahead of the rear axle, the wheels
-are a half track c either side of the centre line.
+are a half track c either side of the center line.
 
 Rows (r = 7, :func:`constraint_rows`): the Ackermann relation of the steering linkage, no
-lateral slip of the rear axle (both rear wheels give the same row, as the rover's centre
+lateral slip of the rear axle (both rear wheels give the same row, as the rover's center
 wheels, Remark 11), no lateral slip of the front-left wheel, rolling of the four wheels. The
 front-right wheel's no-lateral-slip condition is not a row: on the Ackermann manifold it
 follows from the other two lateral rows (that is what the Ackermann geometry is for), so as a
@@ -105,21 +105,21 @@ class CarParameters(PhysicalParameters):
     L : float
         Wheelbase, distance from the rear axle to the front axle, m.
     c : float
-        Half the track, lateral distance from the centre line to a wheel, m.
+        Half the track, lateral distance from the center line to a wheel, m.
     R_w : float
         Wheel radius, m.
     l : float
         Look-ahead distance of the output point ahead of the front-left wheel, m.
     x_cm : float
-        Longitudinal position of the body's centre of mass ahead of the rear axle, m.
+        Longitudinal position of the body's center of mass ahead of the rear axle, m.
     y_cm : float
-        Lateral position of the body's centre of mass (to the left), m.
+        Lateral position of the body's center of mass (to the left), m.
     m_b : float
         Mass of the body without the wheels, kg.
     m_w : float
         Mass of one wheel, kg.
     J_b : float
-        Yaw inertia of the body about its centre of mass, kg·m².
+        Yaw inertia of the body about its center of mass, kg·m².
     J_wy : float
         Spin inertia of a wheel about its axle, kg·m².
     J_wz : float

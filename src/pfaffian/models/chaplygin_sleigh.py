@@ -1,6 +1,6 @@
 """Chaplygin sleigh: a rigid body on a knife edge, the classic purely nonholonomic system.
 
-q̂ = [x, y, θ]: position of the knife-edge contact point (m) and heading (rad). The centre
+q̂ = [x, y, θ]: position of the knife-edge contact point (m) and heading (rad). The center
 of mass lies a distance ``a`` ahead of the contact point along the heading. One Pfaffian row:
 the contact point cannot move sideways. No constraint is holonomic (the closure has full
 dimension 3). Inputs: a forward force at the contact point (N) and a yaw torque (N·m).
@@ -23,8 +23,8 @@ m, I_c, a, l = sp.symbols("m I_c a l", positive=True)
 #: The body pose (x, y, θ): contact point, m, and heading, rad.
 POSE = (x, y, theta)
 
-#: Default parameters: mass m (kg), inertia I_c about the centre of mass (kg·m²), offset a
-#: of the centre of mass ahead of the contact point (m), look-ahead distance l of the output
+#: Default parameters: mass m (kg), inertia I_c about the center of mass (kg·m²), offset a
+#: of the center of mass ahead of the contact point (m), look-ahead distance l of the output
 #: point (m).
 DEFAULT_PARAMETERS: dict[str, float] = {"m": 2.0, "I_c": 0.3, "a": 0.4, "l": 0.5}
 

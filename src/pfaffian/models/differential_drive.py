@@ -25,8 +25,8 @@ R, c, d, m, I_z, I_w, l = sp.symbols("R c d m I_z I_w l", positive=True)
 #: The body pose (x, y, θ): axle midpoint, m, and heading, rad.
 POSE = (x, y, theta)
 
-#: Default parameter values: wheel radius R, half track c and offset d of the centre of mass
-#: ahead of the axle (m), mass m (kg), yaw inertia I_z about the centre of mass and wheel
+#: Default parameter values: wheel radius R, half track c and offset d of the center of mass
+#: ahead of the axle (m), mass m (kg), yaw inertia I_z about the center of mass and wheel
 #: spin inertia I_w (kg·m²), look-ahead distance l of the output point (m).
 DEFAULT_PARAMETERS: dict[str, float] = {
     "R": 0.1,

@@ -24,7 +24,7 @@ class PhysicalParameters:
     """Base of the models' parameter records: real, finite fields, positive unless signed.
 
     Class attributes (set by each subclass): ``PREFIX`` (str), ``UNITS`` (field → unit; the
-    default unit is m), ``SIGNED`` (fields allowed to be zero or negative, e.g. a centre of
+    default unit is m), ``SIGNED`` (fields allowed to be zero or negative, e.g. a center of
     mass offset) and ``SYMBOLS`` (field → sympy symbol).
     """
 

@@ -146,7 +146,7 @@ class PlanarBody:
         self,
         mass: sp.Expr,
         inertia: sp.Expr,
-        centre: tuple[sp.Expr, sp.Expr],
+        center: tuple[sp.Expr, sp.Expr],
         wheels: Sequence[Wheel],
         wheel_inertias: tuple[sp.Expr, sp.Expr, sp.Expr],
     ) -> sp.Expr:
@@ -161,9 +161,9 @@ class PlanarBody:
         mass : sympy.Expr
             Mass of the body without the wheels, kg.
         inertia : sympy.Expr
-            Yaw inertia of the body about its centre of mass, kg·m².
-        centre : tuple of sympy.Expr
-            Body-frame position of the body's centre of mass, m.
+            Yaw inertia of the body about its center of mass, kg·m².
+        center : tuple of sympy.Expr
+            Body-frame position of the body's center of mass, m.
         wheels : sequence of tuple
             The wheels, each (body x, body y, spin coordinate, steering angle or ``None``).
         wheel_inertias : tuple of sympy.Expr
@@ -177,7 +177,7 @@ class PlanarBody:
         """
         m_w, J_wy, J_wz = wheel_inertias
         yaw_rate = self.velocity(self.theta)
-        T = mass * _square(self.point_velocity(*centre)) / 2 + inertia * yaw_rate**2 / 2
+        T = mass * _square(self.point_velocity(*center)) / 2 + inertia * yaw_rate**2 / 2
         for a, b, spin, steer in wheels:
             yaw = yaw_rate + (self.velocity(steer) if steer is not None else 0)
             T += m_w * _square(self.point_velocity(a, b)) / 2

@@ -10,9 +10,9 @@ Coordinates (eq. 74): q̂ = [x_b, y_b, θ, ψ_s, δ_s, ψ_1, ψ_2, ψ_3, ψ_4, �
 q = [x_b, y_b, ψ_s, ψ_1, ψ_2, ψ_p, δ_p] and η = [ψ̇_p, δ̇_p] (eqs 84–86). Inputs
 τ = [τ_ψs, τ_δs, τ_1, τ_2, τ_3, τ_4, τ_ψp, τ_δp] (N·m), eq. (77).
 
-Wheel positions in the body frame (x forward, y to port): front (L, ±c), centre (0, ±c),
+Wheel positions in the body frame (x forward, y to port): front (L, ±c), center (0, ±c),
 rear (−L0, ±c). ψ_p/ψ_s spin the port/starboard front wheels, ψ_1/ψ_2 the port/starboard
-centre wheels and ψ_3/ψ_4 the port/starboard rear wheels. The rear wheels skid sideways
+center wheels and ψ_3/ψ_4 the port/starboard rear wheels. The rear wheels skid sideways
 (no lateral constraint there), as in the paper.
 """
 
@@ -73,9 +73,9 @@ class RoverParameters(PhysicalParameters):
     Parameters
     ----------
     L : float
-        Longitudinal distance from the centre axle to the front axle, m.
+        Longitudinal distance from the center axle to the front axle, m.
     L0 : float
-        Longitudinal distance from the centre axle to the rear axle, m.
+        Longitudinal distance from the center axle to the rear axle, m.
     c : float
         Half the lateral distance between the wheels, m.
     R_w : float
@@ -83,15 +83,15 @@ class RoverParameters(PhysicalParameters):
     l : float
         Look-ahead distance of the output point ahead of the port front wheel, m (eq. 87).
     x_cm : float
-        Longitudinal position of the main body's centre of mass in the body frame, m.
+        Longitudinal position of the main body's center of mass in the body frame, m.
     y_cm : float
-        Lateral position of the main body's centre of mass in the body frame, m.
+        Lateral position of the main body's center of mass in the body frame, m.
     m_r : float
         Mass of the main body, kg.
     m_w : float
         Mass of one wheel, kg.
     J_r : float
-        Yaw inertia of the main body about its centre of mass, kg·m².
+        Yaw inertia of the main body about its center of mass, kg·m².
     J_wy : float
         Spin inertia of a wheel about its axle, kg·m².
     J_wz : float
@@ -139,7 +139,7 @@ def ackermann(delta: sp.Expr) -> sp.Expr:
     return sp.atan(sp.tan(delta) / (1 + 2 * c * sp.tan(delta) / L))
 
 
-#: The main body: pose of the centre-axle midpoint and the velocity symbols of q̂.
+#: The main body: pose of the center-axle midpoint and the velocity symbols of q̂.
 BODY = PlanarBody(x_b, y_b, theta, FULL_COORDINATES, FULL_VELOCITIES)
 
 
@@ -174,9 +174,9 @@ def constraint_rows() -> sp.Matrix:
     """Pfaffian rows Â (r = 9) derived from the contact kinematics, in the order of eq. (75).
 
     Row 1: Ackermann, d(δ_s − f_A(δ_p)). Row 2: no lateral slip at the port front wheel.
-    Row 3: no lateral slip at the centre axle (both centre wheels give the same row,
+    Row 3: no lateral slip at the center axle (both center wheels give the same row,
     Remark 11). Rows 4–9: rolling without longitudinal slip of the port front, starboard
-    front, and centre and rear wheels (ψ_1 … ψ_4).
+    front, and center and rear wheels (ψ_1 … ψ_4).
 
     Returns
     -------
@@ -195,7 +195,7 @@ def kinetic_energy() -> sp.Expr:
     """Kinetic energy of the main body and the six wheels (J).
 
     Body: ½m_r|v_cm|² + ½J_r θ̇². Each wheel: ½m_w|v|² + ½J_wy ψ̇² + ½J_wz (θ̇ + δ̇)², with
-    δ the wheel's steering angle (zero for the centre and rear wheels).
+    δ the wheel's steering angle (zero for the center and rear wheels).
 
     Returns
     -------
@@ -226,8 +226,8 @@ def look_ahead_output() -> sp.Matrix:
     sympy.Matrix
         2-vector over q̂.
     """
-    centre = sp.Matrix([x_b, y_b]) + rotation(theta) * sp.Matrix([L, c])
-    return centre + l * heading_vector(theta + delta_p)
+    center = sp.Matrix([x_b, y_b]) + rotation(theta) * sp.Matrix([L, c])
+    return center + l * heading_vector(theta + delta_p)
 
 
 def rover_system(params: RoverParameters | None = None) -> ConstrainedSystem:

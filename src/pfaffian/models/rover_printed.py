@@ -74,11 +74,11 @@ def printed_full_null_basis() -> sp.Matrix:
     forward = R_w / L * (L * C(delta_p) + c * S(delta_p))
     N41 = S(delta_p) * (2 * c / L * C(delta_s) + S(delta_s)) + C(delta_p) * C(delta_s)
     N52 = L**2 / (2 * c**2 + L**2 - 2 * c**2 * C(2 * delta_p) + 2 * c * L * S(2 * delta_p))
-    centre = 2 * c / L * S(delta_p) + C(delta_p)
+    center = 2 * c / L * S(delta_p) + C(delta_p)
     return sp.Matrix(
         [
             [forward * C(theta), 0], [forward * S(theta), 0], [R_w / L * S(delta_p), 0],
-            [N41, 0], [0, N52], [C(delta_p), 0], [centre, 0], [C(delta_p), 0], [centre, 0],
+            [N41, 0], [0, N52], [C(delta_p), 0], [center, 0], [C(delta_p), 0], [center, 0],
             [1, 0], [0, 1],
         ]
     )  # fmt: skip

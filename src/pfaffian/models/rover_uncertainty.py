@@ -5,7 +5,7 @@ Two variants, selectable by name:
 ``"derived"``
     From first principles: the kinetic energy of a payload of mass m_l on a prescribed path
     (x_l(t), y_l(t)) in the body frame with yaw inertia I_zl(t), and of an unbalanced mass
-    m_u(t) at radius R_u on the port centre wheel (it turns with ψ_1 in the wheel's vertical
+    m_u(t) at radius R_u on the port center wheel (it turns with ψ_1 in the wheel's vertical
     plane), its weight m_u g_u, and a lateral friction force of magnitude ϖ_r at the rear
     axle opposing the rear axle's sideways slip. The core derives ΔM̂, ΔĈ (including the
     time-derivative and relative-velocity terms) and Δĝ.
@@ -180,7 +180,7 @@ def derived_uncertainty(
     r_l = sp.Matrix([law["x_l"], law["y_l"]])
     v_l = rv.body_point_velocity(law["x_l"], law["y_l"]) + rot * r_l.diff(t)
     T_payload = law["m_l"] * (v_l.T * v_l)[0, 0] / 2 + law["I_zl"] * v[rv.theta] ** 2 / 2
-    # unbalanced mass on the port centre wheel (body point (0, c)), turning with psi_1
+    # unbalanced mass on the port center wheel (body point (0, c)), turning with psi_1
     R_u, psi = law["R_u"], rv.psi_1
     offset = sp.Matrix([R_u * sp.cos(psi), rv.c])
     v_u = rv.body_point_velocity(offset[0], offset[1]) + rot * sp.Matrix(

@@ -1,4 +1,4 @@
-"""What the experiments need to know of a vehicle, and the catalogue of shipped vehicles.
+"""What the experiments need to know of a vehicle, and the catalog of shipped vehicles.
 
 A :class:`Vehicle` is data plus a few functions: its parameters with units and ranges, the
 reduction for given parameter values, its uncertainty models with their runtime parameters,
@@ -137,7 +137,7 @@ def _rover() -> Vehicle:
         angles=("theta", "delta_p", "delta_s"),
         torque_groups={
             "front": ("tau_psi_s", "tau_psi_p"),
-            "centre": ("tau_1", "tau_2"),
+            "center": ("tau_1", "tau_2"),
             "rear": ("tau_3", "tau_4"),
             "steering": ("tau_delta_s", "tau_delta_p"),
         },

@@ -52,19 +52,20 @@ def comparison_figures(
         The figures.
     """
     reference = first_result(results)
+    position = (spec.position[0], spec.position[1])
     groups = spec.torque_groups or {"inputs": tuple(reference.names["input"])}
     figures = {
-        "fig3_reference": reference_figure(reference, steering, spec.position),
+        "fig3_reference": reference_figure(reference, steering, position),
         "fig4_errors": error_figure(
             results,
             tf_s=tf_s,
             steady_state_start_s=spec.steady_state_start_s,
-            position=spec.position,
+            position=position,
             angles=steering or spec.angles,
         ),
         "fig5_torques": torque_figure(results, groups),
         "path": path_figure(
-            results, steady_state_start_s=spec.steady_state_start_s, position=spec.position
+            results, steady_state_start_s=spec.steady_state_start_s, position=position
         ),
     }
     if "ORS" in results:

@@ -37,7 +37,7 @@ def path_figure(
 
     (a) the whole run; (b) a zoom on the start (``zoom_window_s``), where the initial offset
     is removed; (c) a close-up around the desired position at the instant of the largest
-    steady-state position error of any controller, where decimetre and centimetre errors
+    steady-state position error of any controller, where decimeter and centimeter errors
     become visible (at the scale of (a) they are thinner than the line).
 
     Parameters
@@ -52,7 +52,7 @@ def path_figure(
         Start of the window searched for the largest position error, s.
     close_up_s : float
         Half-width of the time window drawn in the close-up, s (one pass, not every lap);
-        dots mark the positions at its centre.
+        dots mark the positions at its center.
     position : tuple of str
         Full coordinates of the frame origin.
 

@@ -156,8 +156,8 @@ def error_figure(
     the run so that each scale is readable: (i) the transient t < ``steady_state_start_s``
     with a dashed line at the design horizon t_f; (ii) the steady state, all controllers on
     one scale, with each one's peak |error| in the panel title; (iii) the steady state of the
-    controller ``zoom_label`` alone on its own scale (its centimetre errors would be a flat
-    line next to decimetre ones).
+    controller ``zoom_label`` alone on its own scale (its centimeter errors would be a flat
+    line next to decimeter ones).
 
     Parameters
     ----------
@@ -273,7 +273,7 @@ def torque_figure(
 ) -> Figure:
     """Paper Fig. 5: control torques per group (rows) and controller (columns).
 
-    Rows follow ``groups`` (for the rover: front, centre, rear wheels, steering); columns are
+    Rows follow ``groups`` (for the rover: front, center, rear wheels, steering); columns are
     the controllers in the order of ``results`` (OPID left, ORS right); each row shares its
     y-axis so the columns compare directly, and each input of a group is its own line (port
     black, starboard blue).

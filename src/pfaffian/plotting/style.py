@@ -1,8 +1,8 @@
-"""Shared look of the figures: colours per controller and per side, labels, the rc style.
+"""Shared look of the figures: colors per controller and per side, labels, the rc style.
 
-One colour per controller everywhere (OPID vermillion and dashed, ORS bluish green and solid:
+One color per controller everywhere (OPID vermillion and dashed, ORS bluish green and solid:
 :data:`CONTROLLER_STYLES`), the desired trajectory in black, port and starboard in black and
-blue as in the paper's Fig. 3c (blue is therefore not a controller colour). The rc style is
+blue as in the paper's Fig. 3c (blue is therefore not a controller color). The rc style is
 applied through :func:`style_context`, a :func:`matplotlib.rc_context`, so no global
 matplotlib state is changed.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
-from typing import Any
+from typing import Any, cast
 
 import matplotlib as mpl
 import numpy as np
@@ -19,13 +19,13 @@ from matplotlib.figure import Figure
 
 from pfaffian.sim.result import SimulationResult
 
-#: Line properties of the controllers (colour-blind safe Okabe–Ito colours). The dashed OPID
+#: Line properties of the controllers (color-blind safe Okabe–Ito colors). The dashed OPID
 #: line is drawn above the solid ORS line so both stay visible where they coincide.
 CONTROLLER_STYLES: dict[str, dict[str, Any]] = {
     "OPID": {"color": "#D55E00", "linestyle": "--", "zorder": 2.2},
     "ORS": {"color": "#009E73", "linestyle": "-", "zorder": 2.1},
 }
-#: Colours of further controllers, in order.
+#: Colors of further controllers, in order.
 EXTRA_COLORS = ("#CC79A7", "#E69F00", "#56B4E9", "#7F7F7F")
 #: The desired trajectory.
 DESIRED_STYLE: dict[str, Any] = {"color": "black", "linestyle": ":", "linewidth": 1.2}
@@ -68,7 +68,7 @@ INPUT_LABELS: dict[str, str] = {
     "tau_delta_s": r"starboard $\tau_{\delta_s}$",
     "tau_delta_p": r"port $\tau_{\delta_p}$",
 }
-#: Side of known inputs (port or starboard), for their colour.
+#: Side of known inputs (port or starboard), for their color.
 INPUT_SIDES: dict[str, str] = {
     "tau_psi_s": "starboard",
     "tau_psi_p": "port",
@@ -107,7 +107,7 @@ def style_context() -> Iterator[None]:
     None
         Inside the context the style is active.
     """
-    with mpl.rc_context(RC_STYLE):
+    with mpl.rc_context(cast(Any, RC_STYLE)):
         yield
 
 
@@ -197,7 +197,7 @@ def input_label(name: str) -> str:
 
 
 def input_colors(names: list[str] | tuple[str, ...]) -> list[str]:
-    """Colours of the inputs of one group: port black, starboard blue, else a cycle.
+    """Colors of the inputs of one group: port black, starboard blue, else a cycle.
 
     Parameters
     ----------
@@ -207,7 +207,7 @@ def input_colors(names: list[str] | tuple[str, ...]) -> list[str]:
     Returns
     -------
     list of str
-        One colour per name.
+        One color per name.
     """
     cycle = [PORT_COLOR, STARBOARD_COLOR, *EXTRA_COLORS]
     colors = []
@@ -228,7 +228,7 @@ def first_result(results: Mapping[str, SimulationResult]) -> SimulationResult:
     Parameters
     ----------
     results : mapping of str to SimulationResult
-        Labelled results.
+        Labeled results.
 
     Returns
     -------
@@ -241,7 +241,7 @@ def first_result(results: Mapping[str, SimulationResult]) -> SimulationResult:
         If ``results`` is empty.
     """
     if not results:
-        raise ValueError("results is empty: give at least one labelled SimulationResult")
+        raise ValueError("results is empty: give at least one labeled SimulationResult")
     return next(iter(results.values()))
 
 

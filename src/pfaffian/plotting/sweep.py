@@ -51,7 +51,7 @@ _ORS = controller_style("ORS")["color"]
 
 
 def _groups(cases: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
-    """(label, colour, cases) of OPID and of ORS per κ."""
+    """(label, color, cases) of OPID and of ORS per κ."""
     groups = []
     opid = cases[cases["controller"] == "opid"]
     if len(opid):
@@ -274,9 +274,9 @@ def _wilson(held: float, n: int, z: float = 1.96) -> tuple[float, float]:
     """95 % Wilson interval of a fraction."""
     if n == 0:
         return math.nan, math.nan
-    centre = (held + z * z / (2 * n)) / (1 + z * z / n)
+    center = (held + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(held * (1 - held) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return centre - half, centre + half
+    return center - half, center + half
 
 
 def assumption_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure:
@@ -379,7 +379,7 @@ def assumption_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure:
 
 
 def _greens(count: int) -> list[str]:
-    """``count`` shades from light to dark ending at the ORS colour (small κ darkest)."""
+    """``count`` shades from light to dark ending at the ORS color (small κ darkest)."""
     if count <= 1:
         return [_ORS] * count
     from matplotlib.colors import to_hex, to_rgb

@@ -22,13 +22,16 @@ from pfaffian.sim.plant import NominalPlant
 from pfaffian.sim.reference import ReferenceTable
 
 
-def _hermite(t: float, h: float, p0, m0, p1, m1):
+def _hermite(
+    t: float, h: float, p0: np.ndarray, m0: np.ndarray, p1: np.ndarray, m1: np.ndarray
+) -> np.ndarray:
     s = t / h
     h00 = 2 * s**3 - 3 * s**2 + 1
     h10 = s**3 - 2 * s**2 + s
     h01 = -2 * s**3 + 3 * s**2
     h11 = s**3 - s**2
-    return h00 * p0 + h10 * h * m0 + h01 * p1 + h11 * h * m1
+    value: np.ndarray = h00 * p0 + h10 * h * m0 + h01 * p1 + h11 * h * m1
+    return value
 
 
 def reference_at(reference: ReferenceTable, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -124,4 +127,5 @@ def simulate_adaptive(
     )
     if not solution.success:
         raise ValidationError("simulate_adaptive", f"integration failed: {solution.message}")
-    return solution.y.T
+    states: np.ndarray = solution.y.T
+    return states

@@ -21,21 +21,18 @@ import math
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from pfaffian.control.allocation import PseudoInverseAllocator
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import SingularityError, ValidationError
-from pfaffian.mechanics.codegen import JointKernel, read_template
-from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.mechanics.codegen import JointKernel, Kernel, read_template
+from pfaffian.mechanics.numeric import KernelExtension, NumericModel, compile_reduced_system
 from pfaffian.mechanics.reduction import ReducedSystem
-from pfaffian.mechanics.uncertainty import (
-    Uncertainty,
-    reduce_uncertainty,
-    uncertain_kernel_list,
-)
+from pfaffian.mechanics.system import fingerprint
+from pfaffian.mechanics.uncertainty import ReducedUncertainty, Uncertainty
 from pfaffian.sim.loop_layout import (
     LOOP_TERMS,
     LoopInputs,
@@ -104,53 +101,49 @@ def compile_plant_model(
         Kernels of :mod:`pfaffian.mechanics.numeric` and :mod:`pfaffian.mechanics.uncertainty`
         plus ``closed_loop`` (its records: :mod:`pfaffian.sim.loop_layout`).
     """
-    from pfaffian.mechanics.numeric import compile_reduced_system
-    from pfaffian.mechanics.system import fingerprint
-
-    def build(red: ReducedSystem) -> tuple[list, dict, str]:
-        terms = reduce_uncertainty(red, uncertainty)
-        kernels: list = uncertain_kernel_list(red, uncertainty, terms)
-        eta = red.quasi_velocities
-        arguments = (
-            ("q", red.coordinates),
-            ("eta", eta),
-            ("t", uncertainty.time),
-            ("theta", tuple(uncertainty.parameters)),
-        )
-        values = {
-            "y": red.output,
-            "F": red.F,
-            "w": red.w,
-            "M": red.M_r,
-            "bias": red.bias,
-            "B": red.B_r,
-            "dM": terms.delta_M_r,
-            "dbias": terms.delta_bias(eta),
-            "N": red.N,
-        }
-        outputs = tuple((name, values[name]) for name in LOOP_TERMS)
-        kernels.append(JointKernel("loop_terms", arguments, outputs))
-        metadata = {
-            "uncertainty": uncertainty.name,
-            "uncertainty_parameters": [str(p) for p in uncertainty.parameters],
-            "uncertainty_defaults": list(uncertainty.parameters.values()),
-            "lagrangian_uncertainty": uncertainty.is_lagrangian,
-            "closed_loop": True,
-        }
-        sizes = (  # compile-time constants of the loop: numba unrolls the loops over them
-            f"# closed loop {fingerprint(LOOP_SOURCE, *_BUILD_SOURCES)}\n"
-            f"N_COORDINATES = {len(red.coordinates)}\nN_ETA = {len(eta)}\n"
-            f"N_INPUTS = {red.system.n_inputs}\nN_FULL = {len(red.system.coordinates)}\n"
-        )
-        return kernels, metadata, sizes + LOOP_SOURCE
-
     return compile_reduced_system(
-        reduced,
-        backend=backend,
-        cache=cache,
-        extra_kernels=build,
-        extra_key=(uncertainty.fingerprint, fingerprint(LOOP_SOURCE, *_BUILD_SOURCES)),
+        reduced, uncertainty, extension=CLOSED_LOOP, backend=backend, cache=cache
     )
+
+
+def _closed_loop_kernels(
+    reduced: ReducedSystem, uncertainty: Uncertainty | None, terms: ReducedUncertainty | None
+) -> tuple[list[Kernel | JointKernel], dict[str, Any], str]:
+    """The joint kernel ``loop_terms``, the loop's sizes and the loop (a KernelExtension)."""
+    if uncertainty is None or terms is None:
+        raise ValidationError("uncertainty", "the closed loop needs the true plant's terms")
+    eta = reduced.quasi_velocities
+    arguments = (
+        ("q", reduced.coordinates),
+        ("eta", eta),
+        ("t", uncertainty.time),
+        ("theta", tuple(uncertainty.parameters)),
+    )
+    values = {
+        "y": reduced.output,
+        "F": reduced.F,
+        "w": reduced.w,
+        "M": reduced.M_r,
+        "bias": reduced.bias,
+        "B": reduced.B_r,
+        "dM": terms.delta_M_r,
+        "dbias": terms.delta_bias(eta),
+        "N": reduced.N,
+    }
+    outputs = tuple((name, values[name]) for name in LOOP_TERMS)
+    sizes = (  # compile-time constants of the loop: numba unrolls the loops over them
+        f"# closed loop {_LOOP_FINGERPRINT}\n"
+        f"N_COORDINATES = {len(reduced.coordinates)}\nN_ETA = {len(eta)}\n"
+        f"N_INPUTS = {reduced.system.n_inputs}\nN_FULL = {len(reduced.system.coordinates)}\n"
+    )
+    kernel = JointKernel("loop_terms", arguments, outputs)
+    return [kernel], {"closed_loop": True}, sizes + LOOP_SOURCE
+
+
+_LOOP_FINGERPRINT = fingerprint(LOOP_SOURCE, *_BUILD_SOURCES)
+
+#: The closed loop as an extension of a compiled model.
+CLOSED_LOOP = KernelExtension((_LOOP_FINGERPRINT,), _closed_loop_kernels)
 
 
 def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
@@ -329,7 +322,7 @@ def _metrics(
     count = acc[Slot.STEADY_COUNT]
     logged = steps // log_every + 1
     s = model.n_inputs
-    inputs = list(model.metadata["input_names"])
+    inputs = model.input_names
     peaks = acc[blocks.peaks : blocks.peaks + s]
     chatter_count = acc[Slot.CHATTER_COUNT]
     hp_sum = acc[blocks.hp_sumsq : blocks.hp_sumsq + s]

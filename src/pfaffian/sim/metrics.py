@@ -6,13 +6,13 @@ Definitions (steady state means t ≥ ``steady_state_start_s``, default 15 s):
   (the ``position`` coordinates of the full configuration, e.g. x_b, y_b), m: max and RMS;
 * output error – ‖y − y_d‖, m: max and RMS;
 * angle errors – max |e| of chosen full coordinates (θ, δ_p, δ_s for the rover), rad;
-* peak torques – max |τ| per named group of inputs (front, centre, rear, steering), N·m;
+* peak torques – max |τ| per named group of inputs (front, center, rear, steering), N·m;
 * chattering – each torque minus its first-order low-pass (corner ``chattering_corner_hz``,
   default 1 Hz: above the payload's 0.05 Hz motion and the speed ramp, below the wheel-rate
   oscillations of 3–10 Hz that the switching law amplifies): RMS of that high-pass part
   (``chattering_Nm``) and its peak amplitude (``chattering_peak_Nm``), worst channel, over
   the steady state minus the ``chattering_exclusions`` windows (intervals after a change of
-  the commands – a steering manoeuvre, the end of the acceleration – whose torque transient
+  the commands – a steering maneuver, the end of the acceleration – whose torque transient
   is not chattering);
 * convergence – first time ‖e‖ ≤ ``convergence_tolerance_m``, and the settling time after
   which it stays there (``None`` if it never does), s;
@@ -247,7 +247,8 @@ def high_pass(signal: np.ndarray, dt_s: float, corner_hz: float) -> np.ndarray:
     a = dt_s / (dt_s + 1 / (2 * math.pi * corner_hz))
     initial = ((1 - a) * signal[0])[np.newaxis, ...]
     low, _ = lfilter([a], [1, a - 1], signal, axis=0, zi=initial)
-    return signal - low
+    high: np.ndarray = signal - low
+    return high
 
 
 def compute_metrics(

@@ -92,7 +92,7 @@ class FigureEightPath:
         _check_fields(self, ("size_m", "period_s", "ramp_s"))
 
     def transients(self) -> tuple[tuple[float, float], ...]:
-        """Time windows of the path's manoeuvres: the speed-up from rest.
+        """Time windows of the path's maneuvers: the speed-up from rest.
 
         Returns
         -------
@@ -159,7 +159,7 @@ class LaneChangePath:
             raise ValidationError("reference.start_s", f"is {self.start_s}", "≥ 0 s")
 
     def transients(self) -> tuple[tuple[float, float], ...]:
-        """Time windows of the path's manoeuvres: the speed-up and the lane change.
+        """Time windows of the path's maneuvers: the speed-up and the lane change.
 
         Returns
         -------

@@ -112,14 +112,10 @@ class UncertainPlant(NominalPlant):
 
     def __init__(self, model: NumericModel, theta: np.ndarray | None = None) -> None:
         super().__init__(model)
-        if "delta_M_r" not in model.metadata["kernels"]:
+        if not model.has_uncertainty:
             raise ValidationError("plant", "the model was compiled without an uncertainty")
-        names = model.metadata["uncertainty_parameters"]
-        self.theta = (
-            np.array(model.metadata["uncertainty_defaults"], dtype=float)
-            if theta is None
-            else np.asarray(theta, dtype=float)
-        )
+        names = model.uncertainty_parameters
+        self.theta = model.uncertainty_defaults if theta is None else np.asarray(theta, dtype=float)
         if self.theta.shape != (len(names),):
             raise ValidationError(
                 "plant.theta", f"has shape {self.theta.shape}", f"({len(names)},): {names}"

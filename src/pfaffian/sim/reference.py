@@ -67,11 +67,11 @@ class FigureEightCommand:
     acceleration_time_s : float
         Duration of the acceleration, s (paper: 100).
     first_steer_time_s : float
-        Start of the first steering manoeuvre, s (paper: 10).
+        Start of the first steering maneuver, s (paper: 10).
     first_steer_rad : float
         δ_p after it, rad.
     second_steer_time_s : float
-        Start of the second manoeuvre, s (paper: 40).
+        Start of the second maneuver, s (paper: 40).
     second_steer_rad : float
         δ_p after it, rad (opposite sign, larger magnitude).
     ramp_s : float
@@ -193,7 +193,7 @@ class ReferenceTable:
     @property
     def samples(self) -> int:
         """Number of samples."""
-        return self.q.shape[0]
+        return int(self.q.shape[0])
 
     @property
     def time(self) -> np.ndarray:

@@ -101,14 +101,14 @@ class SimulationResult:
         """
         import xarray as xr
 
-        variables = {}
+        variables: dict[str, tuple[tuple[str, ...], np.ndarray, dict[str, str]]] = {}
         for key, values in self.series.items():
             if key in SIGNALS:
                 dimension, unit = SIGNALS[key]
                 variables[key] = (("time", dimension), values, {"units": unit})
             else:
                 variables[key] = (("time",), values, {"units": SCALARS.get(key, "")})
-        coords = {"time": ("time", self.time, {"units": "s"})}
+        coords: dict[str, tuple[Any, ...]] = {"time": ("time", self.time, {"units": "s"})}
         coords.update({dim: (dim, list(names)) for dim, names in self.names.items()})
         attrs = {
             k: (v if isinstance(v, int | float | str) else str(v))

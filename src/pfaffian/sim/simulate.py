@@ -8,9 +8,12 @@ engines take the same arguments and return a :class:`SimulationRun`.
 The integrated state is z = [q, η, ∫e, ∫∫e]: the controller's integral states are
 integrated with the plant by the same rule (Euler as in the paper, or RK4), so the
 controller is the continuous-time law of Sec. IV sampled at the integrator's stages. With
-Euler the torque is held over each step (zero-order hold at dt). Every ``log_every``-th step
-the stage-one evaluation is logged, together with the assumption monitors, which use the
-true plant (known in simulation only).
+Euler the torque is held over each step (zero-order hold at dt). With a switching law (sign
+function) the right-hand side is discontinuous on s = 0: Euler then chatters at the step
+scale, and RK4 loses its fourth order near switching instants (it stays first order there);
+the boundary layer (eq. 72) makes the right-hand side Lipschitz and restores the nominal
+orders. Every ``log_every``-th step the stage-one evaluation is logged, together with the
+assumption monitors, which use the true plant (known in simulation only).
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from pfaffian.control.monitors import lambda_matrix, sigma_e
-from pfaffian.control.tracker import OutputTracker
+from pfaffian.control.tracker import ControlSample, OutputTracker
 from pfaffian.errors import PfaffianError, ValidationError
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
@@ -211,7 +214,7 @@ def _run(
     def split(state: np.ndarray) -> tuple[np.ndarray, ...]:
         return state[:n], state[n : n + b], state[n + b : n + 2 * b], state[n + 2 * b :]
 
-    def derivative(index: int, state: np.ndarray) -> tuple[np.ndarray, object]:
+    def derivative(index: int, state: np.ndarray) -> tuple[np.ndarray, ControlSample]:
         t = index * reference.spacing_s
         if not np.all(np.isfinite(state)):
             raise SimulationDivergedError(t, "non-finite state")
@@ -272,7 +275,7 @@ def component_names(model: NumericModel) -> dict[str, list[str]]:
         "full_coordinate": model.full_coordinate_names,
         "quasi_velocity": model.quasi_velocity_names,
         "output": [f"y_{k + 1}" for k in range(model.n_eta)],
-        "input": list(model.metadata["input_names"]),
+        "input": model.input_names,
     }
 
 
@@ -309,7 +312,7 @@ def _log_row(
     index: int,
     z: np.ndarray,
     dz: np.ndarray,
-    sample: object,
+    sample: ControlSample,
 ) -> dict[str, np.ndarray]:
     """One log row, with the monitors of Assumptions 9 and 11 (true plant known)."""
     model = tracker.model
@@ -321,7 +324,7 @@ def _log_row(
     Lambda = lambda_matrix(F, M_r, true_mass - M_r)
     y_ddot = model.w(q, eta) + F @ eta_dot
     _, _, y_ddot_d = reference.at(index)
-    sigma = sigma_e(Lambda, y_ddot, sample.u, y_ddot_d)  # type: ignore[attr-defined]
+    sigma = sigma_e(Lambda, y_ddot, sample.u, y_ddot_d)
     q_d = reference.q[index]
     return {
         "q": q,
@@ -332,13 +335,13 @@ def _log_row(
         "q_full_dot": model.full_velocities(q, eta),
         "y": model.output(q),
         "y_desired": reference.y[index],
-        "e": sample.e,  # type: ignore[attr-defined]
-        "e_dot": sample.e_dot,  # type: ignore[attr-defined]
-        "s": sample.s,  # type: ignore[attr-defined]
-        "v_eq": sample.v_eq,  # type: ignore[attr-defined]
-        "v_s": sample.v_s,  # type: ignore[attr-defined]
-        "tau": sample.tau,  # type: ignore[attr-defined]
-        "beta": np.float64(sample.beta),  # type: ignore[attr-defined]
-        "uncertainty_ratio": np.float64(np.linalg.norm(Lambda - np.eye(b))),
-        "sigma_e_norm": np.float64(np.linalg.norm(sigma)),
+        "e": sample.e,
+        "e_dot": sample.e_dot,
+        "s": sample.s,
+        "v_eq": sample.v_eq,
+        "v_s": sample.v_s,
+        "tau": sample.tau,
+        "beta": np.asarray(sample.beta, dtype=float),
+        "uncertainty_ratio": np.asarray(np.linalg.norm(Lambda - np.eye(b))),
+        "sigma_e_norm": np.asarray(np.linalg.norm(sigma)),
     }
