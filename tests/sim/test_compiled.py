@@ -56,10 +56,14 @@ def test_compiled_matches_reference_path_on_other_vehicles(stem, integrator):
         }
     )
     case = build_case(scenario, "ors")
-    compiled, _ = run_case(case, "compiled")
+    compiled, metrics = run_case(case, "compiled")
     reference, _ = run_case(case, "reference")
     for key in SIGNALS:
         assert relative_gap(compiled[key], reference[key]) < 1e-9, key
+    vehicle = scenario.vehicle
+    assert compiled.input_units == reference.input_units
+    assert compiled.input_units == [vehicle.input_unit(n) for n in compiled.names["input"]]
+    assert metrics.units == case.spec.metric_units(compiled.names["input"])
 
 
 def test_decimated_log_and_metrics_from_every_step(short_scenario):

@@ -227,6 +227,7 @@ def build_case(scenario: Scenario, controller: str) -> Case:
         chattering_corner_hz=met["chattering_corner_hz"],
         chattering_exclusions=transients,
         speed_window_start_s=met["speed_window_start_s"],
+        input_units={name: vehicle.input_unit(name) for name in model.input_names},
     )
     ctl = scenario.section("controller")
     manifold = OptimalSlidingManifold(np.diag(ctl["Kv"]), np.diag(ctl["Ke"]), ctl["tf_s"])

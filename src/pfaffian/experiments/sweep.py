@@ -6,7 +6,7 @@ an embedded :class:`~distributed.LocalCluster` (worker processes with one thread
 existing cluster given by its scheduler address. Cases travel in batches (one task runs K
 cases; :func:`split_batches`), so that scheduling costs little against the simulations and
 the workers finish together; in each worker process the compiled model is loaded once
-(:func:`~pfaffian.experiments.case.rover_model` is cached per process and on disk) and the
+(:func:`~pfaffian.experiments.case.vehicle_model` is cached per process and on disk) and the
 reference trajectory, which no sweep axis changes, is computed once per sweep and reused.
 
 Finished batches are stored as they arrive, as Parquet part files

@@ -78,6 +78,8 @@ class Vehicle:
         Full coordinates of steering angles (plots).
     check_parameters : callable, optional
         ``check_parameters(values)`` for checks across parameters.
+    input_units : Mapping[str, str], optional
+        Unit of each input that is not a torque (N·m), e.g. ``{"F_thrust": "N"}``.
     """
 
     name: str
@@ -94,6 +96,22 @@ class Vehicle:
     torque_groups: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     steering: tuple[str, ...] = ()
     check_parameters: Callable[[Mapping[str, float]], object] | None = None
+    input_units: Mapping[str, str] = field(default_factory=dict)
+
+    def input_unit(self, name: str) -> str:
+        """Unit of an input: N·m unless :attr:`input_units` says otherwise.
+
+        Parameters
+        ----------
+        name : str
+            Input name (of the system's ``input_names``).
+
+        Returns
+        -------
+        str
+            The unit.
+        """
+        return self.input_units.get(name, "N·m")
 
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
@@ -156,6 +174,7 @@ def _payload_vehicle(
     torque_groups: Mapping[str, tuple[str, ...]],
     steering: tuple[str, ...] = (),
     check_parameters: Callable[[Mapping[str, float]], object] | None = None,
+    input_units: Mapping[str, str] | None = None,
 ) -> Vehicle:
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
 
@@ -189,6 +208,7 @@ def _payload_vehicle(
         torque_groups=torque_groups,
         steering=steering,
         check_parameters=check_parameters,
+        input_units=dict(input_units or {}),
     )
 
 
@@ -229,12 +249,13 @@ def _chaplygin_sleigh() -> Vehicle:
     units = {"m": "kg", "I_c": "kg·m²"}
     return _payload_vehicle(
         "chaplygin-sleigh",
-        "knife-edge (no side-slip) planar vehicle: a glider or hovercraft idealisation",
+        "knife-edge (no side-slip) planar vehicle: a glider or hovercraft idealization",
         cs,
         cs.chaplygin_sleigh,
         {k: Parameter(v, units.get(k, "m")) for k, v in cs.DEFAULT_PARAMETERS.items()},
         angles=("theta",),
         torque_groups={"thrust": ("F_thrust",), "yaw": ("M_yaw",)},
+        input_units={"F_thrust": "N"},
     )
 
 

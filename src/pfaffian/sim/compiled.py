@@ -269,6 +269,7 @@ def run_compiled(
             "closed loop", f"{_STATUS_TEXT[Status.SINGULAR]} at t = {fail_time:.4f} s"
         )
     result = _result(model, tracker, settings, logs, reference, wall)
+    result.input_units = [spec.input_unit(name) for name in model.input_names]
     return SimulationRun(
         result, _metrics(metrics, blocks, spec, model, steps, wall, dt, settings.log_every)
     )
@@ -368,6 +369,7 @@ def _metrics(
         min_eps2_margin=float(acc[Slot.MIN_EPS2]),
         wall_s=wall,
         steps=steps,
+        units=spec.metric_units(inputs),
     )
 
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -90,6 +91,8 @@ class MetricSpec:
         Assumption 9 bound.
     eps2 : float
         Assumption 11 bound, m/s².
+    input_units : dict of str to str
+        Unit of each input that is not a torque (N·m), e.g. ``{"F_thrust": "N"}``.
     """
 
     position: tuple[str, ...]
@@ -103,6 +106,59 @@ class MetricSpec:
     kappa: float | None = None
     eps1: float = 0.31
     eps2: float = 1.0
+    input_units: dict[str, str] = field(default_factory=dict)
+
+    def input_unit(self, name: str) -> str:
+        """Unit of an input (N·m unless :attr:`input_units` says otherwise).
+
+        Parameters
+        ----------
+        name : str
+            Input name.
+
+        Returns
+        -------
+        str
+            The unit.
+        """
+        return self.input_units.get(name, "N·m")
+
+    def metric_units(self, inputs: Sequence[str]) -> dict[str, Any]:
+        """Units of the metrics for these inputs: :data:`UNITS` with the torque units adapted.
+
+        A torque group whose inputs are not torques gets its own unit (``peak_torque_Nm``
+        then maps group → unit); the chattering metrics (worst input) name every unit.
+
+        Parameters
+        ----------
+        inputs : sequence of str
+            The model's input names.
+
+        Returns
+        -------
+        dict
+            Metric name → unit.
+
+        Raises
+        ------
+        ValidationError
+            If a torque group mixes units.
+        """
+        units: dict[str, Any] = dict(UNITS)
+        used = sorted({self.input_unit(name) for name in inputs})
+        if used == ["N·m"]:
+            return units
+        groups = {}
+        for group, members in self.torque_groups.items():
+            unit = {self.input_unit(m) for m in members}
+            if len(unit) != 1:
+                raise ValidationError(
+                    f"metrics.torque_groups.{group}", f"mixes units {sorted(unit)}", "one unit"
+                )
+            groups[group] = unit.pop()
+        units["peak_torque_Nm"] = groups
+        units["chattering_Nm"] = units["chattering_peak_Nm"] = " or ".join(used)
+        return units
 
     def __post_init__(self) -> None:
         if not self.position:
@@ -172,6 +228,9 @@ class Metrics:
         Wall time of the integration loop, s.
     steps : int
         Number of integration steps.
+    units : dict
+        Unit of each metric (:data:`UNITS`, adapted to the inputs by
+        :meth:`MetricSpec.metric_units`).
     """
 
     max_position_error_m: float | None
@@ -194,6 +253,7 @@ class Metrics:
     min_eps2_margin: float
     wall_s: float
     steps: int
+    units: dict[str, Any] = field(default_factory=lambda: dict(UNITS))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-compatible dictionary (``units`` included).
@@ -203,7 +263,7 @@ class Metrics:
         dict
             The metrics and a ``units`` entry.
         """
-        return {**asdict(self), "units": UNITS}
+        return asdict(self)
 
     def to_json(self) -> str:
         """JSON text of :meth:`to_dict`.
@@ -354,4 +414,5 @@ def compute_metrics(
         min_eps2_margin=float(np.min(spec.eps2 - sigma)),
         wall_s=float(wall_s),
         steps=int(steps),
+        units=spec.metric_units(result.names["input"]),
     )

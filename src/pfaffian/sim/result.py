@@ -61,12 +61,15 @@ class SimulationResult:
         ``quasi_velocity``, ``output``, ``input``).
     attributes : dict
         Run description (controller, integrator, dt_s, scenario name, ...).
+    input_units : list of str, optional
+        Unit of each input (default: N·m for all), in the order of ``names["input"]``.
     """
 
     time: np.ndarray
     series: dict[str, np.ndarray]
     names: dict[str, list[str]]
     attributes: dict[str, Any] = field(default_factory=dict)
+    input_units: list[str] | None = None
 
     def __getitem__(self, key: str) -> np.ndarray:
         if key == "time":
@@ -110,6 +113,12 @@ class SimulationResult:
                 variables[key] = (("time",), values, {"units": SCALARS.get(key, "")})
         coords: dict[str, tuple[Any, ...]] = {"time": ("time", self.time, {"units": "s"})}
         coords.update({dim: (dim, list(names)) for dim, names in self.names.items()})
+        if self.input_units is not None and "tau" in variables:
+            units = [unit.replace("·", " ") for unit in self.input_units]
+            coords["input_unit"] = ("input", units)
+            common = units[0] if len(set(units)) == 1 else "per input: see input_unit"
+            dims, values, _ = variables["tau"]
+            variables["tau"] = (dims, values, {"units": common})
         attrs = {
             k: (v if isinstance(v, int | float | str) else str(v))
             for k, v in self.attributes.items()

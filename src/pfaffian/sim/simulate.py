@@ -180,6 +180,7 @@ def simulate(
         {k: v[::every] for k, v in full.series.items()},
         full.names,
         {**full.attributes, "log_every": every},
+        [spec.input_unit(name) for name in full.names["input"]],
     )
     return SimulationRun(decimated, metrics)
 
