@@ -1,6 +1,6 @@
 """The control analysis of Section III for one reduced system, as a typed record or a dict.
 
-:func:`analyse` runs every analysis of this package with one set of sample states:
+:func:`analyze` runs every analysis of this package with one set of sample states:
 classification (from the core), reachability (Prop. 1), full-state feedback
 linearizability (Prop. 2), relative degree, det F and the ÿ = w + Fμ check (eqs 18–26),
 the observability codistribution in both constructions (Prop. 6) and the tracking-error
@@ -164,7 +164,7 @@ class SystemAnalysis:
 MAX_SAMPLES = 200
 
 
-def analyse(
+def analyze(
     reduced: ReducedSystem,
     samples: int = 8,
     seed: int = 0,
@@ -249,7 +249,8 @@ def analyse(
     if any(r is None for r in degrees):
         result.null_reasons["zero_dynamics"] = "an output has no finite relative degree"
         return result
-    internal = observable_internal_coordinates(reduced, result.observability_drift, degrees)
+    finite = [r for r in degrees if r is not None]  # all of them, see above
+    internal = observable_internal_coordinates(reduced, result.observability_drift, finite)
     result.internal = internal
     if not internal:
         result.null_reasons["zero_dynamics"] = "no observable internal states"
@@ -282,20 +283,20 @@ def analysis_report(
     Parameters
     ----------
     reduced : ReducedSystem
-        The system (e.g. ``pfaffian.models.model_by_name("rover")``).
+        The system (e.g. ``vehicle.reduce(vehicle.default_parameters())`` of a vehicle).
     samples : int, optional
         Number of random sample states (2 … 200).
     seed : int, optional
         Seed of the sample states (≥ 0).
     progress : callable, optional
-        See :func:`analyse`.
+        See :func:`analyze`.
 
     Returns
     -------
     dict
         The report; ``json.dumps`` accepts it.
     """
-    return analyse(reduced, samples, seed, progress).as_dict()
+    return analyze(reduced, samples, seed, progress).as_dict()
 
 
 def analysis_summary(report: dict[str, Any]) -> str:

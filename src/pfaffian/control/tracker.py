@@ -1,4 +1,4 @@
-"""The output tracker: linearising feedback plus optimal sliding-mode control (Fig. 1).
+"""The output tracker: linearizing feedback plus optimal sliding-mode control (Fig. 1).
 
 One class, two configurations (Sec. V-A):
 
@@ -24,17 +24,16 @@ with the plant. The tracker itself holds no hidden state: same inputs, same outp
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from pfaffian.control.allocation import Allocator, PseudoInverseAllocator
 from pfaffian.control.sliding_manifold import OptimalSlidingManifold
 from pfaffian.control.switching import SwitchingLaw
-from pfaffian.errors import SingularityError, ValidationError
+from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
-
-#: Condition number of F above which the linearising feedback refuses to act.
-F_COND_MAX = 1e10
+from pfaffian.mechanics.solver import solve
 
 
 @dataclass(frozen=True)
@@ -58,7 +57,7 @@ class ControlSample:
     beta : float
         Switching gain of eq. (102), output unit/s² (0 for OPID).
     u : numpy.ndarray
-        Linearised input u = ÿ_d + v (b), output unit/s².
+        Linearized input u = ÿ_d + v (b), output unit/s².
     """
 
     tau: np.ndarray
@@ -118,7 +117,9 @@ class OutputTracker:
             raise ValidationError(
                 "initial_integral", f"is {initial_integral!r}", '"integral" or "double_integral"'
             )
-        self.initial_integral = initial_integral
+        self.initial_integral: Literal["integral", "double_integral"] = (
+            "integral" if initial_integral == "integral" else "double_integral"
+        )
 
     @property
     def kind(self) -> str:
@@ -193,14 +194,11 @@ class OutputTracker:
         Raises
         ------
         SingularityError
-            If the decoupling matrix F is singular at q (Assumption 5 violated).
+            If the decoupling matrix F is singular at q (Assumption 5 violated) under the
+            rule of :mod:`pfaffian.mechanics.solver`, the compiled loop's rule.
         """
         m, manifold = self.model, self.manifold
         F = m.F(q)
-        if np.linalg.cond(F) > F_COND_MAX:
-            raise SingularityError(
-                "decoupling matrix F", f"cond(F) = {np.linalg.cond(F):.3g} at q = {q.tolist()}"
-            )
         e = m.output(q) - y_d
         e_dot = F @ eta - y_dot_d
         v_eq = manifold.equivalent_control(np.concatenate([int_e, e, e_dot]))
@@ -210,7 +208,7 @@ class OutputTracker:
         else:
             v_s, beta = self.switching.control(s, v_eq), self.switching.beta(v_eq)
         u = y_ddot_d + v_eq + v_s
-        mu = np.linalg.solve(F, u - m.w(q, eta))
+        mu = solve(F, u - m.w(q, eta), "decoupling matrix F", f"at q = {q.tolist()}")
         generalized_force = m.bias(q, eta) + m.M_r(q) @ mu
         tau = self.allocator.allocate(m.B_r(q), generalized_force)
         return ControlSample(tau, e, e_dot, s, v_eq, v_s, beta, u)

@@ -471,7 +471,7 @@ def run_sweep(
     """
     started = time.perf_counter()
     if not isinstance(spec, SweepSpec):
-        spec = load_sweep_spec(spec)
+        spec = load_sweep_spec(Path(spec))
     check_workers(workers, local=scheduler is None)
     check_batch_size(batch_size)
     folder = prepare_folder(out_dir, spec.fingerprint)

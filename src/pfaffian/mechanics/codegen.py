@@ -52,9 +52,10 @@ CODEGEN_VERSION = "3"
 
 
 def _derivation_code_hash() -> str:
-    """Hash of the sources of ``pfaffian.mechanics``: a change there invalidates the cache."""
+    """Hash of the sources and templates of ``pfaffian.mechanics``: an edit invalidates caches."""
     digest = hashlib.sha256(CODEGEN_VERSION.encode())
-    for path in sorted(Path(__file__).parent.glob("*.py")):
+    here = Path(__file__).parent
+    for path in sorted([*here.glob("*.py"), *here.glob("*.py.tmpl")]):
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 
@@ -103,7 +104,7 @@ def cache_directory() -> Path:
     return path
 
 
-class _Printer(PythonCodePrinter):
+class _Printer(PythonCodePrinter):  # type: ignore[misc]  # sympy has no type information
     """Python printer emitting ``math.*`` calls that numba compiles, floats for rationals.
 
     Powers are written so that compiled code stays straight-line and free of library calls:
@@ -129,7 +130,7 @@ class _Printer(PythonCodePrinter):
             whole = factor if power == 1 else f"{factor}**{power}"
             value = f"{whole}*math.sqrt({self._print(base)})"
             return f"({value})" if exponent > 0 else f"(1.0/({value}))"
-        return super()._print_Pow(expr, rational=rational)
+        return str(super()._print_Pow(expr, rational=rational))
 
     def _print_sign(self, expr: sp.Expr) -> str:
         arg = self._print(expr.args[0])
@@ -296,6 +297,45 @@ def _joint_source(kernel: JointKernel, constants: Mapping[sp.Symbol, float]) -> 
     return f"@jit_inline\ndef {kernel.name}({params}):\n" + "\n".join(lines) + "\n"
 
 
+#: The lines that open and close a template's stub header (see :func:`read_template`).
+STUB_HEADER = (
+    "# --- stub header: stripped at generation (the generated module defines these names) ---",
+    "# --- end of stub header ---",
+)
+
+
+def read_template(path: Path) -> str:
+    """Source of a template appended to generated modules, without its stub header.
+
+    A template (``*.py.tmpl``) is Python that calls kernels of the module it is appended to.
+    Its stub header imports those names from typed declarations (``generated.pyi``) so that
+    ruff and mypy check the template; the lines from the first line of
+    :data:`STUB_HEADER` to the second are removed here, and the names resolve to the
+    generated module's own.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The template.
+
+    Returns
+    -------
+    str
+        The source to append.
+
+    Raises
+    ------
+    ValidationError
+        If the template has no stub header.
+    """
+    text = path.read_text()
+    opening, closing = STUB_HEADER
+    start, end = text.find(opening + "\n"), text.find(closing + "\n")
+    if start < 0 or end < start:
+        raise ValidationError("template", f"{path.name} has no stub header", "\n".join(STUB_HEADER))
+    return text[:start] + text[end + len(closing) + 1 :]
+
+
 def generate_source(
     kernels: Sequence[Kernel | JointKernel],
     constants: Mapping[sp.Symbol, float] | None = None,
@@ -322,7 +362,8 @@ def generate_source(
     """
     constants = dict(constants or {})
     parts = [
-        f'"""{title} (pfaffian codegen v{CODEGEN_VERSION}; do not edit)."""',
+        f'"""{title} (pfaffian codegen v{CODEGEN_VERSION}, derivation code '
+        f'{DERIVATION_CODE_HASH}; do not edit)."""',
         "import math",
         "import numpy as np",
         "",

@@ -7,8 +7,7 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from pfaffian.experiments.comparison import Comparison, compare_controllers, shortened
-from pfaffian.experiments.scenario import load_scenario
+from pfaffian.experiments.comparison import Comparison
 from pfaffian.files import dumps_json
 from pfaffian.folders import atomic_directory
 from pfaffian.plotting.diagnostics import monitor_figure, path_figure, sliding_figure
@@ -53,19 +52,20 @@ def comparison_figures(
         The figures.
     """
     reference = first_result(results)
+    position = (spec.position[0], spec.position[1])
     groups = spec.torque_groups or {"inputs": tuple(reference.names["input"])}
     figures = {
-        "fig3_reference": reference_figure(reference, steering, spec.position),
+        "fig3_reference": reference_figure(reference, steering, position),
         "fig4_errors": error_figure(
             results,
             tf_s=tf_s,
             steady_state_start_s=spec.steady_state_start_s,
-            position=spec.position,
+            position=position,
             angles=steering or spec.angles,
         ),
         "fig5_torques": torque_figure(results, groups),
         "path": path_figure(
-            results, steady_state_start_s=spec.steady_state_start_s, position=spec.position
+            results, steady_state_start_s=spec.steady_state_start_s, position=position
         ),
     }
     if "ORS" in results:
@@ -148,31 +148,23 @@ def write_comparison(
     return table
 
 
-def compare_scenarios(
-    paths: list[str | Path], out_dir: str | Path, duration_s: float | None = None
-) -> dict[str, str]:
-    """OPID against ORS on each of several scenario files, each written to its own folder.
+def write_comparisons(comparisons: Mapping[str, Comparison], out_dir: str | Path) -> dict[str, str]:
+    """Write several comparisons, each to its own folder ``out_dir/<name>``.
 
     Parameters
     ----------
-    paths : list of str or pathlib.Path
-        Scenario files.
+    comparisons : mapping of str to Comparison
+        Folder name → comparison (e.g. from
+        :func:`~pfaffian.experiments.comparison.compare_scenarios`).
     out_dir : str or pathlib.Path
-        Parent folder; each comparison goes to ``out_dir/<file stem>``
-        (:func:`write_comparison`).
-    duration_s : float, optional
-        Shorten every run (:func:`~pfaffian.experiments.comparison.shortened`).
+        Parent folder (:func:`write_comparison` for each).
 
     Returns
     -------
     dict of str to str
-        File stem → metrics table.
+        Folder name → metrics table.
     """
-    tables = {}
-    for path in paths:
-        scenario = load_scenario(path)
-        if duration_s is not None:
-            scenario = shortened(scenario, duration_s)
-        stem = Path(path).stem
-        tables[stem] = write_comparison(compare_controllers(scenario), Path(out_dir) / stem)
-    return tables
+    return {
+        name: write_comparison(comparison, Path(out_dir) / name)
+        for name, comparison in comparisons.items()
+    }

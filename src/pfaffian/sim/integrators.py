@@ -1,7 +1,7 @@
 """Fixed-step integrators for ẋ = f(t, x).
 
 Explicit Euler is what the paper used (dt = 1 ms); classical RK4 is the accurate default for
-smooth right-hand sides. Both are plain functions of (f, t, x, dt), for open-loop use such
+smooth right-hand sides. The RK4 step is a plain function of (f, t, x, dt), for open-loop use such
 as ``rk4_step(lambda t, x: plant.derivative(t, x, tau), t, x, dt)``; the closed loops
 (:mod:`pfaffian.sim.simulate`, :mod:`pfaffian.sim.compiled`) apply the same rules stage by
 stage because they also log the controller's first-stage signals.
@@ -19,28 +19,6 @@ from collections.abc import Callable
 import numpy as np
 
 RightHandSide = Callable[[float, np.ndarray], np.ndarray]
-
-
-def euler_step(f: RightHandSide, t: float, x: np.ndarray, dt: float) -> np.ndarray:
-    """One explicit Euler step.
-
-    Parameters
-    ----------
-    f : callable
-        Right-hand side ``f(t, x) -> dx/dt``.
-    t : float
-        Current time, s.
-    x : numpy.ndarray
-        Current state.
-    dt : float
-        Step, s.
-
-    Returns
-    -------
-    numpy.ndarray
-        The state at ``t + dt``.
-    """
-    return x + dt * f(t, x)
 
 
 def rk4_step(f: RightHandSide, t: float, x: np.ndarray, dt: float) -> np.ndarray:

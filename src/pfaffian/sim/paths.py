@@ -23,6 +23,7 @@ import numpy as np
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.mechanics.solver import PIVOT_RTOL
 from pfaffian.sim.reference import ReferenceTable, sample_grid, smoothstep
 
 
@@ -91,7 +92,7 @@ class FigureEightPath:
         _check_fields(self, ("size_m", "period_s", "ramp_s"))
 
     def transients(self) -> tuple[tuple[float, float], ...]:
-        """Time windows of the path's manoeuvres: the speed-up from rest.
+        """Time windows of the path's maneuvers: the speed-up from rest.
 
         Returns
         -------
@@ -158,7 +159,7 @@ class LaneChangePath:
             raise ValidationError("reference.start_s", f"is {self.start_s}", "≥ 0 s")
 
     def transients(self) -> tuple[tuple[float, float], ...]:
-        """Time windows of the path's manoeuvres: the speed-up and the lane change.
+        """Time windows of the path's maneuvers: the speed-up and the lane change.
 
         Returns
         -------
@@ -251,15 +252,25 @@ def output_path_table(
         )
     q = np.empty((times.size, model.n))
     eta = np.empty((times.size, model.n_eta))
-    model.module.output_path_rk4(q0, y_dot, y_dot_mid, h, q, eta)
-    if not (np.isfinite(q).all() and np.isfinite(eta).all()):
-        where = "became singular along the path"
+    singular_at = model.module.output_path_rk4(q0, y_dot, y_dot_mid, h, q, eta)
+    if singular_at >= 0 or not (np.isfinite(q).all() and np.isfinite(eta).all()):
         if _singular_everywhere(model, q0):
-            where = (
-                f"is singular everywhere (det F ≡ 0: singular at q_d(0) and at "
-                f"{SINGULARITY_PROBES} random configurations; the output cannot be tracked)"
+            raise ValidationError(
+                "reference",
+                f"the decoupling matrix F is singular everywhere (det F ≡ 0: singular at "
+                f"q_d(0) and at {SINGULARITY_PROBES} random configurations; the output cannot "
+                f"be tracked; Assumption 5)",
             )
-        raise ValidationError("reference", f"the decoupling matrix F {where} (Assumption 5)")
+        if singular_at >= 0:
+            raise ValidationError(
+                "reference",
+                f"the decoupling matrix F is near-singular along the path (pivot ≤ "
+                f"{PIVOT_RTOL:g}·max|F| at t = {times[singular_at]:g} s; Assumption 5)",
+                f"cond F ≤ {MAX_CONDITION:g}",
+            )
+        raise ValidationError(
+            "reference", "the path's zero dynamics became non-finite (Assumption 5: F invertible)"
+        )
     for j in np.linspace(0, times.size - 1, min(times.size, CONDITION_SAMPLES)).astype(int):
         condition = np.linalg.cond(model.F(q[j]))
         if not condition <= MAX_CONDITION:

@@ -12,6 +12,7 @@ import numpy as np
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.mechanics.solver import solve
 
 
 class NominalPlant:
@@ -65,9 +66,16 @@ class NominalPlant:
         -------
         numpy.ndarray
             η̇.
+
+        Raises
+        ------
+        SingularityError
+            If the true mass matrix is singular (the rule of :mod:`pfaffian.mechanics.solver`,
+            shared with the compiled loop).
         """
         mass, bias = self.mass_and_bias(t, q, eta)
-        return np.linalg.solve(mass, self.model.B_r(q) @ tau - bias)
+        force = self.model.B_r(q) @ tau - bias
+        return solve(mass, force, "true mass matrix", f"at t = {t:.4f} s, q = {q.tolist()}")
 
     def derivative(self, t: float, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """ẋ = [N η; η̇] for x = [q, η] (eq. 9).
@@ -104,14 +112,10 @@ class UncertainPlant(NominalPlant):
 
     def __init__(self, model: NumericModel, theta: np.ndarray | None = None) -> None:
         super().__init__(model)
-        if "delta_M_r" not in model.metadata["kernels"]:
+        if not model.has_uncertainty:
             raise ValidationError("plant", "the model was compiled without an uncertainty")
-        names = model.metadata["uncertainty_parameters"]
-        self.theta = (
-            np.array(model.metadata["uncertainty_defaults"], dtype=float)
-            if theta is None
-            else np.asarray(theta, dtype=float)
-        )
+        names = model.uncertainty_parameters
+        self.theta = model.uncertainty_defaults if theta is None else np.asarray(theta, dtype=float)
         if self.theta.shape != (len(names),):
             raise ValidationError(
                 "plant.theta", f"has shape {self.theta.shape}", f"({len(names)},): {names}"
