@@ -19,6 +19,7 @@ from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.scenario import Scenario
+from pfaffian.files import dumps_json
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.sim.compiled import compile_plant_model, run_compiled
@@ -321,8 +322,7 @@ def run_case(
         result, metrics = run_compiled(
             case.plant, case.tracker, case.reference, case.q0, case.eta0, settings, case.spec
         )
-        result.attributes["scenario"] = case.scenario.name
-        return result, metrics
+        return _described(result, case), metrics
     full = Settings(settings.dt_s, settings.steps, settings.integrator, 1)
     result, wall = simulate(
         case.plant, case.tracker, case.reference, case.q0, case.eta0, full, progress
@@ -333,11 +333,24 @@ def run_case(
         result.time[::every],
         {k: v[::every] for k, v in result.series.items()},
         result.names,
-        {
-            **result.attributes,
-            "log_every": every,
-            "scenario": case.scenario.name,
-            "engine": "reference",
-        },
+        {**result.attributes, "log_every": every, "engine": "reference"},
     )
-    return decimated, metrics
+    return _described(decimated, case), metrics
+
+
+def _described(result: SimulationResult, case: Case) -> SimulationResult:
+    """The result with what a reader needs besides the states: the scenario as read (JSON,
+    attribute ``scenario_values``) and, if the uncertainty has one, the payload's position in
+    the body frame at each log time (series ``payload``, m)."""
+    scenario = case.scenario
+    result.attributes["scenario"] = scenario.name
+    result.attributes["scenario_values"] = dumps_json(
+        {"model": scenario.model, "name": scenario.name, "description": scenario.description,
+         **scenario.values}
+    )  # fmt: skip
+    model = case.model
+    if "payload_position" in model.metadata["kernels"]:
+        theta = case.plant.theta
+        result.series["payload"] = np.array([model.payload_position(t, theta) for t in result.time])
+        result.names["body_axis"] = ["x", "y"]
+    return result

@@ -64,6 +64,11 @@ class Uncertainty:
         Pairs (Ĵ_di(q̂), ϖ_i(q̂, q̂̇, t)) of direction (n̂ entries) and magnitude (N or N·m).
     name : str, optional
         Human-readable name (e.g. ``"paper"`` or ``"derived"``).
+    payload_position : matrix-like, optional
+        Position (x_l(t), y_l(t)) of a moving payload in the body frame (x forward, y to the
+        left) relative to the vehicle's reference point, m, in t and the runtime parameters.
+        Not used by the dynamics: it is compiled to a kernel ``payload_position(t, theta)``
+        so that results can log where the payload was (for drawings of the vehicle).
 
     Raises
     ------
@@ -84,6 +89,7 @@ class Uncertainty:
         potential_forces: object | None = None,
         disturbances: Sequence[tuple[object, sp.Expr]] = (),
         name: str = "uncertainty",
+        payload_position: object | None = None,
     ) -> None:
         self.system = system
         self.time = time
@@ -123,6 +129,11 @@ class Uncertainty:
             (as_matrix(d, f"uncertainty.disturbances[{k}]", (n, 1)), sp.sympify(mag))
             for k, (d, mag) in enumerate(disturbances)
         ]
+        self.payload_position = (
+            None
+            if payload_position is None
+            else as_matrix(payload_position, "uncertainty.payload_position", (2, 1))
+        )
         self._check_symbols()
 
     def _check_symbols(self) -> None:
@@ -143,6 +154,16 @@ class Uncertainty:
         }
         for k, (d, mag) in enumerate(self.disturbances):
             parts[f"uncertainty.disturbances[{k}]"] = sp.Matrix([*d, mag])
+        if self.payload_position is not None:
+            runtime = set(self.parameters) | {self.time}
+            unknown = self.payload_position.free_symbols - runtime
+            if unknown:
+                names = ", ".join(sorted(str(s) for s in unknown))
+                raise ValidationError(
+                    "uncertainty.payload_position",
+                    f"uses symbols other than t and the runtime parameters: {names}",
+                    "an expression in t and `parameters` only",
+                )
         for field, value in parts.items():
             if value is None:
                 continue
@@ -258,6 +279,7 @@ class Uncertainty:
             self._potential_forces,
             [(d, m) for d, m in self.disturbances],
             self.name,
+            self.payload_position,
         )
 
 
@@ -352,8 +374,8 @@ def uncertain_kernel_list(
     Returns
     -------
     list of Kernel
-        ``delta_M_r``, ``delta_bias`` and, if Lagrangian, ``total_energy`` and
-        ``external_power``.
+        ``delta_M_r``, ``delta_bias``, ``payload_position`` if the uncertainty has one and,
+        if Lagrangian, ``total_energy`` and ``external_power``.
     """
     q = ("q", reduced.coordinates)  # type: ignore[attr-defined]
     eta_symbols = reduced.quasi_velocities  # type: ignore[attr-defined]
@@ -364,6 +386,8 @@ def uncertain_kernel_list(
         Kernel("delta_M_r", (q, t, theta), terms.delta_M_r),
         Kernel("delta_bias", (q, eta, t, theta), terms.delta_bias(eta_symbols)),
     ]
+    if uncertainty.payload_position is not None:
+        kernels.append(Kernel("payload_position", (t, theta), uncertainty.payload_position))
     if uncertainty.is_lagrangian:
         system = uncertainty.system
         to_velocities = dict(zip(system.velocities, reduced.full_velocities, strict=True))  # type: ignore[attr-defined]

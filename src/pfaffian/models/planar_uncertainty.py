@@ -189,4 +189,5 @@ def payload_uncertainty(
         kinetic_energy=T,
         disturbances=[(direction, resistance)],
         name="derived",
+        payload_position=r_l,
     )

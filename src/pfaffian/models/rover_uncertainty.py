@@ -199,6 +199,7 @@ def derived_uncertainty(
         potential=V,
         disturbances=[(direction, -law["friction"] * sp.sign(slip))],
         name="derived",
+        payload_position=r_l,
     )
 
 
@@ -261,6 +262,7 @@ def paper_uncertainty(
         potential_forces=dg.xreplace(to_time),
         disturbances=[(direction, -law["friction"] * sp.sign(v[th]))],
         name="paper",
+        payload_position=sp.Matrix([law["x_l"], law["y_l"]]),
     )
 
 

@@ -34,6 +34,7 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "v_eq": ("output", "m/s^2"),
     "v_s": ("output", "m/s^2"),
     "tau": ("input", "N m"),
+    "payload": ("body_axis", "m"),  # payload position in the body frame (x forward, y left)
 }
 SCALARS: dict[str, str] = {
     "beta": "m/s^2",
