@@ -58,6 +58,7 @@ import sympy as sp
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
+from pfaffian.models.outline import Outline, Wheel, pointed_body
 from pfaffian.models.parameters import PhysicalParameters
 from pfaffian.models.planar import PlanarBody, heading_vector, rotation
 from pfaffian.models.planar_uncertainty import payload_defaults
@@ -493,3 +494,28 @@ def car(
         quasi_velocities=[BODY.velocity(psi_FL), BODY.velocity(delta_L)],
         output=list(look_ahead_output()) if look_ahead else None,
     )
+
+
+def outline(values: Mapping[str, float]) -> Outline:
+    """Top view of the car (body frame of the module docstring), for drawings.
+
+    Parameters
+    ----------
+    values : Mapping[str, float]
+        Parameter values (``L``, ``c``, ``R_w`` are used), m.
+
+    Returns
+    -------
+    Outline
+        A body with overhangs of 0.3 L (rear) and 0.35 L (front), four wheels, the front ones
+        steered by δ_L and δ_R.
+    """
+    L_, c_, R = (float(values[k]) for k in ("L", "c", "R_w"))
+    width = 0.6 * R
+    wheels = (
+        Wheel(0.0, c_, R, width),
+        Wheel(0.0, -c_, R, width),
+        Wheel(L_, c_, R, width, "delta_L"),
+        Wheel(L_, -c_, R, width, "delta_R"),
+    )
+    return Outline(pointed_body(1.35 * L_, -0.3 * L_, c_ + 0.1 * R), wheels, 0.4 * c_)

@@ -16,6 +16,7 @@ from collections.abc import Mapping
 import sympy as sp
 
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
+from pfaffian.models.outline import Outline, Wheel, pointed_body
 from pfaffian.models.planar_uncertainty import payload_defaults
 
 x, y, theta = sp.symbols("x y theta", real=True)
@@ -103,3 +104,21 @@ def chaplygin_sleigh(
         null_basis=N,
         output=list(look_ahead_output()) if look_ahead else None,
     )
+
+
+def outline(values: Mapping[str, float]) -> Outline:
+    """Top view of the sleigh (knife-edge contact at the origin), for drawings.
+
+    Parameters
+    ----------
+    values : Mapping[str, float]
+        Parameter values (``a`` is used), m.
+
+    Returns
+    -------
+    Outline
+        A hull around the contact point and the centre of mass, and the knife edge.
+    """
+    a_ = float(values["a"])
+    blade = (Wheel(0.0, 0.0, 0.3 * a_, 0.06 * a_),)
+    return Outline(pointed_body(1.6 * a_, -0.6 * a_, 0.45 * a_), blade, 0.3 * a_)

@@ -18,6 +18,7 @@ from collections.abc import Mapping
 import sympy as sp
 
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
+from pfaffian.models.outline import Outline, Wheel, pointed_body
 from pfaffian.models.planar_uncertainty import payload_defaults
 
 x, y, theta, phi_L, phi_R = sp.symbols("x y theta phi_L phi_R", real=True)
@@ -126,3 +127,22 @@ def differential_drive(
         quasi_velocities=[velocity[phi_L], velocity[phi_R]],
         output=list(look_ahead_output()) if look_ahead else None,
     )
+
+
+def outline(values: Mapping[str, float]) -> Outline:
+    """Top view of the robot (axle midpoint at the origin), for drawings.
+
+    Parameters
+    ----------
+    values : Mapping[str, float]
+        Parameter values (``R``, ``c`` are used), m.
+
+    Returns
+    -------
+    Outline
+        A body about the axle and the two driven wheels.
+    """
+    R_, c_ = float(values["R"]), float(values["c"])
+    width = 0.4 * R_
+    wheels = (Wheel(0.0, c_, R_, width), Wheel(0.0, -c_, R_, width))
+    return Outline(pointed_body(c_, -c_, c_ - width), wheels, 0.5 * c_)

@@ -25,6 +25,7 @@ from typing import ClassVar
 import sympy as sp
 
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
+from pfaffian.models.outline import Outline, Wheel, pointed_body
 from pfaffian.models.parameters import PhysicalParameters
 from pfaffian.models.planar import PlanarBody, heading_vector, rotation
 
@@ -320,3 +321,29 @@ def lunar_rover(params: RoverParameters | None = None) -> ReducedSystem:
         null_basis=quasi_velocity_basis(),
         output=list(look_ahead_output()),
     )
+
+
+def outline(values: Mapping[str, float]) -> Outline:
+    """Top view of the rover (module docstring's wheel positions), for drawings.
+
+    Parameters
+    ----------
+    values : Mapping[str, float]
+        Parameter values (``L``, ``L0``, ``c``, ``R_w`` are used), m.
+
+    Returns
+    -------
+    Outline
+        The body between the wheel rows, six wheels, the front pair steered by δ_p (port)
+        and δ_s (starboard).
+    """
+    L_, L0_, c_, R = (float(values[k]) for k in ("L", "L0", "c", "R_w"))
+    width = 0.5 * R
+    rows = ((L_, "delta_p", "delta_s"), (0.0, None, None), (-L0_, None, None))
+    wheels = tuple(
+        Wheel(x, side * c_, R, width, port if side > 0 else starboard)
+        for x, port, starboard in rows
+        for side in (1, -1)
+    )
+    body = pointed_body(L_ + 0.5 * R, -L0_ - 0.5 * R, c_ - 0.75 * width)
+    return Outline(body, wheels, payload_size_m=0.6 * c_)

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
 from pfaffian.mechanics.uncertainty import Uncertainty
+from pfaffian.models.outline import Outline
 from pfaffian.models.parameters import PhysicalParameters
 
 
@@ -78,6 +79,10 @@ class Vehicle:
         Full coordinates of steering angles (plots).
     check_parameters : callable, optional
         ``check_parameters(values)`` for checks across parameters.
+    outline : callable, optional
+        ``outline(values)`` → :class:`~pfaffian.models.outline.Outline`, the top view (body,
+        wheels with their steering coordinates, payload size) for parameter values; reports
+        and animations draw the vehicle from it (without one they draw a point).
     """
 
     name: str
@@ -94,6 +99,7 @@ class Vehicle:
     torque_groups: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     steering: tuple[str, ...] = ()
     check_parameters: Callable[[Mapping[str, float]], object] | None = None
+    outline: Callable[[Mapping[str, float]], Outline] | None = None
 
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
@@ -143,6 +149,7 @@ def _rover() -> Vehicle:
         },
         steering=("delta_p", "delta_s"),
         check_parameters=rv.RoverParameters.from_mapping,
+        outline=rv.outline,
     )
 
 
@@ -160,7 +167,8 @@ def _payload_vehicle(
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
 
     ``module`` provides ``POSE`` (the x, y, θ symbols of the body) and ``PAYLOAD_DEFAULTS``
-    (the payload's runtime parameters for a vehicle of that size).
+    (the payload's runtime parameters for a vehicle of that size) and ``outline`` (its top
+    view).
     """
     from pfaffian.models import planar_uncertainty as pu
 
@@ -189,6 +197,7 @@ def _payload_vehicle(
         torque_groups=torque_groups,
         steering=steering,
         check_parameters=check_parameters,
+        outline=module.outline,  # type: ignore[attr-defined]
     )
 
 
