@@ -136,6 +136,8 @@ def _simulate(args: argparse.Namespace) -> int:
 
     scenario = _load(args)
     out = _output_folder(args.out)
+    if out is None and (args.report or args.animation):
+        raise ValidationError("--report", "needs --out (a result folder)", "--out FOLDER")
     started = time.perf_counter()
     case = build_case(scenario, args.controller)
     settings = case.settings
@@ -151,6 +153,7 @@ def _simulate(args: argparse.Namespace) -> int:
         with atomic_directory(out) as work:
             write_run(work, args.controller, result, metrics)
         _say(f"wrote {out}")
+    _present(args, out)
     if args.json:
         print(_json(metrics.to_dict()))
     else:
@@ -204,6 +207,7 @@ def _compare(args: argparse.Namespace) -> int:
     )
     table = write_comparison(comparison, out)
     _say(f"wrote {out} in {time.perf_counter() - started:.1f} s")
+    _present(args, out)
     if args.json:
         print(_json({label: m.to_dict() for label, m in comparison.metrics.items()}))
     else:
@@ -228,6 +232,7 @@ def _sweep(args: argparse.Namespace) -> int:
     figures = sweep_report(out)
     _say(summary.describe())
     _say(f"wrote {out} ({len(figures)} figure files)")
+    _present(args, out)
     if args.json:
         print(_json({**summary.to_dict(), "figures": [str(p) for p in figures]}))
     return 0 if summary.complete else 1
@@ -243,6 +248,39 @@ def _sweep_report(args: argparse.Namespace) -> int:
     for path in written:
         print(path)
     return 0
+
+
+# --------------------------------------------------------------------------- report
+def _report(args: argparse.Namespace) -> int:
+    args.report = True
+    _present(args, Path(args.directory))
+    return 0
+
+
+def _present(args: argparse.Namespace, out: Path | None) -> None:
+    """``--report`` and ``--animation``: the page and the film of a written result folder."""
+    if out is None:
+        return
+    if getattr(args, "report", False):
+        from pfaffian.report import write_report
+
+        _say(f"wrote {write_report(out)}")
+    if getattr(args, "animation", None):
+        from pfaffian.report.animation import write_animation
+
+        _say(f"wrote {write_animation(out, args.animation)}")
+
+
+def _presentation_flags(parser: argparse.ArgumentParser, animation: bool = True) -> None:
+    parser.add_argument(
+        "--report", action="store_true", help="also write OUT/report.html (interactive page)"
+    )
+    if animation:
+        parser.add_argument(
+            "--animation",
+            choices=("gif", "mp4"),
+            help="also write OUT/animation.gif or .mp4 (top view; mp4 needs ffmpeg)",
+        )
 
 
 # --------------------------------------------------------------------------- parser
@@ -324,6 +362,7 @@ def build_parser() -> argparse.ArgumentParser:
         )
         sub.add_argument("--duration", type=float, help="override simulation.duration_s, s")
         sub.add_argument("--json", action="store_true", help="metrics as JSON on stdout")
+        _presentation_flags(sub)
         sub.set_defaults(handler=handler)
     sweep = commands.add_parser(
         "sweep",
@@ -338,7 +377,21 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--workers", type=int, help="local worker processes (default: cores)")
     sweep.add_argument("--batch-size", type=int, help="cases per Dask task")
     sweep.add_argument("--json", action="store_true", help="summary as JSON on stdout")
+    _presentation_flags(sweep, animation=False)
     sweep.set_defaults(handler=_sweep)
+
+    page = commands.add_parser(
+        "report",
+        help="write DIR/report.html: an interactive page of a result folder",
+        description="One self-contained page (works offline) of a simulate, compare or sweep "
+        "folder: animated top view, linked plots, metrics, scenario. Example: "
+        "pfaffian report results/paper --animation gif",
+    )
+    page.add_argument("directory", help="a folder written by simulate --out, compare or sweep")
+    page.add_argument(
+        "--animation", choices=("gif", "mp4"), help="also write DIR/animation.gif or .mp4"
+    )
+    page.set_defaults(handler=_report)
 
     report = commands.add_parser(
         "sweep-report",

@@ -50,8 +50,19 @@ _OPID = controller_style("OPID")["color"]
 _ORS = controller_style("ORS")["color"]
 
 
-def _groups(cases: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
-    """(label, colour, cases) of OPID and of ORS per κ."""
+def controller_groups(cases: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
+    """The cases of OPID and of ORS per κ.
+
+    Parameters
+    ----------
+    cases : pandas.DataFrame
+        A sweep's table (or part of it).
+
+    Returns
+    -------
+    list of (str, str, pandas.DataFrame)
+        (label, colour, cases) per group; labels name κ when there are several.
+    """
     groups = []
     opid = cases[cases["controller"] == "opid"]
     if len(opid):
@@ -64,7 +75,19 @@ def _groups(cases: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
     return groups
 
 
-def _log_scale(values: list[np.ndarray]) -> bool:
+def wide_range(values: list[np.ndarray]) -> bool:
+    """Whether the positive finite values span more than a factor of 20 (log axis).
+
+    Parameters
+    ----------
+    values : list of numpy.ndarray
+        The values of every trace on the axis.
+
+    Returns
+    -------
+    bool
+        True for a logarithmic axis.
+    """
     arrays = [np.asarray(v, dtype=float) for v in values]
     finite = np.concatenate([v[np.isfinite(v) & (v > 0)] for v in arrays] or [np.array([])])
     return finite.size > 1 and finite.max() / finite.min() > 20
@@ -99,7 +122,7 @@ def error_distribution_figure(cases: pd.DataFrame, options: ReportOptions) -> Fi
         Two axes: (a) error, (b) chattering.
     """
     table = with_outcomes(nominal(cases), options)
-    groups = _groups(table)
+    groups = controller_groups(table)
     metrics = [
         (options.error_metric, "(a) steady-state tracking error"),
         (options.chattering_metric, "(b) chattering: high-passed torque, worst channel"),
@@ -147,7 +170,7 @@ def error_distribution_figure(cases: pd.DataFrame, options: ReportOptions) -> Fi
             ax.set_xticks(positions, labels)
             ax.tick_params(axis="x", labelbottom=ax is axes[-1])
             ax.set_xlim(0.4, len(groups) + 0.6)
-            if _log_scale(data):
+            if wide_range(data):
                 _set_log(ax, "y")
             ax.set_ylabel(METRIC_LABELS.get(metric, metric))
             ax.set_title(title, loc="left")
@@ -220,7 +243,7 @@ def kappa_tradeoff_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure
                     row[f"{label}_q05"], row[f"{label}_q95"], color=_OPID, alpha=0.1, linewidth=0
                 )
             columns = [f"{label}_q05", f"{label}_q50", f"{label}_q95"]
-            if len(trade) and _log_scale([trade[c].to_numpy() for c in columns]):
+            if len(trade) and wide_range([trade[c].to_numpy() for c in columns]):
                 _set_log(ax, "y")
             ax.set_xlabel("boundary layer κ (m/s)")
             ax.set_ylabel(METRIC_LABELS.get(metric, metric))
@@ -254,9 +277,9 @@ def kappa_tradeoff_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure
                         color=color,
                     )
         if len(trade):
-            if _log_scale([trade["error_q50"].to_numpy()]):
+            if wide_range([trade["error_q50"].to_numpy()]):
                 _set_log(ax, "y")
-            if _log_scale([trade["chattering_q50"].to_numpy()]):
+            if wide_range([trade["chattering_q50"].to_numpy()]):
                 _set_log(ax, "x")
         ax.set_xlabel(METRIC_LABELS.get(options.chattering_metric, options.chattering_metric))
         ax.set_ylabel(METRIC_LABELS.get(options.error_metric, options.error_metric))
