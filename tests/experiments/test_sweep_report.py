@@ -188,3 +188,27 @@ def test_sweep_report_redraws_from_the_folder(cases, tmp_path):
         assert {f"{stem}.png", f"{stem}.svg"} <= names
     assert all(p.exists() and p.stat().st_size > 0 for p in paths)
     assert pd.read_parquet(tmp_path / "summary.parquet")["cases"].sum() == len(cases)
+
+
+def test_log_axes_label_a_range_within_one_decade():
+    from pfaffian.plotting.style import new_figure
+    from pfaffian.plotting.sweep import _set_log
+
+    fig = new_figure(4, 3)
+    ax = fig.subplots()
+    ax.plot([0, 1], [0.0015, 0.0035])
+    _set_log(ax, "y")
+    fig.canvas.draw()
+    low, high = ax.get_ylim()
+    labelled = [t for t in ax.get_yticks() if low <= t <= high]
+    assert len(labelled) >= 2  # 0.002 and 0.003 (1, 2, 5 per decade gives 0.002)
+
+
+def test_assumption_figure_at_one_scale_draws_bars_per_group(cases):
+    one_scale = cases[cases["uncertainty_scale"] == 1.0]
+    fig = assumption_figure(one_scale, OPTIONS)
+    (ax,) = fig.axes
+    assert len(ax.patches) == 3 * (1 + len(KAPPAS))  # three fractions per group
+    assert "one uncertainty scale" in ax.get_title(loc="left")
+    heights = [p.get_height() for p in ax.patches]
+    assert all(0.0 <= h <= 1.0 for h in heights)

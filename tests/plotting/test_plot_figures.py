@@ -167,3 +167,50 @@ def test_no_global_state(results, spec):
 def test_empty_results_rejected():
     with pytest.raises(ValueError, match="empty"):
         error_figure({})
+
+
+def test_reference_path_is_coloured_by_time_and_notes_the_retraced_laps(make_result):
+    from matplotlib.collections import LineCollection
+
+    laps = make_result("ORS", 0.02, duration_s=100.0)  # a 10 m circle at 2 m/s: 3.2 laps
+    path = reference_figure(laps).axes[0]
+    (coloured,) = [c for c in path.collections if isinstance(c, LineCollection)]
+    times = coloured.get_array()
+    assert times[0] > times[-1]  # drawn latest first: the first pass lies on top
+    assert "retrace" in path.get_title()
+    assert path.child_axes  # the colour bar of time
+    single = reference_figure(make_result("ORS", 0.02, duration_s=30.0)).axes[0]
+    assert "retrace" not in single.get_title()
+
+
+def straight_lane_change(result):
+    """The synthetic run moved onto a 100 m straight with a 1 m side step (elongated)."""
+    moved = {key: value.copy() for key, value in result.series.items()}
+    for key in ("q_full", "q_full_desired"):
+        moved[key][:, 0] = np.linspace(0, 100, len(result.time))
+        moved[key][:, 1] = np.tanh(result.time - 15.0)
+    return type(result)(result.time, moved, result.names, result.attributes)
+
+
+def test_elongated_paths_are_not_squeezed_to_equal_aspect(results):
+    lane = {label: straight_lane_change(result) for label, result in results.items()}
+    path = reference_figure(lane["ORS"]).axes[0]
+    assert path.get_aspect() == "auto" and "not to scale" in path.get_title()
+    whole, _, close = path_figure(lane).axes[:3]
+    assert whole.get_aspect() == "auto" and close.get_aspect() == 1.0
+
+
+def test_close_up_searches_the_given_window(results):
+    fig = path_figure(results, close_up_search_s=(20.0, 22.0))
+    title = fig.axes[2].get_title(loc="left")
+    t = float(title.split("t = ")[1].split(" s")[0])
+    assert 20.0 <= t <= 22.0 and "(20–22 s)" in title
+
+
+def test_close_up_window_per_reference_kind():
+    from pfaffian.plotting.comparison import close_up_window
+
+    lane = {"kind": "lane-change", "start_s": 12.0, "duration_s": 4.0}
+    assert close_up_window(lane) == (12.0, 20.0)
+    assert close_up_window({"kind": "figure-eight"}) is None
+    assert close_up_window({"kind": "steering-commands"}) is None

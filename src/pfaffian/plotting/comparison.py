@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from matplotlib.figure import Figure
 
@@ -28,6 +29,7 @@ def comparison_figures(
     spec: MetricSpec,
     tf_s: float = 10.0,
     steering: tuple[str, ...] = ("delta_p", "delta_s"),
+    close_up_search_s: tuple[float, float] | None = None,
 ) -> dict[str, Figure]:
     """Every figure of a comparison, keyed by file stem (see :data:`STEMS`).
 
@@ -46,6 +48,9 @@ def comparison_figures(
     steering : tuple of str
         Full coordinates of the steering angles (Figs 3c, 4e–f); empty for a vehicle
         without steering, whose figures show ``spec.angles`` instead.
+    close_up_search_s : tuple of float, optional
+        Window of the path figure's close-up (:func:`close_up_window`); default: the steady
+        state.
 
     Returns
     -------
@@ -65,13 +70,39 @@ def comparison_figures(
         ),
         "fig5_torques": torque_figure(results, groups),
         "path": path_figure(
-            results, steady_state_start_s=spec.steady_state_start_s, position=spec.position
+            results,
+            steady_state_start_s=spec.steady_state_start_s,
+            position=spec.position,
+            close_up_search_s=close_up_search_s,
         ),
     }
     if "ORS" in results:
         figures["sliding_ors"] = sliding_figure(results["ORS"], spec.kappa)
     figures["monitors"] = monitor_figure(results, spec.eps1, spec.eps2)
     return figures
+
+
+def close_up_window(reference: Mapping[str, Any]) -> tuple[float, float] | None:
+    """Where the path figure's close-up looks, per reference kind.
+
+    A lane change: the manoeuvre and as long again after it, where its error peaks (the
+    largest steady-state error can be a controller's start-up transient at the window's
+    edge instead). Other kinds: None, the whole steady state.
+
+    Parameters
+    ----------
+    reference : mapping
+        The scenario's ``[reference]`` section.
+
+    Returns
+    -------
+    tuple of float or None
+        (start, end), s.
+    """
+    if reference.get("kind") == "lane-change":
+        start, duration = float(reference["start_s"]), float(reference["duration_s"])
+        return (start, start + 2.0 * duration)
+    return None
 
 
 def write_run(directory: Path, label: str, result: SimulationResult, metrics: Metrics) -> None:
@@ -125,6 +156,7 @@ def write_comparison(comparison: Comparison, out: str | Path) -> str:
             comparison.spec,
             tf_s=scenario.values["controller"]["tf_s"],
             steering=scenario.vehicle.steering,
+            close_up_search_s=close_up_window(scenario.values["reference"]),
         )
         for stem, figure in figures.items():
             save_figure(figure, work / "figures", stem)

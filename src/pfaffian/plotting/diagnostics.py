@@ -15,6 +15,7 @@ from pfaffian.plotting.style import (
     BOUND_COLOR,
     DESIRED_STYLE,
     controller_style,
+    equal_aspect_fits,
     first_result,
     new_figure,
     style_context,
@@ -32,13 +33,17 @@ def path_figure(
     steady_state_start_s: float = 15.0,
     close_up_s: float = 0.3,
     position: tuple[str, str] = ("x_b", "y_b"),
+    close_up_search_s: tuple[float, float] | None = None,
 ) -> Figure:
-    """Actual and desired paths of the frame origin (and of the output point), equal aspect.
+    """Actual and desired paths of the frame origin (and of the output point).
 
     (a) the whole run; (b) a zoom on the start (``zoom_window_s``), where the initial offset
     is removed; (c) a close-up around the desired position at the instant of the largest
-    steady-state position error of any controller, where decimetre and centimetre errors
-    become visible (at the scale of (a) they are thinner than the line).
+    position error of any controller in the steady state (or in ``close_up_search_s``, e.g.
+    a lane change's manoeuvre), where decimetre and centimetre errors become visible (at the
+    scale of (a) they are thinner than the line). (a) and (b) are at equal aspect unless the
+    path is elongated (:func:`~pfaffian.plotting.style.equal_aspect_fits`: a 3.5 m lane
+    change over 250 m), (c) always.
 
     Parameters
     ----------
@@ -53,6 +58,9 @@ def path_figure(
     close_up_s : float
         Half-width of the time window drawn in the close-up, s (one pass, not every lap);
         dots mark the positions at its centre.
+    close_up_search_s : tuple of float, optional
+        Time window searched for the close-up's instant, s (default: from
+        ``steady_state_start_s`` to the end).
     position : tuple of str
         Full coordinates of the frame origin.
 
@@ -64,7 +72,8 @@ def path_figure(
     reference = first_result(results)
     x_d = reference.component("q_full_desired", position[0])
     y_d = reference.component("q_full_desired", position[1])
-    worst_t, worst_err = _worst_position_error(results, steady_state_start_s, position)
+    search = close_up_search_s or (steady_state_start_s, np.inf)
+    worst_t, worst_err = _worst_position_error(results, search, position)
     with style_context():
         fig = new_figure(7.5, 6.0)
         axes = fig.subplot_mosaic([["a", "b"], ["a", "c"]], width_ratios=[1.25, 1.0])
@@ -122,16 +131,20 @@ def path_figure(
                     label="desired start",
                     zorder=6,
                 )
-                ax.set_aspect("equal", adjustable="datalim")
+                if equal_aspect_fits(x_d[mask], y_d[mask]):
+                    ax.set_aspect("equal", adjustable="datalim")
+                else:
+                    ax.set_title(" (axes not to scale)", loc="right", fontsize=8)
             ax.set_xlabel(f"{symbol(position[0])} (m)")
             ax.set_ylabel(f"{symbol(position[1])} (m)")
         axes["a"].set_title(f"(a) whole run, 0–{reference.time[-1]:g} s", loc="left")
         axes["b"].set_title(f"(b) start, {t0:g}–{t1:g} s", loc="left")
+        where = "steady state" if close_up_search_s is None else f"{search[0]:g}–{search[1]:g} s"
         if worst_t is None:
-            axes["c"].set_title("(c) no steady-state samples", loc="left")
+            axes["c"].set_title(f"(c) no samples in the {where}", loc="left")
         else:
             axes["c"].set_title(
-                f"(c) close-up at t = {worst_t:.4g} s\nlargest error {worst_err:.3g} m",
+                f"(c) close-up at t = {worst_t:.4g} s\nlargest error {worst_err:.3g} m ({where})",
                 loc="left",
             )
         handles, labels = axes["a"].get_legend_handles_labels()
@@ -141,9 +154,11 @@ def path_figure(
 
 
 def _worst_position_error(
-    results: Mapping[str, SimulationResult], start_s: float, position: tuple[str, str]
+    results: Mapping[str, SimulationResult],
+    window_s: tuple[float, float],
+    position: tuple[str, str],
 ) -> tuple[float | None, float]:
-    """Time and size of the largest steady-state position error over all controllers."""
+    """Time and size of the largest position error in a window over all controllers."""
     worst_t, worst = None, 0.0
     for result in results.values():
         error = np.hypot(
@@ -152,7 +167,7 @@ def _worst_position_error(
                 for n in position
             )
         )
-        steady = result.time >= start_s
+        steady = (result.time >= window_s[0]) & (result.time <= window_s[1])
         if steady.any():
             k = int(np.argmax(np.where(steady, error, -np.inf)))
             if worst_t is None or error[k] > worst:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -17,6 +18,7 @@ from pfaffian.plotting.style import (
     PORT_COLOR,
     STARBOARD_COLOR,
     controller_style,
+    equal_aspect_fits,
     first_result,
     forward_speed,
     input_colors,
@@ -37,8 +39,11 @@ def reference_figure(
 ) -> Figure:
     """Paper Fig. 3: the desired trajectory.
 
-    (a) desired path of the frame origin (x_b,d, y_b,d) with equal aspect, start and end
-    marked; (b) desired forward speed of the origin, from central differences of the desired
+    (a) desired path of the frame origin (x_b,d, y_b,d), coloured by time with the earliest
+    pass on top (a circle driven nine times shows when it was first driven, and the title
+    says how long later laps retrace it), at equal aspect unless the path is elongated (a
+    lane change: :func:`~pfaffian.plotting.style.equal_aspect_fits`), start and end marked;
+    (b) desired forward speed of the origin, from central differences of the desired
     positions projected on the desired heading θ_d; (c) desired steering angles, degrees
     (port δ_p black, starboard δ_s blue), or the desired heading θ_d for a vehicle without
     steering angles.
@@ -65,7 +70,9 @@ def reference_figure(
         fig = new_figure(7.5, 4.6)
         axes = fig.subplot_mosaic([["a", "b"], ["a", "c"]], width_ratios=[1.0, 1.15])
         ax = axes["a"]
-        ax.plot(x_d, y_d, color="black", linewidth=1.1, label="desired path")
+        colours = _time_coloured_path(ax, x_d, y_d, t)
+        bar = fig.colorbar(colours, cax=ax.inset_axes((1.03, 0.1, 0.03, 0.8)))
+        bar.set_label(TIME_LABEL)
         _direction_arrows(ax, x_d, y_d)
         ax.plot(x_d[0], y_d[0], "o", color="black", markersize=6, label=f"start, t = {t[0]:g} s")
         ax.plot(
@@ -77,10 +84,18 @@ def reference_figure(
             markersize=6,
             label=f"end, t = {t[-1]:g} s",
         )
-        ax.set_aspect("equal", adjustable="datalim")
+        equal = equal_aspect_fits(x_d, y_d)
+        if equal:
+            ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel(f"desired {symbol(position[0])} (m)")
         ax.set_ylabel(f"desired {symbol(position[1])} (m)")
-        ax.set_title("(a) desired path of the frame origin")
+        retraced = _retraced_time(x_d, y_d, t)
+        title = "(a) desired path of the frame origin, coloured by time"
+        if retraced > 0.05 * (t[-1] - t[0]):
+            title += f"\n(later laps retrace it: {retraced:.0f} of {t[-1] - t[0]:.0f} s)"
+        if not equal:
+            title += "\n(axes not to scale)"
+        ax.set_title(title)
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=3, borderaxespad=0.0)
 
         ax = axes["b"]
@@ -108,6 +123,35 @@ def reference_figure(
         ax.set_xlim(t[0], t[-1])
         fig.suptitle("Desired trajectory")
     return fig
+
+
+def _time_coloured_path(ax, x: np.ndarray, y: np.ndarray, t: np.ndarray):
+    """The path as segments coloured by time, the earliest drawn on top: where later laps
+    retrace it, the colour shows the first pass. Returns the collection (for a colour bar)."""
+    from matplotlib.collections import LineCollection
+
+    points = np.column_stack([x, y])
+    segments = np.stack([points[:-1], points[1:]], axis=1)[::-1]
+    times = (0.5 * (t[:-1] + t[1:]))[::-1]
+    lines = LineCollection(segments, array=times, cmap="viridis", linewidths=1.6)
+    ax.add_collection(lines)
+    ax.plot([], [], color=mpl.colormaps["viridis"](0.5), label="desired path")
+    ax.update_datalim(points)
+    ax.autoscale_view()
+    return lines
+
+
+def _retraced_time(x: np.ndarray, y: np.ndarray, t: np.ndarray, samples: int = 1500) -> float:
+    """Seconds of the path that lie on an earlier part of it (within 1 % of its size), more
+    than 5 s earlier: the repeated laps of a circle."""
+    pick = np.unique(np.linspace(0, len(t) - 1, min(samples, len(t))).round().astype(int))
+    px, py, pt = x[pick], y[pick], t[pick]
+    tolerance = 0.01 * max(float(np.ptp(x)), float(np.ptp(y)), 1e-9)
+    distance = np.hypot(px[:, None] - px[None, :], py[:, None] - py[None, :])
+    earlier = pt[None, :] < pt[:, None] - 5.0
+    on_earlier = np.any((distance < tolerance) & earlier, axis=1)
+    step = float(pt[1] - pt[0]) if len(pt) > 1 else 0.0
+    return float(on_earlier.sum()) * step
 
 
 def _direction_arrows(ax, x: np.ndarray, y: np.ndarray, count: int = 8) -> None:

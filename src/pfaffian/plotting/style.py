@@ -275,3 +275,25 @@ def forward_speed(
         theta = result.component(key, "theta")
         return vx * np.cos(theta) + vy * np.sin(theta)
     return np.hypot(vx, vy)
+
+
+#: A path whose bounding box is this many times longer than wide (a lane change) is drawn
+#: with free aspect: at equal aspect a 3.5 m lane change over 250 m would be a flat line.
+ELONGATED = 6.0
+
+
+def equal_aspect_fits(x: np.ndarray, y: np.ndarray) -> bool:
+    """Whether a path reads well at equal aspect (its bounding box is not elongated).
+
+    Parameters
+    ----------
+    x, y : numpy.ndarray
+        The path, m.
+
+    Returns
+    -------
+    bool
+        False when one side of the bounding box exceeds :data:`ELONGATED` times the other.
+    """
+    sides = sorted([float(np.ptp(x)), float(np.ptp(y))])
+    return sides[1] < ELONGATED * max(sides[0], 1e-9)

@@ -94,10 +94,13 @@ def wide_range(values: list[np.ndarray]) -> bool:
 
 
 def _set_log(ax, axis: str) -> None:
-    """Logarithmic axis with plain numbers (0.002, not 2×10⁻³) on the major ticks."""
+    """Logarithmic axis with plain numbers (0.002, not 2×10⁻³) at 1, 2 and 5 per decade, so
+    that a range within one decade still has labelled ticks (not a single "0.01")."""
     (ax.set_yscale if axis == "y" else ax.set_xscale)("log")
     target = ax.yaxis if axis == "y" else ax.xaxis
+    target.set_major_locator(ticker.LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
     target.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    target.set_minor_locator(ticker.LogLocator(base=10.0, subs=np.arange(2, 10) / 1.0))
     target.set_minor_formatter(ticker.NullFormatter())
 
 
@@ -321,11 +324,15 @@ def assumption_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
-        Two axes: (a) assumptions, (b) tracking.
+        Two axes: (a) assumptions, (b) tracking; for a sweep at one uncertainty scale (where
+        lines against the scale would be single points on one vertical line) one axes of
+        bars instead: the three fractions per controller group (OPID; ORS per κ).
     """
     table = assumption_table(cases, options)
     outcomes = with_outcomes(cases, options)
     scales = np.sort(outcomes["uncertainty_scale"].unique()) if len(outcomes) else np.array([1.0])
+    if len(scales) == 1:
+        return _assumption_bars(outcomes, options, float(scales[0]))
     span = float(scales[-1] - scales[0]) or 1.0
     with style_context():
         fig = new_figure(9.0, 3.6)
@@ -398,6 +405,53 @@ def assumption_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure:
             f"({samples} samples per point)",
             fontsize=9,
         )
+    return fig
+
+
+def _assumption_bars(outcomes: pd.DataFrame, options: ReportOptions, scale: float) -> Figure:
+    """The fractions of :func:`assumption_figure` as bars per group, at one scale."""
+    measures = (
+        ("assumption9_held", "Assumption 9 held", 0.9, ""),
+        ("assumption11_held", "Assumption 11 held", 0.55, ""),
+        ("tracked", f"tracked (error ≤ {options.tracking_tolerance_m:g} m)", 0.3, "//"),
+    )
+    groups = controller_groups(outcomes)
+    width = 0.26
+    with style_context():
+        fig = new_figure(max(5.5, 1.8 + 1.1 * len(groups)), 3.8)
+        ax = fig.subplots()
+        for m, (column, label, alpha, hatch) in enumerate(measures):
+            for g, (_, color, group) in enumerate(groups):
+                held = float(group[column].mean()) if len(group) else math.nan
+                low, high = _wilson(held, len(group))
+                x = g + (m - 1) * width
+                ax.bar(
+                    x,
+                    held,
+                    width=width * 0.92,
+                    color=color,
+                    alpha=alpha,
+                    hatch=hatch,
+                    edgecolor=color,
+                    label=label if g == 0 else None,
+                )
+                ax.errorbar(
+                    x,
+                    held,
+                    yerr=[[held - low], [high - held]],
+                    color="black",
+                    capsize=2,
+                    elinewidth=0.7,
+                )
+        ax.set_xticks(range(len(groups)), [f"{label}\nn = {len(g)}" for label, _, g in groups])
+        ax.set_ylim(0.0, 1.1)
+        ax.set_ylabel("fraction of cases")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncols=3, fontsize=7)
+        ax.set_title(
+            f"one uncertainty scale ({scale:g}): fractions per controller (95 % intervals)",
+            loc="left",
+        )
+        fig.suptitle("Assumptions 9 and 11 held over the whole run, and tracking", fontsize=9)
     return fig
 
 
