@@ -15,24 +15,11 @@ import pytest
 
 from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.report import write_report
+from pfaffian.report.browser import BUILT_JS, CHROMIUM_FLAGS
 from pfaffian.report.folders import load_run_folder
 from pfaffian.report.series import display_stride
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-FLAGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
-RENDERED = (
-    "() => window.Bokeh && Bokeh.documents.length > 0"
-    " && Bokeh.documents[0].get_model_by_name('time_slider') !== null"
-)
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +31,7 @@ def browser():
         context = playwright.chromium.launch_persistent_context(
             profile,
             executable_path=CHROMIUM,
-            args=FLAGS,
+            args=list(CHROMIUM_FLAGS),
             headless=True,
             viewport={"width": 1400, "height": 1000},
         )
@@ -63,7 +50,7 @@ def open_page(browser, path):
         lambda r: None if r.url.startswith(("file:", "data:", "blob:")) else outside.append(r.url),
     )
     page.goto(path.as_uri())
-    page.wait_for_function(RENDERED, timeout=30_000)
+    page.wait_for_function(BUILT_JS, timeout=30_000)
     page.wait_for_timeout(800)  # let the canvases paint
     return page, errors, outside
 

@@ -16,7 +16,13 @@ import numpy as np
 from pfaffian.errors import ValidationError
 from pfaffian.files import atomic_write
 from pfaffian.models.vehicle import vehicle_by_name
-from pfaffian.plotting.style import DESIRED_STYLE, controller_style, new_figure, style_context
+from pfaffian.plotting.style import (
+    DESIRED_STYLE,
+    controller_style,
+    equal_aspect_fits,
+    new_figure,
+    style_context,
+)
 from pfaffian.report.folders import RunFolder, load_run_folder
 from pfaffian.report.vehicle_view import close_up_half_width, payload_square
 
@@ -96,8 +102,7 @@ def _film(run: RunFolder, frames: int):
         ax.plot(x_d, y_d, label="desired", **DESIRED_STYLE)
         ax.set_xlabel(f"{position[0]} (m)")
         ax.set_ylabel(f"{position[1]} (m)")
-    sides = sorted([np.ptp(x_d), np.ptp(y_d)])
-    if sides[1] < 6.0 * max(sides[0], 1e-9):
+    if equal_aspect_fits(x_d, y_d):
         whole.set_aspect("equal", adjustable="datalim")
     close.set_aspect("equal", adjustable="box")
     trails = {}

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from pfaffian.models.outline import Outline, wheel_rectangle
-from pfaffian.plotting.style import controller_style
+from pfaffian.plotting.style import controller_style, equal_aspect_fits
 
 #: Places every vehicle at the slider's time, moves the close-up and the cursors.
 PLACE_JS = """
@@ -67,11 +67,6 @@ close.y_range.setv({start: dd.y[j] - half, end: dd.y[j] + half});
 for (const span of spans) { span.location = t; }
 readout.text = `<b>t = ${t.toFixed(2)} s</b> &nbsp; ` + lines.join(" &nbsp;·&nbsp; ");
 """
-
-
-#: A desired path whose bounding box is this many times longer than wide (a lane change) is
-#: drawn with free aspect in the whole-run view; at equal aspect it would be a line.
-ELONGATED = 6.0
 
 
 def outline_data(outline: Outline | None) -> dict[str, Any] | None:
@@ -174,8 +169,7 @@ def top_views(
     half = close_up_half_width(outline, span)
     x0, y0 = float(d["x"][0]), float(d["y"][0])
     tools = "pan,wheel_zoom,box_zoom,reset,save"
-    sides = sorted([float(np.ptp(d["x"])), float(np.ptp(d["y"]))])
-    equal = sides[1] < ELONGATED * max(sides[0], 1e-9)
+    equal = equal_aspect_fits(d["x"], d["y"])
     title = "Top view, whole run" + ("" if equal else " (axes not to scale: see the close-up)")
     whole = figure(
         title=title,
