@@ -77,7 +77,13 @@ def run_page(run: RunFolder) -> str:
         _play_callback(slider, play, speed),
     )
     controls = row(play, speed, slider, sizing_mode="stretch_width")
-    grid = gridplot(plots, ncols=2, sizing_mode="stretch_width", merge_tools=False)
+    grid = gridplot(
+        plots,
+        ncols=2,
+        sizing_mode="stretch_width",
+        merge_tools=False,
+        toolbar_options={"logo": None},
+    )
     layout = column(
         controls,
         readout,
@@ -187,15 +193,15 @@ def _time_plots(
                     legend_label=f"{label} {member}",
                 )
     for fig, key in ((ratio, "eps1"), (sigma, "eps2")):
-        if key in ctl:
-            fig.add_layout(
-                Span(
-                    location=ctl[key],
-                    dimension="width",
-                    line_color="#D62728",
-                    line_dash="dashed",
-                    line_width=1.5,
-                )
+        if key in ctl:  # a glyph, not an annotation: the axis range includes the bound
+            ends = [float(t[0]), float(t[-1])]
+            fig.line(
+                ends,
+                [ctl[key]] * 2,
+                line_color="#D62728",
+                line_dash="dashed",
+                line_width=1.5,
+                legend_label=f"bound {ctl[key]:g}",
             )
             fig.title.text += f" = {ctl[key]:g} (red dashed)"
     plots = [err, out, *torques.values(), sliding, ratio, sigma]

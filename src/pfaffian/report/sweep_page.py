@@ -58,7 +58,12 @@ def sweep_page(folder: Path) -> str:
         *_tradeoff(cases, options),
         _assumptions(cases, options),
     ]
-    grid = gridplot([p for p in plots if p is not None], ncols=2, sizing_mode="stretch_width")
+    grid = gridplot(
+        [p for p in plots if p is not None],
+        ncols=2,
+        sizing_mode="stretch_width",
+        toolbar_options={"logo": None},
+    )
     ok = int(table["ok"].sum())
     subtitle = (
         f"{meta.get('description', '')} — {len(table)} cases ({ok} ok), "
