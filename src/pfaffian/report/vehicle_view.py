@@ -225,6 +225,9 @@ def top_views(
                 line_width=1.3,
                 legend_label=label,
             )
+            fig.scatter("ox", "oy", source=point, marker="x", size=9, color=color, line_width=2)
+            if fig is whole and not equal:
+                continue  # not to scale: a drawn vehicle would be distorted
             fig.patches(
                 "xs",
                 "ys",
@@ -244,7 +247,6 @@ def top_views(
                 line_color="#7a4f00",
                 legend_label="payload",
             )
-            fig.scatter("ox", "oy", source=point, marker="x", size=9, color=color, line_width=2)
         whole.scatter("x", "y", source=point, size=9, color=color, line_color="white")
         vehicles.append(
             {
