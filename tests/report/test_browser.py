@@ -49,6 +49,7 @@ def open_page(browser, path):
         "request",
         lambda r: None if r.url.startswith(("file:", "data:", "blob:")) else outside.append(r.url),
     )
+    page.bring_to_front()  # timers of a page in the background are throttled
     page.goto(path.as_uri())
     page.wait_for_function(BUILT_JS, timeout=30_000)
     page.wait_for_timeout(800)  # let the canvases paint
@@ -111,6 +112,7 @@ def test_run_page_loads_draws_and_animates(browser, compare_folder):
         {"delta_p": value("delta_p"), "delta_s": value("delta_s")},
     )[0]
     np.testing.assert_allclose(body_after, expected, atol=2e-3)
+    page.close()
 
 
 def test_sweep_page_loads_and_draws(browser, sweep_folder):
@@ -124,3 +126,21 @@ def test_sweep_page_loads_and_draws(browser, sweep_folder):
     page.wait_for_timeout(800)
     assert errors == []
     assert pixels(page).std() > 20
+    page.close()
+
+
+def test_play_advances_the_slider_and_pause_stops_it(browser, simulate_folder):
+    path = write_report(simulate_folder)
+    page, errors, _ = open_page(browser, path)
+    value = "() => Bokeh.documents[0].get_model_by_name('time_slider').value"
+    start = page.evaluate(value)
+    page.get_by_role("button", name="▶ play").click()
+    page.wait_for_timeout(1500)
+    playing = page.evaluate(value)
+    assert playing > start
+    page.get_by_role("button", name="❚❚ pause").click()
+    paused = page.evaluate(value)
+    page.wait_for_timeout(600)
+    assert page.evaluate(value) == paused
+    assert errors == []
+    page.close()

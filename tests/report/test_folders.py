@@ -74,3 +74,15 @@ def test_payload_position_is_the_time_law_of_table_i(compare_folder, paper_short
     ]
     np.testing.assert_allclose(ors["payload"], expected, atol=1e-12)
     assert ors.names["body_axis"] == ["x", "y"]
+
+
+def test_runs_without_their_scenario_are_refused(simulate_folder, tmp_path):
+    """A folder from before runs stored the scenario: say so, do not guess the vehicle."""
+    old = tmp_path / "old"
+    old.mkdir()
+    result = read_result(simulate_folder / "ors.nc")
+    del result.attributes["scenario_values"]
+    result.to_netcdf(old / "ors.nc")
+    (old / "ors_metrics.json").write_text((simulate_folder / "ors_metrics.json").read_text())
+    with pytest.raises(ValidationError, match="scenario"):
+        load_run_folder(old)

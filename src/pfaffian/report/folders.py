@@ -38,9 +38,9 @@ class RunFolder:
         Label (``"OPID"``, ``"ORS"``) → run, in file order.
     metrics : dict of str to Metrics
         Label → its metrics.
-    scenario : dict or None
+    scenario : dict
         The scenario as the run read it (``model``, ``name``, ``description`` and the
-        sections), or None for a result written before runs stored it.
+        sections).
     files : list of pathlib.Path
         The folder's result files, for links.
     """
@@ -49,7 +49,7 @@ class RunFolder:
     kind: str
     results: dict[str, SimulationResult]
     metrics: dict[str, Metrics]
-    scenario: dict[str, Any] | None
+    scenario: dict[str, Any]
     files: list[Path]
 
 
@@ -107,7 +107,8 @@ def load_run_folder(folder: str | Path) -> RunFolder:
     Raises
     ------
     ValidationError
-        If it is not such a folder, or a file in it cannot be read.
+        If it is not such a folder, a file in it cannot be read, or its runs did not store
+        their scenario (written by an older version).
     """
     path = Path(folder)
     kind = folder_kind(path)
@@ -119,7 +120,13 @@ def load_run_folder(folder: str | Path) -> RunFolder:
         results[label.upper()] = read_result(path / f"{label}.nc")
         metrics[label.upper()] = _read_metrics(path, label)
     scenario_text = next(iter(results.values())).attributes.get("scenario_values")
-    scenario = json.loads(scenario_text) if scenario_text else None
+    if not scenario_text:
+        raise ValidationError(
+            "directory",
+            f"{folder} was written before runs stored their scenario (no scenario_values)",
+            "a folder written by this version: run the command again",
+        )
+    scenario = json.loads(scenario_text)
     files = sorted(
         p for p in path.rglob("*") if p.is_file() and p.name != "report.html" and "." in p.name
     )

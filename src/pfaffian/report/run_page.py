@@ -67,7 +67,11 @@ def run_page(run: RunFolder) -> str:
         sizing_mode="stretch_width",
         format="0[.]00",
     )
-    readout = Div(text="", name="readout", styles={"font-size": "13px"})
+    readout = Div(
+        text=f"<b>t = {float(t[0]):.2f} s</b> &nbsp; move the slider or press play",
+        name="readout",
+        styles={"font-size": "13px"},
+    )
     plots, spans = _time_plots(run, sources, vehicle.torque_groups, scenario)
     whole, close = top_views(sources, desired, outline, slider, readout, spans)
     play = Toggle(label="▶ play", width=90, name="play")
@@ -109,14 +113,14 @@ def _play_callback(slider: Any, play: Any, speed: Any) -> Any:
         code="""
 if (play.active) {
   play.label = "❚❚ pause";
-  let last = performance.now();
+  let last = performance.now(), clock = slider.value;  // clock: unrounded time, s
   window._pfaffianTimer = setInterval(() => {
     const now = performance.now();
-    const factor = parseFloat(speed.value.slice(1));
-    let v = slider.value + factor * (now - last) / 1000;
+    if (Math.abs(slider.value - clock) > slider.step) { clock = slider.value; }  // dragged
+    clock += parseFloat(speed.value.slice(1)) * (now - last) / 1000;
     last = now;
-    if (v > slider.end) { v = slider.start; }
-    slider.value = Math.round(v / slider.step) * slider.step;
+    if (clock > slider.end) { clock = slider.start; }
+    slider.value = slider.start + Math.round((clock - slider.start) / slider.step) * slider.step;
   }, 40);
 } else {
   play.label = "▶ play";
