@@ -164,6 +164,8 @@ def _simulate(args: argparse.Namespace) -> int:
 
     scenario = _load(args)
     out = _output_folder(args)
+    if out is None and (args.report or args.animation):
+        raise ValidationError("--report", "needs --out (a result folder)", "--out FOLDER")
     started = time.perf_counter()
     case = build_case(scenario, args.controller)
     settings = case.settings
@@ -181,6 +183,7 @@ def _simulate(args: argparse.Namespace) -> int:
         with atomic_directory(out, args.command, **options) as work:
             write_run(work, args.controller, result, metrics)
         _say(f"wrote {out}")
+    _present(args, out)
     if args.json:
         print(_json(metrics.report()))
     else:
@@ -231,6 +234,7 @@ def _compare(args: argparse.Namespace) -> int:
     passed = _check_assumptions(args, comparison.metrics)
     table = write_comparison(comparison, out, args.overwrite, args.arguments)
     _say(f"wrote {out} in {time.perf_counter() - started:.1f} s")
+    _present(args, out)
     if args.json:
         print(_json({label: m.report() for label, m in comparison.metrics.items()}))
     else:
@@ -275,6 +279,7 @@ def _sweep(args: argparse.Namespace) -> int:
     write_manifest(out, "sweep", written_files(out), args.arguments)
     _say(summary.describe())
     _say(f"wrote {out} ({len(figures)} figure files)")
+    _present(args, out)
     if args.json:
         print(_json({**summary.to_dict(), "figures": [str(p) for p in figures]}))
     return 0 if summary.complete else 1
@@ -293,6 +298,58 @@ def _sweep_report(args: argparse.Namespace) -> int:
     for path in written:
         print(path)
     return 0
+
+
+# --------------------------------------------------------------------------- report
+def _report(args: argparse.Namespace) -> int:
+    from pfaffian.folders import read_manifest
+
+    folder = Path(args.directory).expanduser()
+    if not folder.is_dir() or read_manifest(folder) is None:
+        raise ValidationError(
+            "directory", f"{args.directory} is not a result folder of pfaffian (no manifest)",
+            "a folder written by simulate --out, compare or sweep",
+        )  # fmt: skip
+    args.report = True
+    _present(args, folder)
+    return 0
+
+
+def _present(args: argparse.Namespace, out: Path | None) -> None:
+    """``--report`` and ``--animation``: the page and the film of a written result folder."""
+    if out is None:
+        return
+    from pfaffian.folders import check_new_files, record_written
+
+    field = "directory" if args.command == "report" else "--out"
+    animation = getattr(args, "animation", None)
+    names = ["report.html"] if getattr(args, "report", False) else []
+    check_new_files(out, names + ([f"animation.{animation}"] if animation else []), field)
+    written = []
+    if getattr(args, "report", False):
+        from pfaffian.report import write_report
+
+        written.append(write_report(out))
+    if animation:
+        from pfaffian.report.animation import write_animation
+
+        written.append(write_animation(out, animation))
+    if written:
+        record_written(out, written, field)
+        for path in written:
+            _say(f"wrote {path}")
+
+
+def _presentation_flags(parser: argparse.ArgumentParser, animation: bool = True) -> None:
+    parser.add_argument(
+        "--report", action="store_true", help="also write OUT/report.html (interactive page)"
+    )
+    if animation:
+        parser.add_argument(
+            "--animation",
+            choices=("gif", "mp4"),
+            help="also write OUT/animation.gif or .mp4 (top view; mp4 needs ffmpeg)",
+        )
 
 
 # --------------------------------------------------------------------------- parser
@@ -385,6 +442,7 @@ def build_parser() -> argparse.ArgumentParser:
         )
         sub.add_argument("--duration", type=float, help="override simulation.duration_s, s")
         sub.add_argument("--json", action="store_true", help="metrics as JSON on stdout")
+        _presentation_flags(sub)
         sub.set_defaults(handler=handler)
     sweep = commands.add_parser(
         "sweep",
@@ -399,6 +457,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--workers", type=int, help="local worker processes (default: cores)")
     sweep.add_argument("--batch-size", type=int, help="cases per Dask task")
     sweep.add_argument("--json", action="store_true", help="summary as JSON on stdout")
+    _presentation_flags(sweep, animation=False)
     sweep.set_defaults(handler=_sweep)
 
     validate = commands.add_parser(
@@ -415,6 +474,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     validate.add_argument("--json", action="store_true", help="JSON on stdout")
     validate.set_defaults(handler=_validate)
+    page = commands.add_parser(
+        "report",
+        help="write DIR/report.html: an interactive page of a result folder",
+        description="One self-contained page (works offline) of a simulate, compare or sweep "
+        "folder: animated top view, linked plots, metrics, scenario. Example: "
+        "pfaffian report results/paper --animation gif",
+    )
+    page.add_argument("directory", help="a folder written by simulate --out, compare or sweep")
+    page.add_argument(
+        "--animation", choices=("gif", "mp4"), help="also write DIR/animation.gif or .mp4"
+    )
+    page.set_defaults(handler=_report)
 
     report = commands.add_parser(
         "sweep-report",

@@ -164,6 +164,62 @@ def write_manifest(
     )
 
 
+def check_new_files(folder: str | os.PathLike[str], names: Sequence[str], field: str) -> None:
+    """Refuse to write ``names`` into a result folder where they would replace a user's files.
+
+    Parameters
+    ----------
+    folder : path-like
+        A folder pfaffian wrote.
+    names : sequence of str
+        Files (relative to the folder) about to be written.
+    field : str
+        What names the folder in an error.
+
+    Raises
+    ------
+    ValidationError
+        If the folder has no manifest, or one of the files exists and is not in it.
+    """
+    manifest = read_manifest(folder)
+    if manifest is None:
+        raise ValidationError(field, f"{folder} has no {MANIFEST}", "a folder pfaffian wrote")
+    listed = {str(name) for name in manifest.get("files") or ()}
+    for name in names:
+        if (Path(folder) / name).exists() and name not in listed:
+            raise ValidationError(
+                field, f"{Path(folder) / name} exists and was not written by pfaffian",
+                "a result folder without that file",
+            )  # fmt: skip
+
+
+def record_written(folder: str | os.PathLike[str], paths: Sequence[Path], field: str) -> None:
+    """Add files that pfaffian has just written into a result folder to its manifest.
+
+    Parameters
+    ----------
+    folder : path-like
+        A folder pfaffian wrote (it has a manifest).
+    paths : sequence of pathlib.Path
+        The new files, inside ``folder``.
+    field : str
+        What names the folder in an error (``"directory"``, ``"--out"``).
+
+    Raises
+    ------
+    ValidationError
+        If the folder has no manifest (pfaffian did not write it).
+    """
+    manifest = read_manifest(folder)
+    if manifest is None:
+        raise ValidationError(field, f"{folder} has no {MANIFEST}", "a folder pfaffian wrote")
+    root = Path(folder).resolve()
+    files = {*map(str, manifest.get("files") or ()), *(
+        Path(p).resolve().relative_to(root).as_posix() for p in paths
+    )}
+    write_manifest(folder, manifest["command"], sorted(files), manifest.get("arguments"))
+
+
 def remove_manifest(folder: str | os.PathLike[str]) -> None:
     """Remove the manifest of a folder, if it has one.
 

@@ -19,6 +19,7 @@ from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.scenario import Scenario
+from pfaffian.files import dumps_json
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.sim.compiled import compile_plant_model, run_compiled
@@ -324,5 +325,22 @@ def run_case(
     else:
         result, metrics = simulate(*parts, case.spec, progress)
     assert metrics is not None  # a spec was given
-    result.attributes["scenario"] = case.scenario.name
-    return result, metrics
+    return _described(result, case), metrics
+
+
+def _described(result: SimulationResult, case: Case) -> SimulationResult:
+    """The result with what a reader needs besides the states: the scenario as read (JSON,
+    attribute ``scenario_values``) and, if the uncertainty has one, the payload's position in
+    the body frame at each log time (series ``payload``, m)."""
+    scenario = case.scenario
+    result.attributes["scenario"] = scenario.name
+    result.attributes["scenario_values"] = dumps_json(
+        {"model": scenario.model, "name": scenario.name, "description": scenario.description,
+         **scenario.values}
+    )  # fmt: skip
+    model = case.model
+    if "payload_position" in model.metadata["kernels"]:
+        theta = case.plant.theta
+        result.series["payload"] = np.array([model.payload_position(t, theta) for t in result.time])
+        result.names["body_axis"] = ["x", "y"]
+    return result

@@ -21,6 +21,7 @@ from pathlib import Path
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
 from pfaffian.mechanics.uncertainty import Uncertainty
+from pfaffian.models.outline import Outline
 from pfaffian.models.parameters import PhysicalParameters
 
 
@@ -84,6 +85,10 @@ class Vehicle:
         ``check_parameters(values)`` for checks across parameters.
     input_units : Mapping[str, str], optional
         Unit of each input that is not a torque (N·m), e.g. ``{"F_thrust": "N"}``.
+    outline : callable, optional
+        ``outline(values)`` → :class:`~pfaffian.models.outline.Outline`, the top view (body,
+        wheels with their steering coordinates, payload size) for parameter values; reports
+        and animations draw the vehicle from it (without one they draw a point).
     """
 
     name: str
@@ -116,6 +121,8 @@ class Vehicle:
             The unit.
         """
         return self.input_units.get(name, "N·m")
+
+    outline: Callable[[Mapping[str, float]], Outline] | None = None
 
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
@@ -165,6 +172,7 @@ def _rover() -> Vehicle:
         },
         steering=("delta_p", "delta_s"),
         check_parameters=rv.RoverParameters.from_mapping,
+        outline=rv.outline,
     )
 
 
@@ -183,7 +191,8 @@ def _payload_vehicle(
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
 
     ``module`` provides ``POSE`` (the x, y, θ symbols of the body) and ``PAYLOAD_DEFAULTS``
-    (the payload's runtime parameters for a vehicle of that size).
+    (the payload's runtime parameters for a vehicle of that size) and ``outline`` (its top
+    view).
     """
     from pfaffian.models import planar_uncertainty as pu
 
@@ -213,6 +222,7 @@ def _payload_vehicle(
         steering=steering,
         check_parameters=check_parameters,
         input_units=dict(input_units or {}),
+        outline=module.outline,  # type: ignore[attr-defined]
     )
 
 

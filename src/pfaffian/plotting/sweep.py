@@ -50,8 +50,19 @@ _OPID = controller_style("OPID")["color"]
 _ORS = controller_style("ORS")["color"]
 
 
-def _groups(cases: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
-    """(label, color, cases) of OPID and of ORS per κ."""
+def controller_groups(cases: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
+    """The cases of OPID and of ORS per κ.
+
+    Parameters
+    ----------
+    cases : pandas.DataFrame
+        A sweep's table (or part of it).
+
+    Returns
+    -------
+    list of (str, str, pandas.DataFrame)
+        (label, color, cases) per group; labels name κ when there are several.
+    """
     groups = []
     opid = cases[cases["controller"] == "opid"]
     if len(opid):
@@ -64,17 +75,32 @@ def _groups(cases: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
     return groups
 
 
-def _log_scale(values: list[np.ndarray]) -> bool:
+def wide_range(values: list[np.ndarray]) -> bool:
+    """Whether the positive finite values span more than a factor of 20 (log axis).
+
+    Parameters
+    ----------
+    values : list of numpy.ndarray
+        The values of every trace on the axis.
+
+    Returns
+    -------
+    bool
+        True for a logarithmic axis.
+    """
     arrays = [np.asarray(v, dtype=float) for v in values]
     finite = np.concatenate([v[np.isfinite(v) & (v > 0)] for v in arrays] or [np.array([])])
     return finite.size > 1 and finite.max() / finite.min() > 20
 
 
 def _set_log(ax, axis: str) -> None:
-    """Logarithmic axis with plain numbers (0.002, not 2×10⁻³) on the major ticks."""
+    """Logarithmic axis with plain numbers (0.002, not 2×10⁻³) at 1, 2 and 5 per decade, so
+    that a range within one decade still has labelled ticks (not a single "0.01")."""
     (ax.set_yscale if axis == "y" else ax.set_xscale)("log")
     target = ax.yaxis if axis == "y" else ax.xaxis
+    target.set_major_locator(ticker.LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
     target.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    target.set_minor_locator(ticker.LogLocator(base=10.0, subs=np.arange(2, 10) / 1.0))
     target.set_minor_formatter(ticker.NullFormatter())
 
 
@@ -99,7 +125,7 @@ def error_distribution_figure(cases: pd.DataFrame, options: ReportOptions) -> Fi
         Two axes: (a) error, (b) chattering.
     """
     table = with_outcomes(nominal(cases), options)
-    groups = _groups(table)
+    groups = controller_groups(table)
     metrics = [
         (options.error_metric, "(a) steady-state tracking error"),
         (options.chattering_metric, "(b) chattering: high-passed torque, worst channel"),
@@ -147,7 +173,7 @@ def error_distribution_figure(cases: pd.DataFrame, options: ReportOptions) -> Fi
             ax.set_xticks(positions, labels)
             ax.tick_params(axis="x", labelbottom=ax is axes[-1])
             ax.set_xlim(0.4, len(groups) + 0.6)
-            if _log_scale(data):
+            if wide_range(data):
                 _set_log(ax, "y")
             ax.set_ylabel(METRIC_LABELS.get(metric, metric))
             ax.set_title(title, loc="left")
@@ -220,7 +246,7 @@ def kappa_tradeoff_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure
                     row[f"{label}_q05"], row[f"{label}_q95"], color=_OPID, alpha=0.1, linewidth=0
                 )
             columns = [f"{label}_q05", f"{label}_q50", f"{label}_q95"]
-            if len(trade) and _log_scale([trade[c].to_numpy() for c in columns]):
+            if len(trade) and wide_range([trade[c].to_numpy() for c in columns]):
                 _set_log(ax, "y")
             ax.set_xlabel("boundary layer κ (m/s)")
             ax.set_ylabel(METRIC_LABELS.get(metric, metric))
@@ -254,9 +280,9 @@ def kappa_tradeoff_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure
                         color=color,
                     )
         if len(trade):
-            if _log_scale([trade["error_q50"].to_numpy()]):
+            if wide_range([trade["error_q50"].to_numpy()]):
                 _set_log(ax, "y")
-            if _log_scale([trade["chattering_q50"].to_numpy()]):
+            if wide_range([trade["chattering_q50"].to_numpy()]):
                 _set_log(ax, "x")
         ax.set_xlabel(METRIC_LABELS.get(options.chattering_metric, options.chattering_metric))
         ax.set_ylabel(METRIC_LABELS.get(options.error_metric, options.error_metric))
@@ -299,11 +325,15 @@ def assumption_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
-        Two axes: (a) assumptions, (b) tracking.
+        Two axes: (a) assumptions, (b) tracking; for a sweep at one uncertainty scale (where
+        lines against the scale would be single points on one vertical line) one axes of
+        bars instead: the three fractions per controller group (OPID; ORS per κ).
     """
     table = assumption_table(cases, options)
     outcomes = with_outcomes(cases, options)
     scales = np.sort(outcomes["uncertainty_scale"].unique()) if len(outcomes) else np.array([1.0])
+    if len(scales) == 1:
+        return _assumption_bars(outcomes, options, float(scales[0]))
     span = float(scales[-1] - scales[0]) or 1.0
     with style_context():
         fig = new_figure(9.0, 3.6)
@@ -376,6 +406,53 @@ def assumption_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure:
             f"({samples} samples per point)",
             fontsize=9,
         )
+    return fig
+
+
+def _assumption_bars(outcomes: pd.DataFrame, options: ReportOptions, scale: float) -> Figure:
+    """The fractions of :func:`assumption_figure` as bars per group, at one scale."""
+    measures = (
+        ("assumption9_held", "Assumption 9 held", 0.9, ""),
+        ("assumption11_held", "Assumption 11 held", 0.55, ""),
+        ("tracked", f"tracked (error ≤ {options.tracking_tolerance_m:g} m)", 0.3, "//"),
+    )
+    groups = controller_groups(outcomes)
+    width = 0.26
+    with style_context():
+        fig = new_figure(max(5.5, 1.8 + 1.1 * len(groups)), 3.8)
+        ax = fig.subplots()
+        for m, (column, label, alpha, hatch) in enumerate(measures):
+            for g, (_, color, group) in enumerate(groups):
+                held = float(group[column].mean()) if len(group) else math.nan
+                low, high = _wilson(held, len(group))
+                x = g + (m - 1) * width
+                ax.bar(
+                    x,
+                    held,
+                    width=width * 0.92,
+                    color=color,
+                    alpha=alpha,
+                    hatch=hatch,
+                    edgecolor=color,
+                    label=label if g == 0 else None,
+                )
+                ax.errorbar(
+                    x,
+                    held,
+                    yerr=[[held - low], [high - held]],
+                    color="black",
+                    capsize=2,
+                    elinewidth=0.7,
+                )
+        ax.set_xticks(range(len(groups)), [f"{label}\nn = {len(g)}" for label, _, g in groups])
+        ax.set_ylim(0.0, 1.1)
+        ax.set_ylabel("fraction of cases")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncols=3, fontsize=7)
+        ax.set_title(
+            f"one uncertainty scale ({scale:g}): fractions per controller (95 % intervals)",
+            loc="left",
+        )
+        fig.suptitle("Assumptions 9 and 11 held over the whole run, and tracking", fontsize=9)
     return fig
 
 
