@@ -5,7 +5,10 @@ A scenario names its vehicle with the top-level key ``model`` (default ``"rover"
 for the rover), ``[uncertainty]`` (variant and runtime parameters of the vehicle's
 uncertainty model), ``[controller]``, ``[reference]`` (``kind`` = the paper's
 ``steering-commands``, rover only, or an output path: ``figure-eight``, ``lane-change``),
-``[simulation]`` and ``[metrics]``, plus ``name`` and ``description``. The schema of
+``[simulation]``, ``[metrics]`` and ``[contact]`` (the ground of an external engine:
+``friction_coefficient`` μ, default 1.0, and ``gravity_mps2``, default the vehicle's —
+lunar 1.636 m/s² for the rover, Table I's g_u — used by ``--plant mujoco``), plus ``name``
+and ``description``. The schema of
 ``[vehicle]``, ``[uncertainty]`` and ``[reference]`` follows the model and the reference
 kind. Missing keys take the defaults (the paper's values for the rover); unknown keys and
 sections are errors. Every error is a :class:`~pfaffian.errors.ValidationError`
@@ -184,11 +187,19 @@ def scenario_schema(vehicle: Vehicle, reference_kind: str) -> dict[str, dict[str
             "chattering_corner_hz": _positive(1.0, "Hz"),
             "speed_window_start_s": _real(100.0, "≥ 0 s", lambda v: v >= 0),
         },
+        "contact": {
+            "friction_coefficient": _real(
+                1.0, "0.001 ≤ value ≤ 10 (sliding friction μ)", lambda v: 1e-3 <= v <= 10
+            ),
+            "gravity_mps2": _bounded(vehicle.gravity_mps2, 0.01, 100.0, "m/s²"),
+        },
     }
 
 
 #: Section names of every scenario.
-SECTIONS = ("vehicle", "uncertainty", "controller", "reference", "simulation", "metrics")
+SECTIONS = (
+    "vehicle", "uncertainty", "controller", "reference", "simulation", "metrics", "contact",
+)  # fmt: skip
 TOP_LEVEL = {"name", "description", "model"}
 
 

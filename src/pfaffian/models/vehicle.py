@@ -17,7 +17,11 @@ from dataclasses import dataclass, field
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
 from pfaffian.mechanics.uncertainty import Uncertainty
+from pfaffian.models.multibody import MultibodyDescription
 from pfaffian.models.parameters import PhysicalParameters
+
+#: Standard gravity, m/s².
+EARTH_GRAVITY_MPS2 = 9.80665
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,14 @@ class Vehicle:
         Full coordinates of steering angles (plots).
     check_parameters : callable, optional
         ``check_parameters(values)`` for checks across parameters.
+    multibody : callable, optional
+        ``multibody(values, uncertainty)`` → :class:`~pfaffian.models.multibody.
+        MultibodyDescription`, the vehicle as rigid bodies for an external engine
+        (:mod:`pfaffian.plants`), from the parameter values and the runtime uncertainty
+        values; ``None`` for a vehicle without one.
+    gravity_mps2 : float, optional
+        Gravity where the vehicle drives, m/s² (default Earth's; the lunar rover's is
+        Table I's g_u).
     """
 
     name: str
@@ -94,6 +106,10 @@ class Vehicle:
     torque_groups: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     steering: tuple[str, ...] = ()
     check_parameters: Callable[[Mapping[str, float]], object] | None = None
+    multibody: Callable[[Mapping[str, float], Mapping[str, float]], MultibodyDescription] | None = (
+        None
+    )
+    gravity_mps2: float = EARTH_GRAVITY_MPS2
 
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
@@ -122,6 +138,7 @@ def _record_parameters(record: PhysicalParameters) -> dict[str, Parameter]:
 def _rover() -> Vehicle:
     from pfaffian.models import rover as rv
     from pfaffian.models import rover_uncertainty as ru
+    from pfaffian.models.vehicle_bodies import rover_bodies
 
     return Vehicle(
         name="rover",
@@ -143,6 +160,8 @@ def _rover() -> Vehicle:
         },
         steering=("delta_p", "delta_s"),
         check_parameters=rv.RoverParameters.from_mapping,
+        multibody=rover_bodies,
+        gravity_mps2=ru.PAPER_UNCERTAINTY["g_u"],
     )
 
 
@@ -156,6 +175,8 @@ def _payload_vehicle(
     torque_groups: Mapping[str, tuple[str, ...]],
     steering: tuple[str, ...] = (),
     check_parameters: Callable[[Mapping[str, float]], object] | None = None,
+    multibody: Callable[[Mapping[str, float], Mapping[str, float]], MultibodyDescription]
+    | None = None,
 ) -> Vehicle:
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
 
@@ -189,11 +210,13 @@ def _payload_vehicle(
         torque_groups=torque_groups,
         steering=steering,
         check_parameters=check_parameters,
+        multibody=multibody,
     )
 
 
 def _car() -> Vehicle:
     from pfaffian.models import car
+    from pfaffian.models.vehicle_bodies import car_bodies
 
     return _payload_vehicle(
         "car",
@@ -205,6 +228,7 @@ def _car() -> Vehicle:
         torque_groups={"rear": ("tau_RL", "tau_RR"), "steering": ("tau_delta_L", "tau_delta_R")},
         steering=("delta_L", "delta_R"),
         check_parameters=car.CarParameters.from_mapping,
+        multibody=car_bodies,
     )
 
 

@@ -1,0 +1,193 @@
+"""One vehicle in MuJoCo: build it, set its state, read it back, drive it.
+
+:class:`MujocoVehicle` speaks the planar model's full coordinates q̂ (``x_b``, ``theta``,
+``psi_1``, …): it places the body and joints from a q̂ and its rate, and reads q̂ and q̂̇ back
+from MuJoCo's state (the pose of the body frame, the heading continuous across ±π, the joint
+angles and rates). Each step it applies the input torques τ to the motors, drives the
+payload servo along its time laws and applies the resistance of the description.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from pfaffian.errors import ValidationError
+from pfaffian.models.multibody import MultibodyDescription
+from pfaffian.plants.mujoco.mjcf import ContactSettings, mjcf
+
+
+def _mujoco():
+    import mujoco
+
+    return mujoco
+
+
+class MujocoVehicle:
+    """A vehicle description compiled into a MuJoCo model, addressed by full coordinates.
+
+    Parameters
+    ----------
+    description : MultibodyDescription
+        The vehicle's bodies.
+    contact : ContactSettings
+        Friction, gravity, time step.
+    full_coordinates : sequence of str
+        The planar model's q̂ names, in its order; the pose names and every wheel joint must
+        be among them.
+    name : str, optional
+        Model name.
+    """
+
+    def __init__(
+        self,
+        description: MultibodyDescription,
+        contact: ContactSettings,
+        full_coordinates: Sequence[str],
+        name: str = "vehicle",
+    ) -> None:
+        mujoco = _mujoco()
+        self.description = description
+        self.contact = contact
+        self.xml = mjcf(description, contact, name)
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(self.model)
+        self.names = list(full_coordinates)
+        pose = description.pose
+        missing = [p for p in pose if p not in self.names]
+        if missing:
+            raise ValidationError("multibody.pose", f"{missing} are not full coordinates")
+        self._pose = [self.names.index(p) for p in pose]
+        joints = [n for n in self.names if n not in pose]
+        ids = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in joints]
+        if min(ids, default=0) < 0:
+            unknown = [n for n, i in zip(joints, ids, strict=True) if i < 0]
+            raise ValidationError("multibody", f"has no joint for the coordinates {unknown}")
+        self._joints = [self.names.index(n) for n in joints]
+        self._qpos = np.array([self.model.jnt_qposadr[i] for i in ids])
+        self._qvel = np.array([self.model.jnt_dofadr[i] for i in ids])
+        self._body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "body")
+        self._motors = np.array(
+            [
+                mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, n)
+                for n in description.input_names
+            ]
+        )
+        self._servo = [
+            mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"payload_{a}_{kind}")
+            for a in "xy"
+            for kind in ("position", "velocity")
+        ]
+        slides = [
+            mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, j)
+            for j in ("payload_x", "payload_y")
+        ]
+        slides = [i for i in slides if i >= 0]
+        self._payload_qpos = [int(self.model.jnt_qposadr[i]) for i in slides]
+        self._payload_qvel = [int(self.model.jnt_dofadr[i]) for i in slides]
+        self._heading = 0.0
+
+    @property
+    def time_s(self) -> float:
+        """MuJoCo's simulated time, s."""
+        return float(self.data.time)
+
+    def set_state(self, q_full: np.ndarray, q_full_dot: np.ndarray) -> None:
+        """Place the vehicle at full coordinates q̂ with rates q̂̇ (wheels on the ground).
+
+        Parameters
+        ----------
+        q_full : numpy.ndarray
+            q̂ in the order of ``full_coordinates``.
+        q_full_dot : numpy.ndarray
+            q̂̇.
+        """
+        mujoco = _mujoco()
+        mujoco.mj_resetData(self.model, self.data)
+        x, y, theta = (float(q_full[i]) for i in self._pose)
+        vx, vy, omega = (float(q_full_dot[i]) for i in self._pose)
+        radius = max(w.radius for w in self.description.wheels)
+        self.data.qpos[:7] = [x, y, radius, math.cos(theta / 2), 0, 0, math.sin(theta / 2)]
+        self.data.qvel[:6] = [vx, vy, 0, 0, 0, omega]  # angular part in the body frame
+        self.data.qpos[self._qpos] = q_full[self._joints]
+        self.data.qvel[self._qvel] = q_full_dot[self._joints]
+        payload = self.description.payload
+        if self._payload_qpos and payload is not None:
+            self.data.qpos[self._payload_qpos] = payload.position(0.0)
+            self.data.qvel[self._payload_qvel] = payload.velocity(0.0)
+        self._heading = theta
+        mujoco.mj_forward(self.model, self.data)
+
+    def measure(self) -> tuple[np.ndarray, np.ndarray]:
+        """Full coordinates and rates of the current state.
+
+        Returns
+        -------
+        q_full : numpy.ndarray
+            q̂: the body frame's position and heading (continuous across ±π), the joints.
+        q_full_dot : numpy.ndarray
+            q̂̇: the body frame's velocity and yaw rate, the joint rates.
+        """
+        data = self.data
+        w, a, b, c = data.qpos[3:7]
+        yaw = math.atan2(2 * (w * c + a * b), 1 - 2 * (b * b + c * c))
+        self._heading += (yaw - self._heading + math.pi) % (2 * math.pi) - math.pi
+        rotation = data.xmat[self._body].reshape(3, 3)
+        omega_world = rotation @ data.qvel[3:6]
+        q = np.empty(len(self.names))
+        q_dot = np.empty(len(self.names))
+        q[self._pose] = (data.qpos[0], data.qpos[1], self._heading)
+        q_dot[self._pose] = (data.qvel[0], data.qvel[1], omega_world[2])
+        q[self._joints] = data.qpos[self._qpos]
+        q_dot[self._joints] = data.qvel[self._qvel]
+        return q, q_dot
+
+    def step(self, tau: np.ndarray) -> None:
+        """Advance one time step with the input torques τ held.
+
+        Parameters
+        ----------
+        tau : numpy.ndarray
+            One torque per input, in the order of ``description.input_names``, N·m.
+        """
+        data = self.data
+        t = float(data.time)
+        data.ctrl[self._motors] = tau
+        payload = self.description.payload
+        if self._payload_qpos and payload is not None:
+            (x, y), (vx, vy) = payload.position(t), payload.velocity(t)
+            data.ctrl[self._servo] = (x, vx, y, vy)
+        if self.description.resistance is not None:
+            coulomb, viscous = self.description.resistance
+            heading = data.xmat[self._body].reshape(3, 3)[:, 0]
+            speed = float(heading[:2] @ data.qvel[:2])
+            force = -(coulomb * math.copysign(1.0, speed) if speed else 0.0) - viscous * speed
+            data.xfrc_applied[self._body, :3] = force * heading
+        _mujoco().mj_step(self.model, data)
+
+    def reduced_mass_matrix(self, columns: np.ndarray) -> np.ndarray:
+        """MuJoCo's mass matrix seen through velocity columns: Gᵀ M G.
+
+        Parameters
+        ----------
+        columns : numpy.ndarray
+            q̂̇ per unit of each quasi-velocity, shape (n̂, b) (the model's J N).
+
+        Returns
+        -------
+        numpy.ndarray
+            (b, b) mass matrix of the engine's bodies along the columns (payload, unbalance
+            and every body included), in the model's units.
+        """
+        mujoco = _mujoco()
+        full = np.zeros((self.model.nv, self.model.nv))
+        mujoco.mj_fullM(self.model, self.data, full)
+        G = np.zeros((self.model.nv, columns.shape[1]))
+        rotation = self.data.xmat[self._body].reshape(3, 3)
+        G[0] = columns[self._pose[0]]
+        G[1] = columns[self._pose[1]]
+        G[3:6] = np.outer(rotation.T[:, 2], columns[self._pose[2]])
+        G[self._qvel] = columns[self._joints]
+        return G.T @ full @ G
