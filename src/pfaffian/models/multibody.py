@@ -169,6 +169,9 @@ class MultibodyDescription:
     resistance : tuple of float or None
         (Coulomb N, viscous N·s/m) of a resistance along the heading at the pose point,
         opposing the forward speed, if the uncertainty has one.
+    side_slip_wheels : tuple of str
+        Wheels the planar model lets slide sideways (no lateral constraint); their
+        uncertainty force is the one named ``friction`` in the runtime values.
     not_reproduced : tuple of str
         Terms of the vehicle's uncertainty model that bodies cannot reproduce (one line each).
     """
@@ -189,6 +192,7 @@ class MultibodyDescription:
     payload: PayloadPath | None = None
     unbalance: WheelUnbalance | None = None
     resistance: tuple[float, float] | None = None
+    side_slip_wheels: tuple[str, ...] = ()
     not_reproduced: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
@@ -329,7 +333,8 @@ def wheeled_vehicle(
     input_names : sequence of str
         Names of the inputs.
     **uncertain
-        ``payload``, ``unbalance``, ``resistance`` and ``not_reproduced`` of
+        ``payload``, ``unbalance``, ``resistance``, ``side_slip_wheels`` and
+        ``not_reproduced`` of
         :class:`MultibodyDescription`.
 
     Returns

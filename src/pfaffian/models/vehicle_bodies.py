@@ -65,6 +65,7 @@ def rover_bodies(
         rv.TORQUE_NAMES,
         payload=payload,
         unbalance=WheelUnbalance("psi_1", u["m_u_mean"], u["R_u"]),
+        side_slip_wheels=("psi_3", "psi_4"),
         not_reproduced=(
             _VARYING_INERTIA,
             "the unbalanced mass m_u(t) varies in time: the engine uses its mean m_u_mean",
