@@ -47,7 +47,7 @@ def test_steady_rolling_matches_the_rolling_kinematics(setup):
     for _ in range(1000):
         engine.step(np.zeros(len(engine.description.inputs)))
     q_full, q_full_dot = engine.measure()
-    q, eta = mapping.reduce(q_full, q_full_dot)
+    _q, eta = mapping.reduce(q_full, q_full_dot)
     v = float(np.hypot(*q_full_dot[:2]))
     assert eta[0] == pytest.approx(v / radius, rel=1e-4)
     assert abs(eta[1]) < 1e-6

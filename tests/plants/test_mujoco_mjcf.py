@@ -46,7 +46,7 @@ def test_reduced_mass_matrix_equals_the_models(setup):
 
 
 def test_kinetic_energy_equals_the_models(setup):
-    _, model, engine, mapping = setup
+    _, model, engine, _mapping = setup
     q = np.linspace(0.05, 0.3, model.n)
     eta = np.array([3.0, -0.4])
     engine.set_state(model.full_coordinates(q), model.full_velocities(q, eta))
