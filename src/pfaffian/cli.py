@@ -136,6 +136,8 @@ def _simulate(args: argparse.Namespace) -> int:
 
     scenario = _load(args)
     out = _output_folder(args.out)
+    if args.plant == "mujoco":
+        return _simulate_mujoco(args, scenario, out)
     started = time.perf_counter()
     case = build_case(scenario, args.controller)
     settings = case.settings
@@ -161,6 +163,32 @@ def _simulate(args: argparse.Namespace) -> int:
             "chattering_Nm",
         ):
             _say(f"  {key} = {getattr(metrics, key)}")
+    return 0
+
+
+def _simulate_mujoco(args: argparse.Namespace, scenario: Any, out: Path | None) -> int:
+    from pfaffian.experiments.case import build_case
+    from pfaffian.experiments.mujoco_case import run_mujoco_case
+    from pfaffian.experiments.outputs import atomic_directory
+    from pfaffian.plotting.comparison import write_run
+    from pfaffian.plotting.mujoco import mujoco_record, write_mujoco_files
+
+    case = build_case(scenario, args.controller)
+    _say(f"{scenario.name}: {args.controller.upper()} on MuJoCo, {case.settings.steps} steps")
+    result, metrics, timing = run_mujoco_case(case)
+    _say(f"loop {timing.wall_s:.2f} s, real-time factor {timing.real_time_factor:.2f}")
+    if out is not None:
+        with atomic_directory(out) as work:
+            write_run(work, args.controller, result, metrics)
+            label = args.controller.upper()
+            write_mujoco_files(work, scenario, {label: result}, {label: timing})
+        _say(f"wrote {out}")
+    record = {**metrics.to_dict(), **mujoco_record(timing)}
+    if args.json:
+        print(_json(record))
+    else:
+        for key in ("max_position_error_m", "rms_position_error_m", "real_time_factor"):
+            _say(f"  {key} = {record[key]}")
     return 0
 
 
@@ -196,18 +224,46 @@ def _compare(args: argparse.Namespace) -> int:
     scenario = _load(args)
     out = _output_folder(args.out)
     started = time.perf_counter()
-    comparison = compare_controllers(
-        scenario,
-        args.engine,
-        progress=lambda _label, steps: _progress_bar(steps, args.engine),
-        report=_say,
-    )
-    table = write_comparison(comparison, out)
+    extra, records = None, {}
+    if args.plant == "mujoco":
+        from pfaffian.experiments.mujoco_case import compare_on_mujoco
+        from pfaffian.plotting.mujoco import mujoco_record, write_mujoco_files
+
+        comparison, timings = compare_on_mujoco(scenario, report=_say)
+        records = {label: mujoco_record(timing) for label, timing in timings.items()}
+        extra = lambda work: write_mujoco_files(work, scenario, comparison.results, timings)  # noqa: E731
+    else:
+        comparison = compare_controllers(
+            scenario,
+            args.engine,
+            progress=lambda _label, steps: _progress_bar(steps, args.engine),
+            report=_say,
+        )
+    table = write_comparison(comparison, out, extra)
     _say(f"wrote {out} in {time.perf_counter() - started:.1f} s")
     if args.json:
-        print(_json({label: m.to_dict() for label, m in comparison.metrics.items()}))
+        metrics = comparison.metrics.items()
+        print(_json({label: {**m.to_dict(), **records.get(label, {})} for label, m in metrics}))
     else:
         print(table)
+    return 0
+
+
+# --------------------------------------------------------------------------- export-mjcf
+def _export_mjcf(args: argparse.Namespace) -> int:
+    from pfaffian.experiments.mujoco_case import scenario_mjcf
+
+    text = scenario_mjcf(_load(args))
+    if args.out is None:
+        sys.stdout.write(text)
+        return 0
+    from pfaffian.files import atomic_write
+
+    path = Path(args.out)
+    if path.exists():
+        raise ValidationError("out", f"{path} exists (not overwritten)", "a new file name")
+    atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+    _say(f"wrote {path}")
     return 0
 
 
@@ -322,9 +378,24 @@ def build_parser() -> argparse.ArgumentParser:
             default="compiled",
             help="compiled loop (default) or the plain-Python reference path",
         )
+        sub.add_argument(
+            "--plant",
+            choices=("pfaffian", "mujoco"),
+            default="pfaffian",
+            help="pfaffian's own plant (default) or MuJoCo (rover and car; [contact] keys)",
+        )
         sub.add_argument("--duration", type=float, help="override simulation.duration_s, s")
         sub.add_argument("--json", action="store_true", help="metrics as JSON on stdout")
         sub.set_defaults(handler=handler)
+    export = commands.add_parser(
+        "export-mjcf",
+        help="write the MuJoCo model (MJCF) of a scenario's vehicle and ground",
+        description="MJCF generated from the vehicle's parameters and [contact], to open in "
+        "MuJoCo's viewer. Example: pfaffian export-mjcf scenarios/paper.toml --out rover.xml",
+    )
+    export.add_argument("scenario", help="scenario TOML file (rover or car)")
+    export.add_argument("--out", help="file to write (never overwritten; default: stdout)")
+    export.set_defaults(handler=_export_mjcf)
     sweep = commands.add_parser(
         "sweep",
         help="Monte-Carlo and parameter sweep on Dask",

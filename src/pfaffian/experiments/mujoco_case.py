@@ -20,7 +20,7 @@ from pfaffian.models.multibody import MultibodyDescription
 from pfaffian.plants.mujoco.coordinates import CoordinateMap
 from pfaffian.plants.mujoco.engine import MujocoVehicle
 from pfaffian.plants.mujoco.loop import LoopTiming, run_closed_loop
-from pfaffian.plants.mujoco.mjcf import ContactSettings
+from pfaffian.plants.mujoco.mjcf import ContactSettings, mjcf
 from pfaffian.sim.metrics import Metrics, compute_metrics
 from pfaffian.sim.result import SimulationResult
 
@@ -179,3 +179,19 @@ def compare_on_mujoco(
                 f"adapter {100 * timing.adapter_share:.0f} % of the loop"
             )
     return Comparison(scenario, results, metrics, case.spec), timings
+
+
+def scenario_mjcf(scenario: Scenario) -> str:
+    """The MJCF text of a scenario's vehicle, ground and step (``pfaffian export-mjcf``).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated rover or car scenario.
+
+    Returns
+    -------
+    str
+        The XML document.
+    """
+    return mjcf(scenario_description(scenario), contact_settings(scenario), scenario.model)

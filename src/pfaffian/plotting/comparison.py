@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 from matplotlib.figure import Figure
@@ -93,7 +93,9 @@ def write_run(directory: Path, label: str, result: SimulationResult, metrics: Me
     (directory / f"{label}_metrics.json").write_text(metrics.to_json() + "\n")
 
 
-def write_comparison(comparison: Comparison, out: str | Path) -> str:
+def write_comparison(
+    comparison: Comparison, out: str | Path, extra: Callable[[Path], None] | None = None
+) -> str:
     """Write a comparison to a fresh folder atomically; returns the metrics table.
 
     The folder holds each run's files (:func:`write_run`), ``metrics.md`` (the table, with the
@@ -106,6 +108,8 @@ def write_comparison(comparison: Comparison, out: str | Path) -> str:
         Both runs.
     out : str or pathlib.Path
         Output folder (replaced as a whole only when everything was written).
+    extra : callable, optional
+        ``extra(folder)`` writes more files into the folder before it is complete.
 
     Returns
     -------
@@ -128,6 +132,8 @@ def write_comparison(comparison: Comparison, out: str | Path) -> str:
         )
         for stem, figure in figures.items():
             save_figure(figure, work / "figures", stem)
+        if extra is not None:
+            extra(work)
     return table
 
 
