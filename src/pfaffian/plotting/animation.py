@@ -20,7 +20,6 @@ from pfaffian.files import atomic_write
 from pfaffian.models.multibody import MultibodyDescription
 from pfaffian.sim.result import SimulationResult
 
-
 #: Beyond this extent of the whole path (m) the view follows the vehicle in a window of half
 #: this size.
 FOLLOW_EXTENT_M = 40.0
