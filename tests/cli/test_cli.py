@@ -176,3 +176,35 @@ def test_simulate_runs_every_vehicle(model, tmp_path, capsys):
     record = json.loads(capsys.readouterr().out)
     assert record["steps"] == 2000 and record["max_output_error_m"] < 1.0
     assert (out / "ors.nc").is_file()
+
+
+def test_simulate_on_mujoco_json_and_files(tmp_path):
+    out = tmp_path / "mujoco"
+    car = "scenarios/vehicles/car-lane-change.toml"
+    done = run("simulate", car, "--controller", "opid", "--plant", "mujoco", "--duration", "11",
+               "--out", str(out), "--json")  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    record = json.loads(done.stdout)
+    assert record["plant"] == "mujoco"
+    assert record["real_time_factor"] > 0
+    assert 0 < record["max_position_error_m"] < 1
+    names = {p.name for p in out.iterdir()}
+    assert names >= {"opid.nc", "model.xml", "mujoco.json", "animation_opid.gif", "COMPLETE"}
+
+
+def test_export_mjcf_never_overwrites(tmp_path):
+    target = tmp_path / "rover.xml"
+    done = run("export-mjcf", "scenarios/paper.toml", "--out", str(target))
+    assert done.returncode == 0, done.stderr
+    assert target.read_text().startswith("<mujoco")
+    again = run("export-mjcf", "scenarios/paper.toml", "--out", str(target))
+    assert again.returncode == 2
+    assert again.stderr.count("\n") == 1 and "out" in again.stderr
+    stdout = run("export-mjcf", "scenarios/vehicles/car-lane-change.toml")
+    assert stdout.returncode == 0 and 'model="car"' in stdout.stdout
+
+
+def test_mujoco_plant_refuses_a_vehicle_without_bodies():
+    done = run("export-mjcf", "scenarios/vehicles/differential-drive.toml")
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and "model" in done.stderr

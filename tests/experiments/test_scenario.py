@@ -72,6 +72,11 @@ def test_steering_angles_satisfy_the_papers_statements(paper):
         ({"reference": {"second_steer_time_s": 5.0}}, "reference.second_steer_time_s", "first"),
         ({"reference": {"first_steer_rad": 2.0}}, "reference.first_steer_rad", "π/2"),
         ({"plant": {}}, "plant", "not a scenario section"),
+        ({"contact": {"friction_coefficient": 0.0}}, "contact.friction_coefficient", "0.001"),
+        ({"contact": {"friction_coefficient": "ice"}}, "contact.friction_coefficient", "number"),
+        ({"contact": {"gravity_mps2": 500.0}}, "contact.gravity_mps2", "100 m/s²"),
+        ({"contact": {"gravity_mps2": True}}, "contact.gravity_mps2", "not a number"),
+        ({"contact": {"model": "slip"}}, "contact.model", "not a known key"),
         ({"name": 3}, "name", "string"),
         ({"vehicle": 3}, "vehicle", "table"),
     ],
@@ -117,3 +122,9 @@ def test_uncertainty_ranges(key, value):
 def test_reference_acceleration_is_bounded():
     with pytest.raises(ValidationError, match="10 m/s²"):
         parse_scenario({"reference": {"acceleration_mps2": 1e6}})
+
+
+@pytest.mark.parametrize(("model", "gravity"), [("rover", 1.636), ("car", 9.80665)])
+def test_contact_defaults_come_from_the_vehicle(model, gravity):
+    contact = parse_scenario({"model": model}).section("contact")
+    assert contact == {"friction_coefficient": 1.0, "gravity_mps2": gravity}
