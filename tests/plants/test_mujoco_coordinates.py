@@ -5,6 +5,7 @@ import pytest
 
 from pfaffian.errors import ValidationError
 from pfaffian.plants.mujoco.engine import MujocoVehicle
+from pfaffian.sim.simulate import SimulationDivergedError
 
 
 def _start(model):
@@ -79,3 +80,14 @@ def test_a_coordinate_without_a_joint_is_refused(setup):
     _, model, engine, _ = setup
     with pytest.raises(ValidationError, match="no joint"):
         MujocoVehicle(engine.description, engine.contact, [*model.full_coordinate_names, "zeta"])
+
+
+def test_a_diverging_run_is_stopped_not_reset(setup):
+    """MuJoCo resets its state after non-finite accelerations: the step raises instead."""
+    _, model, engine, _ = setup
+    engine.set_state(model.full_coordinates(_start(model)), np.zeros(len(engine.names)))
+    tau = np.zeros(len(engine.description.inputs))
+    with pytest.raises(SimulationDivergedError, match="non-finite torques"):
+        engine.step(tau + np.nan)
+    with pytest.raises(SimulationDivergedError, match="MuJoCo reported"):
+        engine.step(tau + 1e300)

@@ -10,6 +10,7 @@ payload servo along its time laws and applies the resistance of the description.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -17,12 +18,37 @@ import numpy as np
 from pfaffian.errors import ValidationError
 from pfaffian.models.multibody import MultibodyDescription
 from pfaffian.plants.mujoco.mjcf import ContactSettings, mjcf
+from pfaffian.sim.simulate import SimulationDivergedError
 
 
 def _mujoco():
     import mujoco
 
     return mujoco
+
+
+def _warn(message: str) -> None:
+    """MuJoCo's warnings as Python warnings (the command line prints them on one line).
+
+    Called from MuJoCo's C code, so it must not raise (warnings turned into errors would end
+    the process): the step checks MuJoCo's warning counters and raises itself.
+    """
+    try:
+        warnings.warn(message.strip(), RuntimeWarning, stacklevel=2)
+    except Exception:
+        pass
+
+
+def _bad_state_warnings() -> tuple:
+    warning = _mujoco().mjtWarning
+    return (
+        warning.mjWARN_BADQPOS, warning.mjWARN_BADQVEL, warning.mjWARN_BADQACC,
+        warning.mjWARN_BADCTRL,
+    )  # fmt: skip
+
+
+#: MuJoCo's warnings after which its state is no longer the run's (it resets or zeroes it).
+_BAD_STATE = _bad_state_warnings()
 
 
 class MujocoVehicle:
@@ -49,6 +75,7 @@ class MujocoVehicle:
         name: str = "vehicle",
     ) -> None:
         mujoco = _mujoco()
+        mujoco.set_mju_user_warning(_warn)
         self.description = description
         self.contact = contact
         self.xml = mjcf(description, contact, name)
@@ -154,6 +181,8 @@ class MujocoVehicle:
         """
         data = self.data
         t = float(data.time)
+        if not np.all(np.isfinite(tau)):
+            raise SimulationDivergedError(t, f"non-finite torques {np.asarray(tau).tolist()}")
         data.ctrl[self._motors] = tau
         payload = self.description.payload
         if self._payload_qpos and payload is not None:
@@ -165,7 +194,12 @@ class MujocoVehicle:
             speed = float(heading[:2] @ data.qvel[:2])
             force = -(coulomb * math.copysign(1.0, speed) if speed else 0.0) - viscous * speed
             data.xfrc_applied[self._body, :3] = force * heading
-        _mujoco().mj_step(self.model, data)
+        mujoco = _mujoco()
+        mujoco.mj_step(self.model, data)
+        for warning in _BAD_STATE:
+            if data.warning[warning].number:
+                # MuJoCo has reset or zeroed part of its state: the run is lost, say so
+                raise SimulationDivergedError(t, f"MuJoCo reported {warning.name}")
 
     def reduced_mass_matrix(self, columns: np.ndarray) -> np.ndarray:
         """MuJoCo's mass matrix seen through velocity columns: Gᵀ M G.
