@@ -61,7 +61,18 @@ class Agreement:
     rear_friction_N: float
 
     def at(self, t_s: float) -> tuple[float, float]:
-        """(position gap m, heading gap rad) at the sample nearest to t_s (s)."""
+        """The gaps at the sample nearest to a time.
+
+        Parameters
+        ----------
+        t_s : float
+            Time, s.
+
+        Returns
+        -------
+        tuple of float
+            (position gap m, heading gap rad).
+        """
         k = int(np.argmin(np.abs(self.time - t_s)))
         return float(self.position_gap[k]), float(self.heading_gap[k])
 

@@ -94,14 +94,36 @@ class PayloadPath:
     y_frequency: float
 
     def position(self, t: float) -> tuple[float, float]:
-        """Position in the body frame at time t (s), m."""
+        """Position in the body frame.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+
+        Returns
+        -------
+        tuple of float
+            (x, y), m.
+        """
         return (
             self.x_mean - self.x_amplitude * math.cos(self.x_frequency * t),
             self.y_amplitude * math.sin(self.y_frequency * t),
         )
 
     def velocity(self, t: float) -> tuple[float, float]:
-        """Velocity relative to the body at time t (s), m/s."""
+        """Velocity relative to the body.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+
+        Returns
+        -------
+        tuple of float
+            (ẋ, ẏ), m/s.
+        """
         return (
             self.x_amplitude * self.x_frequency * math.sin(self.x_frequency * t),
             self.y_amplitude * self.y_frequency * math.cos(self.y_frequency * t),
