@@ -21,8 +21,12 @@ from pathlib import Path
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
 from pfaffian.mechanics.uncertainty import Uncertainty
+from pfaffian.models.multibody import MultibodyDescription
 from pfaffian.models.outline import Outline
 from pfaffian.models.parameters import PhysicalParameters
+
+#: Standard gravity, m/s².
+EARTH_GRAVITY_MPS2 = 9.80665
 
 
 @dataclass(frozen=True)
@@ -89,6 +93,14 @@ class Vehicle:
         ``outline(values)`` → :class:`~pfaffian.models.outline.Outline`, the top view (body,
         wheels with their steering coordinates, payload size) for parameter values; reports
         and animations draw the vehicle from it (without one they draw a point).
+    multibody : callable, optional
+        ``multibody(values, uncertainty)`` → :class:`~pfaffian.models.multibody.
+        MultibodyDescription`, the vehicle as rigid bodies for an external engine
+        (:mod:`pfaffian.plants`), from the parameter values and the runtime uncertainty
+        values; ``None`` for a vehicle without one.
+    gravity_mps2 : float, optional
+        Gravity where the vehicle drives, m/s² (default Earth's; the lunar rover's is
+        Table I's g_u).
     """
 
     name: str
@@ -124,6 +136,11 @@ class Vehicle:
 
     outline: Callable[[Mapping[str, float]], Outline] | None = None
 
+    multibody: Callable[[Mapping[str, float], Mapping[str, float]], MultibodyDescription] | None = (
+        None
+    )
+    gravity_mps2: float = EARTH_GRAVITY_MPS2
+
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
 
@@ -151,6 +168,7 @@ def _record_parameters(record: PhysicalParameters) -> dict[str, Parameter]:
 def _rover() -> Vehicle:
     from pfaffian.models import rover as rv
     from pfaffian.models import rover_uncertainty as ru
+    from pfaffian.models.vehicle_bodies import rover_bodies
 
     return Vehicle(
         name="rover",
@@ -173,6 +191,8 @@ def _rover() -> Vehicle:
         steering=("delta_p", "delta_s"),
         check_parameters=rv.RoverParameters.from_mapping,
         outline=rv.outline,
+        multibody=rover_bodies,
+        gravity_mps2=ru.PAPER_UNCERTAINTY["g_u"],
     )
 
 
@@ -187,6 +207,8 @@ def _payload_vehicle(
     steering: tuple[str, ...] = (),
     check_parameters: Callable[[Mapping[str, float]], object] | None = None,
     input_units: Mapping[str, str] | None = None,
+    multibody: Callable[[Mapping[str, float], Mapping[str, float]], MultibodyDescription]
+    | None = None,
 ) -> Vehicle:
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
 
@@ -223,11 +245,13 @@ def _payload_vehicle(
         check_parameters=check_parameters,
         input_units=dict(input_units or {}),
         outline=module.outline,  # type: ignore[attr-defined]
+        multibody=multibody,
     )
 
 
 def _car() -> Vehicle:
     from pfaffian.models import car
+    from pfaffian.models.vehicle_bodies import car_bodies
 
     return _payload_vehicle(
         "car",
@@ -239,6 +263,7 @@ def _car() -> Vehicle:
         torque_groups={"rear": ("tau_RL", "tau_RR"), "steering": ("tau_delta_L", "tau_delta_R")},
         steering=("delta_L", "delta_R"),
         check_parameters=car.CarParameters.from_mapping,
+        multibody=car_bodies,
     )
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -129,6 +129,7 @@ def write_comparison(
     out: str | Path,
     overwrite: bool = False,
     arguments: list[str] | None = None,
+    extra: Callable[[Path], None] | None = None,
 ) -> str:
     """Write a comparison to a fresh folder atomically; returns the metrics table.
 
@@ -149,6 +150,8 @@ def write_comparison(
         Also replace a result of another command.
     arguments : list of str, optional
         The command line, recorded in the manifest.
+    extra : callable, optional
+        ``extra(folder)`` writes more files into the folder before it is complete.
 
     Returns
     -------
@@ -177,6 +180,8 @@ def write_comparison(
         )
         for stem, figure in figures.items():
             save_figure(figure, work / "figures", stem)
+        if extra is not None:
+            extra(work)
     return table
 
 
