@@ -136,9 +136,7 @@ def load_run_folder(folder: str | Path) -> RunFolder:
 def _read_metrics(path: Path, label: str) -> Metrics:
     file = path / f"{label}_metrics.json"
     try:
-        record = json.loads(file.read_text())
-        record.pop("units", None)
-        return Metrics(**record)
+        return Metrics.from_report(json.loads(file.read_text()))
     except (OSError, ValueError, TypeError) as error:
         raise ValidationError("directory", f"cannot read {file} ({error})") from None
 

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -298,6 +298,28 @@ class Metrics:
             The metrics, ``units`` and ``assumption_warnings``.
         """
         return {**self.to_dict(), "assumption_warnings": self.assumption_warnings()}
+
+    @classmethod
+    def from_report(cls, record: Mapping[str, Any]) -> Metrics:
+        """The metrics back from a :meth:`report` record (a ``*_metrics.json`` file).
+
+        Parameters
+        ----------
+        record : mapping
+            The record; its derived entries (``units``, ``assumption_warnings``) are dropped.
+
+        Returns
+        -------
+        Metrics
+            The metrics.
+
+        Raises
+        ------
+        TypeError
+            If an entry is missing or unknown.
+        """
+        derived = {"units", "assumption_warnings"}
+        return cls(**{key: value for key, value in record.items() if key not in derived})
 
     def to_json(self) -> str:
         """JSON text of :meth:`report`.
