@@ -378,25 +378,14 @@ def _present(args: argparse.Namespace, out: Path | None) -> None:
     """``--report`` and ``--animation``: the page and the film of a written result folder."""
     if out is None:
         return
-    from pfaffian.folders import check_new_files, record_written
-
-    field = "directory" if args.command == "report" else "--out"
-    animation = getattr(args, "animation", None)
-    names = ["report.html"] if getattr(args, "report", False) else []
-    check_new_files(out, names + ([f"animation.{animation}"] if animation else []), field)
-    written = []
     if getattr(args, "report", False):
         from pfaffian.report import write_report
 
-        written.append(write_report(out))
-    if animation:
+        _say(f"wrote {write_report(out)}")
+    if getattr(args, "animation", None):
         from pfaffian.report.animation import write_animation
 
-        written.append(write_animation(out, animation))
-    if written:
-        record_written(out, written, field)
-        for path in written:
-            _say(f"wrote {path}")
+        _say(f"wrote {write_animation(out, args.animation)}")
 
 
 def _presentation_flags(parser: argparse.ArgumentParser, animation: bool = True) -> None:

@@ -28,7 +28,7 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
@@ -218,6 +218,41 @@ def record_written(folder: str | os.PathLike[str], paths: Sequence[Path], field:
         Path(p).resolve().relative_to(root).as_posix() for p in paths
     )}
     write_manifest(folder, manifest["command"], sorted(files), manifest.get("arguments"))
+
+
+def write_result_file(
+    folder: str | os.PathLike[str],
+    name: str,
+    write: Callable[[str], object],
+    field: str = "directory",
+) -> Path:
+    """Add one file to a result folder pfaffian wrote: checked, atomic, recorded.
+
+    Parameters
+    ----------
+    folder : path-like
+        A folder pfaffian wrote (it has a manifest).
+    name : str
+        The file's name in the folder.
+    write : callable
+        ``write(temporary_path)`` writes the content (see :func:`pfaffian.files.atomic_write`).
+    field : str, optional
+        What names the folder in an error.
+
+    Returns
+    -------
+    pathlib.Path
+        The file.
+
+    Raises
+    ------
+    ValidationError
+        If the folder has no manifest, or ``name`` exists there and pfaffian did not write it.
+    """
+    check_new_files(folder, [name], field)
+    path = atomic_write(Path(folder) / name, write)
+    record_written(folder, [path], field)
+    return path
 
 
 def remove_manifest(folder: str | os.PathLike[str]) -> None:

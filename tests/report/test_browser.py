@@ -135,9 +135,9 @@ def test_play_advances_the_slider_and_pause_stops_it(browser, simulate_folder):
     value = "() => Bokeh.documents[0].get_model_by_name('time_slider').value"
     start = page.evaluate(value)
     page.get_by_role("button", name="▶ play").click()
-    page.wait_for_timeout(1500)
-    playing = page.evaluate(value)
-    assert playing > start
+    # a loaded machine may render slowly: wait (bounded) for the first frames
+    slider = "Bokeh.documents[0].get_model_by_name('time_slider').value"
+    page.wait_for_function(f"() => {slider} > {start}", timeout=20_000)
     page.get_by_role("button", name="❚❚ pause").click()
     paused = page.evaluate(value)
     page.wait_for_timeout(600)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from pfaffian.errors import ValidationError
-from pfaffian.files import atomic_write
+from pfaffian.folders import write_result_file
 from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.plotting.style import (
     DESIRED_STYLE,
@@ -80,7 +80,7 @@ def write_animation(folder: str | Path, fmt: str = "gif", frames: int = FRAMES) 
             finally:
                 staged.unlink(missing_ok=True)
 
-        return atomic_write(Path(folder) / FORMATS[fmt], render)
+        return write_result_file(folder, FORMATS[fmt], render)
 
 
 def _film(run: RunFolder, frames: int):

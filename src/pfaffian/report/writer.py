@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pfaffian.files import atomic_write
+from pfaffian.folders import write_result_file
 from pfaffian.report.folders import folder_kind, load_run_folder
 
 #: File name of the page in the result folder.
@@ -54,8 +54,10 @@ def write_report(folder: str | Path) -> Path:
     Raises
     ------
     ValidationError
-        Naming ``directory`` for a folder that is none of the three kinds.
+        Naming ``directory`` for a folder that is none of the three kinds, or one that
+        pfaffian did not write or whose ``report.html`` pfaffian did not write.
     """
     text = report_html(folder)
-    target = Path(folder) / REPORT_NAME
-    return atomic_write(target, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    return write_result_file(
+        folder, REPORT_NAME, lambda tmp: Path(tmp).write_text(text, encoding="utf-8")
+    )
