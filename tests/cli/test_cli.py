@@ -183,7 +183,7 @@ def test_simulate_runs_every_vehicle(model, tmp_path, capsys):
 def test_simulate_on_mujoco_json_and_files(tmp_path):
     out = tmp_path / "mujoco"
     car = "scenarios/vehicles/car-lane-change.toml"
-    done = run("simulate", car, "--controller", "opid", "--plant", "mujoco", "--duration", "11",
+    done = run("simulate", car, "--controller", "opid", "--plant", "mujoco", "--duration", "12",
                "--out", str(out), "--json")  # fmt: skip
     assert done.returncode == 0, done.stderr
     record = json.loads(done.stdout)
