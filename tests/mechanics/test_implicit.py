@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ImplicitReduction, reduce_system
@@ -157,3 +159,21 @@ def test_nothing_detected_is_refused():
     with pytest.raises(ValidationError, match="no closed combination") as error:
         ImplicitReduction(sleigh_like, holonomic=None, dependent=[y], quasi_velocities=v[::2])
     assert error.value.field == "holonomic"
+
+
+#: One bead model for the property test (hypothesis does not mix with function fixtures).
+_BEAD_MODEL = ImplicitReduction(
+    planar_particle(PHI), holonomic=[PHI], dependent=[y], quasi_velocities=[xd]
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-3.0, 3.0), st.floats(-2.0, 2.0))
+def test_newton_and_implicit_function_theorem_property(position, speed):
+    model = _BEAD_MODEL
+    q_hat = model.full_coordinates(np.array([position]), np.array([-position]))
+    assert abs(float(PHI.subs({x: q_hat[0], y: q_hat[1]}))) < 1e-13
+    # the admissible velocity is tangent to the curve: J η = N̂ η
+    J = model.inclusion_jacobian(q_hat)
+    np.testing.assert_allclose(J[:, 0] * speed, model.full_null_basis(q_hat)[:, 0] * speed,
+                               atol=1e-13)  # fmt: skip
