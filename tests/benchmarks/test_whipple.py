@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import sympy as sp
 
 from pfaffian.benchmarks.whipple import (
     CAPSIZE_SPEED,
@@ -91,3 +92,27 @@ def test_declaring_no_holonomic_constraint_is_refused(whipple):
     )
     with pytest.raises(ValidationError, match="p = 1"):
         undeclared.verify_classification()
+
+
+def test_nonlinear_open_loop_run_conserves_energy_and_stays_on_the_ground(whipple):
+    from pfaffian.mechanics.implicit import compile_matrix
+    from pfaffian.sim.open_loop import simulate_open_loop
+    from pfaffian.sim.simulate import Settings
+
+    reduction = whipple.reduction
+    system = reduction.system
+    potential = compile_matrix(sp.Matrix([system.potential]), system.coordinates, system.parameters)
+    q0 = np.zeros(reduction.n)
+    q0[3] = 0.05  # lean, rad
+    eta0 = np.array([0.2, -0.1, 4.6 / 0.3])  # lean rate, steer rate, rear wheel rate
+    run = simulate_open_loop(
+        reduction, q0, eta0, Settings(dt_s=2e-3, steps=250, integrator="rk4", log_every=25)
+    )
+    energies = []
+    for q_full, eta in zip(run["q_full"], run["eta"], strict=True):
+        velocities = reduction.full_null_basis(q_full) @ eta
+        kinetic = 0.5 * velocities @ reduction._mass(q_full) @ velocities
+        energies.append(kinetic + potential(q_full)[0, 0])
+        assert abs(reduction._phi(q_full)[0, 0]) < 1e-13  # front wheel on the ground
+    assert np.ptp(energies) < 1e-8 * abs(energies[0])
+    assert np.ptp(run["q_full"][:, 3]) > 1e-3  # it moved
