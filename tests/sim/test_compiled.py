@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from pfaffian.errors import ValidationError
+from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.experiments.case import build_case, run_case
 from pfaffian.experiments.scenario import load_scenario
-from pfaffian.sim.compiled import run_batch, run_compiled
+from pfaffian.sim.compiled import CompiledCase, run_batch, run_compiled
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.simulate import Settings
 
@@ -56,10 +56,14 @@ def test_compiled_matches_reference_path_on_other_vehicles(stem, integrator):
         }
     )
     case = build_case(scenario, "ors")
-    compiled, _ = run_case(case, "compiled")
+    compiled, metrics = run_case(case, "compiled")
     reference, _ = run_case(case, "reference")
     for key in SIGNALS:
         assert relative_gap(compiled[key], reference[key]) < 1e-9, key
+    vehicle = scenario.vehicle
+    assert compiled.input_units == reference.input_units
+    assert compiled.input_units == [vehicle.input_unit(n) for n in compiled.names["input"]]
+    assert metrics.units == case.spec.metric_units(compiled.names["input"])
 
 
 def test_decimated_log_and_metrics_from_every_step(short_scenario):
@@ -83,7 +87,11 @@ def test_batch_runs_many_uncertainty_draws(ors_case):
         theta = case.plant.theta.copy()
         theta[names.index("m_l")] = mass
         plant = UncertainPlant(case.model, theta)
-        batch.append((plant, case.tracker, case.reference, case.q0, case.eta0, settings, case.spec))
+        batch.append(
+            CompiledCase(
+                plant, case.tracker, case.reference, case.q0, case.eta0, settings, case.spec
+            )
+        )
     outcomes = run_batch(batch)
     errors = [metrics.max_output_error_m for _, metrics in outcomes]
     assert len(set(errors)) == 3
@@ -145,3 +153,32 @@ def test_divergence_is_reported_as_divergence(short_scenario, engine, integrator
     )
     with pytest.raises(SimulationDivergedError, match="diverged"):
         run_case(build_case(wild, "ors"), engine)
+
+
+@pytest.mark.parametrize("engine", ["compiled", "reference"])
+def test_both_engines_refuse_a_singular_decoupling_matrix(short_scenario, engine):
+    # a look-ahead of 1e-12 m: the output barely sees the heading, F is singular (Assumption 5)
+    bad = short_scenario.with_changes({"vehicle": {"l": 1e-12}})
+    with pytest.raises(SingularityError, match="singular"):
+        run_case(build_case(bad, "ors"), engine)
+
+
+def test_both_engines_return_a_run_that_python_control_reads(ors_case):
+    import control
+
+    from pfaffian.sim.metrics import Metrics
+    from pfaffian.sim.simulate import SimulationRun, simulate
+
+    c = ors_case
+    settings = Settings(c.settings.dt_s, 200, "euler", 10)
+    parts = (c.plant, c.tracker, c.reference, c.q0, c.eta0, settings, c.spec)
+    compiled, reference = run_compiled(*parts), simulate(*parts)
+    for run in (compiled, reference):
+        assert isinstance(run, SimulationRun) and isinstance(run.metrics, Metrics)
+        assert run.result.attributes["wall_s"] > 0 and run.result.time.size == 21
+        response = run.result.to_time_response()
+        assert isinstance(response, control.TimeResponseData)
+        np.testing.assert_array_equal(response.outputs, run.result["y"].T)
+        assert response.input_labels == run.result.names["input"]
+    assert relative_gap(compiled.result["tau"], reference.result["tau"]) < 1e-9
+    assert simulate(*parts[:6]).metrics is None  # no spec, no metrics

@@ -22,7 +22,7 @@ from pfaffian.experiments.scenario import Scenario
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.sim.compiled import compile_plant_model, run_compiled
-from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
+from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.paths import PATHS, output_path_table, start_configuration
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.reference import FigureEightCommand, ReferenceTable, reference_table
@@ -129,7 +129,7 @@ def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndar
     numpy.ndarray
         The vector ``theta``.
     """
-    return np.array([values[name] for name in model.metadata["uncertainty_parameters"]])
+    return np.array([values[name] for name in model.uncertainty_parameters])
 
 
 def _command_reference(
@@ -137,7 +137,7 @@ def _command_reference(
 ) -> tuple[ReferenceTable, tuple[tuple[float, float], ...], np.ndarray]:
     """The paper's reference (Sec. V-A): spin and steering commands of the rover.
 
-    The chattering metric leaves out the torque responses to the steering manoeuvres (ramp
+    The chattering metric leaves out the torque responses to the steering maneuvers (ramp
     plus 1 s) and to the end of the acceleration (1 s): transients of the reference.
     """
     params = scenario.rover
@@ -172,13 +172,14 @@ def _path_reference(
     """An output-path reference (:mod:`pfaffian.sim.paths`) for any vehicle.
 
     The vehicle starts at rest with its output at the path's start; the chattering metric
-    leaves out 1 s after the end of the speed-up and after the path's manoeuvres.
+    leaves out 1 s after the end of the speed-up and after the path's maneuvers.
     """
     ref = scenario.section("reference")
     kind = ref.pop("kind")
     ref.pop("initial_lateral_offset_m")
     path = PATHS[kind](**ref)
-    position = tuple(model.coordinate_names.index(n) for n in scenario.vehicle.position)
+    x, y = (model.coordinate_names.index(n) for n in scenario.vehicle.position)
+    position = (x, y)
     q_d0 = start_configuration(model, position, path.output(np.zeros(1))[0][0])
     table = output_path_table(model, path, q_d0, settings.dt_s, settings.steps)
     transients = tuple((start, end + 1.0) for start, end in path.transients())
@@ -226,6 +227,7 @@ def build_case(scenario: Scenario, controller: str) -> Case:
         chattering_corner_hz=met["chattering_corner_hz"],
         chattering_exclusions=transients,
         speed_window_start_s=met["speed_window_start_s"],
+        input_units={name: vehicle.input_unit(name) for name in model.input_names},
     )
     ctl = scenario.section("controller")
     manifold = OptimalSlidingManifold(np.diag(ctl["Kv"]), np.diag(ctl["Ke"]), ctl["tf_s"])
@@ -316,28 +318,11 @@ def run_case(
     """
     if engine not in ENGINES:
         raise ValidationError("engine", f"is {engine!r}", " or ".join(ENGINES))
-    settings = case.settings
+    parts = (case.plant, case.tracker, case.reference, case.q0, case.eta0, case.settings)
     if engine == "compiled":
-        result, metrics = run_compiled(
-            case.plant, case.tracker, case.reference, case.q0, case.eta0, settings, case.spec
-        )
-        result.attributes["scenario"] = case.scenario.name
-        return result, metrics
-    full = Settings(settings.dt_s, settings.steps, settings.integrator, 1)
-    result, wall = simulate(
-        case.plant, case.tracker, case.reference, case.q0, case.eta0, full, progress
-    )
-    metrics = compute_metrics(result, case.spec, wall, settings.steps, settings.log_every)
-    every = settings.log_every
-    decimated = SimulationResult(
-        result.time[::every],
-        {k: v[::every] for k, v in result.series.items()},
-        result.names,
-        {
-            **result.attributes,
-            "log_every": every,
-            "scenario": case.scenario.name,
-            "engine": "reference",
-        },
-    )
-    return decimated, metrics
+        result, metrics = run_compiled(*parts, case.spec)
+    else:
+        result, metrics = simulate(*parts, case.spec, progress)
+    assert metrics is not None  # a spec was given
+    result.attributes["scenario"] = case.scenario.name
+    return result, metrics

@@ -1,4 +1,4 @@
-"""What the experiments need to know of a vehicle, and the catalogue of shipped vehicles.
+"""What the experiments need to know of a vehicle, and the catalog of shipped vehicles.
 
 A :class:`Vehicle` is data plus a few functions: its parameters with units and ranges, the
 reduction for given parameter values, its uncertainty models with their runtime parameters,
@@ -11,8 +11,12 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-from collections.abc import Callable, Mapping
+import os
+import sys
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
@@ -78,6 +82,8 @@ class Vehicle:
         Full coordinates of steering angles (plots).
     check_parameters : callable, optional
         ``check_parameters(values)`` for checks across parameters.
+    input_units : Mapping[str, str], optional
+        Unit of each input that is not a torque (N·m), e.g. ``{"F_thrust": "N"}``.
     """
 
     name: str
@@ -94,6 +100,22 @@ class Vehicle:
     torque_groups: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     steering: tuple[str, ...] = ()
     check_parameters: Callable[[Mapping[str, float]], object] | None = None
+    input_units: Mapping[str, str] = field(default_factory=dict)
+
+    def input_unit(self, name: str) -> str:
+        """Unit of an input: N·m unless :attr:`input_units` says otherwise.
+
+        Parameters
+        ----------
+        name : str
+            Input name (of the system's ``input_names``).
+
+        Returns
+        -------
+        str
+            The unit.
+        """
+        return self.input_units.get(name, "N·m")
 
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
@@ -137,7 +159,7 @@ def _rover() -> Vehicle:
         angles=("theta", "delta_p", "delta_s"),
         torque_groups={
             "front": ("tau_psi_s", "tau_psi_p"),
-            "centre": ("tau_1", "tau_2"),
+            "center": ("tau_1", "tau_2"),
             "rear": ("tau_3", "tau_4"),
             "steering": ("tau_delta_s", "tau_delta_p"),
         },
@@ -156,6 +178,7 @@ def _payload_vehicle(
     torque_groups: Mapping[str, tuple[str, ...]],
     steering: tuple[str, ...] = (),
     check_parameters: Callable[[Mapping[str, float]], object] | None = None,
+    input_units: Mapping[str, str] | None = None,
 ) -> Vehicle:
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
 
@@ -189,6 +212,7 @@ def _payload_vehicle(
         torque_groups=torque_groups,
         steering=steering,
         check_parameters=check_parameters,
+        input_units=dict(input_units or {}),
     )
 
 
@@ -229,12 +253,13 @@ def _chaplygin_sleigh() -> Vehicle:
     units = {"m": "kg", "I_c": "kg·m²"}
     return _payload_vehicle(
         "chaplygin-sleigh",
-        "knife-edge (no side-slip) planar vehicle: a glider or hovercraft idealisation",
+        "knife-edge (no side-slip) planar vehicle: a glider or hovercraft idealization",
         cs,
         cs.chaplygin_sleigh,
         {k: Parameter(v, units.get(k, "m")) for k, v in cs.DEFAULT_PARAMETERS.items()},
         angles=("theta",),
         torque_groups={"thrust": ("F_thrust",), "yaw": ("M_yaw",)},
+        input_units={"F_thrust": "N"},
     )
 
 
@@ -279,16 +304,54 @@ def register_vehicle(vehicle: Vehicle) -> Vehicle:
     return vehicle
 
 
+@contextmanager
+def module_search_path(folder: str | os.PathLike[str] | None) -> Iterator[None]:
+    """Search ``folder`` first for modules imported inside the block.
+
+    ``sys.path`` is restored on exit (modules imported meanwhile stay imported), so loading a
+    user's vehicle module leaves no trace on the module search path.
+
+    Parameters
+    ----------
+    folder : path-like or None
+        The folder (``None``: no change).
+    """
+    entry = None if folder is None else str(Path(folder).resolve())
+    if entry is None or entry in sys.path:
+        yield
+        return
+    sys.path.insert(0, entry)
+    try:
+        yield
+    finally:
+        if entry in sys.path:
+            sys.path.remove(entry)
+
+
 def _import_vehicle(spec: str) -> Vehicle:
     """``"module:attribute"`` → the Vehicle (or a factory of one) at that attribute."""
     module_name, _, attribute = spec.partition(":")
     try:
         module = importlib.import_module(module_name)
-    except ImportError as error:
+    except SyntaxError as error:
+        where = f"{Path(error.filename or module_name).name} line {error.lineno}"
         raise ValidationError(
-            "model", f"cannot import {module_name!r} ({error})", "NAME or module:attribute"
+            "model", f"module {module_name!r} has a syntax error ({error.msg}, {where})"
         ) from None
-    vehicle = getattr(module, attribute, None)
+    except ModuleNotFoundError as error:  # the module, or a module it imports
+        message = f"cannot import {module_name!r} ({error})"
+        raise ValidationError("model", message, "NAME or module:attribute") from None
+    except Exception as error:  # a module of the user's raised on import: report, do not crash
+        raise ValidationError(
+            "model", f"importing {module_name!r} failed ({type(error).__name__}: {error})"
+        ) from None
+    if not hasattr(module, attribute):
+        raise ValidationError(
+            "model",
+            f"module {module_name!r} has no attribute {attribute!r}",
+            "module:attribute of a Vehicle",
+        )
+    vehicle = getattr(module, attribute)
     if callable(vehicle) and not isinstance(vehicle, Vehicle):
         try:
             vehicle = vehicle()
@@ -298,7 +361,9 @@ def _import_vehicle(spec: str) -> Vehicle:
             ) from None
     if not isinstance(vehicle, Vehicle):
         raise ValidationError(
-            "model", f"{spec!r} is not a Vehicle", "module:attribute of a Vehicle"
+            "model",
+            f"{spec!r} is a {type(vehicle).__name__}, not a Vehicle",
+            "module:attribute of a Vehicle",
         )
     return vehicle
 

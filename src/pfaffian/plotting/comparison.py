@@ -7,10 +7,9 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from pfaffian.experiments.comparison import Comparison, compare_controllers, shortened
-from pfaffian.experiments.outputs import atomic_directory
-from pfaffian.experiments.scenario import load_scenario
+from pfaffian.experiments.comparison import Comparison
 from pfaffian.files import dumps_json
+from pfaffian.folders import atomic_directory
 from pfaffian.plotting.diagnostics import monitor_figure, path_figure, sliding_figure
 from pfaffian.plotting.files import save_figure
 from pfaffian.plotting.paper import error_figure, reference_figure, torque_figure
@@ -53,19 +52,20 @@ def comparison_figures(
         The figures.
     """
     reference = first_result(results)
+    position = (spec.position[0], spec.position[1])
     groups = spec.torque_groups or {"inputs": tuple(reference.names["input"])}
     figures = {
-        "fig3_reference": reference_figure(reference, steering, spec.position),
+        "fig3_reference": reference_figure(reference, steering, position),
         "fig4_errors": error_figure(
             results,
             tf_s=tf_s,
             steady_state_start_s=spec.steady_state_start_s,
-            position=spec.position,
+            position=position,
             angles=steering or spec.angles,
         ),
         "fig5_torques": torque_figure(results, groups),
         "path": path_figure(
-            results, steady_state_start_s=spec.steady_state_start_s, position=spec.position
+            results, steady_state_start_s=spec.steady_state_start_s, position=position
         ),
     }
     if "ORS" in results:
@@ -93,29 +93,46 @@ def write_run(directory: Path, label: str, result: SimulationResult, metrics: Me
     (directory / f"{label}_metrics.json").write_text(metrics.to_json() + "\n")
 
 
-def write_comparison(comparison: Comparison, out: str | Path) -> str:
+def write_comparison(
+    comparison: Comparison,
+    out: str | Path,
+    overwrite: bool = False,
+    arguments: list[str] | None = None,
+) -> str:
     """Write a comparison to a fresh folder atomically; returns the metrics table.
 
     The folder holds each run's files (:func:`write_run`), ``metrics.md`` (the table, with the
     paper's values for the paper's experiment), ``metrics.json`` (non-finite values as
-    ``null``) and ``figures/`` (:func:`comparison_figures`, PNG and SVG).
+    ``null``; each run's ``assumption_warnings``), ``figures/`` (:func:`comparison_figures`,
+    PNG and SVG) and the manifest of :mod:`pfaffian.folders`.
 
     Parameters
     ----------
     comparison : Comparison
         Both runs.
     out : str or pathlib.Path
-        Output folder (replaced as a whole only when everything was written).
+        Output folder (replaced as a whole only when everything was written; only a new or
+        empty folder or an earlier ``compare`` result, see
+        :func:`~pfaffian.folders.check_output_folder`).
+    overwrite : bool, optional
+        Also replace a result of another command.
+    arguments : list of str, optional
+        The command line, recorded in the manifest.
 
     Returns
     -------
     str
         The markdown metrics table.
+
+    Raises
+    ------
+    ValidationError
+        Naming ``out`` if the folder may not be written.
     """
-    scenario = comparison.scenario
-    table = metrics_table(comparison.metrics, comparison.paper_values)
-    records = {label: m.to_dict() for label, m in comparison.metrics.items()}
-    with atomic_directory(Path(out)) as work:
+    with atomic_directory(out, "compare", overwrite=overwrite, arguments=arguments) as work:
+        scenario = comparison.scenario
+        table = metrics_table(comparison.metrics, comparison.paper_values)
+        records = {label: m.report() for label, m in comparison.metrics.items()}
         for label, result in comparison.results.items():
             write_run(work, label.lower(), result, comparison.metrics[label])
         (work / "metrics.md").write_text(table + "\n")
@@ -131,31 +148,23 @@ def write_comparison(comparison: Comparison, out: str | Path) -> str:
     return table
 
 
-def compare_scenarios(
-    paths: list[str | Path], out_dir: str | Path, duration_s: float | None = None
-) -> dict[str, str]:
-    """OPID against ORS on each of several scenario files, each written to its own folder.
+def write_comparisons(comparisons: Mapping[str, Comparison], out_dir: str | Path) -> dict[str, str]:
+    """Write several comparisons, each to its own folder ``out_dir/<name>``.
 
     Parameters
     ----------
-    paths : list of str or pathlib.Path
-        Scenario files.
+    comparisons : mapping of str to Comparison
+        Folder name → comparison (e.g. from
+        :func:`~pfaffian.experiments.comparison.compare_scenarios`).
     out_dir : str or pathlib.Path
-        Parent folder; each comparison goes to ``out_dir/<file stem>``
-        (:func:`write_comparison`).
-    duration_s : float, optional
-        Shorten every run (:func:`~pfaffian.experiments.comparison.shortened`).
+        Parent folder (:func:`write_comparison` for each).
 
     Returns
     -------
     dict of str to str
-        File stem → metrics table.
+        Folder name → metrics table.
     """
-    tables = {}
-    for path in paths:
-        scenario = load_scenario(path)
-        if duration_s is not None:
-            scenario = shortened(scenario, duration_s)
-        stem = Path(path).stem
-        tables[stem] = write_comparison(compare_controllers(scenario), Path(out_dir) / stem)
-    return tables
+    return {
+        name: write_comparison(comparison, Path(out_dir) / name)
+        for name, comparison in comparisons.items()
+    }

@@ -2,14 +2,18 @@
 
 This is the reference path – built from the modular objects (:class:`UncertainPlant`,
 :class:`~pfaffian.control.tracker.OutputTracker`, :class:`ReferenceTable`) and readable
-step by step. It is the oracle for the compiled loop (:mod:`pfaffian.sim.compiled`).
+step by step. It is the oracle for the compiled loop (:mod:`pfaffian.sim.compiled`); both
+engines take the same arguments and return a :class:`SimulationRun`.
 
 The integrated state is z = [q, η, ∫e, ∫∫e]: the controller's integral states are
 integrated with the plant by the same rule (Euler as in the paper, or RK4), so the
 controller is the continuous-time law of Sec. IV sampled at the integrator's stages. With
-Euler the torque is held over each step (zero-order hold at dt). Every ``log_every``-th step
-the stage-one evaluation is logged, together with the assumption monitors, which use the
-true plant (known in simulation only).
+Euler the torque is held over each step (zero-order hold at dt). With a switching law (sign
+function) the right-hand side is discontinuous on s = 0: Euler then chatters at the step
+scale, and RK4 loses its fourth order near switching instants (it stays first order there);
+the boundary layer (eq. 72) makes the right-hand side Lipschitz and restores the nominal
+orders. Every ``log_every``-th step the stage-one evaluation is logged, together with the
+assumption monitors, which use the true plant (known in simulation only).
 """
 
 from __future__ import annotations
@@ -18,13 +22,15 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from pfaffian.control.monitors import lambda_matrix, sigma_e
-from pfaffian.control.tracker import OutputTracker
+from pfaffian.control.tracker import ControlSample, OutputTracker
 from pfaffian.errors import PfaffianError, ValidationError
 from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
 from pfaffian.sim.plant import NominalPlant
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult, stack_logs
@@ -96,6 +102,22 @@ class Settings:
         return self.dt_s * self.steps
 
 
+class SimulationRun(NamedTuple):
+    """What both engines return: the logged run and, with a metric spec, its metrics.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        Logged every ``settings.log_every`` steps; ``result.attributes["wall_s"]`` is the
+        wall time of the loop, s.
+    metrics : Metrics or None
+        Computed from every step (``None`` when no :class:`MetricSpec` was given).
+    """
+
+    result: SimulationResult
+    metrics: Metrics | None
+
+
 def simulate(
     plant: NominalPlant,
     tracker: OutputTracker,
@@ -103,10 +125,11 @@ def simulate(
     q0: np.ndarray,
     eta0: np.ndarray,
     settings: Settings,
+    spec: MetricSpec | None = None,
     progress: Callable[[int, int], None] | None = None,
     integral_states: tuple[np.ndarray, np.ndarray] | None = None,
-) -> tuple[SimulationResult, float]:
-    """Run the closed loop.
+) -> SimulationRun:
+    """Run the closed loop in plain Python (the reference engine).
 
     Parameters
     ----------
@@ -122,6 +145,9 @@ def simulate(
         Initial quasi-velocities.
     settings : Settings
         Step, length, integrator and logging.
+    spec : MetricSpec, optional
+        Metric definitions; with one, every step is logged for the metrics and the result
+        decimated to ``settings.log_every`` afterwards.
     progress : callable, optional
         Called as ``progress(step, steps)`` every 1 % of the run.
     integral_states : tuple of numpy.ndarray, optional
@@ -130,10 +156,8 @@ def simulate(
 
     Returns
     -------
-    result : SimulationResult
-        The logged run.
-    wall_s : float
-        Wall time of the loop, s.
+    SimulationRun
+        The logged run and its metrics (``None`` without ``spec``).
 
     Raises
     ------
@@ -142,6 +166,36 @@ def simulate(
     ValidationError
         If the reference is too short or its spacing does not match.
     """
+    if spec is None:
+        return SimulationRun(
+            _run(plant, tracker, reference, q0, eta0, settings, progress, integral_states), None
+        )
+    every_step = Settings(settings.dt_s, settings.steps, settings.integrator, 1)
+    full = _run(plant, tracker, reference, q0, eta0, every_step, progress, integral_states)
+    wall = float(full.attributes["wall_s"])
+    metrics = compute_metrics(full, spec, wall, settings.steps, settings.log_every)
+    every = settings.log_every
+    decimated = SimulationResult(
+        full.time[::every],
+        {k: v[::every] for k, v in full.series.items()},
+        full.names,
+        {**full.attributes, "log_every": every},
+        [spec.input_unit(name) for name in full.names["input"]],
+    )
+    return SimulationRun(decimated, metrics)
+
+
+def _run(
+    plant: NominalPlant,
+    tracker: OutputTracker,
+    reference: ReferenceTable,
+    q0: np.ndarray,
+    eta0: np.ndarray,
+    settings: Settings,
+    progress: Callable[[int, int], None] | None,
+    integral_states: tuple[np.ndarray, np.ndarray] | None,
+) -> SimulationResult:
+    """The loop of :func:`simulate`, logged as the settings say."""
     model = tracker.model
     n, b = model.n, tracker.b
     dt = settings.dt_s
@@ -161,7 +215,7 @@ def simulate(
     def split(state: np.ndarray) -> tuple[np.ndarray, ...]:
         return state[:n], state[n : n + b], state[n + b : n + 2 * b], state[n + 2 * b :]
 
-    def derivative(index: int, state: np.ndarray) -> tuple[np.ndarray, object]:
+    def derivative(index: int, state: np.ndarray) -> tuple[np.ndarray, ControlSample]:
         t = index * reference.spacing_s
         if not np.all(np.isfinite(state)):
             raise SimulationDivergedError(t, "non-finite state")
@@ -172,6 +226,8 @@ def simulate(
         except ValidationError as error:  # an internal non-finite value, not bad user input
             raise SimulationDivergedError(t, f"controller failed: {error}") from None
         eta_dot = plant.acceleration(t, q, eta, sample.tau)
+        if not np.all(np.isfinite(eta_dot)):
+            raise SimulationDivergedError(t, "non-finite acceleration")
         return np.concatenate([model.N(q) @ eta, eta_dot, sample.e, int_e]), sample
 
     logs = []
@@ -200,8 +256,8 @@ def simulate(
     wall = time.perf_counter() - start
     series = stack_logs(logs)
     names = component_names(model)
-    attributes = {**run_attributes(tracker, settings), "engine": "reference"}
-    return SimulationResult(np.array(log_times), series, names, attributes), wall
+    attributes = {**run_attributes(tracker, settings), "engine": "reference", "wall_s": wall}
+    return SimulationResult(np.array(log_times), series, names, attributes)
 
 
 def component_names(model: NumericModel) -> dict[str, list[str]]:
@@ -222,7 +278,7 @@ def component_names(model: NumericModel) -> dict[str, list[str]]:
         "full_coordinate": model.full_coordinate_names,
         "quasi_velocity": model.quasi_velocity_names,
         "output": [f"y_{k + 1}" for k in range(model.n_eta)],
-        "input": list(model.metadata["input_names"]),
+        "input": model.input_names,
     }
 
 
@@ -259,7 +315,7 @@ def _log_row(
     index: int,
     z: np.ndarray,
     dz: np.ndarray,
-    sample: object,
+    sample: ControlSample,
 ) -> dict[str, np.ndarray]:
     """One log row, with the monitors of Assumptions 9 and 11 (true plant known)."""
     model = tracker.model
@@ -271,7 +327,7 @@ def _log_row(
     Lambda = lambda_matrix(F, M_r, true_mass - M_r)
     y_ddot = model.w(q, eta) + F @ eta_dot
     _, _, y_ddot_d = reference.at(index)
-    sigma = sigma_e(Lambda, y_ddot, sample.u, y_ddot_d)  # type: ignore[attr-defined]
+    sigma = sigma_e(Lambda, y_ddot, sample.u, y_ddot_d)
     q_d = reference.q[index]
     return {
         "q": q,
@@ -282,13 +338,13 @@ def _log_row(
         "q_full_dot": model.full_velocities(q, eta),
         "y": model.output(q),
         "y_desired": reference.y[index],
-        "e": sample.e,  # type: ignore[attr-defined]
-        "e_dot": sample.e_dot,  # type: ignore[attr-defined]
-        "s": sample.s,  # type: ignore[attr-defined]
-        "v_eq": sample.v_eq,  # type: ignore[attr-defined]
-        "v_s": sample.v_s,  # type: ignore[attr-defined]
-        "tau": sample.tau,  # type: ignore[attr-defined]
-        "beta": np.float64(sample.beta),  # type: ignore[attr-defined]
-        "uncertainty_ratio": np.float64(np.linalg.norm(Lambda - np.eye(b))),
-        "sigma_e_norm": np.float64(np.linalg.norm(sigma)),
+        "e": sample.e,
+        "e_dot": sample.e_dot,
+        "s": sample.s,
+        "v_eq": sample.v_eq,
+        "v_s": sample.v_s,
+        "tau": sample.tau,
+        "beta": np.asarray(sample.beta, dtype=float),
+        "uncertainty_ratio": np.asarray(np.linalg.norm(Lambda - np.eye(b))),
+        "sigma_e_norm": np.asarray(np.linalg.norm(sigma)),
     }

@@ -1,0 +1,454 @@
+"""The layout of the compiled closed loop: the one table both sides of the loop read by name.
+
+The compiled loop (``closed_loop.py.tmpl``, compiled by :mod:`pfaffian.sim.compiled`) and the
+Python code that prepares its arguments and reads its results share this module and nothing
+else: which accumulator sits in which metric slot (:class:`Slot`, :class:`MetricBlocks`),
+which control signal in which row of a sample (:class:`Signal`), the status codes
+(:class:`Status`), the parameter records (:class:`SwitchingParameters`,
+:class:`MetricParameters`, :class:`LoopInputs`), the work arrays and logs with their shapes
+(:class:`Workspace`, :class:`LoopLogs`, shapes written next to each field) and the outputs of
+the model kernel the loop calls at every evaluation (:data:`LOOP_TERMS`). Numba compiles the
+enums to constants and the records to structs, so reading by name costs nothing.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+from typing import Annotated, NamedTuple, get_type_hints
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+IndexArray = NDArray[np.int64]
+
+
+class Status(IntEnum):
+    """What the loop returns."""
+
+    FINISHED = 0
+    DIVERGED = 1  #: a non-finite state
+    SINGULAR = 2  #: F, B_r B_rᵀ or the true mass matrix singular (pfaffian.mechanics.solver)
+
+
+class Slot(IntEnum):
+    """Fixed accumulators of the metric vector (the per-channel blocks follow them)."""
+
+    POS_MAX = 0  #: max position error in the steady state, m
+    POS_SUMSQ = 1  #: sum of squared position errors, m²
+    OUT_MAX = 2  #: max ‖e‖, m
+    OUT_SUMSQ = 3  #: sum of ‖e‖², m²
+    STEADY_COUNT = 4  #: steady-state steps
+    CONVERGED_AT = 5  #: first time ‖e‖ ≤ tolerance, s (−1: never)
+    LAST_OUTSIDE = 6  #: last step with ‖e‖ > tolerance (−1: none)
+    SPEED_SUM = 7  #: sum of speeds in the speed window, m/s
+    SPEED_COUNT = 8  #: steps in the speed window
+    LAYER_COUNT = 9  #: steady-state steps inside the boundary layer
+    A9_COUNT = 10  #: monitored steps where Assumption 9 held
+    A11_COUNT = 11  #: monitored steps where Assumption 11 held
+    MIN_EPS1 = 12  #: min ε₁ − ‖F M_r⁻¹ ΔM_r F⁻¹‖_F
+    MIN_EPS2 = 13  #: min ε₂ − ‖σ_e‖, m/s²
+    FAIL_TIME = 14  #: time of a divergence or singularity, s
+    CHATTER_COUNT = 15  #: steady-state steps outside the chattering exclusions
+
+
+#: Values the accumulators start from (0 for the slots not listed).
+INITIAL_SLOTS: dict[Slot, float] = {
+    Slot.CONVERGED_AT: -1.0,
+    Slot.LAST_OUTSIDE: -1.0,
+    Slot.MIN_EPS1: 1e300,
+    Slot.MIN_EPS2: 1e300,
+}
+
+
+class MetricBlocks(NamedTuple):
+    """Offsets of the per-channel blocks of the metric vector, after the :class:`Slot` s.
+
+    Parameters
+    ----------
+    angles : int
+        Max |angle error| per metric angle, rad.
+    peaks : int
+        Peak |τ| per input.
+    hp_sumsq : int
+        Sum of squares of the high-passed torque per input.
+    hp_peak : int
+        Peak |high-passed torque| per input.
+    size : int
+        Length of the metric vector.
+    """
+
+    angles: int
+    peaks: int
+    hp_sumsq: int
+    hp_peak: int
+    size: int
+
+
+def metric_blocks(n_angles: int, n_inputs: int) -> MetricBlocks:
+    """The metric vector's block offsets for a number of angles and inputs.
+
+    Parameters
+    ----------
+    n_angles : int
+        Angles whose errors the metrics report.
+    n_inputs : int
+        Inputs s.
+
+    Returns
+    -------
+    MetricBlocks
+        The offsets.
+
+    Examples
+    --------
+    >>> metric_blocks(3, 8)
+    MetricBlocks(angles=16, peaks=19, hp_sumsq=27, hp_peak=35, size=43)
+    """
+    angles = len(Slot)
+    peaks = angles + n_angles
+    return MetricBlocks(angles, peaks, peaks + n_inputs, peaks + 2 * n_inputs, peaks + 3 * n_inputs)
+
+
+def initial_metrics(blocks: MetricBlocks) -> FloatArray:
+    """A fresh metric vector: every accumulator at its starting value.
+
+    Parameters
+    ----------
+    blocks : MetricBlocks
+        Its layout.
+
+    Returns
+    -------
+    numpy.ndarray
+        Length ``blocks.size``.
+    """
+    metrics = np.zeros(blocks.size)
+    for slot, value in INITIAL_SLOTS.items():
+        metrics[slot] = value
+    return metrics
+
+
+class Signal(IntEnum):
+    """Rows of one evaluation's control signals (``Workspace.samples[stage]``)."""
+
+    E = 0  #: output error e
+    E_DOT = 1  #: ė
+    S = 2  #: sliding variable s (58)
+    V_EQ = 3  #: equivalent control v_eq (55)
+    V_S = 4  #: switching control v_s (72)
+    U = 5  #: linearized input u = ÿ_d + v_eq + v_s
+    BETA = 6  #: switching gain β (entry 0)
+
+
+#: The signals logged per output component, rows 0 … LOGGED_SIGNALS − 1 of :class:`Signal`.
+LOGGED_SIGNALS = 5
+
+
+class Scalar(IntEnum):
+    """Columns of ``LoopLogs.scalars``."""
+
+    BETA = 0  #: switching gain, m/s²
+    UNCERTAINTY_RATIO = 1  #: ‖F M_r⁻¹ ΔM_r F⁻¹‖_F (Assumption 9)
+    SIGMA_E_NORM = 2  #: ‖σ_e‖ (Assumption 11), m/s²
+
+
+class Monitor(IntEnum):
+    """Entries of ``Workspace.monitor``: the assumption monitors at the logged step."""
+
+    UNCERTAINTY_RATIO = 0
+    SIGMA_E_NORM = 1
+
+
+class SwitchingParameters(NamedTuple):
+    """The switching law of Theorem 1 as the loop reads it (zeros and ``False`` for OPID).
+
+    Parameters
+    ----------
+    enabled : bool
+        ORS (``True``) or OPID.
+    eps1 : float
+        ε₁ of Assumption 9.
+    eps2 : float
+        ε₂ of Assumption 11, m/s².
+    beta0 : float
+        β₀ of eq. (102), m/s².
+    kappa : float
+        Boundary layer κ of eq. (72), m/s.
+    """
+
+    enabled: bool
+    eps1: float
+    eps2: float
+    beta0: float
+    kappa: float
+
+
+class MetricParameters(NamedTuple):
+    """Windows and thresholds of the metrics accumulated in the loop (see MetricSpec).
+
+    Parameters
+    ----------
+    steady_state_start_s : float
+        Start of the steady state, s.
+    convergence_tolerance_m : float
+        Output-error threshold of the convergence and settling times, m.
+    lowpass_a : float
+        First-order low-pass coefficient dt / (dt + 1/(2π f_c)) of the chattering metric.
+    speed_window_start_s : float
+        Start of the circling-speed window, s.
+    kappa : float
+        Boundary layer of the sliding fraction, m/s (−1: not counted).
+    eps1 : float
+        Assumption 9 bound.
+    eps2 : float
+        Assumption 11 bound, m/s².
+    """
+
+    steady_state_start_s: float
+    convergence_tolerance_m: float
+    lowpass_a: float
+    speed_window_start_s: float
+    kappa: float
+    eps1: float
+    eps2: float
+
+
+class LoopInputs(NamedTuple):
+    """Everything the loop reads: initial state, reference tables, gains, settings.
+
+    Parameters
+    ----------
+    z0 : numpy.ndarray
+        [q, η, ∫e, ∫∫e] at t = 0.
+    theta : numpy.ndarray
+        Uncertainty parameters of the true plant.
+    ref_y, ref_y_dot, ref_y_ddot : numpy.ndarray
+        y_d, ẏ_d, ÿ_d at spacing dt/2, shape (2·steps + 1, b).
+    ref_q : numpy.ndarray
+        q_d at spacing dt/2, shape (2·steps + 1, n).
+    K_I, K_p, K_d : numpy.ndarray
+        Gains of the sliding manifold (eq. 58), b×b.
+    switching : SwitchingParameters
+        The switching law.
+    metric : MetricParameters
+        Metric windows and thresholds.
+    blocks : MetricBlocks
+        Layout of the metric vector.
+    position, angles : numpy.ndarray
+        Indices of the position and metric-angle coordinates among the full coordinates.
+    exclusions : numpy.ndarray
+        Chattering exclusion windows [start, end), s, shape (k, 2).
+    dt_s : float
+        Step, s.
+    steps : int
+        Number of steps.
+    rk4 : bool
+        RK4 (``True``) or Euler.
+    log_every : int
+        Log decimation.
+    """
+
+    z0: FloatArray
+    theta: FloatArray
+    ref_y: FloatArray
+    ref_y_dot: FloatArray
+    ref_y_ddot: FloatArray
+    ref_q: FloatArray
+    K_I: FloatArray
+    K_p: FloatArray
+    K_d: FloatArray
+    switching: SwitchingParameters
+    metric: MetricParameters
+    blocks: MetricBlocks
+    position: IndexArray
+    angles: IndexArray
+    exclusions: FloatArray
+    dt_s: float
+    steps: int
+    rk4: bool
+    log_every: int
+
+
+class LoopSizes(NamedTuple):
+    """Sizes of a model's loop.
+
+    Parameters
+    ----------
+    n : int
+        Restricted coordinates.
+    b : int
+        Quasi-velocities n − m (= outputs).
+    s : int
+        Inputs.
+    nfull : int
+        Unrestricted coordinates n̂.
+    """
+
+    n: int
+    b: int
+    s: int
+    nfull: int
+
+    @property
+    def nz(self) -> int:
+        """Length of the integrated state [q, η, ∫e, ∫∫e]."""
+        return self.n + 3 * self.b
+
+
+#: Shapes are tuples of sizes: a number, or the name of a :class:`LoopSizes` field or
+#: property (``rows`` is the number of logged steps).
+Shape = tuple[int | str, ...]
+
+
+class Workspace(NamedTuple):
+    """Work arrays of one closed loop, allocated once by :func:`make_workspace`.
+
+    Each field's shape is written in its annotation. The loop owns their contents; the
+    names say what the closed loop keeps there.
+
+    Parameters
+    ----------
+    z, ztmp : numpy.ndarray
+        The integrated state [q, η, ∫e, ∫∫e] and the state of the current stage.
+    kd : numpy.ndarray
+        Derivative of z at each Runge–Kutta stage (row 0: at the step itself).
+    q, eta, q_d : numpy.ndarray
+        The stage's q and η, the desired q.
+    y, F, w, M, bias, B, dM, dbias, N : numpy.ndarray
+        The model terms at the stage (:data:`LOOP_TERMS`).
+    mu, force, G, work, eta_dot, Mt : numpy.ndarray
+        μ, the required force, B_r B_rᵀ, the solver's scratch, η̇, the true mass matrix.
+    col, X, Finv, Lam : numpy.ndarray
+        Scratch of the assumption monitors (M_r⁻¹ΔM_r, F⁻¹, Λ).
+    full, full_d, velocity : numpy.ndarray
+        ι_Q(q), ι_Q(q_d) and q̂̇.
+    samples, taus : numpy.ndarray
+        Control signals (:class:`Signal` rows) and torques of the step's own evaluation
+        (stage 0) and of the later stages (1).
+    lowpass, monitor : numpy.ndarray
+        The torques' low-pass state, the monitors (:class:`Monitor`).
+    """
+
+    z: Annotated[FloatArray, ("nz",)]
+    ztmp: Annotated[FloatArray, ("nz",)]
+    kd: Annotated[FloatArray, (4, "nz")]
+    q: Annotated[FloatArray, ("n",)]
+    eta: Annotated[FloatArray, ("b",)]
+    y: Annotated[FloatArray, ("b",)]
+    F: Annotated[FloatArray, ("b", "b")]
+    w: Annotated[FloatArray, ("b",)]
+    M: Annotated[FloatArray, ("b", "b")]
+    bias: Annotated[FloatArray, ("b",)]
+    B: Annotated[FloatArray, ("b", "s")]
+    mu: Annotated[FloatArray, ("b",)]
+    force: Annotated[FloatArray, ("b",)]
+    G: Annotated[FloatArray, ("b", "b")]
+    work: Annotated[FloatArray, ("b", "b")]
+    dM: Annotated[FloatArray, ("b", "b")]
+    dbias: Annotated[FloatArray, ("b",)]
+    eta_dot: Annotated[FloatArray, ("b",)]
+    Mt: Annotated[FloatArray, ("b", "b")]
+    N: Annotated[FloatArray, ("n", "b")]
+    col: Annotated[FloatArray, ("b",)]
+    X: Annotated[FloatArray, ("b", "b")]
+    Finv: Annotated[FloatArray, ("b", "b")]
+    Lam: Annotated[FloatArray, ("b", "b")]
+    full: Annotated[FloatArray, ("nfull",)]
+    full_d: Annotated[FloatArray, ("nfull",)]
+    velocity: Annotated[FloatArray, ("nfull",)]
+    q_d: Annotated[FloatArray, ("n",)]
+    samples: Annotated[FloatArray, (2, len(Signal), "b")]
+    taus: Annotated[FloatArray, (2, "s")]
+    lowpass: Annotated[FloatArray, ("s",)]
+    monitor: Annotated[FloatArray, (len(Monitor),)]
+
+
+class LoopLogs(NamedTuple):
+    """What the loop logs every ``log_every``-th step (``rows`` rows).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Times, s.
+    z : numpy.ndarray
+        [q, η].
+    full, full_d, full_dot : numpy.ndarray
+        ι_Q(q), ι_Q(q_d), q̂̇.
+    y, y_d : numpy.ndarray
+        Output and desired output.
+    sample : numpy.ndarray
+        The first :data:`LOGGED_SIGNALS` rows of :class:`Signal`.
+    tau : numpy.ndarray
+        Torques/forces.
+    scalars : numpy.ndarray
+        Columns of :class:`Scalar`.
+    """
+
+    t: Annotated[FloatArray, ("rows",)]
+    z: Annotated[FloatArray, ("rows", "n + b")]
+    full: Annotated[FloatArray, ("rows", "nfull")]
+    full_d: Annotated[FloatArray, ("rows", "nfull")]
+    full_dot: Annotated[FloatArray, ("rows", "nfull")]
+    y: Annotated[FloatArray, ("rows", "b")]
+    y_d: Annotated[FloatArray, ("rows", "b")]
+    sample: Annotated[FloatArray, ("rows", LOGGED_SIGNALS, "b")]
+    tau: Annotated[FloatArray, ("rows", "s")]
+    scalars: Annotated[FloatArray, ("rows", len(Scalar))]
+
+
+#: Outputs of the ``loop_terms`` kernel in the order of its trailing parameters – each the
+#: :class:`Workspace` array it writes: y = h(q), F (23), w (21), M_r, C_r η + g_r, B_r (8),
+#: ΔM_r, ΔC_r η + Δg_r − ϖ_r (35) and N (6), at one state with shared subexpressions.
+LOOP_TERMS = ("y", "F", "w", "M", "bias", "B", "dM", "dbias", "N")
+
+
+def _allocate(record: type, sizes: LoopSizes, rows: int = 0) -> dict[str, FloatArray]:
+    """Zeroed arrays of a record's fields, shaped by their annotations."""
+    values = {"n": sizes.n, "b": sizes.b, "s": sizes.s, "nfull": sizes.nfull, "nz": sizes.nz}
+    values["rows"] = rows
+    values["n + b"] = sizes.n + sizes.b
+    hints = get_type_hints(record, include_extras=True)
+    return {
+        name: np.zeros(tuple(d if isinstance(d, int) else values[d] for d in hint.__metadata__[0]))
+        for name, hint in hints.items()
+    }
+
+
+def make_workspace(sizes: LoopSizes) -> Workspace:
+    """Allocate the work arrays of a loop.
+
+    Parameters
+    ----------
+    sizes : LoopSizes
+        The model's sizes.
+
+    Returns
+    -------
+    Workspace
+        Zeroed arrays, shaped as annotated.
+
+    Examples
+    --------
+    >>> make_workspace(LoopSizes(n=7, b=2, s=8, nfull=9)).samples.shape
+    (2, 7, 2)
+    """
+    return Workspace(**_allocate(Workspace, sizes))
+
+
+def make_logs(sizes: LoopSizes, rows: int) -> LoopLogs:
+    """Allocate the logs of a loop.
+
+    Parameters
+    ----------
+    sizes : LoopSizes
+        The model's sizes.
+    rows : int
+        Logged steps.
+
+    Returns
+    -------
+    LoopLogs
+        Zeroed arrays, shaped as annotated.
+    """
+    return LoopLogs(**_allocate(LoopLogs, sizes, rows))
