@@ -46,7 +46,7 @@ def closed_form(t: np.ndarray, v0: float, omega0: float) -> tuple[np.ndarray, np
 
 def chaplygin_agreement(
     v0: float = 0.2, omega0: float = 1.5, dt_s: float = 1e-3, steps: int = 4000
-) -> dict[str, object]:
+) -> float:
     """Largest deviation of the simulated (v, ω) from the closed form over the run.
 
     Parameters
@@ -60,8 +60,8 @@ def chaplygin_agreement(
 
     Returns
     -------
-    dict
-        ``{"max_error": float, "duration_s": float}``.
+    float
+        max |(v, ω) − closed form| over the logged steps (m/s and rad/s).
     """
     model = chaplygin_sleigh(look_ahead=False).numeric(backend="python")
     result = simulate_open_loop(
@@ -72,4 +72,4 @@ def chaplygin_agreement(
     )
     v, omega = closed_form(result.time, v0, omega0)
     error = np.max(np.abs(result["eta"] - np.column_stack([v, omega])))
-    return {"max_error": float(error), "duration_s": float(result.time[-1])}
+    return float(error)

@@ -87,7 +87,7 @@ def closed_form_eigenvalues(spin: float) -> np.ndarray:
     return np.array([0.0, root, -root])
 
 
-def rolling_disk_agreement(spins: tuple[float, ...] = (0.0, 3.0, 12.0)) -> dict[str, object]:
+def rolling_disk_agreement(spins: tuple[float, ...] = (0.0, 3.0, 12.0)) -> dict[float, float]:
     """Largest eigenvalue error (1/s) of the reduced, linearized disk at each spin rate.
 
     Parameters
@@ -98,7 +98,7 @@ def rolling_disk_agreement(spins: tuple[float, ...] = (0.0, 3.0, 12.0)) -> dict[
     Returns
     -------
     dict
-        ``{"errors": {Ω: error}, "max_error": float}``.
+        Ω → largest eigenvalue error, 1/s.
     """
     system = rolling_disk_system()
     v = {str(s): s for s in system.velocities}
@@ -112,6 +112,6 @@ def rolling_disk_agreement(spins: tuple[float, ...] = (0.0, 3.0, 12.0)) -> dict[
     for spin in spins:
         x0 = np.zeros(len(model.state))
         x0[-1] = spin
-        lin = linearize(model, x0, keep=("theta", "theta_dot", "psi_dot"))
+        lin = linearize(model, list(x0), keep=("theta", "theta_dot", "psi_dot"))
         errors[spin] = match_eigenvalues(lin.eigenvalues(), closed_form_eigenvalues(spin))
-    return {"errors": errors, "max_error": max(errors.values())}
+    return errors

@@ -74,11 +74,11 @@ class BenchmarkResult:
 def _rolling_disk() -> BenchmarkResult:
     from pfaffian.benchmarks.rolling_disk import rolling_disk_agreement
 
-    agreement = rolling_disk_agreement()
+    errors = rolling_disk_agreement()
     return BenchmarkResult(
         "rolling_disk",
         "closed-form eigenvalues of upright rolling (Neĭmark & Fufaev)",
-        {f"eigenvalues at spin {s:g} rad/s": float(e) for s, e in agreement["errors"].items()},
+        {f"eigenvalues at spin {s:g} rad/s": float(e) for s, e in errors.items()},
         TOLERANCES["rolling_disk"],
     )
 
@@ -86,11 +86,10 @@ def _rolling_disk() -> BenchmarkResult:
 def _chaplygin_sleigh() -> BenchmarkResult:
     from pfaffian.benchmarks.chaplygin import chaplygin_agreement
 
-    agreement = chaplygin_agreement()
     return BenchmarkResult(
         "chaplygin_sleigh",
         "closed-form passive motion v = c tanh(kt + s0), omega = omega0 cosh(s0)/cosh(kt + s0)",
-        {"(v, omega) over 4 s": agreement["max_error"]},
+        {"(v, omega) over 4 s": chaplygin_agreement()},
         TOLERANCES["chaplygin_sleigh"],
     )
 

@@ -166,7 +166,7 @@ class WhippleBenchmark:
         """
         if not np.isfinite(speed):
             raise ValidationError("speeds", f"contains {speed}", "finite speeds, m/s")
-        return linearize(self.reduction, self.upright(speed), keep=LEAN_AND_STEER)
+        return linearize(self.reduction, list(self.upright(speed)), keep=LEAN_AND_STEER)
 
     def eigenvalues(self, speed: float) -> np.ndarray:
         """The four lean-and-steer eigenvalues (1/s).

@@ -17,7 +17,8 @@ model with the contact-point coordinates and the rolling rows instead.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -32,7 +33,10 @@ __all__ = ["implicit_from_mechanics"]
 
 
 def _rows_contain(
-    rows: list[sp.Expr], extra: sp.Expr, coordinates: Sequence[sp.Expr], parameters: object
+    rows: list[sp.Expr],
+    extra: sp.Expr,
+    coordinates: Sequence[sp.Expr],
+    parameters: Mapping[sp.Symbol, float] | None,
 ) -> bool:
     """Whether ``extra`` (linear in the rates) is a combination of ``rows`` at a random point."""
     if not rows:
@@ -56,7 +60,8 @@ def implicit_from_mechanics(
     independent_rates: Sequence[sp.Expr],
     velocity_constraints: Sequence[object] = (),
     initial: Sequence[float] | None = None,
-    **options: object,
+    parameters: Mapping[sp.Symbol, float] | None = None,
+    **options: Any,
 ) -> ImplicitReduction:
     """Reduce a ``sympy.physics.mechanics`` model with configuration constraints.
 
@@ -79,6 +84,8 @@ def implicit_from_mechanics(
         The other velocity constraints (linear and homogeneous in q'(t)).
     initial : sequence of float, optional
         Starting values of the dependent coordinates for Newton's method.
+    parameters : Mapping[sympy.Symbol, float], optional
+        Values of every other symbol (as for :func:`from_mechanics`).
     **options
         Every other keyword of :func:`~pfaffian.interop.sympy_mechanics.from_mechanics`
         (``loads``, ``inputs``, ``input_directions``, ``potential``, ``parameters``, ...).
@@ -115,9 +122,11 @@ def implicit_from_mechanics(
     rows = [sp.sympify(c) for c in velocity_constraints]
     for f in constraints:
         derivative = f.diff(t)
-        if not _rows_contain(rows, derivative, q, options.get("parameters")):
+        if not _rows_contain(rows, derivative, q, parameters):
             rows.append(derivative)
-    system = from_mechanics(q, frame, bodies, velocity_constraints=rows, **options)
+    system = from_mechanics(
+        q, frame, bodies, velocity_constraints=rows, parameters=parameters, **options
+    )
     known_rates = [c.diff(t) for c in q]
     unknown = [r for r in independent_rates if r not in known_rates]
     if unknown:

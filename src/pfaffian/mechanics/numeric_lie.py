@@ -100,6 +100,7 @@ class _Field:
     analytic: bool
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """∂X/∂q̂ at a point (complex step for analytic fields, else central differences)."""
         if self.analytic:
             return _complex_step_jacobian(self.function, q)
         return _difference_jacobian(self.function, q)
@@ -107,7 +108,8 @@ class _Field:
 
 def _bracket(f: _Field, g: _Field) -> _Field:
     def value(q: np.ndarray) -> np.ndarray:
-        return g.jacobian(q) @ f.function(q) - f.jacobian(q) @ g.function(q)
+        result: np.ndarray = g.jacobian(q) @ f.function(q) - f.jacobian(q) @ g.function(q)
+        return result
 
     return _Field(value, f"[{f.label},{g.label}]", analytic=False)
 
@@ -146,10 +148,14 @@ def numeric_closure(
     k = np.asarray(basis(first)).shape[1]
     n = first.size
     depth = n - k + 1 if max_level is None else max_level
-    fields = [
-        _Field(lambda q, j=j: np.asarray(basis(q))[:, j], f"X{j + 1}", analytic=True)
-        for j in range(k)
-    ]
+
+    def column(j: int) -> VectorField:
+        def value(q: np.ndarray) -> np.ndarray:
+            return np.asarray(basis(q))[:, j]
+
+        return value
+
+    fields = [_Field(column(j), f"X{j + 1}", analytic=True) for j in range(k)]
     # the flag is grown at the first point; the same brackets are then evaluated elsewhere
     chosen = list(fields)
     values = [f.function(first) for f in chosen]

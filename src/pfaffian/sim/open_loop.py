@@ -41,9 +41,13 @@ class PlantDynamics:
     """
 
     def __init__(self, plant: NominalPlant | ImplicitReduction) -> None:
+        self.derivative: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+        self.full: Callable[[np.ndarray], np.ndarray]
+        self.names: dict[str, list[str]]
         if isinstance(plant, ImplicitReduction):
-            self.derivative = lambda t, x, tau: plant.rates(x, tau)
-            self.full = plant.full_coordinates
+            reduction = plant
+            self.derivative = lambda t, x, tau: reduction.rates(x, tau)
+            self.full = lambda q: reduction.full_coordinates(q)
             self.names = {
                 "coordinate": plant.coordinate_names,
                 "full_coordinate": plant.full_coordinate_names,
@@ -54,7 +58,7 @@ class PlantDynamics:
         elif isinstance(plant, NominalPlant):
             model = plant.model
             self.derivative = plant.derivative
-            self.full = model.full_coordinates
+            self.full = lambda q: np.asarray(model.full_coordinates(q))
             self.names = {k: v for k, v in component_names(model).items() if k != "output"}
             self.n, self.s = model.n, model.n_inputs
         else:

@@ -290,9 +290,7 @@ SINGULARITY_PROBES = 8
 def _singular_everywhere(model: NumericModel, q0: np.ndarray) -> bool:
     """Whether F is numerically singular at q0 and at :data:`SINGULARITY_PROBES` others."""
     probes = q0 + np.random.default_rng(0).standard_normal((SINGULARITY_PROBES, q0.size))
-    return all(
-        not np.linalg.cond(model.F(q)) <= 1 / np.finfo(float).eps for q in [q0, *probes]
-    )
+    return all(not np.linalg.cond(model.F(q)) <= 1 / np.finfo(float).eps for q in [q0, *probes])
 
 
 def start_configuration(
