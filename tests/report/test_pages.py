@@ -131,3 +131,12 @@ def test_animation_errors_name_the_field(simulate_folder, sweep_folder, monkeypa
         write_animation(simulate_folder, "mp4")
     with pytest.raises(ValidationError, match="sweep"):
         write_animation(sweep_folder, "gif")
+
+
+def test_log_ticks_label_narrow_and_wide_ranges():
+    from pfaffian.report.sweep_page import _log_ticks
+
+    assert _log_ticks([np.array([0.0015, 0.0035])]) == [0.001, 0.002, 0.005]
+    wide = _log_ticks([np.array([0.007, 0.3]), np.array([np.nan, -1.0])])
+    assert wide[0] == 0.005 and wide[-1] == 0.2 and 0.01 in wide and 0.05 in wide
+    assert _log_ticks([np.array([np.nan])]) == []

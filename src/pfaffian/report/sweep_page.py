@@ -65,10 +65,12 @@ def sweep_page(folder: Path) -> str:
         toolbar_options={"logo": None},
     )
     ok = int(table["ok"].sum())
-    subtitle = (
-        f"{meta.get('description', '')} — {len(table)} cases ({ok} ok), "
+    counts = (
+        f"{len(table)} cases ({ok} ok), "
         f"{table['sample'].nunique()} uncertainty draws per grid point"
     )
+    description = meta.get("description", "")
+    subtitle = f"{description} — {counts}" if description else counts
     files = sorted(
         str(p.relative_to(folder))
         for p in folder.rglob("*")
@@ -95,7 +97,7 @@ def sweep_page(folder: Path) -> str:
                         "varying_axes",
                         "report",
                     )
-                    if k in meta
+                    if meta.get(k) is not None
                 ],
                 left=2,
             ),
@@ -121,7 +123,7 @@ def _distribution(table: pd.DataFrame, metric: str, title: str, drawn: list[str]
     from bokeh.models import ColumnDataSource, FactorRange
 
     groups = [
-        (label.replace("\n", " "), color, g[g["ok"]])
+        (label.replace("\n", " ").replace(" = ", "="), color, g[g["ok"]])
         for label, color, g in controller_groups(nominal(table))
     ]
     groups = [(label, color, g) for label, color, g in groups if g[metric].notna().any()]
@@ -156,23 +158,36 @@ def _distribution(table: pd.DataFrame, metric: str, title: str, drawn: list[str]
             alpha=0.75,
             line_color="white",
         )
-    _readable_log_axes(fig, x=False, y=log)
+    if log:
+        _readable_log_axes(fig, y=[g[metric].to_numpy() for _, _, g in groups])
     fig.hover.tooltips = [
         ("case", "@case"),
         ("value", "@value{0.0000}"),
         *[(n, f"@{{{n}}}{{0.000}}") for n in drawn],
     ]
-    fig.xaxis.major_label_orientation = 0.0
+    fig.xaxis.major_label_orientation = 0.5 if len(groups) > 5 else 0.0
     return fig
 
 
-def _readable_log_axes(fig: Any, x: bool, y: bool) -> None:
-    """Ticks at 1, 2 and 5 per decade on log axes (a narrow range gets labels, not one)."""
-    from bokeh.models import LogTicker
+def _log_ticks(values: list[Any]) -> list[float]:
+    """Ticks at 1, 2 and 5 per decade over the positive finite values (so that a range
+    within a decade or two is labelled throughout, not at one or two powers of ten)."""
+    data = np.concatenate([np.asarray(v, dtype=float).ravel() for v in values])
+    data = data[np.isfinite(data) & (data > 0)]
+    if not data.size:
+        return []
+    low, high = np.floor(np.log10(data.min())), np.ceil(np.log10(data.max()))
+    ticks = [float(m * 10.0**e) for e in np.arange(low, high + 1) for m in (1, 2, 5)]
+    return [t for t in ticks if data.min() / 1.5 <= t <= data.max() * 1.5]
 
-    for flag, axis in ((x, fig.xaxis), (y, fig.yaxis)):
-        if flag:
-            axis.ticker = LogTicker(mantissas=[1, 2, 5], desired_num_ticks=8)
+
+def _readable_log_axes(fig: Any, x: list[Any] | None = None, y: list[Any] | None = None) -> None:
+    """1-2-5 ticks (:func:`_log_ticks`) on the log axes whose values are given."""
+    from bokeh.models import FixedTicker
+
+    for values, axis in ((x, fig.xaxis), (y, fig.yaxis)):
+        if values is not None:
+            axis.ticker = FixedTicker(ticks=_log_ticks(values))
 
 
 def _tradeoff(cases: pd.DataFrame, options: Any) -> list[Any]:
@@ -221,48 +236,73 @@ def _tradeoff(cases: pd.DataFrame, options: Any) -> list[Any]:
                 line_width=2,
                 legend_label="OPID median (no κ)",
             )
-        _readable_log_axes(fig, x=wide, y=log)
-        fig.legend.location = "top_left"
+        _readable_log_axes(
+            fig,
+            x=[k] if wide else None,
+            y=[trade[c].to_numpy() for c in columns] if log else None,
+        )
+        legend = fig.legend[0]
+        legend.orientation = "horizontal"
+        legend.border_line_alpha = 0
+        fig.add_layout(legend, "below")
         figures.append(fig)
     return figures
 
 
 def _assumptions(cases: pd.DataFrame, options: Any) -> Any | None:
     """Fractions of cases in which Assumptions 9 and 11 held, and that tracked, per
-    controller (bars) — against the uncertainty scale when the sweep varies it."""
+    controller: bars at one uncertainty scale, lines against the scale when it varies."""
     from bokeh.models import ColumnDataSource, FactorRange
 
     table = assumption_table(cases, options)
     if table.empty:
         return None
     measures = (
-        ("assumption9_held", "Assumption 9 held"),
-        ("assumption11_held", "Assumption 11 held"),
-        ("tracked", "tracked"),
+        ("assumption9_held", "Assumption 9 held", "solid", 0.9),
+        ("assumption11_held", "Assumption 11 held", "dashed", 0.6),
+        ("tracked", "tracked", "dotted", 0.35),
     )
+    title = f"Fraction of cases (tracked: error ≤ {options.tracking_tolerance_m:g} m)"
     scales = sorted(table["uncertainty_scale"].unique())
-    rows = []
-    for _, row in table.iterrows():
-        head = f"{row['controller'].upper()}" + (
-            f" × {row['uncertainty_scale']:g}" if len(scales) > 1 else ""
+    if len(scales) > 1:
+        fig = _figure(
+            title,
+            y_range=(-0.03, 1.05),
+            y_axis_label="fraction of cases",
+            x_axis_label="uncertainty scale (× the scenario's magnitudes)",
         )
-        for key, text in measures:
-            rows.append(
-                {
-                    "x": (head, text),
-                    "value": row[key],
-                    "cases": row["cases"],
-                    "color": controller_style(row["controller"].upper())["color"],
-                    "alpha": {"assumption9_held": 0.9, "assumption11_held": 0.6, "tracked": 0.35}[
-                        key
-                    ],
-                }
-            )
-    factors = list(dict.fromkeys(r["x"] for r in rows))
+        for controller, rows in table.groupby("controller", sort=False):
+            color = controller_style(controller.upper())["color"]
+            for key, text, dash, _ in measures:
+                fig.line(
+                    rows["uncertainty_scale"],
+                    rows[key],
+                    color=color,
+                    line_dash=dash,
+                    line_width=2,
+                    legend_label=f"{controller.upper()}: {text}",
+                )
+                fig.scatter(rows["uncertainty_scale"], rows[key], color=color, size=6)
+        legend = fig.legend[0]
+        legend.click_policy = "hide"
+        legend.label_text_font_size = "10px"
+        fig.add_layout(legend, "right")
+        return fig
+    rows = [
+        {
+            "x": (row["controller"].upper(), text),
+            "value": row[key],
+            "cases": row["cases"],
+            "color": controller_style(row["controller"].upper())["color"],
+            "alpha": alpha,
+        }
+        for _, row in table.iterrows()
+        for key, text, _, alpha in measures
+    ]
     source = ColumnDataSource({k: [r[k] for r in rows] for k in rows[0]})
     fig = _figure(
-        f"Fraction of cases (tracked: error ≤ {options.tracking_tolerance_m:g} m)",
-        x_range=FactorRange(*factors),
+        title,
+        x_range=FactorRange(*[r["x"] for r in rows]),
         y_range=(0, 1.05),
         y_axis_label="fraction of cases",
     )
