@@ -28,7 +28,7 @@ def test_heading_turns_the_forward_axis():
     np.testing.assert_allclose(body[0], [0.5, 1.0], atol=1e-12)  # (1, -0.5) turned by 90°
 
 
-def test_steering_turns_only_its_wheel_about_its_centre():
+def test_steering_turns_only_its_wheel_about_its_center():
     straight = SQUARE.placed(0.0, 0.0, 0.0, {"delta": 0.0})
     steered = SQUARE.placed(0.0, 0.0, 0.0, {"delta": 0.4})
     np.testing.assert_allclose(steered[0], straight[0])
@@ -58,11 +58,11 @@ def test_every_shipped_vehicle_has_an_outline_from_its_parameters(name):
 
 
 def test_rover_wheels_sit_where_its_constraints_put_them():
-    """Module docstring of pfaffian.models.rover: front (L, ±c), centre (0, ±c), rear (−L0, ±c)."""
+    """Module docstring of pfaffian.models.rover: front (L, ±c), center (0, ±c), rear (−L0, ±c)."""
     values = vehicle_by_name("rover").default_parameters()
     wheels = vehicle_by_name("rover").outline(values).wheels
     L, L0, c = values["L"], values["L0"], values["c"]
-    centres = sorted((w.x_m, w.y_m) for w in wheels)
-    assert centres == sorted([(x, s * c) for x in (L, 0.0, -L0) for s in (1, -1)])
+    centers = sorted((w.x_m, w.y_m) for w in wheels)
+    assert centers == sorted([(x, s * c) for x in (L, 0.0, -L0) for s in (1, -1)])
     by_steering = {w.steering: (w.x_m, w.y_m) for w in wheels if w.steering}
     assert by_steering == {"delta_p": (L, c), "delta_s": (L, -c)}  # port is +y

@@ -169,16 +169,16 @@ def test_empty_results_rejected():
         error_figure({})
 
 
-def test_reference_path_is_coloured_by_time_and_notes_the_retraced_laps(make_result):
+def test_reference_path_is_colored_by_time_and_notes_the_retraced_laps(make_result):
     from matplotlib.collections import LineCollection
 
     laps = make_result("ORS", 0.02, duration_s=100.0)  # a 10 m circle at 2 m/s: 3.2 laps
     path = reference_figure(laps).axes[0]
-    (coloured,) = [c for c in path.collections if isinstance(c, LineCollection)]
-    times = coloured.get_array()
+    (colored,) = [c for c in path.collections if isinstance(c, LineCollection)]
+    times = colored.get_array()
     assert times[0] > times[-1]  # drawn latest first: the first pass lies on top
     assert "retrace" in path.get_title()
-    assert path.child_axes  # the colour bar of time
+    assert path.child_axes  # the color bar of time
     single = reference_figure(make_result("ORS", 0.02, duration_s=30.0)).axes[0]
     assert "retrace" not in single.get_title()
 

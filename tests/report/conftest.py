@@ -11,7 +11,7 @@ from pfaffian.experiments.scenario import load_scenario
 from pfaffian.plotting.comparison import write_run
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
-#: Long enough for the vehicle to move a few metres, short enough for a test.
+#: Long enough for the vehicle to move a few meters, short enough for a test.
 DURATION_S = 4.0
 
 

@@ -117,7 +117,7 @@ def outline(values: Mapping[str, float]) -> Outline:
     Returns
     -------
     Outline
-        A hull around the contact point and the centre of mass, and the knife edge.
+        A hull around the contact point and the center of mass, and the knife edge.
     """
     a_ = float(values["a"])
     blade = (Wheel(0.0, 0.0, 0.3 * a_, 0.06 * a_),)

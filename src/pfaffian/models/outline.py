@@ -21,7 +21,7 @@ class Wheel:
     Parameters
     ----------
     x_m, y_m : float
-        Centre of its contact patch in the body frame, m.
+        Center of its contact patch in the body frame, m.
     radius_m : float
         Wheel radius (half the drawn length), m.
     width_m : float
@@ -81,13 +81,13 @@ class Outline:
         shapes = [np.asarray(self.body, dtype=float)]
         for wheel in self.wheels:
             angle = steering.get(wheel.steering, 0.0) if wheel.steering else 0.0
-            centre = np.array([wheel.x_m, wheel.y_m])
-            shapes.append(wheel_rectangle(wheel) @ _rotation(angle).T + centre)
+            center = np.array([wheel.x_m, wheel.y_m])
+            shapes.append(wheel_rectangle(wheel) @ _rotation(angle).T + center)
         return [shape @ turn.T + np.array([x, y]) for shape in shapes]
 
 
 def wheel_rectangle(wheel: Wheel) -> np.ndarray:
-    """The wheel's rectangle about its own centre, unsteered, m (shape ``(4, 2)``).
+    """The wheel's rectangle about its own center, unsteered, m (shape ``(4, 2)``).
 
     Parameters
     ----------

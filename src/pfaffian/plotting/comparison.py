@@ -85,7 +85,7 @@ def comparison_figures(
 def close_up_window(reference: Mapping[str, Any]) -> tuple[float, float] | None:
     """Where the path figure's close-up looks, per reference kind.
 
-    A lane change: the manoeuvre and as long again after it, where its error peaks (the
+    A lane change: the maneuver and as long again after it, where its error peaks (the
     largest steady-state error can be a controller's start-up transient at the window's
     edge instead). Other kinds: None, the whole steady state.
 

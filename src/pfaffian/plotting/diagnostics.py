@@ -40,7 +40,7 @@ def path_figure(
     (a) the whole run; (b) a zoom on the start (``zoom_window_s``), where the initial offset
     is removed; (c) a close-up around the desired position at the instant of the largest
     position error of any controller in the steady state (or in ``close_up_search_s``, e.g.
-    a lane change's manoeuvre), where decimetre and centimetre errors become visible (at the
+    a lane change's maneuver), where decimeter and centimeter errors become visible (at the
     scale of (a) they are thinner than the line). (a) and (b) are at equal aspect unless the
     path is elongated (:func:`~pfaffian.plotting.style.equal_aspect_fits`: a 3.5 m lane
     change over 250 m), (c) always.

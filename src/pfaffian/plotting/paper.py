@@ -39,7 +39,7 @@ def reference_figure(
 ) -> Figure:
     """Paper Fig. 3: the desired trajectory.
 
-    (a) desired path of the frame origin (x_b,d, y_b,d), coloured by time with the earliest
+    (a) desired path of the frame origin (x_b,d, y_b,d), colored by time with the earliest
     pass on top (a circle driven nine times shows when it was first driven, and the title
     says how long later laps retrace it), at equal aspect unless the path is elongated (a
     lane change: :func:`~pfaffian.plotting.style.equal_aspect_fits`), start and end marked;
@@ -70,8 +70,8 @@ def reference_figure(
         fig = new_figure(7.5, 4.6)
         axes = fig.subplot_mosaic([["a", "b"], ["a", "c"]], width_ratios=[1.0, 1.15])
         ax = axes["a"]
-        colours = _time_coloured_path(ax, x_d, y_d, t)
-        bar = fig.colorbar(colours, cax=ax.inset_axes((1.03, 0.1, 0.03, 0.8)))
+        colors = _time_colored_path(ax, x_d, y_d, t)
+        bar = fig.colorbar(colors, cax=ax.inset_axes((1.03, 0.1, 0.03, 0.8)))
         bar.set_label(TIME_LABEL)
         _direction_arrows(ax, x_d, y_d)
         ax.plot(x_d[0], y_d[0], "o", color="black", markersize=6, label=f"start, t = {t[0]:g} s")
@@ -90,7 +90,7 @@ def reference_figure(
         ax.set_xlabel(f"desired {symbol(position[0])} (m)")
         ax.set_ylabel(f"desired {symbol(position[1])} (m)")
         retraced = _retraced_time(x_d, y_d, t)
-        title = "(a) desired path of the frame origin, coloured by time"
+        title = "(a) desired path of the frame origin, colored by time"
         if retraced > 0.05 * (t[-1] - t[0]):
             title += f"\n(later laps retrace it: {retraced:.0f} of {t[-1] - t[0]:.0f} s)"
         if not equal:
@@ -125,9 +125,9 @@ def reference_figure(
     return fig
 
 
-def _time_coloured_path(ax, x: np.ndarray, y: np.ndarray, t: np.ndarray):
-    """The path as segments coloured by time, the earliest drawn on top: where later laps
-    retrace it, the colour shows the first pass. Returns the collection (for a colour bar)."""
+def _time_colored_path(ax, x: np.ndarray, y: np.ndarray, t: np.ndarray):
+    """The path as segments colored by time, the earliest drawn on top: where later laps
+    retrace it, the color shows the first pass. Returns the collection (for a color bar)."""
     from matplotlib.collections import LineCollection
 
     points = np.column_stack([x, y])

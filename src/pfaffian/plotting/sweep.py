@@ -61,7 +61,7 @@ def controller_groups(cases: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]
     Returns
     -------
     list of (str, str, pandas.DataFrame)
-        (label, colour, cases) per group; labels name κ when there are several.
+        (label, color, cases) per group; labels name κ when there are several.
     """
     groups = []
     opid = cases[cases["controller"] == "opid"]

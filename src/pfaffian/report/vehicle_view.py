@@ -4,7 +4,7 @@ The vehicle is drawn from its :class:`~pfaffian.models.outline.Outline` (body po
 wheels turned by their steering angles, the payload where the run logged it) at the pose of
 the time slider; a script in the page (:data:`PLACE_JS`) places it, so the page carries
 the poses once and not one drawing per frame. Two panels: the whole run, and a close-up
-that follows the desired position, where centimetre errors and the payload's motion show.
+that follows the desired position, where centimeter errors and the payload's motion show.
 """
 
 from __future__ import annotations
