@@ -30,6 +30,9 @@ SCENARIOS = {
     "rover-eight-mu0.3": ("scenarios/mujoco/rover-figure-eight-low-mu.toml", None, None),
     "car-lane-change": ("scenarios/vehicles/car-lane-change.toml", None, None),
     "car-lane-change-mu0.2": ("scenarios/mujoco/car-lane-change-low-mu.toml", None, None),
+    "rover-eight-mu0.6": ("scenarios/mujoco/rover-figure-eight.toml", None, 0.6),
+    "car-lane-change-mu0.35": ("scenarios/vehicles/car-lane-change.toml", None, 0.35),
+    "car-lane-change-mu0.6": ("scenarios/vehicles/car-lane-change.toml", None, 0.6),
 }
 KEYS = (
     "max_position_error_m", "rms_position_error_m", "max_output_error_m", "chattering_Nm",
@@ -42,12 +45,14 @@ def main() -> None:
     only = set(sys.argv[1:])
     out = ROOT / "benchmarks/results_mujoco_experiments.json"
     table = json.loads(out.read_text()) if out.exists() else {}
-    for name, (path, duration, _) in SCENARIOS.items():
+    for name, (path, duration, mu) in SCENARIOS.items():
         if only and name not in only:
             continue
         scenario = load_scenario(ROOT / path)
         if duration is not None:
             scenario = scenario.with_changes({"simulation": {"duration_s": duration}})
+        if mu is not None:
+            scenario = scenario.with_changes({"contact": {"friction_coefficient": mu}})
         rows, results = {}, {}
         for controller in ("opid", "ors"):
             case = build_case(scenario, controller)
@@ -69,6 +74,9 @@ def main() -> None:
             }
             print(name, label, json.dumps(rows[f"{label} MuJoCo"]), file=sys.stderr)
         table[name] = {"contact": scenario.section("contact"), "runs": rows}
+        out.write_text(json.dumps(table, indent=2) + "\n")
+        if not any("MuJoCo" in label for label in results):
+            continue  # both diverged: the figure would show pfaffian's runs only
         figure = path_figure(
             results,
             steady_state_start_s=scenario.values["metrics"]["steady_state_start_s"],
@@ -85,7 +93,6 @@ def main() -> None:
                 frame_every_s=1.0,
                 title="ORS on MuJoCo",
             )
-        out.write_text(json.dumps(table, indent=2) + "\n")
 
 
 if __name__ == "__main__":
