@@ -12,7 +12,8 @@ on this machine:
 (c) with ``--agreement``: the open-loop agreement of docs/mujoco.md (same torque sequence on
     both plants, figure-eights of increasing speed), rover and car.
 
-Results go to ``benchmarks/results_mujoco.json``. Timings are medians on a shared machine.
+Results go to ``benchmarks/results_mujoco.json`` (a run without ``--agreement`` keeps the
+stored agreement table). Timings are medians on a shared machine.
 """
 
 from __future__ import annotations
@@ -97,13 +98,15 @@ def agreement_table() -> list[dict[str, float]]:
 
 
 def main() -> None:
-    summary: dict[str, object] = {"mj_steps_per_second_rover_1ms": engine_steps_per_second()}
+    path = ROOT / "benchmarks/results_mujoco.json"
+    summary: dict[str, object] = json.loads(path.read_text()) if path.exists() else {}
+    summary["mj_steps_per_second_rover_1ms"] = engine_steps_per_second()
     summary.update(closed_loop_costs())
-    if "--agreement" in sys.argv:
+    if "--agreement" in sys.argv:  # otherwise the stored table is kept
         summary["agreement"] = agreement_table()
     text = json.dumps(summary, indent=2)
     print(text)
-    (ROOT / "benchmarks/results_mujoco.json").write_text(text + "\n")
+    path.write_text(text + "\n")
 
 
 if __name__ == "__main__":
