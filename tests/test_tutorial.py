@@ -4,7 +4,10 @@ import json
 import sys
 from pathlib import Path
 
+import pytest
+
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "defining-a-vehicle.md"
+pytestmark = pytest.mark.slow
 
 
 def test_tutorial_runs(tmp_path, monkeypatch, capsys, run_markdown):
@@ -18,15 +21,16 @@ def test_tutorial_runs(tmp_path, monkeypatch, capsys, run_markdown):
     assert metrics["ORS"].assumption9_fraction == 1.0
 
 
-def test_tutorial_command_line_section_runs(tmp_path, monkeypatch, capsys):
-    """Section 8: sections 1, 2, 5, 6 as a module, the page's TOML next to it, `compare`."""
+def test_tutorial_command_line_section_runs(tmp_path, monkeypatch, capsys, named_blocks):
+    """Section 8: the describe, reduce, uncertainty and vehicle blocks as a module, the
+    page's TOML next to it, `compare`."""
     import re
 
     from pfaffian.cli import main
 
     text = PAGE.read_text()
-    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.DOTALL)
-    module = "\n".join(blocks[i] for i in (0, 1, 4, 5))
+    blocks = named_blocks(PAGE)
+    module = "\n".join(blocks[name] for name in ("describe", "reduce", "uncertainty", "vehicle"))
     module = "\n".join(
         line for line in module.splitlines() if "register_vehicle(vehicle)" not in line
     )

@@ -3,12 +3,16 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from pfaffian import cli
 from pfaffian.experiments import outputs
 from pfaffian.plotting import comparison
+
+#: The repository (tests do not depend on the working directory).
+ROOT = Path(__file__).resolve().parents[2]
 
 SHORT = ["--duration", "2"]
 
@@ -17,7 +21,7 @@ SHORT = ["--duration", "2"]
 def short(tmp_path_factory):
     """A 3 s version of the paper scenario whose steady state starts at 1.5 s."""
     path = tmp_path_factory.mktemp("scenario") / "short.toml"
-    text = open("scenarios/paper.toml").read()
+    text = (ROOT / "scenarios" / "paper.toml").read_text()
     text = text.replace("duration_s = 120.0", "duration_s = 3.0")
     text = text.replace("steady_state_start_s = 15.0", "steady_state_start_s = 1.5")
     path.write_text(text)
@@ -111,7 +115,7 @@ def test_interrupted_run_leaves_no_complete_folder(tmp_path, monkeypatch, short)
     ],
 )
 def test_bad_options_exit_2_before_running(args, fragment):
-    done = run("simulate", "scenarios/paper.toml", "--controller", "ors", *args)
+    done = run("simulate", str(ROOT / "scenarios" / "paper.toml"), "--controller", "ors", *args)
     assert done.returncode == 2
     assert fragment in done.stderr and "Traceback" not in done.stderr
 
@@ -147,7 +151,8 @@ def test_analyze_json_keys():
 
 
 def test_unknown_controller_is_rejected_by_argparse():
-    assert run("simulate", "scenarios/paper.toml", "--controller", "pid").returncode == 2
+    paper = str(ROOT / "scenarios" / "paper.toml")
+    assert run("simulate", paper, "--controller", "pid").returncode == 2
 
 
 def test_sweep_errors_exit_2(tmp_path):

@@ -1,5 +1,7 @@
 """The output tracker on the rover: linear error dynamics, sliding, Lyapunov decrease (issue 4)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.linalg import expm
@@ -11,6 +13,9 @@ from pfaffian.experiments.case import build_case
 from pfaffian.experiments.scenario import load_scenario
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.simulate import Settings, simulate
+
+#: The repository (tests do not depend on the working directory).
+ROOT = Path(__file__).resolve().parents[2]
 
 NO_UNCERTAINTY = {
     "m_l": 0.0,
@@ -26,7 +31,7 @@ NO_UNCERTAINTY = {
 
 @pytest.fixture(scope="module")
 def scenario():
-    return load_scenario("scenarios/paper.toml").with_changes(
+    return load_scenario(ROOT / "scenarios" / "paper.toml").with_changes(
         {
             "simulation": {"duration_s": 3.0, "integrator": "rk4", "log_every": 1},
             "metrics": {"steady_state_start_s": 1.0},
@@ -90,7 +95,7 @@ def test_lyapunov_function_decreases_outside_the_boundary_layer(scenario):
 
 
 def test_ors_beats_opid_after_tf():
-    scenario = load_scenario("scenarios/paper.toml").with_changes(
+    scenario = load_scenario(ROOT / "scenarios" / "paper.toml").with_changes(
         {"simulation": {"duration_s": 20.0}, "metrics": {"steady_state_start_s": 10.0}}
     )
     from pfaffian.experiments.case import run_case

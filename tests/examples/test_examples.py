@@ -6,7 +6,11 @@ from pathlib import Path
 
 import pytest
 
-EXAMPLES = sorted(Path("examples").glob("*.py"))
+#: The repository (tests do not depend on the working directory).
+ROOT = Path(__file__).resolve().parents[2]
+
+EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
+pytestmark = pytest.mark.slow
 
 
 def test_every_vehicle_has_an_example():

@@ -1,6 +1,7 @@
 """Scenario files: Table I values, the derived steering, and every validation error."""
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -11,10 +12,13 @@ from pfaffian.models.rover import PAPER_PARAMETERS
 from pfaffian.models.rover_uncertainty import PAPER_UNCERTAINTY
 from pfaffian.sim.reference import FigureEightCommand
 
+#: The repository (tests do not depend on the working directory).
+ROOT = Path(__file__).resolve().parents[2]
+
 
 @pytest.fixture(scope="module")
 def paper():
-    return load_scenario("scenarios/paper.toml")
+    return load_scenario(ROOT / "scenarios" / "paper.toml")
 
 
 def test_paper_scenario_holds_table_i(paper):
@@ -27,7 +31,7 @@ def test_paper_scenario_holds_table_i(paper):
     assert (ctl["eps1"], ctl["eps2"], ctl["kappa"], ctl["beta0"]) == (0.31, 1.0, 0.55, 1e-4)
     sim = paper.section("simulation")
     assert (sim["dt_s"], sim["integrator"], sim["duration_s"]) == (1e-3, "euler", 120.0)
-    derived = load_scenario("scenarios/paper-derived.toml")
+    derived = load_scenario(ROOT / "scenarios" / "paper-derived.toml")
     assert derived.section("uncertainty")["variant"] == "derived"
     assert derived.values["vehicle"] == paper.values["vehicle"]
 

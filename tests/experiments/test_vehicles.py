@@ -11,8 +11,11 @@ from pfaffian.experiments.scenario import load_scenario, parse_scenario
 from pfaffian.models import VEHICLE_NAMES
 from pfaffian.models.vehicle import vehicle_by_name
 
-SCENARIOS = sorted(Path("scenarios").glob("**/*.toml"))
-VEHICLE_SCENARIOS = sorted(Path("scenarios/vehicles").glob("*.toml"))
+#: The repository (tests do not depend on the working directory).
+ROOT = Path(__file__).resolve().parents[2]
+
+SCENARIOS = sorted((ROOT / "scenarios").glob("**/*.toml"))
+VEHICLE_SCENARIOS = sorted((ROOT / "scenarios" / "vehicles").glob("*.toml"))
 
 
 @pytest.mark.parametrize("path", [p for p in SCENARIOS if "sweep" not in p.name], ids=str)

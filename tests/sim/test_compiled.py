@@ -1,5 +1,7 @@
 """The compiled loop against the plain-Python reference path (issue 6)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -9,6 +11,9 @@ from pfaffian.experiments.scenario import load_scenario
 from pfaffian.sim.compiled import CompiledCase, run_batch, run_compiled
 from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.simulate import Settings
+
+#: The repository (tests do not depend on the working directory).
+ROOT = Path(__file__).resolve().parents[2]
 
 SIGNALS = (
     "q",
@@ -46,10 +51,11 @@ def test_compiled_matches_reference_path(short_scenario, integrator, controller)
     assert a["convergence_time_s"] == b["convergence_time_s"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("integrator", ["euler", "rk4"])
 @pytest.mark.parametrize("stem", ["car-lane-change", "differential-drive", "chaplygin-sleigh"])
 def test_compiled_matches_reference_path_on_other_vehicles(stem, integrator):
-    scenario = load_scenario(f"scenarios/vehicles/{stem}.toml").with_changes(
+    scenario = load_scenario(ROOT / "scenarios" / "vehicles" / f"{stem}.toml").with_changes(
         {
             "simulation": {"duration_s": 1.0, "log_every": 1, "integrator": integrator},
             "metrics": {"steady_state_start_s": 0.5},
