@@ -12,25 +12,28 @@ import pytest
 import pfaffian
 
 ROOT = Path(pfaffian.__file__).parent
-BASE = {"errors", "files", "_lazy"}
+BASE = {"errors", "files", "folders", "_lazy"}
 CORE = BASE | {"mechanics", "analysis", "control", "sim"}
 #: Layer → the pfaffian layers it may import (besides itself).
 ALLOWED = {
     "errors": set(),
-    "files": set(),
+    "files": {"errors"},
+    "folders": {"errors", "files"},
     "_lazy": set(),
     "mechanics": BASE,
     "analysis": BASE | {"mechanics"},
     "control": BASE | {"mechanics"},
     "sim": BASE | {"mechanics", "control"},
     "models": CORE,
-    "interop": BASE | {"mechanics", "control", "sim"},
+    "benchmarks": CORE | {"models"},
+    "interop": BASE | {"mechanics", "analysis", "control", "sim"},
     "experiments": CORE | {"models"},
     "plotting": CORE | {"models", "experiments"},
-    "cli": CORE | {"models", "experiments", "plotting", "interop"},
+    "console": {"errors"},
+    "cli": CORE | {"models", "benchmarks", "experiments", "plotting", "interop", "console"},
 }
 #: Layers that may write to the terminal.
-PRESENTATION = {"cli"}
+PRESENTATION = {"cli", "console"}
 
 
 def layer_of(path):

@@ -7,9 +7,12 @@
 * :class:`Uncertainty` – uncertain inertia, potential and disturbance terms (eqs 34–40);
 * :func:`compile_reduced_system` – the compiled :class:`NumericModel` of a reduction, with
   or without an uncertainty (``reduce_system(...).numeric()`` is the same).
+* :class:`ImplicitReduction` – the reduced dynamics evaluated numerically, with holonomic
+  constraints that have no closed-form solution kept as implicit coordinates.
 """
 
 from pfaffian.mechanics.holonomic import HolonomicConstraint
+from pfaffian.mechanics.implicit import ImplicitReduction
 from pfaffian.mechanics.lie import Closure, involutive_closure, lie_bracket
 from pfaffian.mechanics.numeric import NumericModel, compile_reduced_system
 from pfaffian.mechanics.reduction import Classification, ReducedSystem, reduce_system
@@ -21,6 +24,7 @@ __all__ = [
     "Closure",
     "ConstrainedSystem",
     "HolonomicConstraint",
+    "ImplicitReduction",
     "NumericModel",
     "ReducedSystem",
     "Uncertainty",

@@ -16,7 +16,8 @@ calls it. The ``"python"`` backend runs the same source as plain Python.
 :func:`load_module` keeps generated modules in a cache directory keyed by a hash of the
 source, so a second process imports the module (and numba's cached machine code) instead of
 redoing any symbolic work. The directory is ``$PFAFFIAN_CACHE_DIR`` or
-``~/.cache/pfaffian``.
+``~/.cache/pfaffian``. Stored sources carry a SHA-256 of their text: a damaged entry (a
+crash, a full disk, a stray edit) is detected, removed and rebuilt instead of imported.
 """
 
 from __future__ import annotations
@@ -24,8 +25,11 @@ from __future__ import annotations
 import builtins
 import hashlib
 import importlib.util
+import io
 import keyword
+import logging
 import os
+import pickletools
 import re
 import sys
 import tempfile
@@ -39,6 +43,9 @@ from sympy.printing.precedence import precedence
 from sympy.printing.pycode import PythonCodePrinter
 
 from pfaffian.errors import ValidationError
+from pfaffian.files import atomic_write
+
+LOG = logging.getLogger(__name__)
 
 #: Bump when the generated code changes shape, so that old cache entries are not reused.
 CODEGEN_VERSION = "3"
@@ -389,8 +396,8 @@ def load_module(source: str, backend: str = "numba", cache: bool = True) -> Modu
     backend : {"numba", "python"}
         Backend the module's ``jit`` decorator uses.
     cache : bool, optional
-        Keep the file in the cache directory (``False``: a private temporary directory, so
-        numba caching is also disabled in effect).
+        Keep the file in the cache directory (``False``: a private temporary directory,
+        removed when the process exits, so numba caching is also disabled in effect).
 
     Returns
     -------
@@ -403,20 +410,75 @@ def load_module(source: str, backend: str = "numba", cache: bool = True) -> Modu
     module_name = f"pfaffian_kernels_{digest}_{backend}"
     if module_name in sys.modules:
         return sys.modules[module_name]
-    directory = cache_directory() if cache else Path(tempfile.mkdtemp(prefix="pfaffian-"))
+    directory = cache_directory() if cache else _private_directory()
     path = directory / f"{module_name}.py"
     text = f"BACKEND = {backend!r}\n" + source
-    if not path.exists() or path.read_text() != text:
-        fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
-        with os.fdopen(fd, "w") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
+    if not path.exists() or path.read_bytes() != text.encode():
+        _write_text(path, text)
+    if backend == "numba":
+        _drop_damaged_machine_code(directory, module_name)
     spec = importlib.util.spec_from_file_location(module_name, path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     sys.modules[module_name] = module
-    spec.loader.exec_module(module)
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[module_name]
+        raise
     return module
+
+
+def _pickles(data: bytes) -> int | None:
+    """How many complete pickles ``data`` holds back to back, ``None`` if it is damaged."""
+    stream = io.BytesIO(data)
+    count = 0
+    try:
+        while stream.tell() < len(data):
+            for _ in pickletools.genops(stream):
+                pass
+            count += 1
+    except Exception:  # truncated or garbled: any decoding error means damage
+        return None
+    return count
+
+
+def _drop_damaged_machine_code(directory: Path, module_name: str) -> None:
+    """Remove numba's cached machine code of a module if any of its files is damaged.
+
+    numba reads ``NAME.*.nbi`` (two pickles: version, index) and ``NAME.*.nbc`` (one
+    pickle each) lazily, at a kernel's first call, and fails there on a damaged file. This
+    checks their pickle structure before the import, so numba compiles afresh instead.
+    """
+    files = sorted((directory / "__pycache__").glob(f"{module_name}.*.nb[ic]"))
+    for file in files:
+        try:
+            found = _pickles(file.read_bytes())
+        except OSError:
+            found = None
+        if found != (2 if file.suffix == ".nbi" else 1):
+            LOG.warning("numba's cached machine code of %s is damaged; recompiling", module_name)
+            for stale in files:
+                stale.unlink(missing_ok=True)
+            return
+
+
+def _write_text(path: Path, text: str) -> None:
+    atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+
+
+_PRIVATE: list[tempfile.TemporaryDirectory[str]] = []
+
+
+def _private_directory() -> Path:
+    """One temporary directory per process for uncached modules, removed at exit."""
+    if not _PRIVATE:
+        _PRIVATE.append(tempfile.TemporaryDirectory(prefix="pfaffian-"))
+    return Path(_PRIVATE[0].name)
+
+
+def _checksum(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def cached_source(key: str) -> str | None:
@@ -433,10 +495,21 @@ def cached_source(key: str) -> str | None:
     Returns
     -------
     str or None
-        The stored source, or ``None`` on a cache miss.
+        The stored source, or ``None`` on a cache miss or a damaged entry (which is
+        removed, so that it is rebuilt).
     """
     path = _source_path(key)
-    return path.read_text() if path.exists() else None
+    try:
+        header, _, source = path.read_text(encoding="utf-8").partition("\n")
+    except FileNotFoundError:
+        return None
+    except (OSError, UnicodeDecodeError):
+        header, source = "", ""
+    if header == f"# sha256 {_checksum(source)}":
+        return source
+    LOG.warning("kernel cache entry %s is damaged; rebuilding it", path.name)
+    path.unlink(missing_ok=True)
+    return None
 
 
 def _source_path(key: str) -> Path:
@@ -453,8 +526,4 @@ def store_source(key: str, source: str) -> None:
     source : str
         Generated module source.
     """
-    directory = cache_directory()
-    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
-    with os.fdopen(fd, "w") as handle:
-        handle.write(source)
-    os.replace(tmp, _source_path(key))
+    _write_text(_source_path(key), f"# sha256 {_checksum(source)}\n{source}")

@@ -38,6 +38,7 @@ attribute; with an uncertainty (:func:`compile_reduced_system`) it also has
 from __future__ import annotations
 
 import json
+import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -66,6 +67,9 @@ from pfaffian.mechanics.uncertainty import (
     uncertain_kernels,
 )
 
+#: Reports a cache miss ("deriving and compiling ...") at level INFO; the command line shows
+#: it, the library itself never prints.
+LOG = logging.getLogger(__name__)
 if TYPE_CHECKING:
     from pfaffian.mechanics.reduction import ReducedSystem
 
@@ -318,8 +322,11 @@ def compile_kernels(
     build: KernelBuild,
     backend: str = "numba",
     cache: bool = True,
+    name: str = "model",
 ) -> NumericModel:
     """Compile kernels, or load them from the cache when the description is unchanged.
+
+    A cache miss is announced on :data:`LOG` (level INFO) before the symbolic work starts.
 
     Parameters
     ----------
@@ -331,6 +338,8 @@ def compile_kernels(
         Code backend.
     cache : bool
         Use the disk cache.
+    name : str, optional
+        What is compiled, for the announcement.
 
     Returns
     -------
@@ -340,6 +349,11 @@ def compile_kernels(
     key = fingerprint(*key_parts)
     source = cached_source(key) if cache else None
     if source is None:
+        LOG.info(
+            "deriving and compiling the %s model — first run, about 20 s to a minute "
+            "(cached afterwards)",
+            name,
+        )
         kernels, constants, metadata, extra = build()
         metadata = {**metadata, "kernels": [k.name for k in kernels]}
         meta = f"METADATA = json.loads({json.dumps(json.dumps(metadata))})\n"
@@ -440,4 +454,4 @@ def compile_reduced_system(
         None if uncertainty is None else uncertainty.fingerprint,
         *(() if extension is None else extension.key),
     )
-    return compile_kernels(key, build, backend, cache)
+    return compile_kernels(key, build, backend, cache, name=reduced.system.name)

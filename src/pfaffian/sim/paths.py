@@ -253,14 +253,21 @@ def output_path_table(
     q = np.empty((times.size, model.n))
     eta = np.empty((times.size, model.n_eta))
     singular_at = model.module.output_path_rk4(q0, y_dot, y_dot_mid, h, q, eta)
-    if singular_at >= 0:
-        raise ValidationError(
-            "reference",
-            f"the decoupling matrix F is near-singular along the path (pivot ≤ "
-            f"{PIVOT_RTOL:g}·max|F| at t = {times[singular_at]:g} s; Assumption 5)",
-            f"cond F ≤ {MAX_CONDITION:g}",
-        )
-    if not (np.isfinite(q).all() and np.isfinite(eta).all()):
+    if singular_at >= 0 or not (np.isfinite(q).all() and np.isfinite(eta).all()):
+        if _singular_everywhere(model, q0):
+            raise ValidationError(
+                "reference",
+                f"the decoupling matrix F is singular everywhere (det F ≡ 0: singular at "
+                f"q_d(0) and at {SINGULARITY_PROBES} random configurations; the output cannot "
+                f"be tracked; Assumption 5)",
+            )
+        if singular_at >= 0:
+            raise ValidationError(
+                "reference",
+                f"the decoupling matrix F is near-singular along the path (pivot ≤ "
+                f"{PIVOT_RTOL:g}·max|F| at t = {times[singular_at]:g} s; Assumption 5)",
+                f"cond F ≤ {MAX_CONDITION:g}",
+            )
         raise ValidationError(
             "reference", "the path's zero dynamics became non-finite (Assumption 5: F invertible)"
         )
@@ -274,6 +281,18 @@ def output_path_table(
                 f"cond F ≤ {MAX_CONDITION:g}",
             )
     return ReferenceTable(h, q, eta, y, y_dot, y_ddot)
+
+
+#: Random configurations (about q_d(0), unit spread) at which a singular F is re-checked.
+SINGULARITY_PROBES = 8
+
+
+def _singular_everywhere(model: NumericModel, q0: np.ndarray) -> bool:
+    """Whether F is numerically singular at q0 and at :data:`SINGULARITY_PROBES` others."""
+    probes = q0 + np.random.default_rng(0).standard_normal((SINGULARITY_PROBES, q0.size))
+    return all(
+        not np.linalg.cond(model.F(q)) <= 1 / np.finfo(float).eps for q in [q0, *probes]
+    )
 
 
 def start_configuration(
