@@ -49,6 +49,14 @@ def _output_folder(args: argparse.Namespace, resume: bool = False) -> Path | Non
     )
 
 
+def _required_output_folder(args: argparse.Namespace, resume: bool = False) -> Path:
+    """:func:`_output_folder` of a command whose ``--out`` argparse requires."""
+    folder = _output_folder(args, resume)
+    if folder is None:
+        raise ValidationError("--out", "is missing", "a folder path")
+    return folder
+
+
 def _check_assumptions(args: argparse.Namespace, metrics: Mapping[str, Any]) -> bool:
     """Warn (one line each) about failed Assumptions 9/11; whether the command may pass."""
     failed = False
@@ -220,7 +228,7 @@ def _compare(args: argparse.Namespace) -> int:
     from pfaffian.plotting.comparison import write_comparison
 
     scenario = _load(args)
-    out = _output_folder(args)
+    out = _required_output_folder(args)
     started = time.perf_counter()
     comparison = compare_controllers(
         scenario,
@@ -248,7 +256,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
     check_workers(args.workers, local=args.scheduler is None, field="--workers")
     check_batch_size(args.batch_size, field="--batch-size")
-    out = _output_folder(args, resume=True)
+    out = _required_output_folder(args, resume=True)
     created = not out.exists()
     out.mkdir(exist_ok=True)
     write_manifest(out, "sweep", written_files(out), args.arguments)

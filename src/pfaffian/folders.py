@@ -326,15 +326,14 @@ def atomic_directory(
     ValidationError
         If ``target`` may not be written (see :func:`check_output_folder`).
     """
-    options = {"overwrite": overwrite, "field": field}
-    target = check_output_folder(target, command, **options)
+    target = check_output_folder(target, command, overwrite=overwrite, field=field)
     work = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent))
     publish(work)
     try:
         yield work
         write_manifest(work, command, [*written_files(work), MARKER], arguments)
         (work / MARKER).write_text("complete\n")
-        check_output_folder(target, command, **options)
+        check_output_folder(target, command, overwrite=overwrite, field=field)
         if target.exists():
             old = Path(
                 tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=target.parent)

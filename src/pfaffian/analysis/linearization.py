@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
+from numpy.typing import ArrayLike
 
 from pfaffian.errors import ValidationError
 
@@ -99,8 +100,8 @@ def complex_step_jacobian(
 
 def linearize(
     model: object,
-    reference: Sequence[float],
-    inputs: Sequence[float] | None = None,
+    reference: ArrayLike,
+    inputs: ArrayLike | None = None,
     *,
     keep: Sequence[sp.Symbol | str] | None = None,
 ) -> Linearization:

@@ -13,6 +13,8 @@ and integrated open loop with zero inputs (RK4) and compared with these.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from pfaffian.models.chaplygin_sleigh import DEFAULT_PARAMETERS, chaplygin_sleigh
@@ -46,7 +48,7 @@ def closed_form(t: np.ndarray, v0: float, omega0: float) -> tuple[np.ndarray, np
 
 def chaplygin_agreement(
     v0: float = 0.2, omega0: float = 1.5, dt_s: float = 1e-3, steps: int = 4000
-) -> dict[str, object]:
+) -> dict[str, Any]:
     """Largest deviation of the simulated (v, ω) from the closed form over the run.
 
     Parameters

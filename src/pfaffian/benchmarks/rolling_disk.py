@@ -18,6 +18,8 @@ uniform disk.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import sympy as sp
 from sympy.physics.mechanics import Point, ReferenceFrame, RigidBody, dynamicsymbols, inertia
@@ -87,7 +89,7 @@ def closed_form_eigenvalues(spin: float) -> np.ndarray:
     return np.array([0.0, root, -root])
 
 
-def rolling_disk_agreement(spins: tuple[float, ...] = (0.0, 3.0, 12.0)) -> dict[str, object]:
+def rolling_disk_agreement(spins: tuple[float, ...] = (0.0, 3.0, 12.0)) -> dict[str, Any]:
     """Largest eigenvalue error (1/s) of the reduced, linearized disk at each spin rate.
 
     Parameters

@@ -18,6 +18,7 @@ model with the contact-point coordinates and the rolling rows instead.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -32,7 +33,7 @@ __all__ = ["implicit_from_mechanics"]
 
 
 def _rows_contain(
-    rows: list[sp.Expr], extra: sp.Expr, coordinates: Sequence[sp.Expr], parameters: object
+    rows: list[sp.Expr], extra: sp.Expr, coordinates: Sequence[sp.Expr], parameters: Any
 ) -> bool:
     """Whether ``extra`` (linear in the rates) is a combination of ``rows`` at a random point."""
     if not rows:
@@ -56,7 +57,7 @@ def implicit_from_mechanics(
     independent_rates: Sequence[sp.Expr],
     velocity_constraints: Sequence[object] = (),
     initial: Sequence[float] | None = None,
-    **options: object,
+    **options: Any,
 ) -> ImplicitReduction:
     """Reduce a ``sympy.physics.mechanics`` model with configuration constraints.
 

@@ -225,7 +225,9 @@ class ImplicitReduction:
         return list(self.system.input_names)
 
     # ------------------------------------------------------------------ compiled pieces
-    def _compile(self, matrix: sp.MatrixBase, *extra: Sequence[sp.Symbol]) -> Callable:
+    def _compile(
+        self, matrix: sp.MatrixBase, *extra: Sequence[sp.Symbol]
+    ) -> Callable[..., np.ndarray]:
         arguments = [*self.system.coordinates, *(s for group in extra for s in group)]
         return compile_matrix(matrix, arguments, self.system.parameters)
 
@@ -289,13 +291,15 @@ class ImplicitReduction:
 
     def _constraints_rate(self, q_hat: np.ndarray, q_hat_dot: np.ndarray) -> np.ndarray:
         """Â̇ = Σ_k ∂Â/∂q̂_k q̂̇_k."""
-        return np.einsum("kij,k->ij", self._constraint_derivatives(q_hat), q_hat_dot)
+        rate: np.ndarray = np.einsum("kij,k->ij", self._constraint_derivatives(q_hat), q_hat_dot)
+        return rate
 
     def _coriolis(self, q_hat: np.ndarray, q_hat_dot: np.ndarray) -> np.ndarray:
         """Ĉ(q̂, q̂̇) q̂̇ = (Σ_i ∂M̂/∂q̂_i q̂̇_i) q̂̇ − ½ ∂(q̂̇ᵀM̂q̂̇)/∂q̂ (Christoffel, eq. 2)."""
         dM = self._mass_derivatives(q_hat)
         rate = np.einsum("kij,k,j->i", dM, q_hat_dot, q_hat_dot)
-        return rate - 0.5 * np.einsum("kij,i,j->k", dM, q_hat_dot, q_hat_dot)
+        forces: np.ndarray = rate - 0.5 * np.einsum("kij,i,j->k", dM, q_hat_dot, q_hat_dot)
+        return forces
 
     @cached_property
     def _potential_forces(self) -> Callable[[np.ndarray], np.ndarray]:

@@ -105,9 +105,22 @@ class _Field:
         return _difference_jacobian(self.function, q)
 
 
+def _column(
+    basis: Callable[[np.ndarray], np.ndarray], j: int
+) -> Callable[[np.ndarray], np.ndarray]:
+    """The j-th column of a basis as a vector field."""
+
+    def value(q: np.ndarray) -> np.ndarray:
+        column: np.ndarray = np.asarray(basis(q))[:, j]
+        return column
+
+    return value
+
+
 def _bracket(f: _Field, g: _Field) -> _Field:
     def value(q: np.ndarray) -> np.ndarray:
-        return g.jacobian(q) @ f.function(q) - f.jacobian(q) @ g.function(q)
+        bracket: np.ndarray = g.jacobian(q) @ f.function(q) - f.jacobian(q) @ g.function(q)
+        return bracket
 
     return _Field(value, f"[{f.label},{g.label}]", analytic=False)
 
@@ -146,10 +159,7 @@ def numeric_closure(
     k = np.asarray(basis(first)).shape[1]
     n = first.size
     depth = n - k + 1 if max_level is None else max_level
-    fields = [
-        _Field(lambda q, j=j: np.asarray(basis(q))[:, j], f"X{j + 1}", analytic=True)
-        for j in range(k)
-    ]
+    fields = [_Field(_column(basis, j), f"X{j + 1}", analytic=True) for j in range(k)]
     # the flag is grown at the first point; the same brackets are then evaluated elsewhere
     chosen = list(fields)
     values = [f.function(first) for f in chosen]

@@ -44,4 +44,5 @@ def rk4_step(f: RightHandSide, t: float, x: np.ndarray, dt: float) -> np.ndarray
     k2 = f(t + dt / 2, x + dt / 2 * k1)
     k3 = f(t + dt / 2, x + dt / 2 * k2)
     k4 = f(t + dt, x + dt * k3)
-    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    x_next: np.ndarray = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x_next

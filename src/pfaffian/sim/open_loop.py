@@ -41,8 +41,15 @@ class PlantDynamics:
     """
 
     def __init__(self, plant: NominalPlant | ImplicitReduction) -> None:
+        self.derivative: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+        self.full: Callable[[np.ndarray], np.ndarray]
         if isinstance(plant, ImplicitReduction):
-            self.derivative = lambda t, x, tau: plant.rates(x, tau)
+            reduction = plant
+
+            def derivative(t: float, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
+                return reduction.rates(x, tau)
+
+            self.derivative = derivative
             self.full = plant.full_coordinates
             self.names = {
                 "coordinate": plant.coordinate_names,
