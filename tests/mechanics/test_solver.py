@@ -24,7 +24,7 @@ def test_interpreted_and_compiled_solver_agree_bit_for_bit():
     rng = np.random.default_rng(3)
     A, b = rng.normal(size=(3, 3)), rng.normal(size=3)
     x = b.copy()
-    assert solve_in_place(A, x, np.empty((3, 3)))
+    assert solve_in_place(A, x, np.empty((3, 3)), 3)
     assert np.array_equal(x, solve(A, b, "A", "here"))
 
 
@@ -41,4 +41,4 @@ def test_singular_matrices_raise_a_singularity_error_naming_the_matrix(matrix):
 def test_the_rule_is_relative_to_the_largest_entry():
     # the same matrix scaled by 1e-20 is as regular as before
     A = np.diag([1.0, 10.0 * PIVOT_RTOL]) * 1e-20
-    assert solve_in_place(A, np.ones(2), np.empty((2, 2)))
+    assert solve_in_place(A, np.ones(2), np.empty((2, 2)), 2)

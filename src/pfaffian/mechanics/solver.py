@@ -31,11 +31,12 @@ PIVOT_RTOL = 1e-10
 FloatArray = NDArray[np.float64]
 
 
-def solve_in_place(A: FloatArray, x: FloatArray, work: FloatArray) -> bool:
+def solve_in_place(A: FloatArray, x: FloatArray, work: FloatArray, k: int) -> bool:
     """Solve A y = x for a square A by Gaussian elimination with partial pivoting.
 
-    Plain scalar code that numba compiles (the generated modules apply their ``jit`` to it);
-    it allocates nothing.
+    Plain scalar code that numba compiles (the generated modules inline it where it is
+    called, so a size given as a compile-time constant, such as the closed loop's ``N_ETA``,
+    unrolls its loops); it allocates nothing.
 
     Parameters
     ----------
@@ -45,6 +46,8 @@ def solve_in_place(A: FloatArray, x: FloatArray, work: FloatArray) -> bool:
         Right-hand side on entry, the solution y on return.
     work : numpy.ndarray, shape (≥ k, ≥ k)
         Scratch space for the factorization.
+    k : int
+        The size.
 
     Returns
     -------
@@ -56,14 +59,13 @@ def solve_in_place(A: FloatArray, x: FloatArray, work: FloatArray) -> bool:
     --------
     >>> import numpy as np
     >>> x = np.array([3.0, 5.0])
-    >>> solve_in_place(np.array([[2.0, 0.0], [1.0, 4.0]]), x, np.empty((2, 2)))
+    >>> solve_in_place(np.array([[2.0, 0.0], [1.0, 4.0]]), x, np.empty((2, 2)), 2)
     True
     >>> x
     array([1.5  , 0.875])
-    >>> solve_in_place(np.array([[1.0, 2.0], [2.0, 4.0]]), x, np.empty((2, 2)))
+    >>> solve_in_place(np.array([[1.0, 2.0], [2.0, 4.0]]), x, np.empty((2, 2)), 2)
     False
     """
-    k = x.shape[0]
     scale = 0.0
     for i in range(k):
         for j in range(k):
@@ -139,6 +141,6 @@ def solve(A: FloatArray, b: FloatArray, what: str, where: str) -> FloatArray:
     """
     matrix = np.ascontiguousarray(A, dtype=np.float64)
     x = np.array(b, dtype=np.float64)
-    if not _compiled()(matrix, x, np.empty(matrix.shape)):
+    if not _compiled()(matrix, x, np.empty(matrix.shape), x.shape[0]):
         raise SingularityError(what, f"pivot ≤ {PIVOT_RTOL:g}·max|entry| {where}")
     return x

@@ -14,6 +14,7 @@ enums to constants and the records to structs, so reading by name costs nothing.
 from __future__ import annotations
 
 from enum import IntEnum
+from functools import cache
 from typing import Annotated, NamedTuple, get_type_hints
 
 import numpy as np
@@ -403,15 +404,21 @@ class LoopLogs(NamedTuple):
 LOOP_TERMS = ("y", "F", "w", "M", "bias", "B", "dM", "dbias", "N")
 
 
+@cache
+def _shapes(record: type) -> dict[str, Shape]:
+    """Each field's annotated shape (read once per record)."""
+    hints = get_type_hints(record, include_extras=True)
+    return {name: hint.__metadata__[0] for name, hint in hints.items()}
+
+
 def _allocate(record: type, sizes: LoopSizes, rows: int = 0) -> dict[str, FloatArray]:
     """Zeroed arrays of a record's fields, shaped by their annotations."""
     values = {"n": sizes.n, "b": sizes.b, "s": sizes.s, "nfull": sizes.nfull, "nz": sizes.nz}
     values["rows"] = rows
     values["n + b"] = sizes.n + sizes.b
-    hints = get_type_hints(record, include_extras=True)
     return {
-        name: np.zeros(tuple(d if isinstance(d, int) else values[d] for d in hint.__metadata__[0]))
-        for name, hint in hints.items()
+        name: np.zeros(tuple(d if isinstance(d, int) else values[d] for d in shape))
+        for name, shape in _shapes(record).items()
     }
 
 
