@@ -27,10 +27,13 @@ ALLOWED = {
     "models": CORE,
     "benchmarks": CORE | {"models"},
     "interop": BASE | {"mechanics", "analysis", "control", "sim"},
-    "experiments": CORE | {"models"},
-    "plotting": CORE | {"models", "experiments"},
+    "plants": CORE | {"models"},
+    "experiments": CORE | {"models", "plants"},
+    "plotting": CORE | {"models", "plants", "experiments"},
+    "report": CORE | {"models", "plants", "experiments", "plotting"},
     "console": {"errors"},
-    "cli": CORE | {"models", "benchmarks", "experiments", "plotting", "interop", "console"},
+    "cli": CORE
+    | {"models", "benchmarks", "plants", "experiments", "plotting", "report", "interop", "console"},
 }
 #: Layers that may write to the terminal.
 PRESENTATION = {"cli", "console"}
