@@ -34,7 +34,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from pfaffian.errors import ValidationError
+from pfaffian.errors import PfaffianError, ValidationError
 from pfaffian.files import atomic_write, publish
 
 #: File naming the command that wrote a folder and the files it wrote.
@@ -325,6 +325,8 @@ def atomic_directory(
     ------
     ValidationError
         If ``target`` may not be written (see :func:`check_output_folder`).
+    PfaffianError
+        If writing failed (a full disk): names ``target``; ``target`` is left as it was.
     """
     options = {"overwrite": overwrite, "field": field}
     target = check_output_folder(target, command, **options)
@@ -344,6 +346,10 @@ def atomic_directory(
             shutil.rmtree(old, ignore_errors=True)
         else:
             os.replace(work, target)
+    except OSError as error:  # a full disk, a lost mount: say which result, not the temp file
+        shutil.rmtree(work, ignore_errors=True)
+        detail = error.strerror or str(error)
+        raise PfaffianError(f"writing {target} failed ({detail}); nothing was replaced") from error
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
         raise

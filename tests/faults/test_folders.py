@@ -136,7 +136,9 @@ def test_disk_full_while_writing_leaves_the_old_result(short, tmp_path, monkeypa
     monkeypatch.setattr(folders, "atomic_write", full)  # the manifest, the last file written
     assert simulate(short, out) == 1
     line = error_line(capsys)
-    assert line.startswith("pfaffian: error: No space left on device: ")
+    assert line == (
+        f"pfaffian: error: writing {out} failed (No space left on device); nothing was replaced"
+    )
     assert snapshot(out) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no .partial left
 
