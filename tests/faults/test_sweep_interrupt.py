@@ -51,6 +51,12 @@ def _spec_file(folder: Path) -> Path:
     return path
 
 
+def _default_sigint() -> None:
+    """In the child: Ctrl-C handled even if this test runs with SIGINT ignored (nohup, a
+    background job), whose disposition a child would inherit."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _lines_until(process: subprocess.Popen, pattern: re.Pattern, timeout: float) -> list[str]:
     """stderr lines up to the first one matching ``pattern`` (bounded by ``timeout``)."""
     lines: list[str] = []
@@ -76,7 +82,7 @@ def test_ctrl_c_stores_what_arrived_and_a_rerun_resumes(tmp_path):
                "--workers", "2"]  # fmt: skip
     process = subprocess.Popen(
         command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True,
+        start_new_session=True, preexec_fn=_default_sigint,
     )  # fmt: skip
     try:
         before = _lines_until(process, ETA_LINE, START_TIMEOUT_S)
