@@ -63,8 +63,12 @@ def measure(seconds: float, every: float = 5.0) -> dict:
                    "--workers", "2"]  # fmt: skip
         with (Path(folder) / "stderr").open("w+") as err:
             process = subprocess.Popen(
-                command, stdout=subprocess.DEVNULL, stderr=err, start_new_session=True
-            )
+                command,
+                stdout=subprocess.DEVNULL,
+                stderr=err,
+                start_new_session=True,
+                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+            )  # SIGINT handled even if this script runs with it ignored
             start, samples = time.monotonic(), []
             while time.monotonic() - start < seconds and process.poll() is None:
                 samples.append((round(time.monotonic() - start), rss_mb(process.pid)))
