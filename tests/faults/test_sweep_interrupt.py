@@ -77,6 +77,10 @@ def _lines_until(process: subprocess.Popen, pattern: re.Pattern, timeout: float)
 
 def test_ctrl_c_stores_what_arrived_and_a_rerun_resumes(tmp_path):
     spec_path = _spec_file(tmp_path)
+    spec = load_sweep_spec(spec_path)
+    # every 7th row, of both runs, against the same code in this process (which also compiles
+    # the model, once, for the workers to load)
+    reference = comparable(rows_frame(run_in_process(spec, spec.cases[::7])))
     out = tmp_path / "out"
     command = [sys.executable, "-m", "pfaffian.cli", "sweep", str(spec_path), "--out", str(out),
                "--workers", "2"]  # fmt: skip
@@ -100,12 +104,9 @@ def test_ctrl_c_stores_what_arrived_and_a_rerun_resumes(tmp_path):
     assert 0 < stored < SAMPLES * 3
     assert len(stored_cases(out)) == stored
 
-    spec = load_sweep_spec(spec_path)
     summary = run_sweep(spec_path, out, workers=2, progress=False)
     assert summary.skipped == stored and summary.run == len(spec.cases) - stored
     assert summary.complete
     table = comparable(load_cases(out))
     assert table["key"].tolist() == [case.key for case in spec.cases]
-    checked = spec.cases[::7]  # rows of both runs, against the same code in this process
-    reference = comparable(rows_frame(run_in_process(spec, checked)))
     pd.testing.assert_frame_equal(table.iloc[::7].reset_index(drop=True), reference)

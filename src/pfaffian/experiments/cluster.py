@@ -131,11 +131,8 @@ def _sigint_ignored() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
 
 
-def _close_quietly(closable: Any, interrupted: bool) -> None:
-    """Close a client or cluster; after an interruption without Dask's log noise."""
-    if not interrupted:
-        closable.close()
-        return
+def _close_quietly(closable: Any) -> None:
+    """Close a client or cluster after an interruption, without Dask's log noise."""
     loggers = [logging.getLogger(name) for name in _DASK_LOGGERS]
     levels = [logger.level for logger in loggers]
     for logger in loggers:
@@ -217,7 +214,7 @@ def _closing(closable: Any) -> Iterator[Any]:
     try:
         yield closable
     except KeyboardInterrupt:
-        _close_quietly(closable, interrupted=True)
+        _close_quietly(closable)
         raise
     except BaseException:
         closable.close()
