@@ -4,3 +4,7 @@
 :class:`~pfaffian.models.multibody.MultibodyDescription` and runs the trackers of
 :mod:`pfaffian.control` on it. Above :mod:`pfaffian.sim`, below :mod:`pfaffian.experiments`.
 """
+
+from pfaffian.plants import mujoco
+
+__all__ = ["mujoco"]
