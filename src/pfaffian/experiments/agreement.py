@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -96,7 +97,7 @@ def figure_eight(scenario: Scenario, size_m: float, period_s: float, duration_s:
     Scenario
         The validated scenario (log every step, metric windows inside the run).
     """
-    raw = {"name": f"{scenario.name}-eight", "model": scenario.model}
+    raw: dict[str, Any] = {"name": f"{scenario.name}-eight", "model": scenario.model}
     raw.update({section: dict(values) for section, values in scenario.values.items()})
     unc = raw["uncertainty"]
     raw["uncertainty"] = {k: (_NO_UNCERTAINTY.get(k, v)) for k, v in unc.items()}

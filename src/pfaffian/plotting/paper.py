@@ -133,7 +133,7 @@ def _time_colored_path(ax, x: np.ndarray, y: np.ndarray, t: np.ndarray):
     points = np.column_stack([x, y])
     segments = np.stack([points[:-1], points[1:]], axis=1)[::-1]
     times = (0.5 * (t[:-1] + t[1:]))[::-1]
-    lines = LineCollection(segments, array=times, cmap="viridis", linewidths=1.6)
+    lines = LineCollection(list(segments), array=times, cmap="viridis", linewidths=1.6)
     ax.add_collection(lines)
     ax.plot([], [], color=mpl.colormaps["viridis"](0.5), label="desired path")
     ax.update_datalim(points)

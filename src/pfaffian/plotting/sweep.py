@@ -100,7 +100,8 @@ def _set_log(ax, axis: str) -> None:
     target = ax.yaxis if axis == "y" else ax.xaxis
     target.set_major_locator(ticker.LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
     target.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
-    target.set_minor_locator(ticker.LogLocator(base=10.0, subs=np.arange(2, 10) / 1.0))
+    minor = tuple(float(k) for k in range(2, 10))
+    target.set_minor_locator(ticker.LogLocator(base=10.0, subs=minor))
     target.set_minor_formatter(ticker.NullFormatter())
 
 

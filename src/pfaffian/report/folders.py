@@ -166,7 +166,7 @@ def read_result(path: Path) -> SimulationResult:
             data.load()
     except (OSError, ValueError) as error:
         raise ValidationError("directory", f"cannot read {path} ({error})") from None
-    dims = {name for name in data.coords if name != "time"}
+    dims = {str(name) for name in data.coords if name != "time"}
     names = {dim: [str(v) for v in data[dim].values] for dim in dims}
-    series = {key: np.asarray(data[key].values) for key in data.data_vars}
+    series = {str(key): np.asarray(data[key].values) for key in data.data_vars}
     return SimulationResult(np.asarray(data["time"].values), series, names, dict(data.attrs))

@@ -33,6 +33,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from pfaffian.errors import ValidationError
 from pfaffian.models.multibody import MultibodyDescription, WheelBody
@@ -82,7 +83,7 @@ class ContactSettings:
                 raise ValidationError(name, f"is {value!r}", f"{low:g} … {high:g}{unit}")
 
 
-def _vector(values: object) -> str:
+def _vector(values: ArrayLike) -> str:
     return " ".join(f"{float(v):.12g}" for v in np.ravel(values))
 
 
@@ -109,7 +110,9 @@ def steering_polynomial(description: MultibodyDescription) -> tuple[np.ndarray, 
     return coefficients, float(np.max(np.abs(error)))
 
 
-def _inertial(parent: ET.Element, mass: float, inertia: object, pos: object = (0, 0, 0)) -> None:
+def _inertial(
+    parent: ET.Element, mass: float, inertia: ArrayLike, pos: ArrayLike = (0, 0, 0)
+) -> None:
     ET.SubElement(
         parent, "inertial", pos=_vector(pos), mass=f"{mass:.12g}", diaginertia=_vector(inertia)
     )
