@@ -19,7 +19,12 @@ from pfaffian.errors import ValidationError
 from pfaffian.experiments import cluster as cluster_module
 from pfaffian.experiments import sweep as sweep_module
 from pfaffian.experiments.case import build_case, run_case
-from pfaffian.experiments.cluster import LOCAL_CLUSTER_CONFIG, SweepError, dask_client
+from pfaffian.experiments.cluster import (
+    LOCAL_CLUSTER_CONFIG,
+    LOW_LEVEL_LOG_LENGTH,
+    SweepError,
+    dask_client,
+)
 from pfaffian.experiments.sweep import run_sweep
 from pfaffian.experiments.sweep_batches import choose_batch_size, split_batches
 from pfaffian.experiments.sweep_runner import derive_case, run_in_process, worker_template
@@ -378,6 +383,30 @@ def test_local_cluster_workers_get_the_sweep_settings(monkeypatch):
         "distributed.admin.system-monitor.interval": "5s",
     }
     assert dask.config.get("distributed.worker.profile.enabled") == profile  # restored
+
+
+def test_message_logs_of_the_client_and_embedded_scheduler_do_not_grow_with_the_batches():
+    """Each submitted batch is one message per connection; at most a few are kept (issue 12).
+
+    With Dask's default (1000 per connection) every batch's task, scenario and cases stayed
+    in the process that runs the sweep: its memory grew with the number of batches.
+    """
+    import dask
+    import distributed  # noqa: F401 (its configuration defaults)
+
+    default = dask.config.get("distributed.admin.low-level-log-length")
+    batches = 3 * LOW_LEVEL_LOG_LENGTH
+    with dask_client(None, 1) as client:
+        for i in range(batches):  # one at a time, as a stream: one message each way per batch
+            assert client.submit(abs, -i, pure=False).result() == i
+        scheduler = client.cluster.scheduler
+        streams = [client.scheduler_comm, *scheduler.stream_comms.values()]
+        streams += scheduler.client_comms.values()
+        logs = [len(stream.recent_message_log) for stream in streams]
+        sent = sum(stream.byte_count > 0 for stream in streams)
+    assert sent == len(streams) >= 3  # client → scheduler, scheduler → worker and → client
+    assert max(logs) <= LOW_LEVEL_LOG_LENGTH < batches
+    assert dask.config.get("distributed.admin.low-level-log-length") == default  # restored
 
 
 def test_sweep_error_is_a_pfaffian_error():

@@ -46,6 +46,16 @@ LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
     "distributed.worker.memory.monitor-interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
 }
+#: Most messages each batched stream keeps for debugging (Dask's default is 1000): the
+#: scheduler keeps, per worker, the last messages it sent, and each ``compute-task`` message
+#: holds its batch's task (the base scenario and every case, about 120 KB for 63 cases of the
+#: paper scenario); the client keeps its last ``update-graph`` messages. With Dask's default
+#: the process that runs a sweep on the embedded cluster grew by the size of every batch
+#: sent until 1000 per worker were held (about 2 KB per case; 240 MB at 2 workers).
+LOW_LEVEL_LOG_LENGTH = 10
+#: Dask settings in force while :func:`dask_client`'s client (and an embedded cluster) runs:
+#: they are read as each connection opens, also of a worker that restarts later.
+CLIENT_CONFIG: dict[str, Any] = {"distributed.admin.low-level-log-length": LOW_LEVEL_LOG_LENGTH}
 #: Loggers silenced while a cluster is shut down after an interruption.
 _DASK_LOGGERS = ("distributed", "tornado", "asyncio")
 
@@ -156,7 +166,8 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         :class:`~distributed.LocalCluster` of ``workers`` processes with one thread each
         (dashboard on a free port), configured with :data:`LOCAL_CLUSTER_CONFIG`. Variables
         already in this process's environment take precedence over the workers' environment
-        there (Dask's rule).
+        there (Dask's rule). The client (and the embedded scheduler) keep only the last
+        :data:`LOW_LEVEL_LOG_LENGTH` messages per connection (:data:`CLIENT_CONFIG`).
     workers : int or None
         Local workers (default: the usable cores; at most :data:`MAX_WORKERS_PER_CORE` per
         core); with a scheduler, wait until this many workers are connected (default: one).
@@ -174,9 +185,18 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         If no worker connects in :data:`WORKER_WAIT_S`.
     """
     import dask
-    from distributed import Client, LocalCluster
 
     check_workers(workers, local=not scheduler)
+    with dask.config.set(CLIENT_CONFIG), _connect(scheduler, workers) as client:
+        yield client
+
+
+@contextmanager
+def _connect(scheduler: str | None, workers: int | None) -> Iterator[Any]:
+    """The client of :func:`dask_client` (its parameters, exceptions; config already set)."""
+    import dask
+    from distributed import Client, LocalCluster
+
     if scheduler:
         try:
             client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
