@@ -140,3 +140,17 @@ def test_log_ticks_label_narrow_and_wide_ranges():
     wide = _log_ticks([np.array([0.007, 0.3]), np.array([np.nan, -1.0])])
     assert wide[0] == 0.005 and wide[-1] == 0.2 and 0.01 in wide and 0.05 in wide
     assert _log_ticks([np.array([np.nan])]) == []
+
+
+def test_animation_leaves_a_users_hidden_files_alone(simulate_folder):
+    """Rendering stages in a private folder: a file of any name beside the result survives."""
+    from pfaffian.report.animation import write_animation
+
+    hidden = simulate_folder / ".animation.partial.gif"
+    hidden.write_text("a user's file")
+    try:
+        write_animation(simulate_folder, "gif", frames=2)
+        assert hidden.read_text() == "a user's file"
+        assert not [p for p in simulate_folder.iterdir() if p.name.startswith(".pfaffian-film.")]
+    finally:
+        hidden.unlink()

@@ -9,6 +9,7 @@ evenly over the run (:data:`FRAMES` by default, played at :data:`FPS`).
 from __future__ import annotations
 
 import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -69,16 +70,15 @@ def write_animation(folder: str | Path, fmt: str = "gif", frames: int = FRAMES) 
         figure, update, count = _film(run, frames)
         animation = FuncAnimation(figure, update, frames=count, blit=False)
         writer = PillowWriter(fps=FPS) if fmt == "gif" else FFMpegWriter(fps=FPS)
-        staged = Path(folder) / f".{FORMATS[fmt]}.partial.{fmt}"
 
         def render(tmp: str) -> None:
             # matplotlib picks the container by the file name, so render to a name that
-            # ends in .gif/.mp4, then move it onto atomic_write's temporary file
-            try:
+            # ends in .gif/.mp4 in a private folder (never a name a user's file could have),
+            # then move it onto atomic_write's temporary file
+            with tempfile.TemporaryDirectory(prefix=".pfaffian-film.", dir=folder) as private:
+                staged = Path(private) / FORMATS[fmt]
                 animation.save(staged, writer=writer, dpi=90)
                 staged.replace(tmp)
-            finally:
-                staged.unlink(missing_ok=True)
 
         return write_result_file(folder, FORMATS[fmt], render)
 
