@@ -13,7 +13,11 @@ quasi-velocities η, eq. 6) and Ṅ̂ = −Â_D⁻¹ Â̇ N̂ on the dependent r
 
     M_r = N̂ᵀ M̂ N̂,   C_r η + g_r = N̂ᵀ (M̂ Ṅ̂ η + Ĉ q̂̇ + ĝ),   B_r = N̂ᵀ B̂,
 
-which equal eq. (8) because dφ lies in the row space of Â, so that N̂ = J N. All arithmetic
+which equal eq. (8) because dφ lies in the row space of Â, so that N̂ = J N. A description in
+Kane form (:class:`~pfaffian.mechanics.kane.KaneSystem`: generalized speeds u with
+q̂̇ = W(q̂) u, velocity constraints Â_u u = 0, Kane's M_u, h and ĝ_u) is reduced the same
+way with u in place of q̂̇: N̂ spans ker Â_u, q̂̇ = W N̂ η, Ṅ̂ = −Â_D⁻¹ Â̇_u N̂ and the
+velocity forces Ĉ q̂̇ become h(q̂, u). All arithmetic
 is analytic, so every function here also accepts complex arguments: complex-step
 derivatives through the Newton solve and the linear solves are exact to rounding
 (:mod:`pfaffian.analysis.linearization`).
@@ -29,6 +33,7 @@ import sympy as sp
 
 from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
 from pfaffian.mechanics.holonomic import closed_combinations
+from pfaffian.mechanics.kane import KaneSystem
 from pfaffian.mechanics.numeric_lie import NumericClosure, numeric_closure
 from pfaffian.mechanics.sampling import numeric_rank
 from pfaffian.mechanics.system import ConstrainedSystem
@@ -78,9 +83,10 @@ class ImplicitReduction:
 
     Parameters
     ----------
-    system : ConstrainedSystem
-        The unrestricted description; the differentials dφ must lie in the row space of Â
-        (the time derivative of each holonomic constraint is a combination of the rows).
+    system : ConstrainedSystem or KaneSystem
+        The unrestricted description, with the coordinate rates or Kane's generalized speeds
+        as velocities; the time derivative of each holonomic constraint must vanish on every
+        admissible velocity (dφ W N̂ = 0: for eq. (2), dφ in the row space of Â).
     holonomic : sequence of sympy.Expr
         The p holonomic constraint functions φ(q̂), zero on Q; none (p = 0) gives the
         numeric reduction of a purely nonholonomic system; ``None`` detects them as the
@@ -89,8 +95,8 @@ class ImplicitReduction:
     dependent : sequence of sympy.Symbol
         The p coordinates q_d solved from φ = 0 (∂φ/∂q_d invertible near the states used).
     quasi_velocities : sequence of sympy.Symbol
-        n̂ − r velocity symbols of ``system`` chosen as η (the remaining velocities must be
-        solvable from Â q̂̇ = 0).
+        n̂ − r velocity symbols (o − r speeds of a :class:`KaneSystem`) of ``system`` chosen
+        as η (the remaining velocities must be solvable from the constraints).
     initial : sequence of float, optional
         Starting values of q_d for Newton's method (default zero: Assumption 12 puts
         q̂ = 0 on Q).
@@ -107,7 +113,7 @@ class ImplicitReduction:
 
     def __init__(
         self,
-        system: ConstrainedSystem,
+        system: ConstrainedSystem | KaneSystem,
         *,
         holonomic: Sequence[sp.Expr] | None,
         dependent: Sequence[sp.Symbol],
@@ -149,16 +155,20 @@ class ImplicitReduction:
         self.quasi_velocities = tuple(quasi_velocities)
         velocity_index = {v: k for k, v in enumerate(system.velocities)}
         wrong = [v for v in self.quasi_velocities if v not in velocity_index]
-        if wrong or len(self.quasi_velocities) != system.n_coordinates - system.n_constraints:
+        n_free = len(system.velocities) - system.n_constraints
+        if (
+            wrong
+            or len(set(self.quasi_velocities)) != n_free
+            or len(self.quasi_velocities) != n_free
+        ):
             raise ValidationError(
                 "quasi_velocities",
                 f"is {list(self.quasi_velocities)}",
-                f"{system.n_coordinates - system.n_constraints} distinct velocities among "
-                f"{list(system.velocities)}",
+                f"{n_free} distinct velocities among {list(system.velocities)}",
             )
         self._independent = [velocity_index[v] for v in self.quasi_velocities]
         self._dependent_velocities = [
-            k for k in range(system.n_coordinates) if k not in self._independent
+            k for k in range(len(system.velocities)) if k not in self._independent
         ]
         start = np.zeros(len(self.dependent)) if initial is None else np.asarray(initial, float)
         if start.shape != (len(self.dependent),) or not np.all(np.isfinite(start)):
@@ -291,6 +301,48 @@ class ImplicitReduction:
         rate: np.ndarray = np.einsum("kij,k->ij", self._constraint_derivatives(q_hat), q_hat_dot)
         return rate
 
+    @cached_property
+    def _kane_forces(self) -> Callable[[np.ndarray], np.ndarray]:
+        assert isinstance(self.system, KaneSystem)
+        return compile_matrix(
+            self.system.velocity_forces,
+            (*self.system.coordinates, *self.system.speeds),
+            self.system.parameters,
+        )
+
+    @cached_property
+    def _kinematics(self) -> Callable[[np.ndarray], np.ndarray] | None:
+        if isinstance(self.system, KaneSystem):
+            return self._compile(self.system.kinematics)
+        return None
+
+    def coordinate_rates(self, q_hat: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """q̂̇ = W(q̂) u (the identity for a description in coordinate rates).
+
+        Parameters
+        ----------
+        q_hat : numpy.ndarray
+            Full coordinates.
+        u : numpy.ndarray
+            Velocities of the description (coordinate rates or generalized speeds).
+
+        Returns
+        -------
+        numpy.ndarray
+            The coordinate rates, n̂ entries.
+        """
+        if self._kinematics is None:
+            return u
+        rates: np.ndarray = self._kinematics(q_hat) @ u
+        return rates
+
+    def _velocity_forces(self, q_hat: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Ĉ q̂̇ of eq. (2), or Kane's h(q̂, u) (eq. K1 of :mod:`pfaffian.mechanics.kane`)."""
+        if isinstance(self.system, KaneSystem):
+            forces: np.ndarray = self._kane_forces(np.concatenate([q_hat, u]))[:, 0]
+            return forces
+        return self._coriolis(q_hat, u)
+
     def _coriolis(self, q_hat: np.ndarray, q_hat_dot: np.ndarray) -> np.ndarray:
         """Ĉ(q̂, q̂̇) q̂̇ = (Σ_i ∂M̂/∂q̂_i q̂̇_i) q̂̇ − ½ ∂(q̂̇ᵀM̂q̂̇)/∂q̂ (Christoffel, eq. 2)."""
         dM = self._mass_derivatives(q_hat)
@@ -397,10 +449,10 @@ class ImplicitReduction:
         Returns
         -------
         numpy.ndarray
-            n̂×(n̂−r).
+            n̂×(n̂−r) (o×(o−r) over the speeds of a :class:`KaneSystem`).
         """
         A = self._constraints(q_hat)
-        N = np.zeros((self.system.n_coordinates, len(self._independent)), dtype=A.dtype)
+        N = np.zeros((len(self.system.velocities), len(self._independent)), dtype=A.dtype)
         N[self._independent, :] = np.eye(len(self._independent))
         N[self._dependent_velocities, :] = -np.linalg.solve(
             A[:, self._dependent_velocities], A[:, self._independent]
@@ -425,7 +477,8 @@ class ImplicitReduction:
             ``(M_r, bias, B_r, q_hat_dot)``.
         """
         N = self.full_null_basis(q_hat)
-        q_hat_dot = N @ eta
+        u = N @ eta
+        q_hat_dot = self.coordinate_rates(q_hat, u)
         A = self._constraints(q_hat)
         N_dot = np.zeros_like(N)
         N_dot[self._dependent_velocities, :] = -np.linalg.solve(
@@ -434,7 +487,7 @@ class ImplicitReduction:
         M = self._mass(q_hat)
         forces = (
             M @ (N_dot @ eta)
-            + self._coriolis(q_hat, q_hat_dot)
+            + self._velocity_forces(q_hat, u)
             + self._potential_forces(q_hat)[:, 0]
         )
         return N.T @ M @ N, N.T @ forces, N.T @ self._inputs(q_hat), q_hat_dot
@@ -460,6 +513,25 @@ class ImplicitReduction:
         M_r, bias, B_r, q_hat_dot = self.reduced_terms(q_hat, eta)
         force = -bias if tau is None else B_r @ np.asarray(tau) - bias
         return np.concatenate([q_hat_dot[self._kept_index], np.linalg.solve(M_r, force)])
+
+    def admissible_fields(self, q_hat: np.ndarray) -> np.ndarray:
+        """The admissible directions in q̂: the columns of W N̂ (of N̂ for eq. 2).
+
+        Parameters
+        ----------
+        q_hat : numpy.ndarray
+            Full coordinates (real or complex).
+
+        Returns
+        -------
+        numpy.ndarray
+            n̂×(number of quasi-velocities).
+        """
+        N = self.full_null_basis(q_hat)
+        if self._kinematics is None:
+            return N
+        fields: np.ndarray = self._kinematics(q_hat) @ N
+        return fields
 
     # ------------------------------------------------------------------ classification
     def verify_classification(self, samples: int = 3, seed: int = 0) -> NumericClosure:
@@ -489,7 +561,7 @@ class ImplicitReduction:
         """
         system = self.system
         points = system.sample_points(samples, seed).values
-        closure = numeric_closure(self.full_null_basis, list(points))
+        closure = numeric_closure(self.admissible_fields, list(points))
         p = len(self.dependent)
         expected = system.n_coordinates - p
         if any(d != expected for d in closure.dimensions):
@@ -523,10 +595,15 @@ class ImplicitReduction:
                     "a choice whose complement makes the constraint columns invertible",
                 )
             gradient = self._phi_gradient(q_hat)
-            if self.dependent and numeric_rank(np.vstack([A, gradient])) > r:
+            fields = self.admissible_fields(q_hat)
+            leak = np.linalg.norm(gradient @ fields)
+            size = np.linalg.norm(gradient) * max(np.linalg.norm(fields), 1.0)
+            if self.dependent and leak > 1e-8 * size:
                 raise ValidationError(
                     "holonomic",
-                    f"dφ is not a combination of the constraint rows at {where}",
-                    "holonomic constraints whose time derivatives are rows of Â",
+                    f"dφ does not vanish on the admissible velocities at {where} "
+                    f"(|dφ W N̂| = {leak:.3g})",
+                    "holonomic constraints whose time derivatives are combinations of the "
+                    "velocity constraints",
                 )
         self._guess = self._initial.copy()
