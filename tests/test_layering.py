@@ -25,7 +25,7 @@ ALLOWED = {
     "control": BASE | {"mechanics"},
     "sim": BASE | {"mechanics", "control"},
     "models": CORE,
-    "benchmarks": CORE | {"models"},
+    "benchmarks": CORE | {"models", "interop"},
     "interop": BASE | {"mechanics", "analysis", "control", "sim"},
     "plants": CORE | {"models"},
     "experiments": CORE | {"models", "plants"},

@@ -8,11 +8,11 @@ already contain them, and the dependent coordinates are solved by Newton's metho
 (:class:`~pfaffian.mechanics.implicit.ImplicitReduction`). The independent rates (``u_ind``
 when the speeds are the coordinate rates) become the quasi-velocities η.
 
-Not covered: generalized speeds without coordinates (a wheel rate with no wheel angle),
-``u_dependent`` and ``u_auxiliary``. A model whose kinematics already embed a rolling
-constraint (no contact-point coordinates, as in sympy's own bicycle test) has only a
-constrained kinetic energy, on which Lagrange's equations do not hold; describe such a
-model with the contact-point coordinates and the rolling rows instead.
+Here the velocities are the coordinate rates. Generalized speeds without coordinates (a
+wheel rate with no wheel angle), ``u_dependent`` and ``u_auxiliary``, and models whose
+kinematics already embed a rolling constraint (no contact-point coordinates, as in sympy's
+own bicycle test, where only a constrained kinetic energy exists and Lagrange's equations do
+not hold) are reduced in Kane form by :func:`pfaffian.interop.kane_mechanics.from_kane`.
 """
 
 from __future__ import annotations
