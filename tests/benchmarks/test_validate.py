@@ -10,8 +10,8 @@ from pfaffian.errors import ValidationError
 
 
 def test_small_benchmarks_pass():
-    results = run_benchmarks(["chaplygin_sleigh", "rolling_disk"])
-    assert [r.name for r in results] == ["rolling_disk", "chaplygin_sleigh"]
+    results = run_benchmarks(["chaplygin_sleigh", "kane_cart", "rolling_disk"])
+    assert [r.name for r in results] == ["rolling_disk", "chaplygin_sleigh", "kane_cart"]
     for result in results:
         assert result.passed, result.errors
         assert all(e < 1e-12 for e in result.errors.values())

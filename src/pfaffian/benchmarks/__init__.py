@@ -1,4 +1,4 @@
-"""Textbook benchmarks run through the core: rolling disk, Chaplygin sleigh, Whipple bicycle.
+"""Textbook benchmarks through the core: disk, sleigh, Kane & Levinson's cart, bicycle.
 
 :func:`run_benchmarks` runs them and reports each one's agreement with its published or
 closed-form values; ``pfaffian validate`` prints that report.

@@ -7,6 +7,10 @@ deviation of each computed quantity from its published or closed-form value:
   (:mod:`pfaffian.benchmarks.rolling_disk`);
 * ``chaplygin_sleigh`` — the passive open-loop motion vs the closed-form solution
   (:mod:`pfaffian.benchmarks.chaplygin`);
+* ``kane_cart`` — Kane & Levinson's two-wheeled cart on an inclined plane, given as to sympy's
+  ``KanesMethod`` (a speed without coordinate, dependent and auxiliary speeds): the core's
+  reduced M_r, C_r η + g_r and B_r vs the book's generalized forces
+  (:mod:`pfaffian.benchmarks.kane_cart`);
 * ``whipple`` — the bicycle's eigenvalues at the requested speeds and its weave and capsize
   speeds vs Meijaard et al. (2007) (:mod:`pfaffian.benchmarks.whipple`): at a Table 2 speed
   against Table 2, at any other speed against the eigenvalues of the printed M, C1, K0, K2.
@@ -22,9 +26,9 @@ import numpy as np
 from pfaffian.errors import ValidationError
 
 #: Benchmark names, in the order they run.
-BENCHMARKS = ("rolling_disk", "chaplygin_sleigh", "whipple")
+BENCHMARKS = ("rolling_disk", "chaplygin_sleigh", "kane_cart", "whipple")
 #: Largest admissible deviation per benchmark (absolute, in the quantity's units).
-TOLERANCES = {"rolling_disk": 1e-10, "chaplygin_sleigh": 1e-10, "whipple": 1e-9}
+TOLERANCES = {"rolling_disk": 1e-10, "chaplygin_sleigh": 1e-10, "kane_cart": 1e-10, "whipple": 1e-9}
 #: Forward speeds (m/s) the bicycle is checked at by default: the columns of Table 2.
 DEFAULT_SPEEDS = tuple(float(v) for v in range(11))
 #: Largest speed accepted by ``--speeds``, m/s.
@@ -91,6 +95,17 @@ def _chaplygin_sleigh() -> BenchmarkResult:
         "closed-form passive motion v = c tanh(kt + s0), omega = omega0 cosh(s0)/cosh(kt + s0)",
         {"(v, omega) over 4 s": chaplygin_agreement()},
         TOLERANCES["chaplygin_sleigh"],
+    )
+
+
+def _kane_cart() -> BenchmarkResult:
+    from pfaffian.benchmarks.kane_cart import cart_agreement
+
+    return BenchmarkResult(
+        "kane_cart",
+        "Kane & Levinson (1985), Exercises 8.12 and 8.17: generalized inertia and active forces",
+        {f"{term} at 20 random states": error for term, error in cart_agreement().items()},
+        TOLERANCES["kane_cart"],
     )
 
 
@@ -162,6 +177,7 @@ def run_benchmarks(
     runners = {
         "rolling_disk": _rolling_disk,
         "chaplygin_sleigh": _chaplygin_sleigh,
+        "kane_cart": _kane_cart,
         "whipple": lambda: _whipple(
             DEFAULT_SPEEDS if speeds is None else tuple(float(v) for v in speeds)
         ),
