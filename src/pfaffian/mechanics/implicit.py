@@ -33,6 +33,7 @@ import sympy as sp
 
 from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
 from pfaffian.mechanics.holonomic import closed_combinations
+from pfaffian.mechanics.implicit_kernels import Kernels, Piece, load_kernels
 from pfaffian.mechanics.kane import KaneSystem
 from pfaffian.mechanics.numeric_lie import NumericClosure, numeric_closure
 from pfaffian.mechanics.sampling import numeric_rank
@@ -102,6 +103,9 @@ class ImplicitReduction:
         q̂ = 0 on Q).
     samples : int, optional
         Sample points of Q at which the description is checked.
+    cache : bool, optional
+        Keep the generated numeric pieces in the kernel cache (keyed by the description;
+        a second process skips the symbolic differentiation).
 
     Raises
     ------
@@ -120,8 +124,10 @@ class ImplicitReduction:
         quasi_velocities: Sequence[sp.Symbol],
         initial: Sequence[float] | None = None,
         samples: int = 4,
+        cache: bool = True,
     ) -> None:
         self.system = system
+        self._cache = cache
         if isinstance(holonomic, sp.Basic) or isinstance(dependent, sp.Basic):
             raise ValidationError("holonomic", "is a single expression", "a sequence")
         if holonomic is None:
@@ -235,86 +241,66 @@ class ImplicitReduction:
         return list(self.system.input_names)
 
     # ------------------------------------------------------------------ compiled pieces
-    def _compile(self, matrix: sp.MatrixBase) -> Callable[[np.ndarray], np.ndarray]:
-        return compile_matrix(matrix, self.system.coordinates, self.system.parameters)
-
-    @cached_property
-    def _phi(self) -> Callable[[np.ndarray], np.ndarray]:
-        return self._compile(self.holonomic)
-
-    @cached_property
-    def _phi_gradient(self) -> Callable[[np.ndarray], np.ndarray]:
-        return self._compile(self.holonomic.jacobian(sp.Matrix(self.system.coordinates)))
-
-    @cached_property
-    def _mass(self) -> Callable[[np.ndarray], np.ndarray]:
-        return self._compile(self.system.mass_matrix)
-
-    @cached_property
-    def _constraints(self) -> Callable[[np.ndarray], np.ndarray]:
-        return self._compile(self.system.constraints)
-
-    def _derivatives(
-        self, matrix: sp.MatrixBase, symmetric: bool = False
-    ) -> Callable[[np.ndarray], np.ndarray]:
-        """∂X/∂q̂_k stacked over the coordinates: q̂ ↦ array (n̂, rows, cols).
-
-        The parameters are substituted before differentiating (several times fewer
-        operations), and a symmetric X is differentiated on its upper triangle only.
-        """
+    def _pieces(self) -> list[Piece]:
+        """The matrices evaluated numerically (generated once, see :mod:`.implicit_kernels`)."""
         system = self.system
-        values = {k: sp.Float(v) for k, v in system.parameters.items()}
-        matrix = sp.Matrix(matrix).xreplace(values)
-        rows, cols = matrix.shape
-        entries = [(i, j) for i in range(rows) for j in range(cols) if not symmetric or j >= i]
-        present = [k for k, q in enumerate(system.coordinates) if matrix.has(q)]
-        derivatives = sp.Matrix(
-            [[matrix[i, j].diff(system.coordinates[k]) for i, j in entries] for k in present]
+        q = tuple(system.coordinates)
+        pieces = [
+            Piece("phi", self.holonomic, q),
+            Piece("phi_gradient", self.holonomic.jacobian(sp.Matrix(q)), q),
+            Piece("mass", system.mass_matrix, q),
+            Piece("constraints", system.constraints, q),
+            Piece("d_constraints", system.constraints, q, derivative="plain"),
+            Piece("potential_forces", system.potential_forces, q),
+            Piece("inputs", system.inputs, q),
+        ]
+        if isinstance(system, KaneSystem):
+            pieces += [
+                Piece("kinematics", system.kinematics, q),
+                Piece("kane_forces", system.velocity_forces, (*q, *system.speeds)),
+            ]
+        else:
+            pieces.append(Piece("d_mass", system.mass_matrix, q, derivative="symmetric"))
+        return pieces
+
+    @cached_property
+    def _kernels(self) -> Kernels:
+        return load_kernels(
+            (
+                self.system.fingerprint,
+                self.holonomic,
+                [str(q) for q in self.dependent],
+                type(self.system).__name__,
+            ),
+            self._pieces,
+            self.system.parameters,
+            name=self.system.name,
+            cache=self._cache,
         )
-        stacked = self._compile(derivatives) if present else None
-        rows_index = np.array([i for i, _ in entries], dtype=int)
-        cols_index = np.array([j for _, j in entries], dtype=int)
 
-        def evaluate(q_hat: np.ndarray) -> np.ndarray:
-            dtype = complex if np.iscomplexobj(q_hat) else float
-            out = np.zeros((system.n_coordinates, rows, cols), dtype=dtype)
-            if stacked is not None:
-                values = stacked(q_hat)
-                for row, k in enumerate(present):
-                    out[k, rows_index, cols_index] = values[row]
-                    if symmetric:
-                        out[k, cols_index, rows_index] = values[row]
-            return out
+    def _phi(self, q_hat: np.ndarray) -> np.ndarray:
+        return self._kernels.evaluate("phi", q_hat)
 
-        return evaluate
+    def _phi_gradient(self, q_hat: np.ndarray) -> np.ndarray:
+        return self._kernels.evaluate("phi_gradient", q_hat)
 
-    @cached_property
-    def _constraint_derivatives(self) -> Callable[[np.ndarray], np.ndarray]:
-        return self._derivatives(self.system.constraints)
+    def _mass(self, q_hat: np.ndarray) -> np.ndarray:
+        return self._kernels.evaluate("mass", q_hat)
 
-    @cached_property
-    def _mass_derivatives(self) -> Callable[[np.ndarray], np.ndarray]:
-        return self._derivatives(self.system.mass_matrix, symmetric=True)
+    def _constraints(self, q_hat: np.ndarray) -> np.ndarray:
+        return self._kernels.evaluate("constraints", q_hat)
+
+    def _potential_forces(self, q_hat: np.ndarray) -> np.ndarray:
+        return self._kernels.evaluate("potential_forces", q_hat)
+
+    def _inputs(self, q_hat: np.ndarray) -> np.ndarray:
+        return self._kernels.evaluate("inputs", q_hat)
 
     def _constraints_rate(self, q_hat: np.ndarray, q_hat_dot: np.ndarray) -> np.ndarray:
         """Â̇ = Σ_k ∂Â/∂q̂_k q̂̇_k."""
-        rate: np.ndarray = np.einsum("kij,k->ij", self._constraint_derivatives(q_hat), q_hat_dot)
+        derivatives = self._kernels.derivatives("d_constraints", q_hat)
+        rate: np.ndarray = np.einsum("kij,k->ij", derivatives, q_hat_dot)
         return rate
-
-    @cached_property
-    def _kane_forces(self) -> Callable[[np.ndarray], np.ndarray]:
-        assert isinstance(self.system, KaneSystem)
-        return compile_matrix(
-            self.system.velocity_forces,
-            (*self.system.coordinates, *self.system.speeds),
-            self.system.parameters,
-        )
-
-    @cached_property
-    def _kinematics(self) -> Callable[[np.ndarray], np.ndarray] | None:
-        if isinstance(self.system, KaneSystem):
-            return self._compile(self.system.kinematics)
-        return None
 
     def coordinate_rates(self, q_hat: np.ndarray, u: np.ndarray) -> np.ndarray:
         """q̂̇ = W(q̂) u (the identity for a description in coordinate rates).
@@ -331,32 +317,25 @@ class ImplicitReduction:
         numpy.ndarray
             The coordinate rates, n̂ entries.
         """
-        if self._kinematics is None:
+        if not isinstance(self.system, KaneSystem):
             return u
-        rates: np.ndarray = self._kinematics(q_hat) @ u
+        rates: np.ndarray = self._kernels.evaluate("kinematics", q_hat) @ u
         return rates
 
     def _velocity_forces(self, q_hat: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Ĉ q̂̇ of eq. (2), or Kane's h(q̂, u) (eq. K1 of :mod:`pfaffian.mechanics.kane`)."""
         if isinstance(self.system, KaneSystem):
-            forces: np.ndarray = self._kane_forces(np.concatenate([q_hat, u]))[:, 0]
+            point = np.concatenate([q_hat, u])
+            forces: np.ndarray = self._kernels.evaluate("kane_forces", point)[:, 0]
             return forces
         return self._coriolis(q_hat, u)
 
     def _coriolis(self, q_hat: np.ndarray, q_hat_dot: np.ndarray) -> np.ndarray:
         """Ĉ(q̂, q̂̇) q̂̇ = (Σ_i ∂M̂/∂q̂_i q̂̇_i) q̂̇ − ½ ∂(q̂̇ᵀM̂q̂̇)/∂q̂ (Christoffel, eq. 2)."""
-        dM = self._mass_derivatives(q_hat)
+        dM = self._kernels.derivatives("d_mass", q_hat)
         rate: np.ndarray = np.einsum("kij,k,j->i", dM, q_hat_dot, q_hat_dot)
         gradient: np.ndarray = np.einsum("kij,i,j->k", dM, q_hat_dot, q_hat_dot)
         return rate - 0.5 * gradient
-
-    @cached_property
-    def _potential_forces(self) -> Callable[[np.ndarray], np.ndarray]:
-        return self._compile(self.system.potential_forces)
-
-    @cached_property
-    def _inputs(self) -> Callable[[np.ndarray], np.ndarray]:
-        return self._compile(self.system.inputs)
 
     # ------------------------------------------------------------------ the inclusion ι_Q
     def full_coordinates(self, q: np.ndarray, guess: np.ndarray | None = None) -> np.ndarray:
@@ -528,9 +507,9 @@ class ImplicitReduction:
             n̂×(number of quasi-velocities).
         """
         N = self.full_null_basis(q_hat)
-        if self._kinematics is None:
+        if not isinstance(self.system, KaneSystem):
             return N
-        fields: np.ndarray = self._kinematics(q_hat) @ N
+        fields: np.ndarray = self._kernels.evaluate("kinematics", q_hat) @ N
         return fields
 
     # ------------------------------------------------------------------ classification
