@@ -59,3 +59,33 @@ def test_without_cache_nothing_is_written(cache):
     before = set(cache.glob("*"))
     model.rates(np.array([0.1, 0.0]))
     assert set(cache.glob("*")) == before
+
+
+def test_a_snapshot_restores_the_reduction_without_its_description(cache):
+    from pfaffian.mechanics.snapshot import DescriptionRecord, cached_reduction
+
+    builds = []
+
+    def build():
+        builds.append(1)
+        return bead()
+
+    key = ("bead", "v1")
+    state = np.array([0.4, 0.3])
+    first = cached_reduction(key, build)
+    again = cached_reduction(key, build)
+    assert builds == [1] and isinstance(again.system, DescriptionRecord)
+    assert np.array_equal(again.rates(state), first.rates(state))
+    assert again.state == first.state and again.holonomic == first.holonomic
+    assert again.full_coordinates(np.array([0.7])) == pytest.approx(
+        first.full_coordinates(np.array([0.7])), abs=1e-15
+    )
+    entries = sorted(cache.glob("source_*.py.txt"), key=lambda p: p.stat().st_size)
+    record = next(p for p in entries if p.read_text().count('"fingerprint"'))
+    record.write_text(record.read_text()[:-30])  # damaged: rebuilt
+    assert isinstance(cached_reduction(key, build).system, ConstrainedSystem)
+    assert builds == [1, 1]
+    pieces = next(p for p in cache.glob("source_*.py.txt") if "SHAPES" in p.read_text())
+    pieces.unlink()  # the record alone is not enough: rebuilt
+    assert isinstance(cached_reduction(key, build).system, ConstrainedSystem)
+    assert builds == [1, 1, 1]

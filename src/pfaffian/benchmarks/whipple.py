@@ -15,14 +15,23 @@ conserved to first order).
 
 from __future__ import annotations
 
+import hashlib
+import inspect
+import sys
+from collections.abc import Callable
 from functools import cache, cached_property
+from pathlib import Path
 
 import numpy as np
+import sympy as sp
 from scipy.optimize import brentq
 
 from pfaffian.analysis.linearization import Linearization, linearize
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.implicit import ImplicitReduction
+from pfaffian.mechanics.snapshot import cached_reduction
+from pfaffian.models import rigid_bodies
+from pfaffian.models import whipple as models_whipple
 from pfaffian.models.whipple import BENCHMARK_PARAMETERS, front_contact_height, whipple_system
 
 #: Table 2 of Meijaard et al. (2007): eigenvalues (1/s) of the benchmark bicycle at v (m/s).
@@ -119,14 +128,23 @@ class WhippleBenchmark:
 
     def __init__(self, parameters: dict[str, float] | None = None) -> None:
         self.parameters = {**BENCHMARK_PARAMETERS, **dict(parameters or {})}
-        system = whipple_system(parameters)
-        coordinates = {str(q): q for q in system.coordinates}
-        velocities = {str(v): v for v in system.velocities}
-        self.reduction = ImplicitReduction(
-            system,
-            holonomic=[front_contact_height()],
-            dependent=[coordinates["theta"]],
-            quasi_velocities=[velocities[k] for k in ("phi_dot", "delta_dot", "theta_R_dot")],
+        overrides = dict(parameters or {})
+
+        def build() -> ImplicitReduction:
+            system = whipple_system(overrides)
+            coordinates = {str(q): q for q in system.coordinates}
+            velocities = {str(v): v for v in system.velocities}
+            return ImplicitReduction(
+                system,
+                holonomic=[front_contact_height()],
+                dependent=[coordinates["theta"]],
+                quasi_velocities=[velocities[k] for k in ("phi_dot", "delta_dot", "theta_R_dot")],
+            )
+
+        # a second process restores the reduction from the kernel cache: keyed by the code
+        # that builds the description and by the parameters
+        self.reduction = cached_reduction(
+            (_construction_code(), sorted(self.parameters.items()), sp.__version__), build
         )
 
     def upright(self, speed: float) -> np.ndarray:
@@ -183,40 +201,88 @@ class WhippleBenchmark:
         """
         return self.linearization(speed).eigenvalues()
 
-    def _weave_real(self, speed: float) -> float:
-        """Real part of the oscillatory pair (NaN below the bifurcation speed)."""
-        values = self.eigenvalues(speed)
-        pair = values.real[np.abs(values.imag) > 1e-9]
-        return float(np.max(pair)) if pair.size else np.nan
-
-    def _capsize_real(self, speed: float) -> float:
-        """The capsize eigenvalue: the larger of the two real ones beside the weave pair."""
-        values = self.eigenvalues(speed)
-        real = values.real[np.abs(values.imag) <= 1e-9]
-        return float(np.max(real)) if real.size == 2 else np.nan
-
-    def _crossing(self, function: object) -> float:
-        values = [function(v) for v in SCAN_SPEEDS]  # type: ignore[operator]
-        for k in range(len(SCAN_SPEEDS) - 1):
-            a, b = values[k], values[k + 1]
-            if np.isfinite(a) and np.isfinite(b) and a * b < 0:
-                return float(
-                    brentq(function, SCAN_SPEEDS[k], SCAN_SPEEDS[k + 1], xtol=1e-14, rtol=1e-15)
-                )
-        raise ValidationError("whipple", "no crossing of the imaginary axis in 0.5–10 m/s")
-
     @cached_property
     def weave_speed(self) -> float:
         """v_w: the speed (m/s) at which the weave pair crosses into the left half-plane."""
-        return self._crossing(self._weave_real)
+        return weave_speed(self.eigenvalues)
 
     @cached_property
     def capsize_speed(self) -> float:
         """v_c: the speed (m/s) at which the capsize eigenvalue crosses zero."""
-        return self._crossing(self._capsize_real)
+        return capsize_speed(self.eigenvalues)
+
+
+Eigenvalues = Callable[[float], np.ndarray]
+
+
+def _weave_real(eigenvalues: Eigenvalues, speed: float) -> float:
+    """Real part of the oscillatory pair (NaN below the bifurcation speed)."""
+    values = eigenvalues(speed)
+    pair = values.real[np.abs(values.imag) > 1e-9]
+    return float(np.max(pair)) if pair.size else np.nan
+
+
+def _capsize_real(eigenvalues: Eigenvalues, speed: float) -> float:
+    """The capsize eigenvalue: the larger of the two real ones beside the weave pair."""
+    values = eigenvalues(speed)
+    real = values.real[np.abs(values.imag) <= 1e-9]
+    return float(np.max(real)) if real.size == 2 else np.nan
+
+
+def _crossing(function: Callable[[float], float]) -> float:
+    values = [function(v) for v in SCAN_SPEEDS]
+    for k in range(len(SCAN_SPEEDS) - 1):
+        a, b = values[k], values[k + 1]
+        if np.isfinite(a) and np.isfinite(b) and a * b < 0:
+            return float(
+                brentq(function, SCAN_SPEEDS[k], SCAN_SPEEDS[k + 1], xtol=1e-14, rtol=1e-15)
+            )
+    raise ValidationError("whipple", "no crossing of the imaginary axis in 0.5–10 m/s")
+
+
+def weave_speed(eigenvalues: Eigenvalues) -> float:
+    """v_w of any bicycle model: where the weave pair crosses the imaginary axis.
+
+    Bracketed on the 0.5 m/s grid :data:`SCAN_SPEEDS`, then Brent's method.
+
+    Parameters
+    ----------
+    eigenvalues : callable
+        Speed (m/s) → the four lean-and-steer eigenvalues (1/s).
+
+    Returns
+    -------
+    float
+        The speed, m/s.
+    """
+    return _crossing(lambda v: _weave_real(eigenvalues, v))
+
+
+def capsize_speed(eigenvalues: Eigenvalues) -> float:
+    """v_c of any bicycle model: where the capsize eigenvalue crosses zero.
+
+    Parameters
+    ----------
+    eigenvalues : callable
+        Speed (m/s) → the four lean-and-steer eigenvalues (1/s).
+
+    Returns
+    -------
+    float
+        The speed, m/s.
+    """
+    return _crossing(lambda v: _capsize_real(eigenvalues, v))
+
+
+def _construction_code() -> str:
+    """SHA-256 of the modules that build the bicycle's description and its reduction."""
+    digest = hashlib.sha256()
+    for module in (models_whipple, rigid_bodies, sys.modules[__name__]):
+        digest.update(Path(inspect.getfile(module)).read_bytes())
+    return digest.hexdigest()
 
 
 @cache
 def benchmark_bicycle() -> WhippleBenchmark:
-    """The Table 1 bicycle, built once per process (its kernels take ~20 s to compile)."""
+    """The Table 1 bicycle, built once per process and restored from the disk cache afterwards."""
     return WhippleBenchmark()

@@ -33,7 +33,7 @@ import sympy as sp
 
 from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
 from pfaffian.mechanics.holonomic import closed_combinations
-from pfaffian.mechanics.implicit_kernels import Kernels, Piece, load_kernels
+from pfaffian.mechanics.implicit_kernels import Kernels, Piece, kernel_key, load_kernels
 from pfaffian.mechanics.kane import KaneSystem
 from pfaffian.mechanics.numeric_lie import NumericClosure, numeric_closure
 from pfaffian.mechanics.sampling import numeric_rank
@@ -128,6 +128,8 @@ class ImplicitReduction:
     ) -> None:
         self.system = system
         self._cache = cache
+        #: Whether the velocities are Kane's generalized speeds (q̂̇ = W u).
+        self.kane_form = bool(getattr(system, "kane_form", False))
         if isinstance(holonomic, sp.Basic) or isinstance(dependent, sp.Basic):
             raise ValidationError("holonomic", "is a single expression", "a sequence")
         if holonomic is None:
@@ -201,6 +203,11 @@ class ImplicitReduction:
 
     # ------------------------------------------------------------------ sizes and names
     @property
+    def initial(self) -> np.ndarray:
+        """The starting values of the dependent coordinates for Newton's method."""
+        return self._initial.copy()
+
+    @property
     def n(self) -> int:
         """n = n̂ − p, the dimension of Q."""
         return len(self.coordinates)
@@ -254,7 +261,7 @@ class ImplicitReduction:
             Piece("potential_forces", system.potential_forces, q),
             Piece("inputs", system.inputs, q),
         ]
-        if isinstance(system, KaneSystem):
+        if isinstance(system, KaneSystem):  # (a restored record has no symbolic pieces)
             pieces += [
                 Piece("kinematics", system.kinematics, q),
                 Piece("kane_forces", system.velocity_forces, (*q, *system.speeds)),
@@ -266,16 +273,26 @@ class ImplicitReduction:
     @cached_property
     def _kernels(self) -> Kernels:
         return load_kernels(
-            (
-                self.system.fingerprint,
-                self.holonomic,
-                [str(q) for q in self.dependent],
-                type(self.system).__name__,
-            ),
+            self.kernel_key(),
             self._pieces,
             self.system.parameters,
             name=self.system.name,
             cache=self._cache,
+        )
+
+    def kernel_key(self) -> str:
+        """The cache key of the numeric pieces: the description and the declarations.
+
+        Returns
+        -------
+        str
+            A hexadecimal digest (see :func:`~pfaffian.mechanics.implicit_kernels.kernel_key`).
+        """
+        return kernel_key(
+            self.system.fingerprint,
+            self.holonomic,
+            [str(q) for q in self.dependent],
+            self.kane_form,
         )
 
     def _phi(self, q_hat: np.ndarray) -> np.ndarray:
@@ -317,14 +334,14 @@ class ImplicitReduction:
         numpy.ndarray
             The coordinate rates, n̂ entries.
         """
-        if not isinstance(self.system, KaneSystem):
+        if not self.kane_form:
             return u
         rates: np.ndarray = self._kernels.evaluate("kinematics", q_hat) @ u
         return rates
 
     def _velocity_forces(self, q_hat: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Ĉ q̂̇ of eq. (2), or Kane's h(q̂, u) (eq. K1 of :mod:`pfaffian.mechanics.kane`)."""
-        if isinstance(self.system, KaneSystem):
+        if self.kane_form:
             point = np.concatenate([q_hat, u])
             forces: np.ndarray = self._kernels.evaluate("kane_forces", point)[:, 0]
             return forces
@@ -507,7 +524,7 @@ class ImplicitReduction:
             n̂×(number of quasi-velocities).
         """
         N = self.full_null_basis(q_hat)
-        if not isinstance(self.system, KaneSystem):
+        if not self.kane_form:
             return N
         fields: np.ndarray = self._kernels.evaluate("kinematics", q_hat) @ N
         return fields
@@ -575,8 +592,8 @@ class ImplicitReduction:
                 )
             gradient = self._phi_gradient(q_hat)
             fields = self.admissible_fields(q_hat)
-            leak = np.linalg.norm(gradient @ fields)
-            size = np.linalg.norm(gradient) * max(np.linalg.norm(fields), 1.0)
+            leak = float(np.linalg.norm(gradient @ fields))
+            size = float(np.linalg.norm(gradient)) * max(float(np.linalg.norm(fields)), 1.0)
             if self.dependent and leak > 1e-8 * size:
                 raise ValidationError(
                     "holonomic",

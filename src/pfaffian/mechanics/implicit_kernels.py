@@ -108,9 +108,7 @@ class Kernels:
     def __init__(self, namespace: dict[str, Any]) -> None:
         self._namespace = namespace
         self.shapes: dict[str, tuple[int, int]] = namespace["SHAPES"]
-        self._layout: dict[str, tuple[list[int], list[tuple[int, int]], bool]] = namespace[
-            "LAYOUT"
-        ]
+        self._layout: dict[str, tuple[list[int], list[tuple[int, int]], bool]] = namespace["LAYOUT"]
 
     def evaluate(self, name: str, point: np.ndarray) -> np.ndarray:
         """The matrix ``name`` at ``point``.
@@ -162,8 +160,50 @@ class Kernels:
         return out
 
 
+def kernel_key(
+    description: str, holonomic: sp.MatrixBase, dependent: Sequence[str], kane_form: bool
+) -> str:
+    """The cache key of an implicit reduction's pieces.
+
+    Parameters
+    ----------
+    description : str
+        The fingerprint of the description.
+    holonomic : sympy.MatrixBase
+        The holonomic constraint functions.
+    dependent : sequence of str
+        The names of the dependent coordinates.
+    kane_form : bool
+        Whether the description is in Kane form.
+
+    Returns
+    -------
+    str
+        A hexadecimal digest.
+    """
+    return fingerprint(
+        "implicit kernels", KERNEL_VERSION, description, holonomic, list(dependent), kane_form
+    )
+
+
+def has_cached_pieces(key: str) -> bool:
+    """Whether the pieces stored under ``key`` are in the cache, intact.
+
+    Parameters
+    ----------
+    key : str
+        From :func:`kernel_key`.
+
+    Returns
+    -------
+    bool
+        ``True`` if :func:`load_kernels` would not generate them.
+    """
+    return cached_source(key) is not None
+
+
 def load_kernels(
-    key_parts: Sequence[object],
+    key: str,
     pieces: Callable[[], list[Piece]],
     parameters: dict[sp.Symbol, float],
     name: str = "model",
@@ -173,8 +213,8 @@ def load_kernels(
 
     Parameters
     ----------
-    key_parts : sequence
-        What determines the source (the description's fingerprint, the declarations).
+    key : str
+        From :func:`kernel_key`.
     pieces : callable
         ``pieces() -> list[Piece]``; called only on a cache miss.
     parameters : dict
@@ -189,7 +229,6 @@ def load_kernels(
     Kernels
         The executed module.
     """
-    key = fingerprint("implicit kernels", KERNEL_VERSION, *key_parts)
     source = cached_source(key) if cache else None
     if source is None:
         LOG.info("deriving the kernels of the %s model — first run (cached afterwards)", name)

@@ -82,6 +82,9 @@ class KaneSystem:
         constraint rows, too few inputs, or an input column in im Â_uᵀ (Assumption 2).
     """
 
+    #: The velocities are generalized speeds (read by the reduction).
+    kane_form = True
+
     def __init__(
         self,
         coordinates: Sequence[sp.Symbol],
