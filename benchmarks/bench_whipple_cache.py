@@ -66,15 +66,17 @@ def main() -> None:
         warm = validate_run(cache)
         os.environ["PFAFFIAN_CACHE_DIR"] = cache
         bicycle = benchmark_bicycle()
-        repeats = []
+        repeats, cpu = [], []
         for _ in range(3):
-            start = time.perf_counter()
+            start, clock = time.perf_counter(), time.process_time()
             closure = bicycle.reduction.verify_classification()
             repeats.append(time.perf_counter() - start)
+            cpu.append(time.process_time() - clock)
 
-        start = time.perf_counter()
+        start, clock = time.perf_counter(), time.process_time()
         kane = from_kane(**kane_bicycle())
         kane_build = time.perf_counter() - start
+        kane_build_cpu = time.process_time() - clock
 
         def eigenvalues(speed: float) -> np.ndarray:
             x0 = np.zeros(len(kane.state))
@@ -89,8 +91,10 @@ def main() -> None:
             "validate_whipple_cold": cold,
             "validate_whipple_warm": warm,
             "numeric_classification_median_s": statistics.median(repeats),
+            "numeric_classification_median_cpu_s": statistics.median(cpu),
             "closure_dimensions": list(closure.dimensions),
             "kane_bicycle_from_kane_s": kane_build,
+            "kane_bicycle_from_kane_cpu_s": kane_build_cpu,
             "kane_bicycle_table_2_max_error": max(errors.values()),
             "kane_bicycle_table_2_errors": {f"{v:g}": e for v, e in errors.items()},
             "kane_bicycle_weave_error": abs(weave_speed(eigenvalues) - WEAVE_SPEED),

@@ -33,7 +33,14 @@ import sympy as sp
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.sampling import SamplePoints, numeric_rank
-from pfaffian.mechanics.system import ConstrainedSystem, as_matrix, fingerprint
+from pfaffian.mechanics.system import (
+    ConstrainedSystem,
+    as_matrix,
+    checked_input_names,
+    checked_ranges,
+    fingerprint,
+    parameter_values,
+)
 
 #: Relative tolerance of the numeric symmetry and homogeneity checks of a Kane description.
 CHECK_RTOL = 1e-9
@@ -119,30 +126,9 @@ class KaneSystem:
             if potential_forces is None
             else as_matrix(potential_forces, "potential_forces", (o, 1))
         )
-        self.parameters: dict[sp.Symbol, float] = {}
-        for key, value in dict(parameters or {}).items():
-            try:
-                number = float(value)
-            except (TypeError, ValueError):
-                raise ValidationError(
-                    f"parameters.{key}", f"is {value!r}", "a real number"
-                ) from None
-            if not np.isfinite(number):
-                raise ValidationError(f"parameters.{key}", f"is {value}", "a finite number")
-            self.parameters[sp.sympify(key)] = number
-        if isinstance(input_names, str) or (
-            input_names is not None and not all(isinstance(x, str) for x in input_names)
-        ):
-            raise ValidationError("input_names", f"is {input_names!r}", "a sequence of strings")
-        s = self.inputs.cols
-        self.input_names = (
-            tuple(f"tau_{k + 1}" for k in range(s)) if input_names is None else tuple(input_names)
-        )
-        if len(self.input_names) != s:
-            raise ValidationError(
-                "input_names", f"has {len(self.input_names)} names", f"{s}, one per input"
-            )
-        self.coordinate_ranges = self._check_ranges(coordinate_ranges)
+        self.parameters = parameter_values(parameters)
+        self.input_names = checked_input_names(input_names, self.inputs.cols)
+        self.coordinate_ranges = checked_ranges(self.coordinates, coordinate_ranges)
         if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= 1000:
             raise ValidationError("samples", f"is {samples!r}", "an integer, 1 ≤ samples ≤ 1000")
         self._samples = samples
@@ -211,23 +197,6 @@ class KaneSystem:
         )
 
     # ------------------------------------------------------------------ validation
-    def _check_ranges(
-        self, ranges: Mapping[sp.Symbol, tuple[float, float]] | None
-    ) -> dict[sp.Symbol, tuple[float, float]]:
-        checked: dict[sp.Symbol, tuple[float, float]] = {}
-        for key, interval in dict(ranges or {}).items():
-            field = f"coordinate_ranges.{key}"
-            if key not in self.coordinates:
-                raise ValidationError(field, "is not a coordinate", "a key of `coordinates`")
-            try:
-                low, high = (float(v) for v in interval)
-            except (TypeError, ValueError):
-                raise ValidationError(field, f"is {interval!r}", "(low, high) numbers") from None
-            if not (np.isfinite(low) and np.isfinite(high) and low < high):
-                raise ValidationError(field, f"is ({low}, {high})", "finite low < high")
-            checked[key] = (low, high)
-        return checked
-
     def _check_free_symbols(self) -> None:
         known = set(self.coordinates) | set(self.parameters)
         fields = {

@@ -130,6 +130,86 @@ def fingerprint(*parts: object) -> str:
     return digest.hexdigest()
 
 
+def parameter_values(parameters: Mapping[sp.Symbol, float] | None) -> dict[sp.Symbol, float]:
+    """Check parameter values: finite real numbers (field ``parameters.<name>``).
+
+    Parameters
+    ----------
+    parameters : Mapping[sympy.Symbol, float] or None
+        Symbol → value.
+
+    Returns
+    -------
+    dict
+        Symbol → float.
+    """
+    values: dict[sp.Symbol, float] = {}
+    for key, value in dict(parameters or {}).items():
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ValidationError(f"parameters.{key}", f"is {value!r}", "a real number") from None
+        if not np.isfinite(number):
+            raise ValidationError(f"parameters.{key}", f"is {value}", "a finite number")
+        values[sp.sympify(key)] = number
+    return values
+
+
+def checked_input_names(names: Sequence[str] | None, count: int) -> tuple[str, ...]:
+    """Input names, one per input (default ``tau_1`` …; field ``input_names``).
+
+    Parameters
+    ----------
+    names : sequence of str or None
+        The given names.
+    count : int
+        The number of inputs.
+
+    Returns
+    -------
+    tuple of str
+        The names.
+    """
+    if isinstance(names, str) or (names is not None and not all(isinstance(x, str) for x in names)):
+        raise ValidationError("input_names", f"is {names!r}", "a sequence of strings")
+    result = tuple(f"tau_{k + 1}" for k in range(count)) if names is None else tuple(names)
+    if len(result) != count:
+        raise ValidationError("input_names", f"has {len(result)} names", f"{count}, one per input")
+    return result
+
+
+def checked_ranges(
+    coordinates: Sequence[sp.Symbol], ranges: Mapping[sp.Symbol, tuple[float, float]] | None
+) -> dict[sp.Symbol, tuple[float, float]]:
+    """Sampling intervals per coordinate (field ``coordinate_ranges.<name>``).
+
+    Parameters
+    ----------
+    coordinates : sequence of sympy.Symbol
+        The coordinates.
+    ranges : Mapping or None
+        Coordinate → (low, high).
+
+    Returns
+    -------
+    dict
+        Coordinate → (low, high), finite with low < high.
+    """
+    checked: dict[sp.Symbol, tuple[float, float]] = {}
+    for key, interval in dict(ranges or {}).items():
+        field = f"coordinate_ranges.{key}"
+        if key not in coordinates:
+            raise ValidationError(field, "is not a coordinate", "a key of `coordinates`")
+        try:
+            low, high = (float(v) for v in interval)
+        except (TypeError, ValueError):
+            raise ValidationError(field, f"is {interval!r}", "(low, high) numbers") from None
+        if not (np.isfinite(low) and np.isfinite(high) and low < high):
+            raise ValidationError(field, f"is ({low}, {high})", "finite low < high")
+        checked[key] = (low, high)
+    return checked
+
+
 class ConstrainedSystem:
     """A mechanical system with Pfaffian constraints, eq. (2) of the paper.
 
@@ -209,17 +289,7 @@ class ConstrainedSystem:
             raise ValidationError(
                 "velocities", f"has {len(self.velocities)} symbols", f"{n}, one per coordinate"
             )
-        self.parameters = {}
-        for key, value in dict(parameters or {}).items():
-            try:
-                number = float(value)
-            except (TypeError, ValueError):
-                raise ValidationError(
-                    f"parameters.{key}", f"is {value!r}", "a real number"
-                ) from None
-            if not np.isfinite(number):
-                raise ValidationError(f"parameters.{key}", f"is {value}", "a finite number")
-            self.parameters[sp.sympify(key)] = number
+        self.parameters = parameter_values(parameters)
 
         if (kinetic_energy is None) == (mass_matrix is None):
             raise ValidationError(
@@ -250,22 +320,8 @@ class ConstrainedSystem:
             if disturbance_directions is None
             else as_matrix(disturbance_directions, "disturbance_directions", (n, None))
         )
-        if isinstance(input_names, str) or (
-            input_names is not None and not all(isinstance(x, str) for x in input_names)
-        ):
-            raise ValidationError("input_names", f"is {input_names!r}", "a sequence of strings")
-        self.input_names = (
-            tuple(f"tau_{k + 1}" for k in range(self.inputs.cols))
-            if input_names is None
-            else tuple(input_names)
-        )
-        if len(self.input_names) != self.inputs.cols:
-            raise ValidationError(
-                "input_names",
-                f"has {len(self.input_names)} names",
-                f"{self.inputs.cols}, one per input",
-            )
-        self.coordinate_ranges = self._check_ranges(coordinate_ranges)
+        self.input_names = checked_input_names(input_names, self.inputs.cols)
+        self.coordinate_ranges = checked_ranges(self.coordinates, coordinate_ranges)
         if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= 1000:
             raise ValidationError("samples", f"is {samples!r}", "an integer, 1 ≤ samples ≤ 1000")
         self._samples = samples
@@ -351,23 +407,6 @@ class ConstrainedSystem:
         if len(set(symbols)) != len(symbols):
             raise ValidationError(field, "contains a symbol twice", "distinct symbols")
         return symbols
-
-    def _check_ranges(
-        self, ranges: Mapping[sp.Symbol, tuple[float, float]] | None
-    ) -> dict[sp.Symbol, tuple[float, float]]:
-        checked: dict[sp.Symbol, tuple[float, float]] = {}
-        for key, interval in dict(ranges or {}).items():
-            field = f"coordinate_ranges.{key}"
-            if key not in self.coordinates:
-                raise ValidationError(field, "is not a coordinate", "a key of `coordinates`")
-            try:
-                low, high = (float(v) for v in interval)
-            except (TypeError, ValueError):
-                raise ValidationError(field, f"is {interval!r}", "(low, high) numbers") from None
-            if not (np.isfinite(low) and np.isfinite(high) and low < high):
-                raise ValidationError(field, f"is ({low}, {high})", "finite low < high")
-            checked[key] = (low, high)
-        return checked
 
     def _check_quadratic(self, T: sp.Expr) -> None:
         if not T.free_symbols & set(self.velocities):
