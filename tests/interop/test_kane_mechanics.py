@@ -238,3 +238,16 @@ def test_errors_name_the_argument(field, change):
     with pytest.raises(ValidationError) as error:
         from_kane(**options)
     assert error.value.field == field
+
+
+def test_from_mechanics_points_kane_style_speeds_to_from_kane():
+    from pfaffian.interop.sympy_mechanics import from_mechanics
+
+    options, symbols = _small()
+    th, w_z, v, w, N = symbols[0], symbols[1], symbols[2], symbols[3], symbols[8]
+    with pytest.raises(ValidationError) as error:
+        from_mechanics(
+            [th], N, options["bodies"], speeds=[w_z, v, w], kinematic_equations=[th.diff() - w_z],
+            input_directions=sp.zeros(1, 0), parameters=options["parameters"],
+        )  # fmt: skip
+    assert error.value.field == "speeds" and "from_kane" in str(error.value)

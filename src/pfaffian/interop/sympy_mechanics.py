@@ -18,7 +18,9 @@ velocities, ``RigidBody`` and ``Particle`` objects, velocity-constraint expressi
 q(t) and q'(t) are replaced by plain real symbols ``q`` and ``q_dot``
 (:func:`pfaffian.mechanics.system.velocity_symbols`), which is what
 :class:`~pfaffian.mechanics.system.ConstrainedSystem` expects. Generalized speeds u(t) other
-than q̇ are accepted with their kinematic differential equations, which are solved for u.
+than q̇ are accepted with their kinematic differential equations, which are solved for u (one
+speed per coordinate; a ``KanesMethod``-style model with speeds without coordinates,
+dependent or auxiliary speeds goes through :func:`pfaffian.interop.kane_mechanics.from_kane`).
 
 Every error is a :class:`~pfaffian.errors.ValidationError` naming the field
 (``"velocity_constraints[1]"``, ``"loads[0]"``, ``"bodies"``, ...).
@@ -88,6 +90,13 @@ class _Conversion:
         if set(u) & set(self.dynamic):
             raise ValidationError("speeds", "contain a coordinate", "u(t) distinct from q(t)")
         n = len(self.dynamic)
+        if len(u) != n:
+            raise ValidationError(
+                "speeds",
+                f"are {len(u)} for {n} coordinates",
+                "one speed per coordinate here; speeds without coordinates, dependent speeds "
+                "and configuration constraints: pfaffian.interop.kane_mechanics.from_kane",
+            )
         if equations is None or isinstance(equations, sp.Basic) or len(equations) != n:
             raise ValidationError(
                 "kinematic_equations",
