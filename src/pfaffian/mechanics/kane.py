@@ -32,10 +32,11 @@ import numpy as np
 import sympy as sp
 
 from pfaffian.errors import ValidationError
-from pfaffian.mechanics.sampling import SamplePoints, numeric_rank
+from pfaffian.mechanics.sampling import SamplePoints
 from pfaffian.mechanics.system import (
     ConstrainedSystem,
     as_matrix,
+    check_rows_and_inputs,
     checked_input_names,
     checked_ranges,
     fingerprint,
@@ -258,19 +259,4 @@ class KaneSystem:
                     f"is not homogeneous quadratic in the speeds at {where}",
                     "h(q̂, 2u) = 4 h(q̂, u): velocity-dependent loads are not supported",
                 )
-            A = rows(point)
-            if numeric_rank(A) < r:
-                raise ValidationError(
-                    "constraints",
-                    f"rows are linearly dependent at {where} (rank {numeric_rank(A)} < {r})",
-                    "r independent velocity constraints",
-                )
-            B = inputs(point)
-            for j in range(s):
-                if numeric_rank(np.column_stack([A.T, B[:, j]])) == numeric_rank(A.T):
-                    raise ValidationError(
-                        "inputs",
-                        f"column {j} lies in the image of Â_uᵀ at {where}: it does no work on "
-                        "any admissible motion",
-                        "no column of B_u in im Â_uᵀ (Assumption 2)",
-                    )
+            check_rows_and_inputs(rows(point), inputs(point), where)

@@ -210,6 +210,40 @@ def checked_ranges(
     return checked
 
 
+def check_rows_and_inputs(A: np.ndarray, B: np.ndarray, where: str) -> None:
+    """Independent constraint rows, and no input column in im Âᵀ (eq. 1, Assumption 2).
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        The constraint rows at a point, r×n.
+    B : numpy.ndarray
+        The input matrix at the point, n×s.
+    where : str
+        The point, for the message.
+
+    Raises
+    ------
+    ValidationError
+        Field ``constraints`` or ``inputs``.
+    """
+    r = A.shape[0]
+    if numeric_rank(A) < r:
+        raise ValidationError(
+            "constraints",
+            f"rows are linearly dependent at {where} (rank {numeric_rank(A)} < {r})",
+            "r everywhere linearly independent rows (eq. 1)",
+        )
+    for j in range(B.shape[1]):
+        if numeric_rank(np.column_stack([A.T, B[:, j]])) == numeric_rank(A.T):
+            raise ValidationError(
+                "inputs",
+                f"column {j} lies in the image of Âᵀ at {where}: it is a constraint "
+                "force direction and moves nothing",
+                "no column of B̂ in im Âᵀ (Assumption 2)",
+            )
+
+
 class ConstrainedSystem:
     """A mechanical system with Pfaffian constraints, eq. (2) of the paper.
 
@@ -460,19 +494,4 @@ class ConstrainedSystem:
                 raise ValidationError(
                     "mass_matrix", f"is not positive definite at {where}", "M̂ ≻ 0"
                 )
-            A = A_hat(point)
-            if numeric_rank(A) < r:
-                raise ValidationError(
-                    "constraints",
-                    f"rows are linearly dependent at {where} (rank {numeric_rank(A)} < {r})",
-                    "r everywhere linearly independent rows (eq. 1)",
-                )
-            B = B_hat(point)
-            for j in range(s):
-                if numeric_rank(np.column_stack([A.T, B[:, j]])) == numeric_rank(A.T):
-                    raise ValidationError(
-                        "inputs",
-                        f"column {j} lies in the image of Âᵀ at {where}: it is a constraint "
-                        "force direction and moves nothing",
-                        "no column of B̂ in im Âᵀ (Assumption 2)",
-                    )
+            check_rows_and_inputs(A_hat(point), B_hat(point), where)
