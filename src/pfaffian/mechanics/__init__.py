@@ -9,10 +9,13 @@
   or without an uncertainty (``reduce_system(...).numeric()`` is the same).
 * :class:`ImplicitReduction` – the reduced dynamics evaluated numerically, with holonomic
   constraints that have no closed-form solution kept as implicit coordinates.
+* :class:`KaneSystem` – a description in Kane form: generalized speeds with q̂̇ = W u,
+  velocity constraints in the speeds, Kane's generalized mass matrix and inertia forces.
 """
 
 from pfaffian.mechanics.holonomic import HolonomicConstraint
 from pfaffian.mechanics.implicit import ImplicitReduction
+from pfaffian.mechanics.kane import KaneSystem
 from pfaffian.mechanics.lie import Closure, involutive_closure, lie_bracket
 from pfaffian.mechanics.numeric import NumericModel, compile_reduced_system
 from pfaffian.mechanics.reduction import Classification, ReducedSystem, reduce_system
@@ -25,6 +28,7 @@ __all__ = [
     "ConstrainedSystem",
     "HolonomicConstraint",
     "ImplicitReduction",
+    "KaneSystem",
     "NumericModel",
     "ReducedSystem",
     "Uncertainty",
