@@ -251,3 +251,16 @@ def test_from_mechanics_points_kane_style_speeds_to_from_kane():
             input_directions=sp.zeros(1, 0), parameters=options["parameters"],
         )  # fmt: skip
     assert error.value.field == "speeds" and "from_kane" in str(error.value)
+
+
+def test_a_configuration_constraint_the_velocities_do_not_keep_is_named():
+    from pfaffian.benchmarks.rolling_disk import PARAMETERS
+
+    options = _kane_disc({str(k): v for k, v in PARAMETERS.items()})
+    (f_c,) = options["configuration_constraints"]
+    q3 = options["q_dependent"][0]
+    options["configuration_constraints"] = [f_c + 2 * q3]  # q3 = +r cos(lean): wrong side
+    with pytest.raises(ValidationError) as error:
+        from_kane(**options)
+    assert error.value.field == "configuration_constraints"
+    assert "admissible velocities" in str(error.value)

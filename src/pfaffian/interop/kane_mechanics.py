@@ -42,6 +42,13 @@ from pfaffian.mechanics.kane import KaneSystem
 
 __all__ = ["from_kane"]
 
+#: The arguments of :func:`from_kane` behind the fields of :class:`ImplicitReduction`.
+_ARGUMENTS = {
+    "holonomic": "configuration_constraints",
+    "dependent": "q_dependent",
+    "quasi_velocities": "u_ind",
+}
+
 
 class _Plain:
     """q(t), u(t) → real symbols of the same names; q'(t) → W u."""
@@ -295,13 +302,19 @@ def from_kane(
         coordinate_ranges=ranges,
         samples=samples,
     )
-    return ImplicitReduction(
-        system,
-        holonomic=[
-            plain(f, f"configuration_constraints[{k}]") for k, f in enumerate(configuration)
-        ],
-        dependent=list(plain.coordinates[len(q_i) :]),
-        quasi_velocities=list(speeds[: len(u_i)]),
-        initial=initial,
-        samples=samples,
-    )
+    try:
+        return ImplicitReduction(
+            system,
+            holonomic=[
+                plain(f, f"configuration_constraints[{k}]") for k, f in enumerate(configuration)
+            ],
+            dependent=list(plain.coordinates[len(q_i) :]),
+            quasi_velocities=list(speeds[: len(u_i)]),
+            initial=initial,
+            samples=samples,
+        )
+    except ValidationError as error:
+        field = _ARGUMENTS.get(error.field)
+        if field is None:
+            raise
+        raise ValidationError(field, error.message, error.allowed) from None
