@@ -315,7 +315,6 @@ def _sweep(args: argparse.Namespace) -> int:
     from pfaffian.experiments.sweep import SweepInterrupted, run_sweep
     from pfaffian.experiments.sweep_batches import check_batch_size
     from pfaffian.folders import remove_manifest, write_manifest, written_files
-    from pfaffian.plotting.sweep import sweep_report
 
     check_workers(args.workers, local=args.scheduler is None, field="--workers")
     check_batch_size(args.batch_size, field="--batch-size")
@@ -342,6 +341,8 @@ def _sweep(args: argparse.Namespace) -> int:
         write_manifest(out, "sweep", written_files(out), args.arguments)
         _say(f"pfaffian: {interrupted}")
         return 130
+    from pfaffian.plotting.sweep import sweep_report  # matplotlib, pandas: after the run
+
     figures = sweep_report(out)
     write_manifest(out, "sweep", written_files(out), args.arguments)
     _say(summary.describe())

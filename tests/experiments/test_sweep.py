@@ -190,10 +190,10 @@ def test_lost_batch_is_reported_not_stored(spec, warm, tmp_path, monkeypatch):
 
     real = sweep_module.run_batch
 
-    def flaky(base, fingerprint, cases):
-        if any(case.index in (0, 5) for case in cases):
+    def flaky(payload, fingerprint, ranges):
+        if any(start <= i < stop for start, stop in ranges for i in (0, 5)):
             raise RuntimeError("worker lost")
-        return real(base, fingerprint, cases)
+        return real(payload, fingerprint, ranges)
 
     monkeypatch.setattr(sweep_module, "run_batch", flaky)
     with LocalCluster(

@@ -6,19 +6,19 @@ Importable by the test's ``dask scheduler`` and ``dask worker`` processes (their
 
 import time
 
-from pfaffian.experiments.sweep_runner import run_batch, warm_worker
+from pfaffian.experiments.sweep_tasks import run_batch, warm_worker
 
 PREPARE_DELAY_S = 3.0
 BATCH_DELAY_S = 0.4
 
 
-def slow_warm(base, fingerprint):
+def slow_warm(payload, fingerprint):
     """:func:`warm_worker` after :data:`PREPARE_DELAY_S`."""
     time.sleep(PREPARE_DELAY_S)
-    return warm_worker(base, fingerprint)
+    return warm_worker(payload, fingerprint)
 
 
-def slow_batch(base, fingerprint, cases):
+def slow_batch(payload, fingerprint, ranges):
     """:func:`run_batch` after :data:`BATCH_DELAY_S`."""
     time.sleep(BATCH_DELAY_S)
-    return run_batch(base, fingerprint, cases)
+    return run_batch(payload, fingerprint, ranges)

@@ -2,12 +2,15 @@
 
 :func:`run_sweep` expands a :class:`~pfaffian.experiments.sweep_spec.SweepSpec` into cases,
 skips those already stored in the output folder, and runs the rest on ``dask.distributed``
-(:mod:`~pfaffian.experiments.cluster`: an embedded local cluster or an existing one). Cases
-are generated and submitted as a stream: cut into batches
-(:mod:`~pfaffian.experiments.sweep_batches`; one task runs one batch with
-:func:`~pfaffian.experiments.sweep_runner.run_batch`), with at most
-:data:`IN_FLIGHT_PER_WORKER` batches per worker submitted and not yet received, so the memory
-of this process does not grow with the number of cases.
+(:mod:`~pfaffian.experiments.cluster`: an embedded local cluster or an existing one). This process
+only orchestrates: it knows the sweep as a :class:`~pfaffian.experiments.sweep_plan.SweepPlan`
+(size, fingerprints, the pickled specification; a specification file is validated in a child
+process), submits batches of case *indices* as a stream
+(:mod:`~pfaffian.experiments.sweep_batches`; a worker builds each case from its index and runs
+it, :func:`~pfaffian.experiments.sweep_tasks.run_batch`), with at most
+:data:`IN_FLIGHT_PER_WORKER` batches per worker submitted and not yet received, and stores the
+rows with pyarrow. It imports neither sympy, scipy, pandas nor matplotlib while the sweep
+runs, and its memory does not grow with the number of cases.
 
 No step waits on one particular worker. The workers are prepared (model loaded, reference
 computed) by one task per worker that may run on any worker; when a worker is lost, at any
@@ -38,7 +41,7 @@ import uuid
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -57,23 +60,28 @@ from pfaffian.experiments.sweep_batches import (
     choose_batch_size,
     stream_batches,
 )
+from pfaffian.experiments.sweep_plan import SweepPlan, plan_file, plan_of
 from pfaffian.experiments.sweep_progress import Progress, Report
-from pfaffian.experiments.sweep_report import write_summary
-from pfaffian.experiments.sweep_runner import STATUSES, run_batch, warm_worker
-from pfaffian.experiments.sweep_spec import SweepSpec, load_sweep_spec
 from pfaffian.experiments.sweep_store import (
     consolidate,
+    load_cases,
     prepare_folder,
     read_sweep_file,
     stored_cases,
     write_part,
     write_sweep_file,
 )
+from pfaffian.experiments.sweep_tasks import STATUSES, run_batch, warm_worker
+
+if TYPE_CHECKING:
+    from pfaffian.experiments.sweep_spec import SweepSpec
 
 __all__ = ["SweepError", "SweepInterrupted", "SweepSummary", "run_sweep"]
 
 #: Finished batches are stored at most this often (one part file per flush), s.
 FLUSH_INTERVAL_S = 2.0
+#: Columns of the table that the summary does not read (not loaded for it).
+SUMMARY_UNUSED = ("key", "warning")
 #: Batches submitted and not yet received, per worker (at least 4 in all).
 IN_FLIGHT_PER_WORKER = 3
 #: How often a wait looks for finished tasks, and how often it checks the workers, s.
@@ -306,7 +314,7 @@ class _Watch:
             time.sleep(POLL_S)
 
 
-def _prepare(client: Any, spec: SweepSpec) -> int:
+def _prepare(client: Any, plan: SweepPlan) -> int:
     """Prepare the connected workers (one task each, which any worker may run).
 
     Returns
@@ -328,8 +336,8 @@ def _prepare(client: Any, spec: SweepSpec) -> int:
     futures = [
         client.submit(
             warm_worker,
-            spec.base,
-            spec.base_fingerprint,
+            plan.payload,
+            plan.fingerprint,
             workers=[address],
             allow_other_workers=True,  # a lost worker's preparation runs elsewhere (cached)
             pure=False,
@@ -355,7 +363,7 @@ def _prepare(client: Any, spec: SweepSpec) -> int:
 
 def _execute(
     client: Any,
-    spec: SweepSpec,
+    plan: SweepPlan,
     batches: Iterator[Batch],
     limit: int,
     writer: _PartWriter,
@@ -375,9 +383,9 @@ def _execute(
         while len(in_flight) < limit and (batch := next(batches, None)) is not None:
             future = client.submit(
                 run_batch,
-                spec.base,
-                spec.base_fingerprint,
-                batch.cases,
+                plan.payload,
+                plan.fingerprint,
+                batch.ranges,
                 pure=False,
                 key=f"pfaffian-sweep-{tag}-{batch.name}",
             )
@@ -403,8 +411,7 @@ def _execute(
                     future.release()
                     done.batches += 1
                     done.errors.append(
-                        f"cases {batch.cases[0].index}…{batch.cases[-1].index}: "
-                        f"{type(error).__name__}: {error}"
+                        f"cases {batch.first}…{batch.last}: {type(error).__name__}: {error}"
                     )
                     continue
                 in_flight.pop(future)
@@ -470,18 +477,17 @@ def run_sweep(
         On Ctrl-C, after the received rows are stored and the cluster is shut down.
     """
     started = time.perf_counter()
-    if not isinstance(spec, SweepSpec):
-        spec = load_sweep_spec(Path(spec))
     check_workers(workers, local=scheduler is None)
     check_batch_size(batch_size)
-    folder = prepare_folder(out_dir, spec.fingerprint)
-    meta = spec.to_dict()
+    plan = plan_file(spec) if isinstance(spec, (str, os.PathLike)) else plan_of(spec)
+    folder = prepare_folder(out_dir, plan.fingerprint)
+    meta = dict(plan.meta)
     previous = read_sweep_file(folder).get("last_run") if (folder / "sweep.json").exists() else None
     write_sweep_file(folder, {**meta, "last_run": previous})
-    total = spec.case_count
+    total = plan.cases
     done = np.zeros(total, dtype=bool)
     indices = stored_cases(folder)
-    done[indices[indices < total]] = True
+    done[indices[(indices >= 0) & (indices < total)]] = True
     skipped = int(done.sum())
     pending = total - skipped
     n_workers = 0
@@ -491,20 +497,23 @@ def run_sweep(
     if pending:
         t0 = time.perf_counter()
         writer = _PartWriter(folder)
-        shown = Progress(progress, report, total, skipped, spec.name)
+        shown = Progress(progress, report, total, skipped, plan.name)
         try:
             with dask_client(scheduler, workers) as client:
-                n_workers = _prepare(client, spec)
+                n_workers = _prepare(client, plan)
                 startup = time.perf_counter() - t0
-                simulation_settings = spec.base.values["simulation"]
-                steps = round(simulation_settings["duration_s"] / simulation_settings["dt_s"])
-                size = batch_size or spec.batch_size or choose_batch_size(pending, n_workers, steps)
+                size = (
+                    batch_size
+                    or plan.batch_size
+                    or choose_batch_size(pending, n_workers, plan.steps)
+                )
                 shown.start(sum(1 for _ in batch_sizes(pending, size, n_workers)), size, n_workers)
-                cases = (case for case in spec.iter_cases() if not done[case.index])
+                todo = (int(i) for i in np.flatnonzero(~done))
+                del indices
                 execution = _execute(
                     client,
-                    spec,
-                    stream_batches(cases, pending, size, n_workers),
+                    plan,
+                    stream_batches(todo, pending, size, n_workers),
                     max(4, IN_FLIGHT_PER_WORKER * n_workers),
                     writer,
                     lambda e: shown.update(skipped + e.run, e.failed, e.batches),
@@ -514,8 +523,7 @@ def run_sweep(
         finally:
             shown.close()
     not_run = pending - execution.run
-    table = consolidate(folder, (case.key for case in spec.iter_cases()))
-    counts = {s: int(n) for s, n in table["status"].value_counts().items()} if len(table) else {}
+    counts = consolidate(folder, total)
     counts = {s: counts[s] for s in STATUSES if s in counts}
     wall = time.perf_counter() - started
     last_run = (
@@ -536,10 +544,14 @@ def run_sweep(
     )
     meta["last_run"] = last_run
     write_sweep_file(folder, meta)
+    from pfaffian.experiments.sweep_report import write_summary  # pandas: after the run
+
+    table = load_cases(folder, exclude=SUMMARY_UNUSED)
     files = [folder / "cases.parquet", *write_summary(folder, table, meta)]
+    del table
     return SweepSummary(
         out_dir=folder,
-        name=spec.name,
+        name=plan.name,
         cases=total,
         skipped=skipped,
         run=execution.run,

@@ -9,14 +9,14 @@ held in memory.
 
 from __future__ import annotations
 
-import hashlib
 import itertools
 import math
 from collections.abc import Iterable, Iterator, Sequence
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypeVar
 
 from pfaffian.errors import ValidationError
-from pfaffian.experiments.sweep_spec import CaseSpec
+
+T = TypeVar("T")
 
 #: Rough cost of one integration step and of one case's setup on this kind of machine, s
 #: (only used to choose the batch size).
@@ -30,18 +30,31 @@ MAX_BATCH_SIZE = 100_000
 
 
 class Batch(NamedTuple):
-    """The cases of one task.
+    """The cases of one task, as index ranges.
 
     Parameters
     ----------
     name : str
-        ``part-<first index>-<hash of the keys>``: unique per batch, the same on every run.
-    cases : tuple of CaseSpec
-        The cases, in index order.
+        ``batch-<first index>-<last index>``: unique per batch of a run.
+    ranges : tuple of (int, int)
+        Half-open ranges of case indices, in order.
+    count : int
+        The number of cases.
     """
 
     name: str
-    cases: tuple[CaseSpec, ...]
+    ranges: tuple[tuple[int, int], ...]
+    count: int
+
+    @property
+    def first(self) -> int:
+        """The first case index."""
+        return self.ranges[0][0]
+
+    @property
+    def last(self) -> int:
+        """The last case index."""
+        return self.ranges[-1][1] - 1
 
 
 def check_batch_size(value: Any, field: str = "batch_size") -> int | None:
@@ -122,15 +135,64 @@ def batch_sizes(pending: int, size: int, workers: int) -> Iterator[int]:
         remaining -= count
 
 
-def stream_batches(
-    cases: Iterable[CaseSpec], pending: int, size: int, workers: int
-) -> Iterator[Batch]:
-    """Cut a stream of cases into batches of :func:`batch_sizes`.
+def index_ranges(indices: Sequence[int]) -> tuple[tuple[int, int], ...]:
+    """Sorted indices as half-open ranges of consecutive ones.
 
     Parameters
     ----------
-    cases : iterable of CaseSpec
-        The cases to run, in order (``pending`` of them; a shorter stream ends early).
+    indices : sequence of int
+        Increasing indices.
+
+    Returns
+    -------
+    tuple of (int, int)
+        ``(start, stop)`` pairs covering exactly the indices.
+    """
+    ranges: list[tuple[int, int]] = []
+    for index in indices:
+        if ranges and ranges[-1][1] == index:
+            ranges[-1] = (ranges[-1][0], index + 1)
+        else:
+            ranges.append((int(index), int(index) + 1))
+    return tuple(ranges)
+
+
+def stream_chunks(items: Iterable[T], pending: int, size: int, workers: int) -> Iterator[list[T]]:
+    """Cut a stream into chunks of :func:`batch_sizes`.
+
+    Parameters
+    ----------
+    items : iterable
+        The items, in order (``pending`` of them; a shorter stream ends early).
+    pending : int
+        Their number.
+    size : int
+        Largest chunk.
+    workers : int
+        Workers that share them.
+
+    Yields
+    ------
+    list
+        The chunks, in order.
+    """
+    stream = iter(items)
+    for count in batch_sizes(pending, size, workers):
+        chunk = list(itertools.islice(stream, count))
+        if not chunk:
+            return
+        yield chunk
+
+
+def stream_batches(
+    indices: Iterable[int], pending: int, size: int, workers: int
+) -> Iterator[Batch]:
+    """Cut a stream of case indices into the batches of :func:`batch_sizes`.
+
+    Parameters
+    ----------
+    indices : iterable of int
+        The indices of the cases to run, increasing (``pending`` of them).
     pending : int
         Their number.
     size : int
@@ -143,22 +205,18 @@ def stream_batches(
     Batch
         The batches, in order.
     """
-    stream = iter(cases)
-    for count in batch_sizes(pending, size, workers):
-        chunk = tuple(itertools.islice(stream, count))
-        if not chunk:
-            return
-        digest = hashlib.sha256("".join(c.key for c in chunk).encode()).hexdigest()[:12]
-        yield Batch(f"part-{chunk[0].index:07d}-{digest}", chunk)
+    for chunk in stream_chunks(indices, pending, size, workers):
+        ranges = index_ranges(chunk)
+        yield Batch(f"batch-{ranges[0][0]:07d}-{ranges[-1][1] - 1:07d}", ranges, len(chunk))
 
 
-def split_batches(cases: Sequence[CaseSpec], size: int, workers: int) -> list[list[CaseSpec]]:
-    """The batches of a list of cases (:func:`stream_batches` of a list).
+def split_batches(items: Sequence[T], size: int, workers: int) -> list[list[T]]:
+    """The batches of a list (:func:`stream_chunks` of a list).
 
     Parameters
     ----------
-    cases : sequence of CaseSpec
-        The cases, in order.
+    items : sequence
+        The items (cases), in order.
     size : int
         Largest batch.
     workers : int
@@ -166,7 +224,7 @@ def split_batches(cases: Sequence[CaseSpec], size: int, workers: int) -> list[li
 
     Returns
     -------
-    list of list of CaseSpec
+    list of list
         The batches, in order.
     """
-    return [list(b.cases) for b in stream_batches(cases, len(cases), size, workers)]
+    return list(stream_chunks(items, len(items), size, workers))

@@ -1,6 +1,7 @@
 """Running the cases of a sweep, one batch at a time (no Dask here).
 
-The body of a sweep's task is :func:`run_batch`: in each process the compiled model is loaded
+The body of a sweep's task is :func:`run_cases` (called by
+:func:`pfaffian.experiments.sweep_tasks.run_batch`): in each process the compiled model is loaded
 once and the reference trajectory, which no sweep axis changes, is computed once per sweep
 (:func:`worker_template`, cached); every case of the batch is then derived from that template
 (:func:`derive_case`) and run (:func:`run_one`). A case that diverges or raises is recorded
@@ -10,8 +11,9 @@ with the same code in the calling process (the benchmarks' baseline).
 A row holds ``case``, ``point``, ``sample``, ``controller``, ``key``; the settings
 ``kappa``, ``eps1``, ``eps2``, ``beta0``, ``tf_s``, ``Kv_1``, ``Kv_2``, ``Ke_1``, ``Ke_2``,
 ``uncertainty_scale`` (κ and β₀ are NaN for OPID); every uncertainty parameter (``m_l``,
-``friction``, …); ``status`` (:data:`STATUSES`), ``error``, ``warning``; the metrics of
-:class:`~pfaffian.sim.metrics.Metrics` flattened (``max_angle_error_rad_theta``,
+``friction``, …); ``status`` (:data:`~pfaffian.experiments.sweep_tasks.STATUSES`),
+``error``, ``warning``; the metrics of :class:`~pfaffian.sim.metrics.Metrics` flattened
+(``max_angle_error_rad_theta``,
 ``peak_torque_Nm_front``, …; NaN where undefined or the case failed); ``wall_s`` (the
 integration loop) and ``case_wall_s`` (the whole case), wall times, s; ``case_cpu_s``, the
 CPU time of the whole case, s (below ``case_wall_s`` when the case waited for a core).
@@ -40,10 +42,6 @@ from pfaffian.experiments.sweep_spec import CONTROLLER_AXES, CaseSpec, SweepSpec
 from pfaffian.sim.metrics import Metrics
 from pfaffian.sim.simulate import SimulationDivergedError
 
-#: Case outcomes: ``ok``; ``diverged`` (non-finite state); ``singular`` (F or the mass
-#: matrix); ``invalid`` (the case's values are out of range, e.g. a drawn negative mass);
-#: ``error`` (any other exception, recorded with its type).
-STATUSES = ("ok", "diverged", "singular", "invalid", "error")
 _TEXT_LIMIT = 1000
 
 
@@ -272,7 +270,7 @@ def run_one(
     return row
 
 
-def run_batch(base: Scenario, fingerprint: str, cases: Sequence[CaseSpec]) -> list[dict[str, Any]]:
+def run_cases(base: Scenario, fingerprint: str, cases: Sequence[CaseSpec]) -> list[dict[str, Any]]:
     """Run a batch of cases (the body of one Dask task).
 
     Parameters
@@ -293,7 +291,7 @@ def run_batch(base: Scenario, fingerprint: str, cases: Sequence[CaseSpec]) -> li
     return [run_one(template, columns, base, case) for case in cases]
 
 
-def warm_worker(base: Scenario, fingerprint: str) -> dict[str, Any]:
+def warm_template(base: Scenario, fingerprint: str) -> dict[str, Any]:
     """Prepare a worker process (model, reference, compiled loop) and report on it.
 
     Parameters
@@ -330,4 +328,5 @@ def run_in_process(spec: SweepSpec, cases: Sequence[CaseSpec] | None = None) -> 
     list of dict
         The rows.
     """
-    return run_batch(spec.base, spec.base_fingerprint, spec.cases if cases is None else cases)
+    chosen = spec.iter_cases() if cases is None else cases
+    return run_cases(spec.base, spec.base_fingerprint, list(chosen))

@@ -638,30 +638,34 @@ class SweepSpec:
         CaseSpec
             Every case: grid points, then samples.
         """
+        for index in range(self.case_count):
+            yield self.case(index)
+
+    def case(self, index: int) -> CaseSpec:
+        """One case by its index (point ``index // samples``, sample ``index % samples``).
+
+        Parameters
+        ----------
+        index : int
+            Position in the sweep, 0 ≤ index < :attr:`case_count`.
+
+        Returns
+        -------
+        CaseSpec
+            The case (equal to the ``index``-th of :meth:`iter_cases`).
+        """
+        point_index, sample = divmod(index, self.samples)
+        point = self.points[point_index]
+        settings = {axis: point[axis] for axis in GRID_AXES if axis != "controller"}
+        uncertainty = self.uncertainty(self.draws(sample), point["uncertainty_scale"])
+        changes = case_changes(settings, uncertainty)
+        key = _fingerprint(
+            {"base": self.base_fingerprint, "controller": point["controller"], "changes": changes}
+        )
         drawn = tuple(self.distributions)
-        index = 0
-        for point_index, point in enumerate(self.points):
-            settings = {axis: point[axis] for axis in GRID_AXES if axis != "controller"}
-            for sample in range(self.samples):
-                uncertainty = self.uncertainty(self.draws(sample), point["uncertainty_scale"])
-                key = _fingerprint(
-                    {
-                        "base": self.base_fingerprint,
-                        "controller": point["controller"],
-                        "changes": case_changes(settings, uncertainty),
-                    }
-                )
-                yield CaseSpec(
-                    index,
-                    point_index,
-                    sample,
-                    point["controller"],
-                    settings,
-                    uncertainty,
-                    drawn,
-                    key,
-                )
-                index += 1
+        return CaseSpec(
+            index, point_index, sample, point["controller"], settings, uncertainty, drawn, key
+        )
 
     @cached_property
     def fingerprint(self) -> str:

@@ -13,28 +13,43 @@ Every file is written to a temporary file in its folder and renamed into place w
 :func:`os.replace`, so an interrupted sweep never leaves a half-written table. A case whose
 row is stored (in ``cases.parquet`` or a part file, matched by its content key) is done: a
 re-run skips it. At the end of a run the parts are consolidated into ``cases.parquet`` and
-removed.
+removed (:func:`consolidate`: block by block of case indices, so the table is never held in
+memory whole).
+
+The process that runs a sweep uses only pyarrow here (no pandas: :func:`write_part`,
+:func:`stored_cases`, :func:`consolidate`); the readers of a finished table
+(:func:`load_cases`, :func:`rows_frame`) import pandas when called.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 
 from pfaffian.errors import ValidationError
 from pfaffian.files import atomic_write
 from pfaffian.folders import MANIFEST
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 SWEEP_FILE = "sweep.json"
 CASES_FILE = "cases.parquet"
 PARTS_DIR = "parts"
 FORMAT_VERSION = 1
+#: Integer and text columns of a row; every other column is a float.
+INTEGER_COLUMNS = ("case", "point", "sample")
+TEXT_COLUMNS = ("controller", "status", "error", "warning", "key")
+#: Cases per block of :func:`consolidate` (and per row group of ``cases.parquet``).
+CONSOLIDATE_BLOCK = 16384
 
 
 def write_parquet(frame: pd.DataFrame, path: str | os.PathLike[str]) -> Path:
@@ -181,6 +196,64 @@ def part_files(out_dir: str | os.PathLike[str]) -> list[Path]:
     return sorted(p for p in folder.glob("*.parquet") if not p.name.startswith("."))
 
 
+def column_type(name: str) -> pa.DataType:
+    """The Arrow type of a column of the table (:data:`INTEGER_COLUMNS`, :data:`TEXT_COLUMNS`).
+
+    Parameters
+    ----------
+    name : str
+        The column.
+
+    Returns
+    -------
+    pyarrow.DataType
+        int64, string or float64.
+    """
+    if name in INTEGER_COLUMNS:
+        return pa.int64()
+    return pa.string() if name in TEXT_COLUMNS else pa.float64()
+
+
+def _float(value: Any) -> float | None:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):  # None, pandas.NA, text: missing (as pandas.to_numeric)
+        return None
+    return None if math.isnan(number) else number
+
+
+def rows_table(rows: Sequence[dict[str, Any]]) -> pa.Table:
+    """The rows as an Arrow table with stable types (missing numbers are null).
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        The rows (the columns of the first row, in its order).
+
+    Returns
+    -------
+    pyarrow.Table
+        Integer, text and float columns (:func:`column_type`).
+    """
+    names = list(rows[0]) if rows else []
+    columns = []
+    for name in names:
+        values = [row.get(name) for row in rows]
+        kind = column_type(name)
+        if kind == pa.int64():
+            cleaned: list[Any] = [int(v) for v in values]
+        elif kind == pa.string():
+            cleaned = [v if isinstance(v, str) else None for v in values]
+        else:
+            cleaned = [_float(v) for v in values]
+        columns.append(pa.array(cleaned, type=kind))
+    return pa.Table.from_arrays(columns, names=names)
+
+
+def _write_table(table: pa.Table, path: str | os.PathLike[str]) -> Path:
+    return atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
 def write_part(out_dir: str | os.PathLike[str], rows: Sequence[dict[str, Any]], name: str) -> Path:
     """Store the rows of a finished batch as one part file.
 
@@ -198,7 +271,16 @@ def write_part(out_dir: str | os.PathLike[str], rows: Sequence[dict[str, Any]], 
     pathlib.Path
         The part file.
     """
-    return write_parquet(rows_frame(rows), Path(out_dir) / PARTS_DIR / f"{name}.parquet")
+    return _write_table(rows_table(rows), Path(out_dir) / PARTS_DIR / f"{name}.parquet")
+
+
+def _as_frame(table: pa.Table) -> pd.DataFrame:
+    """A table as pandas, text columns as the ``string`` dtype."""
+    frame = table.to_pandas()
+    for column in frame.columns:
+        if column in TEXT_COLUMNS:
+            frame[column] = frame[column].astype("string")
+    return frame
 
 
 def rows_frame(rows: Iterable[dict[str, Any]]) -> pd.DataFrame:
@@ -214,50 +296,23 @@ def rows_frame(rows: Iterable[dict[str, Any]]) -> pd.DataFrame:
     pandas.DataFrame
         Numeric columns as float or int, text columns as strings.
     """
-    frame = pd.DataFrame(list(rows))
-    for column in frame.columns:
-        if column in ("case", "point", "sample"):
-            frame[column] = frame[column].astype("int64")
-        elif column in ("controller", "status", "error", "warning", "key"):
-            frame[column] = frame[column].astype("string")
-        else:
-            frame[column] = pd.to_numeric(frame[column], errors="coerce").astype("float64")
-    return frame
+    return _as_frame(rows_table(list(rows)))
 
 
-def _stored_frames(folder: Path, columns: list[str] | None = None) -> Iterator[pd.DataFrame]:
-    """The readable, non-empty stored tables (``cases.parquet``, then the part files)."""
+def _sources(folder: Path) -> list[pq.ParquetFile]:
+    """The readable stored tables (``cases.parquet``, then the part files), opened."""
+    opened = []
     for path in [folder / CASES_FILE, *part_files(folder)]:
         if not path.exists():
             continue
         try:
-            frame = pd.read_parquet(path, columns=columns)
+            source = pq.ParquetFile(path)
+            if "case" not in source.schema_arrow.names:
+                continue
         except Exception:  # a broken part is re-run, never trusted
             continue
-        if not frame.empty:
-            yield frame
-
-
-def stored_rows(out_dir: str | os.PathLike[str]) -> pd.DataFrame:
-    """Every stored row (``cases.parquet`` and the part files), one per key (the newest).
-
-    Unreadable part files are ignored (their cases run again).
-
-    Parameters
-    ----------
-    out_dir : path-like
-        The sweep folder.
-
-    Returns
-    -------
-    pandas.DataFrame
-        The rows (empty if nothing is stored).
-    """
-    frames = list(_stored_frames(Path(out_dir)))
-    if not frames:
-        return pd.DataFrame()
-    rows = pd.concat(frames, ignore_index=True)
-    return rows.drop_duplicates("key", keep="last").reset_index(drop=True)
+        opened.append(source)
+    return opened
 
 
 def stored_cases(out_dir: str | os.PathLike[str]) -> np.ndarray:
@@ -277,53 +332,129 @@ def stored_cases(out_dir: str | os.PathLike[str]) -> np.ndarray:
     numpy.ndarray
         Sorted unique case indices (int64).
     """
-    found = [f["case"].to_numpy(np.int64) for f in _stored_frames(Path(out_dir), ["case"])]
-    return np.unique(np.concatenate([np.empty(0, dtype=np.int64), *found]))
+    found = [np.empty(0, dtype=np.int64)]
+    for source in _sources(Path(out_dir)):
+        try:
+            found.append(source.read(columns=["case"])["case"].to_numpy().astype(np.int64))
+        except Exception:  # a part broken after its footer: its cases run again
+            continue
+    return np.unique(np.concatenate(found))
 
 
-def consolidate(out_dir: str | os.PathLike[str], order: Iterable[str]) -> pd.DataFrame:
-    """Write ``cases.parquet`` from the stored rows of the given keys, then remove the parts.
+def _row_groups(source: pq.ParquetFile) -> list[tuple[int, float, float]]:
+    """``(row group, lowest case, highest case)`` of a stored table (±inf if unknown)."""
+    column = source.schema_arrow.get_field_index("case")
+    groups = []
+    for group in range(source.metadata.num_row_groups):
+        meta = source.metadata.row_group(group)
+        if meta.num_rows == 0:
+            continue
+        stats = meta.column(column).statistics
+        if stats is not None and stats.has_min_max:
+            groups.append((group, float(stats.min), float(stats.max)))
+        else:
+            groups.append((group, -math.inf, math.inf))
+    return groups
+
+
+def _conform(table: pa.Table, schema: pa.Schema) -> pa.Table:
+    """A stored table's columns in the schema's order and types (missing ones null)."""
+    columns = []
+    for field in schema:
+        if field.name in table.column_names:
+            columns.append(table[field.name].cast(field.type))
+        else:
+            columns.append(pa.nulls(len(table), type=field.type))
+    return pa.Table.from_arrays(columns, schema=schema)
+
+
+def consolidate(
+    out_dir: str | os.PathLike[str], total: int, block: int = CONSOLIDATE_BLOCK
+) -> dict[str, int]:
+    """Write ``cases.parquet`` from the stored rows, block by block, then remove the parts.
+
+    For each block of ``block`` case indices only the row groups whose ``case`` range meets
+    it are read, so memory holds one block. A case stored twice keeps its row of the later
+    file (``cases.parquet`` first, then the parts in name order); rows outside
+    ``0 … total - 1`` are dropped.
 
     Parameters
     ----------
     out_dir : path-like
         The sweep folder.
-    order : iterable of str
-        Case keys in index order (rows of other keys are dropped).
+    total : int
+        Cases of the sweep.
+    block : int, optional
+        Cases per block and per row group of the table.
 
     Returns
     -------
-    pandas.DataFrame
-        The table, sorted by case index.
+    dict of str to int
+        Cases of the table per ``status``.
     """
     folder = Path(out_dir)
     parts = part_files(folder)
-    rows = stored_rows(folder)
-    if rows.empty:
-        table = rows
-    else:
-        position = {key: index for index, key in enumerate(order)}
-        rows = rows[rows["key"].isin(position)].copy()
-        rows["case"] = rows["key"].map(position).astype("int64")
-        table = rows.sort_values("case", kind="stable").reset_index(drop=True)
-    write_parquet(table, folder / CASES_FILE)
+    sources = _sources(folder)
+    names: dict[str, None] = {}
+    for source in sources:
+        names.update(dict.fromkeys(source.schema_arrow.names))
+    schema = pa.schema([(name, column_type(name)) for name in names])
+    groups = [(s, *g) for s, source in enumerate(sources) for g in _row_groups(source)]
+    counts: dict[str, int] = {}
+
+    def write(tmp: str) -> None:
+        with pq.ParquetWriter(tmp, schema) as writer:
+            for low in range(0, total, block):
+                high = min(low + block, total) - 1
+                pieces = []
+                for s, group, first, last in groups:
+                    if last < low or first > high:
+                        continue
+                    piece = _conform(sources[s].read_row_group(group), schema)
+                    cases = piece["case"].to_numpy()
+                    piece = piece.filter(pa.array((cases >= low) & (cases <= high)))
+                    pieces.append(piece.append_column("_source", pa.repeat(s, len(piece))))
+                if not pieces:
+                    continue
+                rows = pa.concat_tables(pieces).sort_by(
+                    [("case", "ascending"), ("_source", "descending")]
+                )
+                cases = rows["case"].to_numpy()
+                keep = np.ones(len(cases), dtype=bool)
+                keep[1:] = cases[1:] != cases[:-1]
+                rows = rows.filter(pa.array(keep)).drop_columns(["_source"])
+                if "status" in rows.column_names:
+                    for entry in rows["status"].value_counts().to_pylist():
+                        status = str(entry["values"])
+                        counts[status] = counts.get(status, 0) + int(entry["counts"])
+                writer.write_table(rows, row_group_size=block)
+
+    atomic_write(folder / CASES_FILE, write)
     for path in parts:
         path.unlink(missing_ok=True)
-    return table
+    return counts
 
 
-def load_cases(out_dir: str | os.PathLike[str]) -> pd.DataFrame:
+def load_cases(
+    out_dir: str | os.PathLike[str],
+    columns: Sequence[str] | None = None,
+    exclude: Sequence[str] = (),
+) -> pd.DataFrame:
     """Read the table of a sweep folder.
 
     Parameters
     ----------
     out_dir : path-like
         The sweep folder.
+    columns : sequence of str, optional
+        Only these columns (those the table has; default: all).
+    exclude : sequence of str, optional
+        Columns not read.
 
     Returns
     -------
     pandas.DataFrame
-        One row per case, sorted by case index.
+        One row per case, sorted by case index; text columns as the ``string`` dtype.
 
     Raises
     ------
@@ -333,4 +464,7 @@ def load_cases(out_dir: str | os.PathLike[str]) -> pd.DataFrame:
     path = Path(out_dir) / CASES_FILE
     if not path.exists():
         raise ValidationError("out", f"{path} does not exist", "a folder written by run_sweep")
-    return pd.read_parquet(path)
+    source = pq.ParquetFile(path)
+    names = source.schema_arrow.names if columns is None else columns
+    chosen = [c for c in names if c in source.schema_arrow.names and c not in exclude]
+    return _as_frame(source.read(columns=chosen))
