@@ -66,12 +66,79 @@ class WheelBody:
     vertical_inertia: float
 
 
+def payload_path(
+    t: Any,
+    x_mean: Any,
+    x_amplitude: Any,
+    x_frequency: Any,
+    y_amplitude: Any,
+    y_frequency: Any,
+    lib: Any = math,
+) -> tuple[Any, Any]:
+    """The payload's path in the body frame (Table I's time laws; the one place they live).
+
+    x(t) = x₀ − A_x cos(ω_x t), y(t) = A_y sin(ω_y t) (the paper's rover: x₀ = 0, eq. 98).
+    The symbolic uncertainties (:mod:`pfaffian.models.rover_uncertainty`,
+    :mod:`pfaffian.models.planar_uncertainty`) call it with sympy symbols and ``lib=sympy``;
+    :class:`PayloadPath` with numbers.
+
+    Parameters
+    ----------
+    t : float or sympy.Expr
+        Time, s.
+    x_mean, x_amplitude, x_frequency : float or sympy.Expr
+        x₀ (m), A_x (m), ω_x (rad/s).
+    y_amplitude, y_frequency : float or sympy.Expr
+        A_y (m), ω_y (rad/s).
+    lib : module, optional
+        Where ``cos`` and ``sin`` come from: :mod:`math` (default) or :mod:`sympy`.
+
+    Returns
+    -------
+    tuple
+        (x, y), m.
+    """
+    return (
+        x_mean - x_amplitude * lib.cos(x_frequency * t),
+        y_amplitude * lib.sin(y_frequency * t),
+    )
+
+
+def payload_path_velocity(
+    t: Any,
+    x_amplitude: Any,
+    x_frequency: Any,
+    y_amplitude: Any,
+    y_frequency: Any,
+    lib: Any = math,
+) -> tuple[Any, Any]:
+    """The time derivative of :func:`payload_path` (checked against sympy's by the tests).
+
+    Parameters
+    ----------
+    t : float or sympy.Expr
+        Time, s.
+    x_amplitude, x_frequency, y_amplitude, y_frequency : float or sympy.Expr
+        A_x (m), ω_x (rad/s), A_y (m), ω_y (rad/s).
+    lib : module, optional
+        :mod:`math` (default) or :mod:`sympy`.
+
+    Returns
+    -------
+    tuple
+        (ẋ, ẏ), m/s.
+    """
+    return (
+        x_amplitude * x_frequency * lib.sin(x_frequency * t),
+        y_amplitude * y_frequency * lib.cos(y_frequency * t),
+    )
+
+
 @dataclass(frozen=True)
 class PayloadPath:
     """A payload moved along a prescribed path in the body frame (Table I's time laws).
 
-    x(t) = x₀ − A_x cos(ω_x t), y(t) = A_y sin(ω_y t), at the height of the body's centre
-    of mass.
+    The path is :func:`payload_path`, at the height of the body's centre of mass.
 
     Parameters
     ----------
@@ -106,10 +173,10 @@ class PayloadPath:
         tuple of float
             (x, y), m.
         """
-        return (
-            self.x_mean - self.x_amplitude * math.cos(self.x_frequency * t),
-            self.y_amplitude * math.sin(self.y_frequency * t),
-        )
+        return payload_path(
+            t, self.x_mean, self.x_amplitude, self.x_frequency, self.y_amplitude,
+            self.y_frequency,
+        )  # fmt: skip
 
     def velocity(self, t: float) -> tuple[float, float]:
         """Velocity relative to the body.
@@ -124,9 +191,8 @@ class PayloadPath:
         tuple of float
             (ẋ, ẏ), m/s.
         """
-        return (
-            self.x_amplitude * self.x_frequency * math.sin(self.x_frequency * t),
-            self.y_amplitude * self.y_frequency * math.cos(self.y_frequency * t),
+        return payload_path_velocity(
+            t, self.x_amplitude, self.x_frequency, self.y_amplitude, self.y_frequency
         )
 
 

@@ -21,6 +21,7 @@ import sympy as sp
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem
 from pfaffian.mechanics.uncertainty import Uncertainty
+from pfaffian.models.multibody import payload_path
 from pfaffian.models.planar import heading_vector, rotation
 
 t = sp.Symbol("t", real=True)
@@ -169,11 +170,11 @@ def payload_uncertainty(
     heading = heading_vector(theta)
     rot = rotation(theta)
     r_l = sp.Matrix(
-        [
-            P["x_l_mean"] - P["x_l_amplitude"] * sp.cos(P["x_l_frequency"] * t),
-            P["y_l_amplitude"] * sp.sin(P["y_l_frequency"] * t),
-        ]
-    )
+        payload_path(
+            t, P["x_l_mean"], P["x_l_amplitude"], P["x_l_frequency"], P["y_l_amplitude"],
+            P["y_l_frequency"], lib=sp,
+        )
+    )  # fmt: skip
     base = sp.Matrix([velocity[x], velocity[y]])
     spin = sp.Matrix([[0, -1], [1, 0]]) * rot * r_l * velocity[theta]
     v_l = base + spin + rot * r_l.diff(t)

@@ -32,6 +32,7 @@ from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem
 from pfaffian.mechanics.uncertainty import Uncertainty
 from pfaffian.models import rover as rv
+from pfaffian.models.multibody import payload_path
 
 t = sp.Symbol("t", real=True)
 
@@ -71,10 +72,14 @@ def time_laws() -> dict[str, sp.Expr]:
     dict
         ``{"m_l", "x_l", "y_l", "I_zl", "m_u", "R_u", "friction", "g_u"}`` → expression.
     """
+    x_l, y_l = payload_path(
+        t, 0, P["x_l_amplitude"], P["x_l_frequency"], P["y_l_amplitude"], P["y_l_frequency"],
+        lib=sp,
+    )  # fmt: skip
     return {
         "m_l": P["m_l"],
-        "x_l": -P["x_l_amplitude"] * sp.cos(P["x_l_frequency"] * t),
-        "y_l": P["y_l_amplitude"] * sp.sin(P["y_l_frequency"] * t),
+        "x_l": x_l,
+        "y_l": y_l,
         "I_zl": P["I_zl_mean"] - P["I_zl_amplitude"] * sp.cos(P["I_zl_frequency"] * t),
         "m_u": P["m_u_mean"] - P["m_u_amplitude"] * sp.cos(P["m_u_frequency"] * t),
         "R_u": P["R_u"],
