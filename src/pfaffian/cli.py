@@ -318,6 +318,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
     check_workers(args.workers, local=args.scheduler is None, field="--workers")
     check_batch_size(args.batch_size, field="--batch-size")
+    _adopt_earlier_sweep(args.out)
     out = _required_output_folder(args, resume=True)
     created = not out.exists()
     out.mkdir(exist_ok=True)
@@ -350,13 +351,33 @@ def _sweep(args: argparse.Namespace) -> int:
     _present(args, out)
     if args.json:
         print(_json({**summary.to_dict(), "figures": [str(p) for p in figures]}))
+    if not summary.complete:
+        first = f" ({summary.errors[0]})" if summary.errors else ""
+        _say(
+            f"pfaffian: error: {summary.not_run} cases not run{first}; "
+            f"{sum(summary.status_counts.values())} cases stored; rerun to resume"
+        )
     return 0 if summary.complete else 1
+
+
+def _adopt_earlier_sweep(value: str) -> None:
+    """Give a manifest to a sweep folder written before folders had one (exactly its layout)."""
+    from pfaffian.experiments.sweep_store import is_earlier_sweep_folder
+    from pfaffian.folders import protected_folders, write_manifest, written_files
+
+    folder = Path(value).expanduser()
+    resolved = folder.resolve()
+    protected = any(resolved == p or resolved in p.parents for p in protected_folders())
+    if not protected and is_earlier_sweep_folder(folder):
+        write_manifest(folder, "sweep", written_files(folder))
+        _say(f"pfaffian: {folder} is a sweep folder of an earlier pfaffian (no manifest): adopted")
 
 
 def _sweep_report(args: argparse.Namespace) -> int:
     from pfaffian.folders import read_manifest, write_manifest, written_files
     from pfaffian.plotting.sweep import sweep_report
 
+    _adopt_earlier_sweep(args.directory)
     folder = check_output_folder(args.directory, "sweep", resume=True, field="directory")
     if not (folder / "cases.parquet").exists():
         raise ValidationError("directory", f"{folder} holds no cases.parquet", "a sweep folder")

@@ -381,6 +381,7 @@ def test_local_cluster_workers_get_the_sweep_settings(monkeypatch):
         "distributed.admin.tick.interval": "1s",
         "distributed.worker.memory.monitor-interval": "1s",
         "distributed.admin.system-monitor.interval": "5s",
+        "distributed.worker.multiprocessing-method": "forkserver",  # SIGINT ignored, see cluster
     }
     assert dask.config.get("distributed.worker.profile.enabled") == profile  # restored
 

@@ -22,3 +22,16 @@ def slow_batch(payload, fingerprint, ranges):
     """:func:`run_batch` after :data:`BATCH_DELAY_S`."""
     time.sleep(BATCH_DELAY_S)
     return run_batch(payload, fingerprint, ranges)
+
+
+#: The case whose batch kills the worker process that runs it (:func:`dying_batch`).
+DOOMED_CASE = 5
+
+
+def dying_batch(payload, fingerprint, ranges):
+    """:func:`run_batch`, except that a batch holding :data:`DOOMED_CASE` kills its worker."""
+    import os
+
+    if any(start <= DOOMED_CASE < stop for start, stop in ranges):
+        os._exit(1)
+    return run_batch(payload, fingerprint, ranges)

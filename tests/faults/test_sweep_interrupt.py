@@ -31,6 +31,7 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 TIMES = ["wall_s", "case_wall_s", "case_cpu_s"]
 SAMPLES = LARGE_SWEEP // 3 + 100  # 3 points: a "large" sweep, which reports an ETA
 START_TIMEOUT_S = 180.0
+PREPARING_LINE = re.compile(r"^sweep 'ctrl-c': \d+ cases to run; starting 2 local workers; ")
 SIZE_LINE = re.compile(r"^sweep 'ctrl-c': \d+ cases to run \(0 of \d+ stored\), \d+ batches")
 ETA_LINE = re.compile(r"^[\d.]+ cases/s: about .+ left \(\d+ of \d+ done\)$")
 LAST_LINE = re.compile(r"^pfaffian: interrupted; (\d+) cases stored; rerun to resume$")
@@ -99,7 +100,8 @@ def test_ctrl_c_stores_what_arrived_and_a_rerun_resumes(tmp_path):
     lines = before + rest.splitlines()
     assert process.returncode == 130, lines
     assert stdout == ""
-    assert SIZE_LINE.match(lines[0]) and all(ETA_LINE.match(line) for line in lines[1:-1]), lines
+    assert PREPARING_LINE.match(lines[0]) and SIZE_LINE.match(lines[1]), lines
+    assert all(ETA_LINE.match(line) for line in lines[2:-1]), lines
     stored = int(LAST_LINE.match(lines[-1]).group(1))  # one line, no Dask traceback
     assert 0 < stored < SAMPLES * 3
     assert len(stored_cases(out)) == stored

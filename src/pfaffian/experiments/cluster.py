@@ -6,7 +6,10 @@ with one thread each, started with :data:`LOCAL_CLUSTER_CONFIG` and at most
 :data:`MAX_WORKERS_PER_CORE` workers per usable core (:func:`check_workers`). The local
 workers ignore SIGINT: Ctrl-C in a terminal reaches the whole process group, and only the
 process that runs the sweep handles it (it stores what it received and shuts the cluster
-down, quietly).
+down, quietly). They are forked from multiprocessing's fork server, which is started with
+SIGINT ignored (a few milliseconds, :func:`_start_fork_server`) and passes that on to every
+worker; this process keeps its own Ctrl-C handling all the time, also while the workers
+start.
 """
 
 from __future__ import annotations
@@ -45,6 +48,7 @@ LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
     "distributed.admin.tick.interval": "1s",
     "distributed.worker.memory.monitor-interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.multiprocessing-method": "forkserver",
 }
 #: Most messages each batched stream keeps for debugging (Dask's default is 1000): the
 #: scheduler keeps, per worker, the last messages it sent, and each ``compute-task`` message
@@ -130,7 +134,7 @@ def connected_workers(client: Any) -> list[str]:
 
 @contextmanager
 def _sigint_ignored() -> Iterator[None]:
-    """Ignore SIGINT while worker processes are spawned (they inherit it; see the module)."""
+    """Ignore SIGINT while a process is spawned (it inherits that; see the module)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -139,6 +143,36 @@ def _sigint_ignored() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+def _start_fork_server() -> None:
+    """Start multiprocessing's fork server afresh, with SIGINT ignored.
+
+    Workers forked from it inherit its SIGINT disposition (the fork server restores the
+    handlers it started with in each child), so they ignore Ctrl-C while this process does
+    not. They also inherit its environment, so it is started anew for every local cluster
+    (a running one is stopped; workers forked from it keep running), with the environment
+    Dask gives its workers before they spawn (``distributed.nanny.pre-spawn-environ``;
+    variables already set here win, Dask's rule). It preloads the packages Dask preloads
+    (:func:`distributed.utils.get_mp_context`). Called with :data:`LOCAL_CLUSTER_CONFIG` in
+    force.
+    """
+    import dask
+    from distributed.utils import get_mp_context
+
+    get_mp_context()  # sets the fork server's preload (Dask's list)
+    from multiprocessing import forkserver
+
+    environ = dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {}
+    for name, value in environ.items():
+        if value is not None and name not in os.environ:
+            os.environ[name] = str(value)
+    stop = getattr(forkserver._forkserver, "_stop", None)  # private: best effort
+    if stop is not None:
+        with suppress(Exception):
+            stop()
+    with _sigint_ignored():
+        forkserver.ensure_running()
 
 
 def _close_quietly(closable: Any) -> None:
@@ -216,16 +250,25 @@ def _connect(scheduler: str | None, workers: int | None) -> Iterator[Any]:
                 ) from None
             yield client
         return
-    with dask.config.set(LOCAL_CLUSTER_CONFIG), _sigint_ignored():  # read as servers start
+    count = workers or usable_cores()
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):  # read as the servers start
+        _start_fork_server()
         cluster = LocalCluster(
-            n_workers=workers or usable_cores(),
+            n_workers=0,  # the workers start below, with Ctrl-C able to stop them
             threads_per_worker=1,
             processes=True,
             dashboard_address=":0",
             silence_logs=logging.CRITICAL,  # lost batches are reported by the sweep itself
         )
-    with _closing(cluster), _closing(Client(cluster)) as client:
-        yield client
+        with _closing(cluster), _closing(Client(cluster)) as client:
+            cluster.scale(count)
+            try:
+                client.wait_for_workers(count, timeout=WORKER_WAIT_S)
+            except TimeoutError:
+                raise SweepError(
+                    f"fewer than {count} local workers started in {WORKER_WAIT_S:.0f} s"
+                ) from None
+            yield client
 
 
 @contextmanager

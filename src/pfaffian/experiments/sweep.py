@@ -498,6 +498,7 @@ def run_sweep(
         t0 = time.perf_counter()
         writer = _PartWriter(folder)
         shown = Progress(progress, report, total, skipped, plan.name)
+        shown.preparing(workers, scheduler)
         try:
             with dask_client(scheduler, workers) as client:
                 n_workers = _prepare(client, plan)

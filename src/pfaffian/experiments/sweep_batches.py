@@ -38,13 +38,13 @@ class Batch(NamedTuple):
         ``batch-<first index>-<last index>``: unique per batch of a run.
     ranges : tuple of (int, int)
         Half-open ranges of case indices, in order.
-    count : int
+    size : int
         The number of cases.
     """
 
     name: str
     ranges: tuple[tuple[int, int], ...]
-    count: int
+    size: int
 
     @property
     def first(self) -> int:

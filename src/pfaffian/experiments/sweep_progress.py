@@ -87,6 +87,28 @@ class Progress:
         if self._callback is not None:
             self._callback(done, total)
 
+    def preparing(self, workers: int | None, scheduler: str | None) -> None:
+        """Report, before the cluster starts, that the workers load (or build) the model.
+
+        Parameters
+        ----------
+        workers : int or None
+            Workers asked for (``None``: the default).
+        scheduler : str or None
+            The existing cluster's scheduler (``None``: a local cluster is started).
+        """
+        where = (
+            f"connecting to {scheduler}"
+            if scheduler
+            else f"starting {workers or 'one per core'} local worker"
+            + ("s" if workers != 1 else "")
+        )
+        self.note(
+            f"sweep {self.name!r}: {self.total - self.initial} cases to run; {where}; each "
+            "worker loads the compiled model (a first run derives and compiles it: "
+            "20 s to a minute)"
+        )
+
     def start(self, batches: int, size: int, workers: int) -> None:
         """Report the size of a large sweep as its batches start.
 

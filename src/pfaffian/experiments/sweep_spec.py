@@ -77,6 +77,8 @@ SWITCHING_ONLY = ("kappa", "beta0")
 MAX_SCALE = 100.0
 #: Largest number of cases of one sweep.
 MAX_CASES = 1_000_000
+#: Samples drawn together (and cached) by :meth:`SweepSpec.draws`.
+DRAW_BLOCK = 4096
 
 #: Magnitudes multiplied by the uncertainty scale (frequencies, R_u and g_u are not).
 SCALED = (
@@ -572,24 +574,32 @@ class SweepSpec:
         dict of str to float
             Parameter → value.
         """
-        return dict(zip(self.distributions, self.draw_table[sample].tolist(), strict=True))
+        block = self._draw_block(sample // DRAW_BLOCK)[sample % DRAW_BLOCK]
+        return dict(zip(self.distributions, block.tolist(), strict=True))
 
     @cached_property
     def draw_table(self) -> np.ndarray:
         """Every sample's draws (before scaling): row = sample, column = distribution.
 
-        Drawn in blocks of samples, each sample with its own generator (see the module
-        docstring), so a sweep of many samples holds one float per draw.
+        Drawn in blocks of :data:`DRAW_BLOCK` samples (:meth:`draws` draws only the blocks it
+        needs), each sample with its own generator (see the module docstring), so a sweep of
+        many samples holds one float per draw.
         """
-        table = np.empty((self.samples, len(self.distributions)))
-        block = 4096
-        for column, (name, dist) in enumerate(self.distributions.items()):
-            code = zlib.crc32(name.encode())
-            for start in range(0, self.samples, block):
-                stop = min(start + block, self.samples)
+        blocks = range(0, self.samples, DRAW_BLOCK)
+        return np.concatenate([self._draw_block(b // DRAW_BLOCK) for b in blocks])
+
+    def _draw_block(self, block: int) -> np.ndarray:
+        """The draws of samples ``block·DRAW_BLOCK`` … (cached on the instance)."""
+        cache = self.__dict__.setdefault("_draw_blocks", {})
+        if block not in cache:
+            start, stop = block * DRAW_BLOCK, min((block + 1) * DRAW_BLOCK, self.samples)
+            table = np.empty((stop - start, len(self.distributions)))
+            for column, (name, dist) in enumerate(self.distributions.items()):
+                code = zlib.crc32(name.encode())
                 rngs = [np.random.default_rng([self.seed, k, code]) for k in range(start, stop)]
-                table[start:stop, column] = dist.sample_each(rngs)
-        return table
+                table[:, column] = dist.sample_each(rngs)
+            cache[block] = table
+        return cache[block]
 
     def uncertainty(self, draws: Mapping[str, float], scale: float) -> dict[str, float]:
         """Every runtime uncertainty parameter for some draws and an uncertainty scale.

@@ -131,6 +131,54 @@ def prepare_folder(out_dir: str | os.PathLike[str], fingerprint: str) -> Path:
     return folder
 
 
+#: What a sweep folder of pfaffian holds, as patterns of relative paths (figures as of the
+#: versions before result folders had a manifest, and since).
+SWEEP_LAYOUT = (
+    SWEEP_FILE,
+    CASES_FILE,
+    "summary.parquet",
+    "summary.md",
+    f"{PARTS_DIR}",
+    f"{PARTS_DIR}/*.parquet",
+    "figures",
+    "figures/sweep_*.png",
+    "figures/sweep_*.svg",
+)
+
+
+def is_earlier_sweep_folder(out_dir: str | os.PathLike[str]) -> bool:
+    """Whether a folder without a manifest is exactly a sweep folder pfaffian wrote.
+
+    Folders written before result folders carried a manifest (:mod:`pfaffian.folders`) hold
+    only the sweep layout (:data:`SWEEP_LAYOUT`) and a ``sweep.json`` of this format with a
+    fingerprint; such a folder may be adopted (given a manifest) and resumed. Anything else
+    in it – one file of a user's – makes it not one.
+
+    Parameters
+    ----------
+    out_dir : path-like
+        The folder.
+
+    Returns
+    -------
+    bool
+        True for a manifest-less folder of exactly that layout.
+    """
+    folder = Path(out_dir)
+    if not folder.is_dir() or (folder / MANIFEST).exists():
+        return False
+    try:
+        record = json.loads((folder / SWEEP_FILE).read_text())
+    except (OSError, ValueError):
+        return False
+    if not isinstance(record, dict) or record.get("format") != FORMAT_VERSION:
+        return False
+    if not isinstance(record.get("fingerprint"), str):
+        return False
+    entries = [p.relative_to(folder) for p in folder.rglob("*")]
+    return all(any(entry.match(pattern) for pattern in SWEEP_LAYOUT) for entry in entries)
+
+
 def read_sweep_file(out_dir: str | os.PathLike[str]) -> dict[str, Any]:
     """Read ``sweep.json``.
 
@@ -238,7 +286,7 @@ def rows_table(rows: Sequence[dict[str, Any]]) -> pa.Table:
     names = list(rows[0]) if rows else []
     columns = []
     for name in names:
-        values = [row.get(name) for row in rows]
+        values: list[Any] = [row.get(name) for row in rows]
         kind = column_type(name)
         if kind == pa.int64():
             cleaned: list[Any] = [int(v) for v in values]
