@@ -219,7 +219,9 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         If no worker connects in :data:`WORKER_WAIT_S`.
     """
     import dask
+    import distributed  # noqa: F401 - its configuration defaults, before the settings below
 
+    # (a setting made before them would be undone with the whole "distributed" section)
     check_workers(workers, local=not scheduler)
     with dask.config.set(CLIENT_CONFIG), _connect(scheduler, workers) as client:
         yield client
