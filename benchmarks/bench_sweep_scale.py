@@ -55,10 +55,16 @@ def run_one(cases: int, workers: int, every: float, folder: Path) -> dict:
     start = time.monotonic()
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     samples_mb: list[tuple[float, float]] = []
+    first_part = table = None  # when the first batch was stored, and the table written
     while process.poll() is None:
         mb = rss_mb(process.pid)
+        now = round(time.monotonic() - start, 1)
         if mb is not None:
-            samples_mb.append((round(time.monotonic() - start, 1), round(mb, 1)))
+            samples_mb.append((now, round(mb, 1)))
+        if first_part is None and (out / "parts").is_dir():
+            first_part = now
+        if table is None and (out / "cases.parquet").exists():
+            table = now
         time.sleep(every)
     stdout, stderr = process.communicate()
     wall = time.monotonic() - start
@@ -67,10 +73,10 @@ def run_one(cases: int, workers: int, every: float, folder: Path) -> dict:
     summary = json.loads(stdout)
     run = summary["run"]
     execution = summary["execution_s"]
-    # the memory while the batches run: after the start-up, before the table is consolidated
-    running = [mb for t, mb in samples_mb if summary["startup_s"] < t < wall - 2.0] or [
-        mb for _, mb in samples_mb
-    ]
+    # the memory while the batches run: from the first stored batch until the table is
+    # written (the summary and figures after it import pandas and matplotlib)
+    low, high = first_part or 0.0, table or wall
+    running = [mb for t, mb in samples_mb if low <= t < high] or [mb for _, mb in samples_mb]
     return {
         "cases": summary["cases"],
         "workers": summary["workers"],
@@ -82,6 +88,7 @@ def run_one(cases: int, workers: int, every: float, folder: Path) -> dict:
         "simulation_cpu_s_per_case": round(summary["simulation_cpu_s"] / run, 4),
         "client_rss_mb_peak": max(mb for _, mb in samples_mb),
         "client_rss_mb_running_max": max(running),
+        "running_window_s": [low, high],
         "client_rss_mb_last": samples_mb[-1][1],
         "client_rss_mb": samples_mb,
         "load_average": os.getloadavg(),
