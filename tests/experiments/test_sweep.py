@@ -190,10 +190,10 @@ def test_lost_batch_is_reported_not_stored(spec, warm, tmp_path, monkeypatch):
 
     real = sweep_module.run_batch
 
-    def flaky(base, fingerprint, cases):
-        if any(case.index in (0, 5) for case in cases):
+    def flaky(payload, fingerprint, ranges):
+        if any(start <= i < stop for start, stop in ranges for i in (0, 5)):
             raise RuntimeError("worker lost")
-        return real(base, fingerprint, cases)
+        return real(payload, fingerprint, ranges)
 
     monkeypatch.setattr(sweep_module, "run_batch", flaky)
     with LocalCluster(
@@ -381,6 +381,7 @@ def test_local_cluster_workers_get_the_sweep_settings(monkeypatch):
         "distributed.admin.tick.interval": "1s",
         "distributed.worker.memory.monitor-interval": "1s",
         "distributed.admin.system-monitor.interval": "5s",
+        "distributed.worker.multiprocessing-method": "forkserver",  # SIGINT ignored, see cluster
     }
     assert dask.config.get("distributed.worker.profile.enabled") == profile  # restored
 
