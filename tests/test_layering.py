@@ -12,11 +12,13 @@ import pytest
 import pfaffian
 
 ROOT = Path(pfaffian.__file__).parent
-BASE = {"errors", "files", "folders", "_lazy"}
+BASE = {"errors", "checks", "schema", "files", "folders", "_lazy"}
 CORE = BASE | {"mechanics", "analysis", "control", "sim"}
 #: Layer → the pfaffian layers it may import (besides itself).
 ALLOWED = {
     "errors": set(),
+    "checks": {"errors"},
+    "schema": {"errors", "checks"},
     "files": {"errors"},
     "folders": {"errors", "files"},
     "_lazy": set(),

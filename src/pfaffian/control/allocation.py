@@ -12,7 +12,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from pfaffian.control import _validation as check
+import pfaffian.checks as check
 from pfaffian.errors import SingularityError, ValidationError
 
 __all__ = ["RANK_RTOL", "Allocator", "PseudoInverseAllocator", "WeightedPseudoInverseAllocator"]

@@ -40,7 +40,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from pfaffian.control import _validation as check
+import pfaffian.checks as check
+from pfaffian.control import _validation as bounds
 
 __all__ = [
     "AssumptionMargins",
@@ -60,8 +61,8 @@ def _validated_mass_terms(
     size = F_arr.shape[0]
     M = check.square_matrix(M_r, "M_r", size)
     dM = check.square_matrix(delta_M_r, "delta_M_r", size)
-    check.check_invertible(F_arr, "decoupling matrix F")
-    check.check_invertible(M, "reduced mass matrix M_r")
+    bounds.check_invertible(F_arr, "decoupling matrix F")
+    bounds.check_invertible(M, "reduced mass matrix M_r")
     return F_arr, M, dM
 
 
@@ -272,6 +273,6 @@ def assumption_margins(
     norm_val = check.nonnegative_scalar(
         sigma_e_norm, "sigma_e_norm", allowed="0 <= sigma_e_norm < inf"
     )
-    eps1_val = check.eps1_bound(eps1)
-    eps2_val = check.eps2_bound(eps2)
+    eps1_val = bounds.eps1_bound(eps1)
+    eps2_val = bounds.eps2_bound(eps2)
     return AssumptionMargins(eps1_val - ratio_val, eps2_val - norm_val)

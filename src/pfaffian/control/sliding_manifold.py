@@ -26,7 +26,8 @@ import numpy as np
 from scipy.integrate import solve_bvp
 from scipy.linalg import expm
 
-from pfaffian.control import _validation as check
+import pfaffian.checks as check
+from pfaffian.control import _validation as bounds
 from pfaffian.errors import PfaffianError, ValidationError
 
 __all__ = [
@@ -316,7 +317,7 @@ class OptimalSlidingManifold:
         else:
             scale = 1.0 / np.sqrt(diag)
             cond = float(np.linalg.cond(S * np.outer(scale, scale)))
-        if not cond < check.SINGULAR_COND:
+        if not cond < bounds.SINGULAR_COND:
             raise ValidationError(
                 "tf",
                 f"the gain computation is numerically singular for tf = {self._tf:g} s "
@@ -514,10 +515,10 @@ class OptimalSlidingManifold:
         rhs = -(e_dot0_arr + self.K_d @ e0_arr)
         zero = np.zeros(b)
         if which == "integral":
-            check.check_invertible(self.K_p, "proportional gain K_p")
+            bounds.check_invertible(self.K_p, "proportional gain K_p")
             return np.linalg.solve(self.K_p, rhs), zero
         if which == "double_integral":
-            check.check_invertible(self.K_I, "integral gain K_I")
+            bounds.check_invertible(self.K_I, "integral gain K_I")
             return zero, np.linalg.solve(self.K_I, rhs)
         raise ValidationError(
             "which", f"unknown choice {which!r}", '"integral" or "double_integral"'

@@ -18,12 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pfaffian.control import _validation as check
+import pfaffian.checks as check
+from pfaffian.control import _validation as bounds
 
 __all__ = ["EPS1_MAX", "SwitchingLaw", "sat"]
 
 #: Upper bound of :math:`\epsilon_1` in Assumption 9: :math:`1/(1+\sqrt 2)` = 0.414214.
-EPS1_MAX = check.EPS1_MAX
+EPS1_MAX = bounds.EPS1_MAX
 
 
 def sat(x: object) -> np.ndarray:
@@ -86,8 +87,8 @@ class SwitchingLaw:
     kappa: float | None = None
 
     def __post_init__(self) -> None:
-        eps1 = check.eps1_bound(self.eps1)
-        eps2 = check.eps2_bound(self.eps2)
+        eps1 = bounds.eps1_bound(self.eps1)
+        eps2 = bounds.eps2_bound(self.eps2)
         beta0 = check.real_scalar(self.beta0, "beta0", lower=0.0, allowed="0 < beta0 < inf")
         object.__setattr__(self, "eps1", eps1)
         object.__setattr__(self, "eps2", eps2)

@@ -4,16 +4,35 @@ A scenario names its vehicle with the top-level key ``model`` (default ``"rover"
 :mod:`pfaffian.models.vehicle`) and has the sections ``[vehicle]`` (its parameters; Table I
 for the rover), ``[uncertainty]`` (variant and runtime parameters of the vehicle's
 uncertainty model), ``[controller]``, ``[reference]`` (``kind`` = the paper's
-``steering-commands``, rover only, or an output path: ``figure-eight``, ``lane-change``),
+``steering-commands``, for a vehicle with :attr:`~pfaffian.models.vehicle.Vehicle.
+steering_commands`, or an output path: ``figure-eight``, ``lane-change``),
 ``[simulation]``, ``[metrics]`` and ``[contact]`` (the ground of an external engine:
 ``friction_coefficient`` μ, default 1.0, and ``gravity_mps2``, default the vehicle's —
 lunar 1.636 m/s² for the rover, Table I's g_u — used by ``--plant mujoco``), plus ``name``
-and ``description``. The schema of
-``[vehicle]``, ``[uncertainty]`` and ``[reference]`` follows the model and the reference
-kind. Missing keys take the defaults (the paper's values for the rover); unknown keys and
-sections are errors. Every error is a :class:`~pfaffian.errors.ValidationError`
-naming the field (``controller.eps1``) and the allowed range, so that the command line can
-print one line and exit with status 2.
+and ``description``. The schema of ``[vehicle]``, ``[uncertainty]`` and ``[reference]``
+follows the vehicle and the reference kind. Missing keys take the defaults (the paper's
+values for the rover); unknown keys and sections are errors. Every error is a
+:class:`~pfaffian.errors.ValidationError` naming the field (``controller.eps1``) and the
+allowed range, so that the command line can print one line and exit with status 2.
+
+Adding a section
+----------------
+Every section is one entry of :data:`SECTION_FIELDS`: a function of the vehicle and the
+reference kind that returns the section's table of :class:`~pfaffian.schema.Field`
+records (:mod:`pfaffian.schema`: ``real``, ``positive``, ``bounded``, ``integer``,
+``choice``, ``pair``). Its values are then read, defaulted, range-checked and reported like
+every other section's, and ``Scenario.section("name")`` returns them. A check across keys
+or sections goes into :func:`check_consistency`. For example, a ``[sampling]`` section::
+
+    from pfaffian import schema
+
+    def sampling_fields(vehicle, kind):
+        return {
+            "period_s": schema.real(1e-3, "0 < period_s ≤ 0.1 s", lambda v: 0 < v <= 0.1),
+            "hold": schema.choice("zero-order", ("zero-order", "first-order")),
+        }
+
+    SECTION_FIELDS["sampling"] = sampling_fields   # or an entry in the literal below
 """
 
 from __future__ import annotations
@@ -25,96 +44,44 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pfaffian import schema
 from pfaffian.control.switching import EPS1_MAX
 from pfaffian.errors import ValidationError
 from pfaffian.models.rover import RoverParameters
 from pfaffian.models.vehicle import Vehicle, module_search_path, vehicle_by_name
+from pfaffian.schema import Field
 from pfaffian.sim.simulate import INTEGRATORS
 
-
-@dataclass(frozen=True)
-class Field:
-    """Schema of one scenario value.
-
-    Parameters
-    ----------
-    kind : str
-        ``"float"``, ``"int"``, ``"str"`` or ``"pair"`` (two positive floats: a diagonal).
-    default : object
-        Value when the key is missing.
-    allowed : str
-        Human-readable allowed range, used in error messages.
-    check : callable
-        Predicate on the converted value.
-    """
-
-    kind: str
-    default: Any
-    allowed: str
-    check: Callable[[Any], bool]
-
-
-def _real(default: float, allowed: str, check: Callable[[float], bool]) -> Field:
-    return Field("float", default, allowed, check)
-
-
-def _positive(default: float, unit: str) -> Field:
-    return _real(default, f"> 0 {unit}".strip(), lambda v: v > 0)
-
-
-def _choice(default: str, choices: tuple[str, ...]) -> Field:
-    return Field("str", default, " | ".join(choices), lambda v: v in choices)
-
-
-def _vehicle_fields(vehicle: Vehicle) -> dict[str, Field]:
-    fields: dict[str, Field] = {}
-    for name, parameter in vehicle.parameters.items():
-        if parameter.positive:
-            fields[name] = _positive(parameter.default, parameter.unit)
-        else:
-            fields[name] = _real(parameter.default, f"finite, {parameter.unit}", math.isfinite)
-    return fields
-
-
-def _bounded(default: float, low: float, high: float, unit: str) -> Field:
-    return _real(default, f"{low:g} ≤ value ≤ {high:g} {unit}", lambda v: low <= v <= high)
-
-
-def _uncertainty_fields(vehicle: Vehicle) -> dict[str, Field]:
-    fields = {"variant": _choice(vehicle.variants[0], vehicle.variants)}
-    for name, value in vehicle.uncertainty_defaults.items():
-        low, high, unit = vehicle.uncertainty_ranges[name]
-        fields[name] = _bounded(value, low, high, unit)
-    return fields
-
-
-#: Reference kinds: the paper's quasi-velocity commands (rover only) and output paths.
+#: Reference kinds: the paper's quasi-velocity commands and output paths.
 REFERENCE_KINDS = ("steering-commands", "figure-eight", "lane-change")
-#: Vehicles whose quasi-velocities are [wheel spin rate, steering rate] (Remark 13 commands).
-COMMAND_VEHICLES = ("rover",)
 
-_OFFSET = _real(0.5, "|offset| ≤ 10 m", lambda v: abs(v) <= 10)
+
+def _at_least(low: float) -> Callable[[float], bool]:
+    return lambda v: v >= low
+
+
+_STEER = "|δ| < π/2 rad"
 _REFERENCE_FIELDS: dict[str, dict[str, Field]] = {
     "steering-commands": {
-        "acceleration_mps2": _bounded(0.18, 1e-6, 10.0, "m/s²"),
-        "acceleration_time_s": _positive(100.0, "s"),
-        "first_steer_time_s": _real(10.0, "≥ 0 s", lambda v: v >= 0),
-        "first_steer_rad": _real(0.047225, "|δ| < π/2 rad", lambda v: abs(v) < math.pi / 2),
-        "second_steer_time_s": _real(40.0, "≥ 0 s", lambda v: v >= 0),
-        "second_steer_rad": _real(-0.052794, "|δ| < π/2 rad", lambda v: abs(v) < math.pi / 2),
-        "ramp_s": _positive(2.0, "s"),
+        "acceleration_mps2": schema.bounded(0.18, 1e-6, 10.0, "m/s²"),
+        "acceleration_time_s": schema.positive(100.0, "s"),
+        "first_steer_time_s": schema.real(10.0, "≥ 0 s", _at_least(0)),
+        "first_steer_rad": schema.real(0.047225, _STEER, lambda v: abs(v) < math.pi / 2),
+        "second_steer_time_s": schema.real(40.0, "≥ 0 s", _at_least(0)),
+        "second_steer_rad": schema.real(-0.052794, _STEER, lambda v: abs(v) < math.pi / 2),
+        "ramp_s": schema.positive(2.0, "s"),
     },
     "figure-eight": {
-        "size_m": _bounded(10.0, 0.1, 1e4, "m"),
-        "period_s": _bounded(60.0, 1.0, 1e5, "s"),
-        "ramp_s": _bounded(5.0, 0.1, 1e3, "s"),
+        "size_m": schema.bounded(10.0, 0.1, 1e4, "m"),
+        "period_s": schema.bounded(60.0, 1.0, 1e5, "s"),
+        "ramp_s": schema.bounded(5.0, 0.1, 1e3, "s"),
     },
     "lane-change": {
-        "speed_mps": _bounded(5.0, 0.01, 100.0, "m/s"),
-        "ramp_s": _bounded(5.0, 0.1, 1e3, "s"),
-        "start_s": _real(10.0, "≥ 0 s", lambda v: v >= 0),
-        "duration_s": _bounded(4.0, 0.1, 1e3, "s"),
-        "width_m": _real(3.5, "|width| ≤ 100 m", lambda v: abs(v) <= 100),
+        "speed_mps": schema.bounded(5.0, 0.01, 100.0, "m/s"),
+        "ramp_s": schema.bounded(5.0, 0.1, 1e3, "s"),
+        "start_s": schema.real(10.0, "≥ 0 s", _at_least(0)),
+        "duration_s": schema.bounded(4.0, 0.1, 1e3, "s"),
+        "width_m": schema.real(3.5, "|width| ≤ 100 m", lambda v: abs(v) <= 100),
     },
 }
 
@@ -133,10 +100,80 @@ def reference_fields(kind: str) -> dict[str, Field]:
         Key → field (``kind`` and ``initial_lateral_offset_m`` included).
     """
     return {
-        "kind": _choice(kind, REFERENCE_KINDS),
+        "kind": schema.choice(kind, REFERENCE_KINDS),
         **_REFERENCE_FIELDS[kind],
-        "initial_lateral_offset_m": _OFFSET,
+        "initial_lateral_offset_m": schema.real(0.5, "|offset| ≤ 10 m", lambda v: abs(v) <= 10),
     }
+
+
+def _gain(name: str) -> Field:
+    return schema.pair([1.0, 1.0], f"two numbers > 0 (diagonal of {name})", lambda v: min(v) > 0)
+
+
+_CONTROLLER_FIELDS = {
+    "Kv": _gain("K_v"),
+    "Ke": _gain("K_e"),
+    "tf_s": schema.real(10.0, "0 < tf_s ≤ 1000 s", lambda v: 0 < v <= 1000),
+    "eps1": schema.real(0.31, f"0 < eps1 < 1/(1+√2) = {EPS1_MAX:.4f}", lambda v: 0 < v < EPS1_MAX),
+    "eps2": schema.positive(1.0, "m/s²"),
+    "kappa": schema.positive(0.55, "m/s"),
+    "beta0": schema.positive(1e-4, "m/s²"),
+    "initial_integral": schema.choice("integral", ("integral", "double_integral")),
+}
+_SIMULATION_FIELDS = {
+    "dt_s": schema.real(1e-3, "0 < dt_s ≤ 0.01 s", lambda v: 0 < v <= 0.01),
+    "duration_s": schema.real(120.0, "0 < duration_s ≤ 3600 s", lambda v: 0 < v <= 3600),
+    "integrator": schema.choice("euler", INTEGRATORS),
+    "log_every": schema.integer(10, 1),
+}
+_METRICS_FIELDS = {
+    "steady_state_start_s": schema.real(15.0, "≥ 0 s", _at_least(0)),
+    "convergence_tolerance_m": schema.positive(0.05, "m"),
+    "chattering_corner_hz": schema.positive(1.0, "Hz"),
+    "speed_window_start_s": schema.real(100.0, "≥ 0 s", _at_least(0)),
+}
+
+
+def _vehicle_fields(vehicle: Vehicle, _kind: str) -> dict[str, Field]:
+    return {
+        name: schema.positive(p.default, p.unit)
+        if p.positive
+        else schema.real(p.default, f"finite, {p.unit}")
+        for name, p in vehicle.parameters.items()
+    }
+
+
+def _uncertainty_fields(vehicle: Vehicle, _kind: str) -> dict[str, Field]:
+    fields = {"variant": schema.choice(vehicle.variants[0], vehicle.variants)}
+    for name, value in vehicle.uncertainty_defaults.items():
+        low, high, unit = vehicle.uncertainty_ranges[name]
+        fields[name] = schema.bounded(value, low, high, unit)
+    return fields
+
+
+def _contact_fields(vehicle: Vehicle, _kind: str) -> dict[str, Field]:
+    return {
+        "friction_coefficient": schema.real(
+            1.0, "0.001 ≤ value ≤ 10 (sliding friction μ)", lambda v: 1e-3 <= v <= 10
+        ),
+        "gravity_mps2": schema.bounded(vehicle.gravity_mps2, 0.01, 100.0, "m/s²"),
+    }
+
+
+#: Section → its fields for a vehicle and a reference kind (see "Adding a section").
+SECTION_FIELDS: dict[str, Callable[[Vehicle, str], dict[str, Field]]] = {
+    "vehicle": _vehicle_fields,
+    "uncertainty": _uncertainty_fields,
+    "controller": lambda _vehicle, _kind: _CONTROLLER_FIELDS,
+    "reference": lambda _vehicle, kind: reference_fields(kind),
+    "simulation": lambda _vehicle, _kind: _SIMULATION_FIELDS,
+    "metrics": lambda _vehicle, _kind: _METRICS_FIELDS,
+    "contact": _contact_fields,
+}
+#: Section names of every scenario.
+SECTIONS = tuple(SECTION_FIELDS)
+#: The top-level keys (not sections).
+TOP_LEVEL = {"name": schema.text(None), "description": schema.text(""), "model": schema.text()}
 
 
 def scenario_schema(vehicle: Vehicle, reference_kind: str) -> dict[str, dict[str, Field]]:
@@ -154,83 +191,7 @@ def scenario_schema(vehicle: Vehicle, reference_kind: str) -> dict[str, dict[str
     dict
         The schema.
     """
-    return {
-        "vehicle": _vehicle_fields(vehicle),
-        "uncertainty": _uncertainty_fields(vehicle),
-        "controller": {
-            "Kv": Field(
-                "pair", [1.0, 1.0], "two numbers > 0 (diagonal of K_v)", lambda v: min(v) > 0
-            ),
-            "Ke": Field(
-                "pair", [1.0, 1.0], "two numbers > 0 (diagonal of K_e)", lambda v: min(v) > 0
-            ),
-            "tf_s": _real(10.0, "0 < tf_s ≤ 1000 s", lambda v: 0 < v <= 1000),
-            "eps1": _real(
-                0.31, f"0 < eps1 < 1/(1+√2) = {EPS1_MAX:.4f}", lambda v: 0 < v < EPS1_MAX
-            ),
-            "eps2": _positive(1.0, "m/s²"),
-            "kappa": _positive(0.55, "m/s"),
-            "beta0": _positive(1e-4, "m/s²"),
-            "initial_integral": _choice("integral", ("integral", "double_integral")),
-        },
-        "reference": reference_fields(reference_kind),
-        "simulation": {
-            "dt_s": _real(1e-3, "0 < dt_s ≤ 0.01 s", lambda v: 0 < v <= 0.01),
-            "duration_s": _real(120.0, "0 < duration_s ≤ 3600 s", lambda v: 0 < v <= 3600),
-            "integrator": _choice("euler", INTEGRATORS),
-            "log_every": Field("int", 10, "integer ≥ 1", lambda v: v >= 1),
-        },
-        "metrics": {
-            "steady_state_start_s": _real(15.0, "≥ 0 s", lambda v: v >= 0),
-            "convergence_tolerance_m": _positive(0.05, "m"),
-            "chattering_corner_hz": _positive(1.0, "Hz"),
-            "speed_window_start_s": _real(100.0, "≥ 0 s", lambda v: v >= 0),
-        },
-        "contact": {
-            "friction_coefficient": _real(
-                1.0, "0.001 ≤ value ≤ 10 (sliding friction μ)", lambda v: 1e-3 <= v <= 10
-            ),
-            "gravity_mps2": _bounded(vehicle.gravity_mps2, 0.01, 100.0, "m/s²"),
-        },
-    }
-
-
-#: Section names of every scenario.
-SECTIONS = (
-    "vehicle", "uncertainty", "controller", "reference", "simulation", "metrics", "contact",
-)  # fmt: skip
-TOP_LEVEL = {"name", "description", "model"}
-
-
-def _convert(section: str, key: str, value: Any, field: Field) -> Any:
-    where = f"{section}.{key}"
-    if field.kind == "str":
-        if not isinstance(value, str):
-            raise ValidationError(where, f"is {value!r}", field.allowed)
-        converted: Any = value
-    elif field.kind == "int":
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ValidationError(where, f"is {value!r}, not an integer", field.allowed)
-        converted = value
-    elif field.kind == "pair":
-        if (
-            not isinstance(value, list)
-            or len(value) != 2
-            or any(isinstance(v, bool) or not isinstance(v, int | float) for v in value)
-        ):
-            raise ValidationError(where, f"is {value!r}", field.allowed)
-        converted = [float(v) for v in value]
-        if not all(math.isfinite(v) for v in converted):
-            raise ValidationError(where, f"is {value!r}", field.allowed)
-    else:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ValidationError(where, f"is {value!r}, not a number", field.allowed)
-        converted = float(value)
-        if not math.isfinite(converted):
-            raise ValidationError(where, f"is {value!r}", field.allowed)
-    if not field.check(converted):
-        raise ValidationError(where, f"is {value!r}", field.allowed)
-    return converted
+    return {section: fields(vehicle, reference_kind) for section, fields in SECTION_FIELDS.items()}
 
 
 @dataclass(frozen=True)
@@ -316,8 +277,7 @@ class Scenario:
 def _check_layout(raw: Mapping[str, Any]) -> None:
     for key, value in raw.items():
         if key in TOP_LEVEL:
-            if not isinstance(value, str):
-                raise ValidationError(key, f"is {value!r}", "a string")
+            TOP_LEVEL[key].convert(value, key)
         elif key not in SECTIONS:
             hint = " (the vehicle's parameters are in [vehicle])" if key == "rover" else ""
             raise ValidationError(
@@ -329,58 +289,38 @@ def _check_layout(raw: Mapping[str, Any]) -> None:
             raise ValidationError(key, "must be a table ([section])")
 
 
-def _reference_kind(raw: Mapping[str, Any], model: str) -> str:
-    default = "steering-commands" if model in COMMAND_VEHICLES else "figure-eight"
+def _reference_kind(raw: Mapping[str, Any], vehicle: Vehicle) -> str:
+    default = "steering-commands" if vehicle.steering_commands else "figure-eight"
     kind = raw.get("reference", {}).get("kind", default)
     if kind not in REFERENCE_KINDS:
         raise ValidationError("reference.kind", f"is {kind!r}", " | ".join(REFERENCE_KINDS))
-    if kind == "steering-commands" and model not in COMMAND_VEHICLES:
+    if kind == "steering-commands" and not vehicle.steering_commands:
         raise ValidationError(
             "reference.kind",
-            f"steering-commands need η = [spin rate, steering rate]; model {model!r} has not",
+            f"steering-commands need η = [spin rate, steering rate]; model {vehicle.name!r} "
+            "has not",
             "figure-eight | lane-change",
         )
     return kind
 
 
-def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario:
-    """Validate a scenario mapping (as read from TOML).
+def check_consistency(values: Mapping[str, Mapping[str, Any]], vehicle: Vehicle) -> None:
+    """The checks across keys and sections of a scenario's values.
 
     Parameters
     ----------
-    raw : Mapping
-        Top-level keys and sections.
-    source : str, optional
-        Where it came from (for the default name).
-
-    Returns
-    -------
-    Scenario
-        The validated scenario.
+    values : Mapping
+        Section → key → value, each section already checked against its fields.
+    vehicle : Vehicle
+        The scenario's vehicle (its own checks across its parameters and uncertainty).
 
     Raises
     ------
     ValidationError
-        On an unknown model, section or key, a wrong type, or a value out of range.
+        Naming the later of two inconsistent fields.
     """
-    _check_layout(raw)
-    model = raw.get("model", "rover")
-    vehicle = vehicle_by_name(model)
-    kind = _reference_kind(raw, model)
-    values: dict[str, dict[str, Any]] = {}
-    for section, fields in scenario_schema(vehicle, kind).items():
-        given = dict(raw.get(section, {}))
-        unknown = sorted(set(given) - set(fields))
-        if unknown:
-            raise ValidationError(
-                f"{section}.{unknown[0]}", "is not a known key", ", ".join(fields)
-            )
-        values[section] = {
-            key: _convert(section, key, given[key], field) if key in given else field.default
-            for key, field in fields.items()
-        }
     reference = values["reference"]
-    if kind == "steering-commands" and (
+    if reference["kind"] == "steering-commands" and (
         reference["second_steer_time_s"] <= reference["first_steer_time_s"]
     ):
         raise ValidationError(
@@ -410,6 +350,37 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
     uncertainty = dict(values["uncertainty"])
     uncertainty.pop("variant")
     vehicle.check_uncertainty(uncertainty)
+
+
+def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario:
+    """Validate a scenario mapping (as read from TOML).
+
+    Parameters
+    ----------
+    raw : Mapping
+        Top-level keys and sections.
+    source : str, optional
+        Where it came from (for the default name).
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Raises
+    ------
+    ValidationError
+        On an unknown model, section or key, a wrong type, or a value out of range.
+    """
+    _check_layout(raw)
+    model = raw.get("model", "rover")
+    vehicle = vehicle_by_name(model)
+    kind = _reference_kind(raw, vehicle)
+    values = {
+        section: schema.parse_table(raw.get(section, {}), section, fields)
+        for section, fields in scenario_schema(vehicle, kind).items()
+    }
+    check_consistency(values, vehicle)
     return Scenario(
         str(raw.get("name", Path(source).stem)),
         str(raw.get("description", "")),

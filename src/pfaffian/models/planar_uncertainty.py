@@ -41,6 +41,10 @@ PAYLOAD_RANGES: dict[str, tuple[float, float, str]] = {
 }
 
 VARIANTS = ("derived",)
+#: The runtime parameters that are magnitudes (a sweep's uncertainty scale multiplies them).
+MAGNITUDES = (
+    "m_l", "x_l_amplitude", "y_l_amplitude", "I_zl_mean", "I_zl_amplitude", "friction", "drag",
+)  # fmt: skip
 
 P = {name: sp.Symbol(name, real=True) for name in PAYLOAD_RANGES}
 

@@ -101,6 +101,21 @@ class Vehicle:
     gravity_mps2 : float, optional
         Gravity where the vehicle drives, m/s² (default Earth's; the lunar rover's is
         Table I's g_u).
+    steering_commands : bool, optional
+        Whether its quasi-velocities are η = [wheel spin rate, steering rate], so that the
+        paper's steering-command reference (Remark 13) applies; it is then the default
+        reference (otherwise the figure-eight output path).
+    scaled_uncertainties : tuple of str, optional
+        The runtime uncertainty parameters that are magnitudes (masses, amplitudes,
+        inertias, friction, drag): a sweep's uncertainty scale multiplies these and no
+        others (not frequencies, radii or gravity).
+    derived_rates : Mapping[str, tuple[str, str]], optional
+        Runtime parameters that are the product of two others, name → (amplitude,
+        frequency) (the rover's printed rates of Table I): a sweep never draws them and
+        rescales them with the product of their factors.
+    fixed_uncertainties : tuple of str, optional
+        Runtime parameters that a sweep never draws (the rover's g_u: the gravity where it
+        drives).
     """
 
     name: str
@@ -140,6 +155,10 @@ class Vehicle:
         None
     )
     gravity_mps2: float = EARTH_GRAVITY_MPS2
+    steering_commands: bool = False
+    scaled_uncertainties: tuple[str, ...] = ()
+    derived_rates: Mapping[str, tuple[str, str]] = field(default_factory=dict)
+    fixed_uncertainties: tuple[str, ...] = ()
 
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
@@ -166,6 +185,7 @@ def _record_parameters(record: PhysicalParameters) -> dict[str, Parameter]:
 
 
 def _rover() -> Vehicle:
+    from pfaffian.models import planar_uncertainty as pu
     from pfaffian.models import rover as rv
     from pfaffian.models import rover_uncertainty as ru
     from pfaffian.models.vehicle_bodies import rover_bodies
@@ -193,6 +213,15 @@ def _rover() -> Vehicle:
         outline=rv.outline,
         multibody=rover_bodies,
         gravity_mps2=ru.PAPER_UNCERTAINTY["g_u"],
+        steering_commands=True,
+        scaled_uncertainties=(*pu.MAGNITUDES, "m_u_mean", "m_u_amplitude"),
+        derived_rates={
+            "x_l_rate_printed": ("x_l_amplitude", "x_l_frequency"),
+            "y_l_rate_printed": ("y_l_amplitude", "y_l_frequency"),
+            "I_zl_rate_printed": ("I_zl_amplitude", "I_zl_frequency"),
+            "m_u_rate_printed": ("m_u_amplitude", "m_u_frequency"),
+        },
+        fixed_uncertainties=("g_u",),
     )
 
 
@@ -246,6 +275,7 @@ def _payload_vehicle(
         input_units=dict(input_units or {}),
         outline=module.outline,  # type: ignore[attr-defined]
         multibody=multibody,
+        scaled_uncertainties=pu.MAGNITUDES,
     )
 
 
