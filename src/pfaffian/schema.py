@@ -275,9 +275,7 @@ def subtable() -> Field:
     return Field("table", {}, "a table")
 
 
-def parse_table(
-    raw: object, where: str, fields: Mapping[str, Field], missing: str = "is missing"
-) -> dict[str, Any]:
+def parse_table(raw: object, where: str, fields: Mapping[str, Field]) -> dict[str, Any]:
     """Check a table against its fields: every key known, every value of its field.
 
     Parameters
@@ -288,8 +286,6 @@ def parse_table(
         Dotted name of the table (``""`` for the top level of a file).
     fields : Mapping
         Key → :class:`Field`, in the order the values are checked and listed.
-    missing : str, optional
-        Message of a missing :data:`REQUIRED` key.
 
     Returns
     -------
@@ -307,7 +303,7 @@ def parse_table(
     prefix = f"{where}." if where else ""
     for key, field in fields.items():
         if field.default is REQUIRED and key not in given:
-            raise ValidationError(f"{prefix}{key}", missing, field.allowed)
+            raise ValidationError(f"{prefix}{key}", "is missing", field.allowed)
     return {
         key: field.convert(given[key], f"{prefix}{key}") if key in given else field.default
         for key, field in fields.items()
@@ -345,6 +341,12 @@ def parse_tagged(
     if not isinstance(kind, str) or kind not in variants:
         raise ValidationError(f"{where}.{tag}", f"is {kind!r}", " | ".join(variants))
     fields = {tag: choice(kind, tuple(variants)), **variants[kind]}
-    values = parse_table(given, where, fields, missing=f"is missing ({tag} {kind!r})")
+    checks.reject_unknown(given, fields, where)
+    for key in variants[kind]:
+        if key not in given and variants[kind][key].default is REQUIRED:
+            raise ValidationError(
+                f"{where}.{key}", f"is missing ({tag} {kind!r})", ", ".join(variants[kind])
+            )
+    values = parse_table(given, where, fields)
     del values[tag]
     return kind, values

@@ -13,8 +13,6 @@ from hypothesis import strategies as st
 
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.sweep_spec import (
-    PRINTED_RATES,
-    SCALED,
     drawable,
     load_sweep_spec,
     parse_distribution,
@@ -24,7 +22,8 @@ from pfaffian.experiments.sweep_spec import (
 from pfaffian.models.rover_uncertainty import PAPER_UNCERTAINTY
 from pfaffian.models.vehicle import vehicle_by_name
 
-ROVER_RANGES = drawable(vehicle_by_name("rover"))
+ROVER = vehicle_by_name("rover")
+ROVER_RANGES = drawable(ROVER)
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
@@ -248,10 +247,10 @@ def test_uncertainty_scale_multiplies_magnitudes_and_keeps_rates_consistent():
     by_scale = {c.settings["uncertainty_scale"]: c.uncertainty for c in spec.cases}
     one, two, zero = by_scale[1.0], by_scale[2.0], by_scale[0.0]
     assert one == {k: v for k, v in PAPER_UNCERTAINTY.items()}
-    for name in set(SCALED) & set(one):
+    for name in ROVER.scaled_uncertainties:
         assert two[name] == pytest.approx(2 * one[name])
         assert zero[name] == 0.0
-    for rate in PRINTED_RATES:
+    for rate in ROVER.derived_rates:
         assert two[rate] == pytest.approx(2 * one[rate])  # amplitude doubled, frequency not
     for name in ("x_l_frequency", "R_u", "g_u"):
         assert two[name] == one[name]
@@ -312,7 +311,7 @@ def test_physical_check():
     with pytest.raises(ValidationError) as info:
         physical_check("m_l", -1.0, ROVER_RANGES)
     assert info.value.field == "distributions.m_l"
-    assert set(ROVER_RANGES) == set(PAPER_UNCERTAINTY) - {"g_u", *PRINTED_RATES}
+    assert set(ROVER_RANGES) == set(PAPER_UNCERTAINTY) - {"g_u", *ROVER.derived_rates}
     assert set(drawable(vehicle_by_name("car"))) == set(vehicle_by_name("car").uncertainty_defaults)
 
 

@@ -7,10 +7,12 @@ a scenario, and ``duration_s`` for shortened runs), and then varies:
 * **grids** (``[grid]``) – every combination is run: the controller kind (``"opid"``,
   ``"ors"``), the controller settings κ, ε₁, ε₂, β₀, t_f, K_v, K_e (keys ``kappa``, ``eps1``,
   ``eps2``, ``beta0``, ``tf_s``, ``Kv``, ``Ke``), and ``uncertainty_scale``, a factor on every
-  uncertainty magnitude (:data:`SCALED`);
+  uncertainty magnitude (the vehicle's
+  :attr:`~pfaffian.models.vehicle.Vehicle.scaled_uncertainties`);
 * **distributions** (``[distributions]``) – each uncertain parameter of the scenario's
   vehicle (:func:`drawable`: payload mass, its path amplitudes and frequencies, inertia
-  law, the rover's unbalanced mass and radius, friction, drag) drawn from ``uniform``,
+  law, the rover's unbalanced mass and radius, friction, drag; not the vehicle's
+  ``fixed_uncertainties`` and ``derived_rates``) drawn from ``uniform``,
   ``normal`` or ``truncated_normal``, ``samples`` times, within the vehicle's physical
   ranges. Any vehicle's scenario can be swept.
 
@@ -39,9 +41,9 @@ sample *k* uses the generator ``numpy.random.default_rng([seed, k, crc32(name)])
 parameter, so every controller setting sees the same uncertainty realisations (a paired
 comparison) and the draws do not depend on the number of workers, the order in which cases
 finish, or which other parameters are drawn. The uncertainty scale multiplies the magnitudes
-after the draw. In the ``"paper"`` variant the printed rates of Table I (``*_rate_printed``)
-are amplitude × frequency products; they are rescaled with their amplitude and frequency so
-that ΔĈ stays consistent with the drawn laws.
+after the draw. A vehicle's ``derived_rates`` (the rover's printed rates of Table I,
+``*_rate_printed``) are amplitude × frequency products; they are rescaled with their
+amplitude and frequency so that ΔĈ stays consistent with the drawn laws.
 
 Every error is a :class:`~pfaffian.errors.ValidationError` naming the field
 (``distributions.m_l.high``, ``grid.kappa``) and the allowed range; unknown keys are errors.
@@ -52,7 +54,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import math
 import zlib
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -62,6 +63,8 @@ from typing import Any
 
 import numpy as np
 
+import pfaffian.checks as checks
+from pfaffian import schema
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import CONTROLLERS
 from pfaffian.experiments.scenario import Scenario, load_scenario, read_toml
@@ -77,29 +80,6 @@ SWITCHING_ONLY = ("kappa", "beta0")
 MAX_SCALE = 100.0
 #: Largest number of cases of one sweep.
 MAX_CASES = 1_000_000
-
-#: Magnitudes multiplied by the uncertainty scale (frequencies, R_u and g_u are not).
-SCALED = (
-    "m_l",
-    "x_l_amplitude",
-    "y_l_amplitude",
-    "I_zl_mean",
-    "I_zl_amplitude",
-    "m_u_mean",
-    "m_u_amplitude",
-    "friction",
-    "drag",
-)
-#: Printed rates of the paper variant and the (amplitude, frequency) whose product they are.
-PRINTED_RATES = {
-    "x_l_rate_printed": ("x_l_amplitude", "x_l_frequency"),
-    "y_l_rate_printed": ("y_l_amplitude", "y_l_frequency"),
-    "I_zl_rate_printed": ("I_zl_amplitude", "I_zl_frequency"),
-    "m_u_rate_printed": ("m_u_amplitude", "m_u_frequency"),
-}
-#: Runtime parameters that are never drawn: the printed rates follow their amplitude and
-#: frequency, and g_u is the gravity of the Moon.
-NOT_DRAWN = ("g_u", *PRINTED_RATES)
 
 Ranges = Mapping[str, tuple[float, float, str]]
 
@@ -121,7 +101,9 @@ def drawable(vehicle: Vehicle) -> dict[str, tuple[float, float, str]]:
     return {
         name: limits
         for name, limits in vehicle.uncertainty_ranges.items()
-        if name in vehicle.uncertainty_defaults and name not in NOT_DRAWN
+        if name in vehicle.uncertainty_defaults
+        and name not in vehicle.fixed_uncertainties
+        and name not in vehicle.derived_rates
     }
 
 
@@ -131,6 +113,32 @@ DISTRIBUTION_KEYS = {
     "normal": ("mean", "std"),
     "truncated_normal": ("mean", "std", "low", "high"),
 }
+
+
+def distribution_fields(limits: tuple[float, float, str]) -> dict[str, dict[str, schema.Field]]:
+    """The keys of each distribution kind for a parameter of some physical range.
+
+    Parameters
+    ----------
+    limits : tuple
+        The parameter's (low, high, unit) (:func:`drawable`).
+
+    Returns
+    -------
+    dict
+        Kind → key → field: ``low`` and ``high`` within the physical range, ``std`` > 0.
+    """
+    low, high, unit = limits
+    physical = _physical_range(limits)
+    keys = {
+        "mean": schema.real(schema.REQUIRED, f"a number, {unit}"),
+        "std": schema.real(schema.REQUIRED, f"> 0 {unit}", lambda v: v > 0),
+        "low": schema.real(schema.REQUIRED, physical, lambda v: v >= low),
+        "high": schema.real(schema.REQUIRED, physical, lambda v: v <= high),
+    }
+    return {kind: {key: keys[key] for key in names} for kind, names in DISTRIBUTION_KEYS.items()}
+
+
 #: Metrics that the report may use as the steady-state error, and as the chattering measure.
 ERROR_METRICS = (
     "max_position_error_m",
@@ -139,47 +147,20 @@ ERROR_METRICS = (
     "rms_output_error_m",
 )
 CHATTERING_METRICS = ("chattering_Nm", "chattering_peak_Nm")
-TOP_LEVEL = (
-    "name",
-    "description",
-    "scenario",
-    "samples",
-    "seed",
-    "duration_s",
-    "batch_size",
-    "overrides",
-    "grid",
-    "distributions",
-    "report",
-)
-
-
-def _number(where: str, value: Any, allowed: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ValidationError(where, f"is {value!r}, not a finite number", allowed)
-    return float(value)
-
-
-def _integer(where: str, value: Any, low: int, high: int) -> int:
-    allowed = f"integer {low} … {high}"
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ValidationError(where, f"is {value!r}, not an integer", allowed)
-    if not low <= value <= high:
-        raise ValidationError(where, f"is {value}", allowed)
-    return int(value)
-
-
-def _table(where: str, value: Any) -> Mapping[str, Any]:
-    if not isinstance(value, Mapping):
-        raise ValidationError(where, f"is {value!r}, not a table", f"a table [{where}]")
-    return value
-
-
-def _unknown(where: str, given: Mapping[str, Any], known: tuple[str, ...] | list[str]) -> None:
-    extra = sorted(set(given) - set(known))
-    if extra:
-        prefix = f"{where}." if where else ""
-        raise ValidationError(f"{prefix}{extra[0]}", "is not a known key", ", ".join(known))
+#: The top-level keys of a specification (the tables are read by their own parsers).
+TOP_LEVEL = {
+    "name": schema.text(None),
+    "description": schema.text(""),
+    "scenario": schema.text(schema.REQUIRED, "path of a scenario TOML file"),
+    "samples": schema.integer(1, 1, MAX_CASES),
+    "seed": schema.integer(0, 0, 2**63 - 1),
+    "duration_s": schema.real(None, "0 < duration_s ≤ 3600 s"),
+    "batch_size": schema.integer(None, 1, 100_000),
+    "overrides": schema.subtable(),
+    "grid": schema.subtable(),
+    "distributions": schema.subtable(),
+    "report": schema.subtable(),
+}
 
 
 @dataclass(frozen=True)
@@ -284,31 +265,11 @@ def parse_distribution(name: str, raw: Any, ranges: Ranges) -> Distribution:
     where = f"distributions.{name}"
     if name not in ranges:
         raise ValidationError(where, "is not a parameter that can be drawn", ", ".join(ranges))
-    table = _table(where, raw)
-    kind = table.get("kind")
-    if kind not in DISTRIBUTION_KEYS:
-        raise ValidationError(f"{where}.kind", f"is {kind!r}", " | ".join(DISTRIBUTION_KEYS))
-    keys = DISTRIBUTION_KEYS[kind]
-    _unknown(where, table, ("kind", *keys))
-    missing = [key for key in keys if key not in table]
-    if missing:
+    kind, values = schema.parse_tagged(raw, where, distribution_fields(ranges[name]))
+    if "low" in values and values["high"] <= values["low"]:
         raise ValidationError(
-            f"{where}.{missing[0]}", f"is missing (kind {kind!r})", ", ".join(keys)
+            f"{where}.high", f"is {values['high']}, not above low = {values['low']}", "> low"
         )
-    low_phys, high_phys, unit = ranges[name]
-    physical = _physical_range(ranges[name])
-    values = {key: _number(f"{where}.{key}", table[key], f"a number, {unit}") for key in keys}
-    if "std" in values and values["std"] <= 0:
-        raise ValidationError(f"{where}.std", f"is {values['std']}", f"> 0 {unit}")
-    if "low" in values:
-        if values["low"] < low_phys:
-            raise ValidationError(f"{where}.low", f"is {values['low']}", physical)
-        if values["high"] > high_phys:
-            raise ValidationError(f"{where}.high", f"is {values['high']}", physical)
-        if values["high"] <= values["low"]:
-            raise ValidationError(
-                f"{where}.high", f"is {values['high']}, not above low = {values['low']}", "> low"
-            )
     return Distribution(name, kind, values)
 
 
@@ -345,6 +306,14 @@ class ReportOptions:
         }
 
 
+#: The keys of ``[report]``.
+REPORT_FIELDS = {
+    "tracking_tolerance_m": schema.positive(ReportOptions.tracking_tolerance_m, "m"),
+    "error_metric": schema.choice(ReportOptions.error_metric, ERROR_METRICS),
+    "chattering_metric": schema.choice(ReportOptions.chattering_metric, CHATTERING_METRICS),
+}
+
+
 def parse_report_options(raw: Any) -> ReportOptions:
     """Validate the ``[report]`` table.
 
@@ -363,23 +332,7 @@ def parse_report_options(raw: Any) -> ReportOptions:
     ValidationError
         For an unknown key or a bad value.
     """
-    table = _table("report", raw)
-    _unknown("report", table, ("tracking_tolerance_m", "error_metric", "chattering_metric"))
-    defaults = ReportOptions()
-    tolerance = defaults.tracking_tolerance_m
-    if "tracking_tolerance_m" in table:
-        tolerance = _number("report.tracking_tolerance_m", table["tracking_tolerance_m"], "> 0 m")
-        if tolerance <= 0:
-            raise ValidationError("report.tracking_tolerance_m", f"is {tolerance}", "> 0 m")
-    error = table.get("error_metric", defaults.error_metric)
-    if error not in ERROR_METRICS:
-        raise ValidationError("report.error_metric", f"is {error!r}", " | ".join(ERROR_METRICS))
-    chatter = table.get("chattering_metric", defaults.chattering_metric)
-    if chatter not in CHATTERING_METRICS:
-        raise ValidationError(
-            "report.chattering_metric", f"is {chatter!r}", " | ".join(CHATTERING_METRICS)
-        )
-    return ReportOptions(tolerance, error, chatter)
+    return ReportOptions(**schema.parse_table(raw, "report", REPORT_FIELDS))
 
 
 def _grid_values(base: Scenario, axis: str, raw: Any) -> tuple[Any, ...]:
@@ -393,15 +346,10 @@ def _grid_values(base: Scenario, axis: str, raw: Any) -> tuple[Any, ...]:
             if value not in CONTROLLERS:
                 raise ValidationError(item, f"is {value!r}", " | ".join(CONTROLLERS))
         elif axis == "uncertainty_scale":
-            value = _number(item, value, f"0 ≤ scale ≤ {MAX_SCALE:g}")
-            if not 0 <= value <= MAX_SCALE:
-                raise ValidationError(item, f"is {value}", f"0 ≤ scale ≤ {MAX_SCALE:g}")
+            allowed = f"0 ≤ scale ≤ {MAX_SCALE:g}"
+            value = checks.number(value, item, allowed, lambda v: 0 <= v <= MAX_SCALE)
         else:
-            if (
-                axis in ("Kv", "Ke")
-                and isinstance(value, int | float)
-                and not isinstance(value, bool)
-            ):
+            if axis in ("Kv", "Ke") and checks.is_real(value):
                 value = [value, value]
             try:
                 value = base.with_changes({"controller": {axis: value}}).values["controller"][axis]
@@ -599,22 +547,20 @@ class SweepSpec:
         draws : Mapping
             Drawn parameter values (:meth:`draws`).
         scale : float
-            Uncertainty scale (multiplies :data:`SCALED`).
+            Uncertainty scale (multiplies the vehicle's ``scaled_uncertainties``).
 
         Returns
         -------
         dict of str to float
-            Parameter → value; printed rates rescaled with their amplitude and frequency.
+            Parameter → value; derived rates rescaled with their amplitude and frequency.
         """
+        vehicle = self.base.vehicle
         base = self.base.section("uncertainty")
         base.pop("variant")
         values = {**base, **draws}
-        for name in SCALED:
-            if name in values:  # the vehicle's uncertainty model has this magnitude
-                values[name] = values[name] * scale
-        for rate, (amplitude, frequency) in PRINTED_RATES.items():
-            if rate not in values:
-                continue
+        for name in vehicle.scaled_uncertainties:
+            values[name] = values[name] * scale
+        for rate, (amplitude, frequency) in vehicle.derived_rates.items():
             nominal = base[amplitude] * base[frequency]
             product = values[amplitude] * values[frequency]
             values[rate] = base[rate] * product / nominal if nominal else product
@@ -732,28 +678,20 @@ def parse_sweep_spec(
     ValidationError
         On an unknown key, a wrong type, or a value out of range; the field is named.
     """
-    _unknown("", raw, TOP_LEVEL)
-    for key in ("name", "description"):
-        if key in raw and not isinstance(raw[key], str):
-            raise ValidationError(key, f"is {raw[key]!r}", "a string")
-    if "scenario" not in raw:
-        raise ValidationError("scenario", "is missing", "path of a scenario TOML file")
-    if not isinstance(raw["scenario"], str):
-        raise ValidationError("scenario", f"is {raw['scenario']!r}", "a path (string)")
-    scenario_path = Path(base_dir) / raw["scenario"]
+    top = schema.parse_table(raw, "", TOP_LEVEL)
+    scenario_path = Path(base_dir) / top["scenario"]
     base = load_scenario(scenario_path)
 
     overrides = {
-        section: dict(_table(f"overrides.{section}", values))
-        for section, values in _table("overrides", raw.get("overrides", {})).items()
+        section: dict(checks.table(values, f"overrides.{section}"))
+        for section, values in top["overrides"].items()
     }
     try:
         base = base.with_changes(overrides)
     except ValidationError as error:
         raise ValidationError(f"overrides.{error.field}", error.message, error.allowed) from None
-    duration = None
-    if "duration_s" in raw:
-        duration = _number("duration_s", raw["duration_s"], "0 < duration_s ≤ 3600 s")
+    duration = top["duration_s"]
+    if duration is not None:
         try:
             base = base.with_changes({"simulation": {"duration_s": duration}})
         except ValidationError as error:
@@ -767,8 +705,8 @@ def parse_sweep_spec(
             f"> {start:g} s, or set [overrides.metrics] steady_state_start_s",
         )
 
-    grid_raw = _table("grid", raw.get("grid", {}))
-    _unknown("grid", grid_raw, GRID_AXES)
+    grid_raw = top["grid"]
+    checks.reject_unknown(grid_raw, GRID_AXES, "grid")
     controller = base.values["controller"]
     grid: dict[str, tuple[Any, ...]] = {}
     for axis in GRID_AXES:
@@ -782,35 +720,30 @@ def parse_sweep_spec(
             value = controller[axis]
             grid[axis] = (tuple(value) if isinstance(value, list) else value,)
 
-    dist_raw = _table("distributions", raw.get("distributions", {}))
     ranges = drawable(base.vehicle)
     distributions = {
-        name: parse_distribution(name, value, ranges) for name, value in dist_raw.items()
+        name: parse_distribution(name, value, ranges)
+        for name, value in top["distributions"].items()
     }
-    samples = _integer("samples", raw.get("samples", 1), 1, MAX_CASES)
+    samples = top["samples"]
     if samples > 1 and not distributions:
         raise ValidationError(
             "samples",
             f"is {samples} without [distributions]: every sample would be identical",
             "1, or add [distributions]",
         )
-    seed = _integer("seed", raw.get("seed", 0), 0, 2**63 - 1)
-    batch_size = None
-    if "batch_size" in raw:
-        batch_size = _integer("batch_size", raw["batch_size"], 1, 100_000)
-    report = parse_report_options(raw.get("report", {}))
     spec = SweepSpec(
-        name=str(raw.get("name", Path(source).stem)),
-        description=str(raw.get("description", "")),
+        name=top["name"] if top["name"] is not None else Path(source).stem,
+        description=top["description"],
         scenario_path=scenario_path,
         base=base,
         grid=grid,
         distributions=distributions,
         samples=samples,
-        seed=seed,
+        seed=top["seed"],
         duration_s=duration,
-        batch_size=batch_size,
-        report=report,
+        batch_size=top["batch_size"],
+        report=parse_report_options(top["report"]),
         overrides=overrides,
         given_axes=tuple(axis for axis in GRID_AXES if axis in grid_raw),
     )

@@ -160,6 +160,21 @@ class Vehicle:
     derived_rates: Mapping[str, tuple[str, str]] = field(default_factory=dict)
     fixed_uncertainties: tuple[str, ...] = ()
 
+    def __post_init__(self) -> None:
+        named = {
+            "scaled_uncertainties": self.scaled_uncertainties,
+            "derived_rates": (*self.derived_rates, *sum(self.derived_rates.values(), ())),
+            "fixed_uncertainties": self.fixed_uncertainties,
+        }
+        for attribute, names in named.items():
+            unknown = sorted(set(names) - set(self.uncertainty_defaults))
+            if unknown:
+                raise ValidationError(
+                    f"vehicle.{attribute}",
+                    f"names {unknown[0]!r}, not a runtime uncertainty parameter",
+                    ", ".join(self.uncertainty_defaults),
+                )
+
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
 
@@ -185,7 +200,6 @@ def _record_parameters(record: PhysicalParameters) -> dict[str, Parameter]:
 
 
 def _rover() -> Vehicle:
-    from pfaffian.models import planar_uncertainty as pu
     from pfaffian.models import rover as rv
     from pfaffian.models import rover_uncertainty as ru
     from pfaffian.models.vehicle_bodies import rover_bodies
@@ -214,7 +228,10 @@ def _rover() -> Vehicle:
         multibody=rover_bodies,
         gravity_mps2=ru.PAPER_UNCERTAINTY["g_u"],
         steering_commands=True,
-        scaled_uncertainties=(*pu.MAGNITUDES, "m_u_mean", "m_u_amplitude"),
+        scaled_uncertainties=(
+            *("m_l", "x_l_amplitude", "y_l_amplitude", "I_zl_mean", "I_zl_amplitude"),
+            *("m_u_mean", "m_u_amplitude", "friction"),
+        ),
         derived_rates={
             "x_l_rate_printed": ("x_l_amplitude", "x_l_frequency"),
             "y_l_rate_printed": ("y_l_amplitude", "y_l_frequency"),
