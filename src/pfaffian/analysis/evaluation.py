@@ -30,6 +30,7 @@ import numpy as np
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
+import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.reduction import ReducedSystem
 from pfaffian.mechanics.sampling import RANK_RTOL
@@ -103,11 +104,9 @@ def check_count(value: object, field: str, minimum: int, maximum: int | None = N
         If it is not an integer in [``minimum``, ``maximum``].
     """
     allowed = f"an integer ≥ {minimum}" if maximum is None else f"an integer {minimum} … {maximum}"
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise ValidationError(field, f"is {value!r}", allowed)
-    if value < minimum or (maximum is not None and value > maximum):
-        raise ValidationError(field, f"is {value}", allowed)
-    return int(value)
+    return checks.whole(
+        value, field, allowed, lambda v: v >= minimum and (maximum is None or v <= maximum)
+    )
 
 
 @dataclass(frozen=True)

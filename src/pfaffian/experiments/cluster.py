@@ -19,6 +19,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from typing import Any
 
+import pfaffian.checks as checks
 from pfaffian.errors import PfaffianError, ValidationError
 
 #: How long to wait for the scheduler, and for the workers of an existing cluster, s.
@@ -105,11 +106,12 @@ def check_workers(value: Any, local: bool, field: str = "workers") -> int | None
         return None
     most = MAX_WORKERS_PER_CORE * usable_cores() if local else None
     allowed = f"an integer from 1 to {most} ({MAX_WORKERS_PER_CORE} × {usable_cores()} cores)"
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise ValidationError(field, f"is {value!r}", allowed if local else "an integer ≥ 1")
-    if most is not None and value > most:
-        raise ValidationError(field, f"is {value}", allowed)
-    return value
+    return checks.whole(
+        value,
+        field,
+        allowed if local else "an integer ≥ 1",
+        lambda v: v >= 1 and (most is None or v <= most),
+    )
 
 
 def connected_workers(client: Any) -> list[str]:

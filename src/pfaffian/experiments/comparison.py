@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from pfaffian.errors import ValidationError
+import pfaffian.checks as checks
 from pfaffian.experiments.case import CONTROLLERS, build_case, run_case
 from pfaffian.experiments.scenario import Scenario, load_scenario
 from pfaffian.sim.metrics import Metrics, MetricSpec
@@ -146,8 +146,7 @@ def shortened(scenario: Scenario, duration_s: float) -> Scenario:
     ValidationError
         For a duration that is not a positive number.
     """
-    if isinstance(duration_s, bool) or not isinstance(duration_s, int | float) or duration_s <= 0:
-        raise ValidationError("duration_s", f"is {duration_s!r}", "> 0 s")
+    checks.number(duration_s, "duration_s", "> 0 s", lambda v: v > 0)
     metrics = scenario.section("metrics")
     moved = {
         key: duration_s / 2

@@ -17,6 +17,7 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 
+import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.sampling import SamplePoints, numeric_rank
 
@@ -266,8 +267,7 @@ class ConstrainedSystem:
                 f"{self.inputs.cols}, one per input",
             )
         self.coordinate_ranges = self._check_ranges(coordinate_ranges)
-        if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= 1000:
-            raise ValidationError("samples", f"is {samples!r}", "an integer, 1 ≤ samples ≤ 1000")
+        checks.whole(samples, "samples", "an integer, 1 ≤ samples ≤ 1000", lambda v: 1 <= v <= 1000)
         self._samples = samples
         self._check_free_symbols()
         self._validate_numerically()

@@ -9,14 +9,18 @@ Every field is checked on construction; a bad one raises a
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 from typing import ClassVar, Self
 
 import sympy as sp
 
+import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
+
+
+def _positive(value: float) -> bool:
+    return value > 0
 
 
 @dataclass(frozen=True)
@@ -37,13 +41,10 @@ class PhysicalParameters:
         for item in fields(self):
             value = getattr(self, item.name)
             name = f"{self.PREFIX}.{item.name}"
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValidationError(name, f"is {value!r}", "a real number")
-            if not math.isfinite(value):
-                raise ValidationError(name, f"is {value}", "a finite number")
-            if item.name not in self.SIGNED and value <= 0:
-                unit = self.UNITS.get(item.name, "m")
-                raise ValidationError(name, f"is {value} {unit}", f"> 0 {unit}")
+            if item.name in self.SIGNED:
+                checks.number(value, name, "a finite number")
+            else:
+                checks.number(value, name, f"> 0 {self.UNITS.get(item.name, 'm')}", _positive)
 
     def symbol_values(self) -> dict[sp.Symbol, float]:
         """Values keyed by the model's sympy symbols.

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 from pfaffian.folders import write_result_file
 from pfaffian.models.vehicle import vehicle_by_name
@@ -61,8 +62,7 @@ def write_animation(folder: str | Path, fmt: str = "gif", frames: int = FRAMES) 
         raise ValidationError("animation", f"is {fmt!r}", " or ".join(FORMATS))
     if fmt == "mp4" and shutil.which("ffmpeg") is None:
         raise ValidationError("animation", "mp4 needs ffmpeg on the PATH", "gif, or install ffmpeg")
-    if isinstance(frames, bool) or not isinstance(frames, int) or frames < 2:
-        raise ValidationError("frames", f"is {frames!r}", "an integer ≥ 2")
+    checks.whole(frames, "frames", "an integer ≥ 2", lambda v: v >= 2)
     run = load_run_folder(folder)
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 from scipy.signal import lfilter
 
+import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 from pfaffian.sim.result import SimulationResult
 
@@ -172,12 +173,7 @@ class MetricSpec:
             "eps2": (self.eps2, 0.0),
         }
         for name, (value, low) in numbers.items():
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, int | float)
-                or not math.isfinite(value)
-            ):
-                raise ValidationError(f"metrics.{name}", f"is {value!r}", "a finite number")
+            checks.number(value, f"metrics.{name}", "a finite number")
             strict = name in ("convergence_tolerance_m", "chattering_corner_hz", "eps1", "eps2")
             if value < low or (strict and value == low):
                 raise ValidationError(

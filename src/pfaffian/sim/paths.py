@@ -21,6 +21,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.mechanics.solver import PIVOT_RTOL
@@ -57,11 +58,7 @@ def ramped_progress(t: np.ndarray, rate: float, ramp_s: float) -> tuple[np.ndarr
 
 def _check_fields(path: object, positive: tuple[str, ...], prefix: str = "reference") -> None:
     for item in fields(path):  # type: ignore[arg-type]
-        value = getattr(path, item.name)
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ValidationError(f"{prefix}.{item.name}", f"is {value!r}", "a finite number")
-        if not math.isfinite(value):
-            raise ValidationError(f"{prefix}.{item.name}", f"is {value!r}", "a finite number")
+        value = checks.number(getattr(path, item.name), f"{prefix}.{item.name}", "a finite number")
         if item.name in positive and value <= 0:
             raise ValidationError(f"{prefix}.{item.name}", f"is {value}", "> 0")
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
 
@@ -92,13 +93,7 @@ class FigureEightCommand:
             "wheel_radius_m", "acceleration_mps2", "acceleration_time_s", "first_steer_time_s",
             "first_steer_rad", "second_steer_time_s", "second_steer_rad", "ramp_s",
         ):  # fmt: skip
-            value = getattr(self, name)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, int | float)
-                or not math.isfinite(value)
-            ):
-                raise ValidationError(f"reference.{name}", f"is {value!r}", "a finite number")
+            checks.number(getattr(self, name), f"reference.{name}", "a finite number")
         for name in ("wheel_radius_m", "acceleration_time_s", "ramp_s"):
             value = getattr(self, name)
             if value <= 0:

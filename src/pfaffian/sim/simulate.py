@@ -26,6 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+import pfaffian.checks as checks
 from pfaffian.control.monitors import lambda_matrix, sigma_e
 from pfaffian.control.tracker import ControlSample, OutputTracker
 from pfaffian.errors import PfaffianError, ValidationError
@@ -76,25 +77,18 @@ class Settings:
     log_every: int = 1
 
     def __post_init__(self) -> None:
-        dt = self.dt_s
-        if isinstance(dt, bool) or not isinstance(dt, int | float) or not math.isfinite(dt):
-            raise ValidationError("simulation.dt_s", f"is {dt!r}", "a number, 0 < dt_s ≤ 0.01 s")
-        if not 0 < dt <= 0.01:
-            raise ValidationError("simulation.dt_s", f"is {dt}", "0 < dt_s ≤ 0.01 s")
-        for name in ("steps", "log_every"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | np.integer):
-                raise ValidationError(f"simulation.{name}", f"is {value!r}", "an integer")
-        if self.steps < 2:
-            raise ValidationError("simulation.steps", f"is {self.steps}", "an integer ≥ 2")
+        checks.number(self.dt_s, "simulation.dt_s", "0 < dt_s ≤ 0.01 s", lambda v: 0 < v <= 0.01)
+        steps = checks.whole(self.steps, "simulation.steps", "an integer ≥ 2", lambda v: v >= 2)
         if self.integrator not in INTEGRATORS:
             raise ValidationError(
                 "simulation.integrator", f"is {self.integrator!r}", " or ".join(INTEGRATORS)
             )
-        if not 1 <= self.log_every <= self.steps:
-            raise ValidationError(
-                "simulation.log_every", f"is {self.log_every}", "1 ≤ log_every ≤ steps"
-            )
+        checks.whole(
+            self.log_every,
+            "simulation.log_every",
+            "1 ≤ log_every ≤ steps",
+            lambda v: 1 <= v <= steps,
+        )
 
     @property
     def duration_s(self) -> float:
