@@ -19,10 +19,6 @@ import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 
 
-def _positive(value: float) -> bool:
-    return value > 0
-
-
 @dataclass(frozen=True)
 class PhysicalParameters:
     """Base of the models' parameter records: real, finite fields, positive unless signed.
@@ -41,10 +37,10 @@ class PhysicalParameters:
         for item in fields(self):
             value = getattr(self, item.name)
             name = f"{self.PREFIX}.{item.name}"
-            if item.name in self.SIGNED:
-                checks.number(value, name, "a finite number")
-            else:
-                checks.number(value, name, f"> 0 {self.UNITS.get(item.name, 'm')}", _positive)
+            checks.number(value, name, "a real number")
+            if item.name not in self.SIGNED and value <= 0:
+                unit = self.UNITS.get(item.name, "m")
+                raise ValidationError(name, f"is {value} {unit}", f"> 0 {unit}")
 
     def symbol_values(self) -> dict[sp.Symbol, float]:
         """Values keyed by the model's sympy symbols.
