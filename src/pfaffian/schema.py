@@ -63,6 +63,18 @@ REQUIRED: Final[Any] = _Required()
 
 
 def _anything(_value: Any) -> bool:
+    """Accept every value (the default check of a :class:`Field`).
+
+    Parameters
+    ----------
+    _value : object
+        The converted value.
+
+    Returns
+    -------
+    bool
+        Always ``True``.
+    """
     return True
 
 
