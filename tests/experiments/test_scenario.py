@@ -1,6 +1,7 @@
 """Scenario files: Table I values, the derived steering, and every validation error."""
 
 import math
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -132,3 +133,29 @@ def test_reference_acceleration_is_bounded():
 def test_contact_defaults_come_from_the_vehicle(model, gravity):
     contact = parse_scenario({"model": model}).section("contact")
     assert contact == {"friction_coefficient": 1.0, "gravity_mps2": gravity}
+
+
+def test_the_vehicle_is_named_in_its_table():
+    car = parse_scenario({"vehicle": {"name": "car", "L": 3.0}})
+    assert car.model == "car" and car.values["vehicle"]["L"] == 3.0
+    assert "name" not in car.values["vehicle"]
+    assert car.with_changes({"controller": {"kappa": 0.1}}).model == "car"
+    with pytest.raises(ValidationError) as info:
+        parse_scenario({"vehicle": {"name": "boat"}})
+    assert info.value.field == "vehicle.name" and "module:attribute" in str(info.value)
+
+
+def test_the_old_model_key_reads_with_one_warning():
+    with pytest.warns(FutureWarning, match=r"write name = 'car' in \[vehicle\]") as record:
+        assert parse_scenario({"model": "car"}).model == "car"
+    assert len(record) == 1
+    with pytest.raises(ValidationError) as info:
+        parse_scenario({"model": "car", "vehicle": {"name": "car"}})
+    assert info.value.field == "model"
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "scenarios").rglob("*.toml")))
+def test_shipped_scenarios_use_the_current_spelling(path, recwarn):
+    if "scenario" not in tomllib.loads(path.read_text()):  # not a sweep specification
+        load_scenario(path)
+    assert not [w for w in recwarn if issubclass(w.category, FutureWarning)]

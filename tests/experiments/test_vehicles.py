@@ -104,3 +104,16 @@ def test_catalog_defaults_are_valid():
         assert set(vehicle.uncertainty_defaults) <= set(vehicle.uncertainty_ranges)
         vehicle.check_uncertainty(dict(vehicle.uncertainty_defaults))
         assert vehicle.variants
+
+
+def test_sweep_fields_of_a_vehicle_name_its_uncertainty_parameters():
+    import dataclasses
+
+    rover = vehicle_by_name("rover")
+    assert rover.steering_commands and not vehicle_by_name("car").steering_commands
+    assert set(rover.scaled_uncertainties) <= set(rover.uncertainty_defaults)
+    with pytest.raises(ValidationError) as info:
+        dataclasses.replace(rover, scaled_uncertainties=("m_l", "mass"))
+    assert info.value.field == "vehicle.scaled_uncertainties" and "'mass'" in str(info.value)
+    with pytest.raises(ValidationError, match="derived_rates"):
+        dataclasses.replace(rover, derived_rates={"x_l_rate_printed": ("x_l_amplitude", "w")})

@@ -97,8 +97,9 @@ def figure_eight(scenario: Scenario, size_m: float, period_s: float, duration_s:
     Scenario
         The validated scenario (log every step, metric windows inside the run).
     """
-    raw: dict[str, Any] = {"name": f"{scenario.name}-eight", "model": scenario.model}
+    raw: dict[str, Any] = {"name": f"{scenario.name}-eight"}
     raw.update({section: dict(values) for section, values in scenario.values.items()})
+    raw["vehicle"]["name"] = scenario.model
     unc = raw["uncertainty"]
     raw["uncertainty"] = {k: (_NO_UNCERTAINTY.get(k, v)) for k, v in unc.items()}
     if "variant" in unc and "derived" in scenario.vehicle.variants:

@@ -1,19 +1,24 @@
 """Scenario files (TOML): every value of an experiment, validated field by field.
 
-A scenario names its vehicle with the top-level key ``model`` (default ``"rover"``, see
-:mod:`pfaffian.models.vehicle`) and has the sections ``[vehicle]`` (its parameters; Table I
-for the rover), ``[uncertainty]`` (variant and runtime parameters of the vehicle's
-uncertainty model), ``[controller]``, ``[reference]`` (``kind`` = the paper's
-``steering-commands``, for a vehicle with :attr:`~pfaffian.models.vehicle.Vehicle.
-steering_commands`, or an output path: ``figure-eight``, ``lane-change``),
-``[simulation]``, ``[metrics]`` and ``[contact]`` (the ground of an external engine:
-``friction_coefficient`` μ, default 1.0, and ``gravity_mps2``, default the vehicle's —
-lunar 1.636 m/s² for the rover, Table I's g_u — used by ``--plant mujoco``), plus ``name``
-and ``description``. The schema of ``[vehicle]``, ``[uncertainty]`` and ``[reference]``
-follows the vehicle and the reference kind. Missing keys take the defaults (the paper's
+A scenario names its vehicle in ``[vehicle]`` with ``name`` (default ``"rover"``, see
+:mod:`pfaffian.models.vehicle`; a shipped or registered name, or ``module:attribute``),
+beside its parameters (Table I for the rover), and has the sections ``[uncertainty]``
+(variant and runtime parameters of the vehicle's uncertainty model), ``[controller]``,
+``[reference]`` (``kind`` = the paper's ``steering-commands``, for a vehicle with
+:attr:`~pfaffian.models.vehicle.Vehicle.steering_commands`, or an output path:
+``figure-eight``, ``lane-change``), ``[simulation]``, ``[metrics]`` and ``[contact]`` (the
+ground of an external engine: ``friction_coefficient`` μ, default 1.0, and
+``gravity_mps2``, default the vehicle's — lunar 1.636 m/s² for the rover, Table I's g_u —
+used by ``--plant mujoco``), plus ``name`` and ``description``. The schema of
+``[vehicle]``, ``[uncertainty]`` and ``[reference]`` follows the vehicle and the reference
+kind. Missing keys take the defaults (the paper's
 values for the rover); unknown keys and sections are errors. Every error is a
 :class:`~pfaffian.errors.ValidationError` naming the field (``controller.eps1``) and the
 allowed range, so that the command line can print one line and exit with status 2.
+
+The top-level key ``model = "NAME"`` of earlier files is read as ``[vehicle] name``, with a
+one-line ``FutureWarning`` (a TOML file cannot have both a key ``vehicle`` and a table
+``[vehicle]``, hence the name inside the table).
 
 Adding a section
 ----------------
@@ -39,6 +44,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -205,9 +211,11 @@ class Scenario:
     description : str
         What it is.
     values : dict
-        Section → key → validated value (defaults filled in).
+        Section → key → validated value (defaults filled in; ``values["vehicle"]`` holds the
+        vehicle's parameters only).
     model : str, optional
-        Name of the vehicle (:data:`pfaffian.models.vehicle.VEHICLE_NAMES`).
+        Name of the vehicle (``[vehicle] name``; :data:`pfaffian.models.vehicle.
+        VEHICLE_NAMES`, a registered name or ``module:attribute``).
     """
 
     name: str
@@ -266,11 +274,10 @@ class Scenario:
             raise ValidationError(
                 sorted(unknown)[0], "is not a scenario section", ", ".join(SECTIONS)
             )
-        raw: dict[str, Any] = {
-            "name": self.name, "description": self.description, "model": self.model,
-        }  # fmt: skip
+        raw: dict[str, Any] = {"name": self.name, "description": self.description}
         for section, values in self.values.items():
             raw[section] = {**values, **dict(changes.get(section, {}))}
+        raw["vehicle"].setdefault("name", self.model)
         return parse_scenario(raw)
 
 
@@ -287,6 +294,26 @@ def _check_layout(raw: Mapping[str, Any]) -> None:
             )
         elif not isinstance(value, Mapping):
             raise ValidationError(key, "must be a table ([section])")
+
+
+def _vehicle(raw: Mapping[str, Any]) -> tuple[Vehicle, str]:
+    """The vehicle named by ``[vehicle] name`` (or the deprecated top-level ``model``)."""
+    section = raw.get("vehicle", {})
+    field = "vehicle.name"
+    name = section.get("name", "rover")
+    if "model" in raw:
+        if "name" in section:
+            raise ValidationError("model", "is given with vehicle.name", "vehicle.name only")
+        field, name = "model", raw["model"]
+        warnings.warn(
+            f"scenario key model = {name!r} is deprecated: write name = {name!r} in [vehicle]",
+            FutureWarning,
+            stacklevel=4,
+        )
+    try:
+        return vehicle_by_name(name), name
+    except ValidationError as error:  # vehicle_by_name names its argument "model"
+        raise ValidationError(field, error.message, error.allowed) from None
 
 
 def _reference_kind(raw: Mapping[str, Any], vehicle: Vehicle) -> str:
@@ -373,11 +400,11 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
         On an unknown model, section or key, a wrong type, or a value out of range.
     """
     _check_layout(raw)
-    model = raw.get("model", "rover")
-    vehicle = vehicle_by_name(model)
+    vehicle, model = _vehicle(raw)
     kind = _reference_kind(raw, vehicle)
+    given = {**raw, "vehicle": {k: v for k, v in raw.get("vehicle", {}).items() if k != "name"}}
     values = {
-        section: schema.parse_table(raw.get(section, {}), section, fields)
+        section: schema.parse_table(given.get(section, {}), section, fields)
         for section, fields in scenario_schema(vehicle, kind).items()
     }
     check_consistency(values, vehicle)

@@ -3,8 +3,8 @@
 A :class:`Vehicle` is data plus a few functions: its parameters with units and ranges, the
 reduction for given parameter values, its uncertainty models with their runtime parameters,
 which coordinates translate it, and names for the metrics and plots. Scenario files select
-one by name (``model = "car"``); everything downstream — references, controllers, the
-compiled loop, metrics, figures — is the same code for every vehicle.
+one by name (``name = "car"`` in ``[vehicle]``); everything downstream — references,
+controllers, the compiled loop, metrics, figures — is the same code for every vehicle.
 """
 
 from __future__ import annotations
@@ -359,7 +359,7 @@ _BUILT: dict[str, Vehicle] = {}
 
 
 def register_vehicle(vehicle: Vehicle) -> Vehicle:
-    """Make a vehicle of your own selectable by name (``model = "NAME"`` in scenarios).
+    """Make a vehicle of your own selectable by name (``[vehicle] name = "NAME"`` in scenarios).
 
     Parameters
     ----------
