@@ -223,7 +223,7 @@ def integer(value: object, field: str, *, minimum: int, maximum: int | None = No
     ValidationError
         If ``value`` is not an integer or is out of range.
     """
-    allowed = f"an integer >= {minimum}" if maximum is None else f"an integer {minimum} … {maximum}"
+    allowed = f"an integer ≥ {minimum}" if maximum is None else f"an integer {minimum} … {maximum}"
     return whole(
         value, field, allowed, lambda v: v >= minimum and (maximum is None or v <= maximum)
     )

@@ -79,36 +79,6 @@ def numeric_parameters(reduced: ReducedSystem) -> dict[sp.Symbol, sp.Float]:
     return {k: sp.Float(v) for k, v in reduced.system.parameters.items()}
 
 
-def check_count(value: object, field: str, minimum: int, maximum: int | None = None) -> int:
-    """Validate an integer option such as ``samples`` or ``seed``.
-
-    Parameters
-    ----------
-    value : object
-        The value given.
-    field : str
-        Its name, used in the error.
-    minimum : int
-        Smallest allowed value.
-    maximum : int, optional
-        Largest allowed value (no limit if omitted).
-
-    Returns
-    -------
-    int
-        The value.
-
-    Raises
-    ------
-    ValidationError
-        If it is not an integer in [``minimum``, ``maximum``].
-    """
-    allowed = f"an integer ≥ {minimum}" if maximum is None else f"an integer {minimum} … {maximum}"
-    return checks.whole(
-        value, field, allowed, lambda v: v >= minimum and (maximum is None or v <= maximum)
-    )
-
-
 @dataclass(frozen=True)
 class StateSamples:
     """Sample states x = [q, η] of a reduced system, moving and at rest.
@@ -156,8 +126,8 @@ def state_samples(reduced: ReducedSystem, count: int = 8, seed: int = 0) -> Stat
     StateSamples
         The states.
     """
-    count = check_count(count, "samples", 1)
-    seed = check_count(seed, "seed", 0)
+    count = checks.integer(count, "samples", minimum=1)
+    seed = checks.integer(seed, "seed", minimum=0)
     rng = np.random.default_rng(seed)
     ranges = reduced.system.coordinate_ranges
     q = np.column_stack(

@@ -18,7 +18,7 @@ from typing import Any
 
 import sympy as sp
 
-from pfaffian.analysis.evaluation import check_count
+import pfaffian.checks as checks
 from pfaffian.analysis.io_linearization import (
     OutputAccelerationCheck,
     decoupling_determinant,
@@ -196,8 +196,8 @@ def analyze(
     """
     if not isinstance(reduced, ReducedSystem):
         raise ValidationError("reduced", f"is a {type(reduced).__name__}", "a ReducedSystem")
-    samples = check_count(samples, "samples", 2, MAX_SAMPLES)
-    seed = check_count(seed, "seed", 0)
+    samples = checks.integer(samples, "samples", minimum=2, maximum=MAX_SAMPLES)
+    seed = checks.integer(seed, "seed", minimum=0)
     stage = progress or (lambda _stage: None)
     stage("constraint classification")
     classification = reduced.classification

@@ -602,7 +602,8 @@ def solve_tpbvp(
     b = Kv_arr.shape[0]
     y0 = check.vector(y_e0, "y_e0", 3 * b)
     tol_val = check.real_scalar(tol, "tol", lower=0.0, upper=1.0, allowed="0 < tol < 1")
-    nodes = check.integer(max_nodes, "max_nodes", minimum=_TPBVP_INITIAL_NODES)
+    least = _TPBVP_INITIAL_NODES
+    nodes = check.whole(max_nodes, "max_nodes", f"an integer >= {least}", lambda v: v >= least)
     Kv_inv = np.linalg.inv(Kv_arr)
 
     def rhs(_t: np.ndarray, x: np.ndarray) -> np.ndarray:
