@@ -493,13 +493,13 @@ def spd_matrix(value: object, field: str, size: int | None = None) -> np.ndarray
     Returns
     -------
     numpy.ndarray
-        The matrix, exactly symmetrised as ``(K + K^T) / 2``.
+        The matrix, exactly symmetrized as ``(K + K^T) / 2``.
 
     Raises
     ------
     ValidationError
         If it is not square, not symmetric to relative tolerance ``SYMMETRY_RTOL``, or
-        not positive definite (Cholesky factorisation fails).
+        not positive definite (Cholesky factorization fails).
     """
     array = square_matrix(value, field, size)
     allowed = "a symmetric positive definite matrix"
