@@ -30,6 +30,7 @@ import numpy as np
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
+import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.reduction import ReducedSystem
 from pfaffian.mechanics.sampling import RANK_RTOL
@@ -76,38 +77,6 @@ def numeric_parameters(reduced: ReducedSystem) -> dict[sp.Symbol, sp.Float]:
         ``{symbol: sympy.Float(value)}``.
     """
     return {k: sp.Float(v) for k, v in reduced.system.parameters.items()}
-
-
-def check_count(value: object, field: str, minimum: int, maximum: int | None = None) -> int:
-    """Validate an integer option such as ``samples`` or ``seed``.
-
-    Parameters
-    ----------
-    value : object
-        The value given.
-    field : str
-        Its name, used in the error.
-    minimum : int
-        Smallest allowed value.
-    maximum : int, optional
-        Largest allowed value (no limit if omitted).
-
-    Returns
-    -------
-    int
-        The value.
-
-    Raises
-    ------
-    ValidationError
-        If it is not an integer in [``minimum``, ``maximum``].
-    """
-    allowed = f"an integer ≥ {minimum}" if maximum is None else f"an integer {minimum} … {maximum}"
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise ValidationError(field, f"is {value!r}", allowed)
-    if value < minimum or (maximum is not None and value > maximum):
-        raise ValidationError(field, f"is {value}", allowed)
-    return int(value)
 
 
 @dataclass(frozen=True)
@@ -157,8 +126,8 @@ def state_samples(reduced: ReducedSystem, count: int = 8, seed: int = 0) -> Stat
     StateSamples
         The states.
     """
-    count = check_count(count, "samples", 1)
-    seed = check_count(seed, "seed", 0)
+    count = checks.integer(count, "samples", minimum=1)
+    seed = checks.integer(seed, "seed", minimum=0)
     rng = np.random.default_rng(seed)
     ranges = reduced.system.coordinate_ranges
     q = np.column_stack(

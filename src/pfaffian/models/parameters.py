@@ -9,13 +9,13 @@ Every field is checked on construction; a bad one raises a
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 from typing import ClassVar, Self
 
 import sympy as sp
 
+import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 
 
@@ -37,10 +37,7 @@ class PhysicalParameters:
         for item in fields(self):
             value = getattr(self, item.name)
             name = f"{self.PREFIX}.{item.name}"
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValidationError(name, f"is {value!r}", "a real number")
-            if not math.isfinite(value):
-                raise ValidationError(name, f"is {value}", "a finite number")
+            checks.number(value, name, "a real number")
             if item.name not in self.SIGNED and value <= 0:
                 unit = self.UNITS.get(item.name, "m")
                 raise ValidationError(name, f"is {value} {unit}", f"> 0 {unit}")

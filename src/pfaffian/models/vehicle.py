@@ -3,8 +3,8 @@
 A :class:`Vehicle` is data plus a few functions: its parameters with units and ranges, the
 reduction for given parameter values, its uncertainty models with their runtime parameters,
 which coordinates translate it, and names for the metrics and plots. Scenario files select
-one by name (``model = "car"``); everything downstream — references, controllers, the
-compiled loop, metrics, figures — is the same code for every vehicle.
+one by name (``name = "car"`` in ``[vehicle]``); everything downstream — references,
+controllers, the compiled loop, metrics, figures — is the same code for every vehicle.
 """
 
 from __future__ import annotations
@@ -101,6 +101,21 @@ class Vehicle:
     gravity_mps2 : float, optional
         Gravity where the vehicle drives, m/s² (default Earth's; the lunar rover's is
         Table I's g_u).
+    steering_commands : bool, optional
+        Whether its quasi-velocities are η = [wheel spin rate, steering rate], so that the
+        paper's steering-command reference (Remark 13) applies; it is then the default
+        reference (otherwise the figure-eight output path).
+    scaled_uncertainties : tuple of str, optional
+        The runtime uncertainty parameters that are magnitudes (masses, amplitudes,
+        inertias, friction, drag): a sweep's uncertainty scale multiplies these and no
+        others (not frequencies, radii or gravity).
+    derived_rates : Mapping[str, tuple[str, str]], optional
+        Runtime parameters that are the product of two others, name → (amplitude,
+        frequency) (the rover's printed rates of Table I): a sweep never draws them and
+        rescales them with the product of their factors.
+    fixed_uncertainties : tuple of str, optional
+        Runtime parameters that a sweep never draws (the rover's g_u: the gravity where it
+        drives).
     """
 
     name: str
@@ -140,6 +155,25 @@ class Vehicle:
         None
     )
     gravity_mps2: float = EARTH_GRAVITY_MPS2
+    steering_commands: bool = False
+    scaled_uncertainties: tuple[str, ...] = ()
+    derived_rates: Mapping[str, tuple[str, str]] = field(default_factory=dict)
+    fixed_uncertainties: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        named = {
+            "scaled_uncertainties": self.scaled_uncertainties,
+            "derived_rates": (*self.derived_rates, *sum(self.derived_rates.values(), ())),
+            "fixed_uncertainties": self.fixed_uncertainties,
+        }
+        for attribute, names in named.items():
+            unknown = sorted(set(names) - set(self.uncertainty_defaults))
+            if unknown:
+                raise ValidationError(
+                    f"vehicle.{attribute}",
+                    f"names {unknown[0]!r}, not a runtime uncertainty parameter",
+                    ", ".join(self.uncertainty_defaults),
+                )
 
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
@@ -193,6 +227,18 @@ def _rover() -> Vehicle:
         outline=rv.outline,
         multibody=rover_bodies,
         gravity_mps2=ru.PAPER_UNCERTAINTY["g_u"],
+        steering_commands=True,
+        scaled_uncertainties=(
+            *("m_l", "x_l_amplitude", "y_l_amplitude", "I_zl_mean", "I_zl_amplitude"),
+            *("m_u_mean", "m_u_amplitude", "friction"),
+        ),
+        derived_rates={
+            "x_l_rate_printed": ("x_l_amplitude", "x_l_frequency"),
+            "y_l_rate_printed": ("y_l_amplitude", "y_l_frequency"),
+            "I_zl_rate_printed": ("I_zl_amplitude", "I_zl_frequency"),
+            "m_u_rate_printed": ("m_u_amplitude", "m_u_frequency"),
+        },
+        fixed_uncertainties=("g_u",),
     )
 
 
@@ -246,6 +292,7 @@ def _payload_vehicle(
         input_units=dict(input_units or {}),
         outline=module.outline,  # type: ignore[attr-defined]
         multibody=multibody,
+        scaled_uncertainties=pu.MAGNITUDES,
     )
 
 
@@ -312,7 +359,7 @@ _BUILT: dict[str, Vehicle] = {}
 
 
 def register_vehicle(vehicle: Vehicle) -> Vehicle:
-    """Make a vehicle of your own selectable by name (``model = "NAME"`` in scenarios).
+    """Make a vehicle of your own selectable by name (``[vehicle] name = "NAME"`` in scenarios).
 
     Parameters
     ----------
