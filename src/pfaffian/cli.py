@@ -183,16 +183,21 @@ def _simulate(args: argparse.Namespace) -> int:
         f"{scenario.name}: {args.controller.upper()}, {settings.steps} steps of "
         f"{settings.dt_s} s ({args.engine})"
     )
-    result, metrics = run_case(case, args.engine, _progress_bar(case.settings.steps, args.engine))
-    _say(f"loop {metrics.wall_s:.3f} s, whole command {time.perf_counter() - started:.2f} s")
-    passed = _check_assumptions(args, {args.controller.upper(): metrics})
-    if out is not None:
-        from pfaffian.plotting.comparison import write_run
+    progress = _progress_bar(case.settings.steps)
+    options = {"overwrite": args.overwrite, "arguments": args.arguments, "field": "--out"}
+    if args.engine == "compiled":  # streamed: memory independent of the horizon
+        metrics = _simulate_streamed(args, case, out, options, progress)
+    else:
+        result, metrics = run_case(case, args.engine, progress)
+        if out is not None:
+            from pfaffian.plotting.comparison import write_run
 
-        options = {"overwrite": args.overwrite, "arguments": args.arguments, "field": "--out"}
-        with atomic_directory(out, args.command, **options) as work:
-            write_run(work, args.controller, result, metrics)
+            with atomic_directory(out, args.command, **options) as work:
+                write_run(work, args.controller, result, metrics)
+    _say(f"loop {metrics.wall_s:.3f} s, whole command {time.perf_counter() - started:.2f} s")
+    if out is not None:
         _say(f"wrote {out}")
+    passed = _check_assumptions(args, {args.controller.upper(): metrics})
     _present(args, out)
     if args.json:
         print(_json(metrics.report()))
@@ -201,6 +206,30 @@ def _simulate(args: argparse.Namespace) -> int:
 
         print(metrics_table({args.controller.upper(): metrics}))
     return _status(passed)
+
+
+def _simulate_streamed(
+    args: argparse.Namespace,
+    case: Any,
+    out: Path | None,
+    options: dict[str, Any],
+    progress: Callable[[int, int], None] | None,
+) -> Any:
+    """Run a case in the compiled loop, streaming its files into the result folder."""
+    from pfaffian.experiments.case import result_layout, stream_case
+    from pfaffian.folders import atomic_directory
+    from pfaffian.sim.result import ResultWriter, run_files
+
+    if out is None:
+        return stream_case(case, None, progress)[0]
+    with atomic_directory(out, args.command, **options) as work:
+        netcdf, csv, metrics_file = run_files(work, args.controller)
+        names, units = result_layout(case)
+        with ResultWriter(names, units, netcdf=netcdf, csv=csv) as writer:
+            metrics, attributes = stream_case(case, writer, progress)
+            writer.attributes.update(attributes)
+        metrics_file.write_text(metrics.to_json() + "\n")
+    return metrics
 
 
 def _simulate_mujoco(args: argparse.Namespace, scenario: Any, out: Path | None) -> int:
@@ -232,8 +261,8 @@ def _simulate_mujoco(args: argparse.Namespace, scenario: Any, out: Path | None) 
     return _status(passed)
 
 
-def _progress_bar(steps: int, engine: str) -> Callable[[int, int], None] | None:
-    if engine != "reference" or not sys.stderr.isatty():
+def _progress_bar(steps: int) -> Callable[[int, int], None] | None:
+    if not sys.stderr.isatty():
         return None
     from tqdm import tqdm
 
@@ -276,7 +305,9 @@ def _compare(args: argparse.Namespace) -> int:
         comparison = compare_controllers(
             scenario,
             args.engine,
-            progress=lambda _label, steps: _progress_bar(steps, args.engine),
+            progress=lambda _label, steps: (
+                _progress_bar(steps) if args.engine == "reference" else None
+            ),
             report=_say,
         )
     passed = _check_assumptions(args, comparison.metrics)

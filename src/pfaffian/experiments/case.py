@@ -12,6 +12,7 @@ import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
@@ -22,13 +23,19 @@ from pfaffian.experiments.scenario import Scenario
 from pfaffian.files import dumps_json
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.models.vehicle import vehicle_by_name
-from pfaffian.sim.compiled import compile_plant_model, run_compiled
+from pfaffian.sim.compiled import compile_plant_model, run_compiled, stream_compiled
 from pfaffian.sim.metrics import Metrics, MetricSpec
-from pfaffian.sim.paths import PATHS, output_path_table, start_configuration
+from pfaffian.sim.paths import PATHS, PathReference, start_configuration
 from pfaffian.sim.plant import UncertainPlant
-from pfaffian.sim.reference import FigureEightCommand, ReferenceTable, reference_table
+from pfaffian.sim.reference import (
+    CommandReference,
+    FigureEightCommand,
+    ReferenceSource,
+    ReferenceTable,
+)
 from pfaffian.sim.result import SimulationResult
-from pfaffian.sim.simulate import Settings, simulate
+from pfaffian.sim.simulate import Settings, component_names, simulate
+from pfaffian.sim.streaming import LogSink
 
 CONTROLLERS = ("opid", "ors")
 
@@ -91,8 +98,9 @@ class Case:
         The true dynamics.
     tracker : OutputTracker
         The controller.
-    reference : ReferenceTable
-        Desired state and output.
+    reference_source : ReferenceSource
+        Desired state and output, produced window by window (``reference``: the whole
+        table, computed on first use).
     q0 : numpy.ndarray
         Initial restricted coordinates.
     eta0 : numpy.ndarray
@@ -108,11 +116,16 @@ class Case:
     model: NumericModel
     plant: UncertainPlant
     tracker: OutputTracker
-    reference: ReferenceTable
+    reference_source: ReferenceSource
     q0: np.ndarray
     eta0: np.ndarray
     settings: Settings
     spec: MetricSpec
+
+    @property
+    def reference(self) -> ReferenceTable:
+        """The whole reference table (computed once, shared by the cases of a sweep)."""
+        return self.reference_source.table()
 
 
 def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndarray:
@@ -135,7 +148,7 @@ def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndar
 
 def _command_reference(
     scenario: Scenario, model: NumericModel, settings: Settings
-) -> tuple[ReferenceTable, tuple[tuple[float, float], ...], np.ndarray]:
+) -> tuple[ReferenceSource, tuple[tuple[float, float], ...], np.ndarray]:
     """The paper's reference (Sec. V-A): spin and steering commands of the rover.
 
     The chattering metric leaves out the torque responses to the steering maneuvers (ramp
@@ -157,7 +170,7 @@ def _command_reference(
     names = model.coordinate_names
     q_d0[names.index("x_b")] = -params.L - params.l
     q_d0[names.index("y_b")] = -params.c
-    table = reference_table(model, command, q_d0, settings.dt_s, settings.steps)
+    table = CommandReference(model, command, q_d0, settings.dt_s, settings.steps)
     settle = ref["ramp_s"] + 1.0
     transients = (
         (ref["first_steer_time_s"], ref["first_steer_time_s"] + settle),
@@ -169,7 +182,7 @@ def _command_reference(
 
 def _path_reference(
     scenario: Scenario, model: NumericModel, settings: Settings
-) -> tuple[ReferenceTable, tuple[tuple[float, float], ...], np.ndarray]:
+) -> tuple[ReferenceSource, tuple[tuple[float, float], ...], np.ndarray]:
     """An output-path reference (:mod:`pfaffian.sim.paths`) for any vehicle.
 
     The vehicle starts at rest with its output at the path's start; the chattering metric
@@ -182,7 +195,7 @@ def _path_reference(
     x, y = (model.coordinate_names.index(n) for n in scenario.vehicle.position)
     position = (x, y)
     q_d0 = start_configuration(model, position, path.output(np.zeros(1))[0][0])
-    table = output_path_table(model, path, q_d0, settings.dt_s, settings.steps)
+    table = PathReference(model, path, q_d0, settings.dt_s, settings.steps)
     transients = tuple((start, end + 1.0) for start, end in path.transients())
     return table, transients, q_d0
 
@@ -328,19 +341,99 @@ def run_case(
     return _described(result, case), metrics
 
 
+def stream_case(
+    case: Case,
+    sink: LogSink | None,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[Metrics, dict[str, Any]]:
+    """Simulate a case in the compiled loop, streaming its logs chunk by chunk to a sink.
+
+    Memory does not grow with the horizon (:func:`pfaffian.sim.compiled.stream_compiled`):
+    the reference is produced window by window and the rows go to ``sink`` with the series
+    :func:`run_case` adds (the payload's position), so a
+    :class:`~pfaffian.sim.result.ResultWriter` writes the files of the in-memory result.
+
+    Parameters
+    ----------
+    case : Case
+        The assembled case.
+    sink : LogSink or None
+        Receives the logged rows of each chunk (``None``: keep only the metrics).
+    progress : callable, optional
+        ``progress(step, steps)`` after each chunk.
+
+    Returns
+    -------
+    metrics : Metrics
+        Computed from every step.
+    attributes : dict
+        The result's attributes (run, scenario).
+    """
+    parts = (case.plant, case.tracker, case.reference_source, case.q0, case.eta0, case.settings)
+    payload = _payload_function(case)
+    described = sink if sink is None or payload is None else _WithPayload(sink, payload)
+    metrics, attributes = stream_compiled(*parts, case.spec, described, progress=progress)
+    return metrics, {**attributes, **_scenario_attributes(case)}
+
+
+class _WithPayload:
+    """A sink that adds the payload's position (series ``payload``) to each chunk."""
+
+    def __init__(self, sink: LogSink, payload: Callable[[np.ndarray], np.ndarray]) -> None:
+        self.sink, self.payload = sink, payload
+
+    def append(self, time: np.ndarray, series: dict[str, np.ndarray]) -> None:
+        self.sink.append(time, {**series, "payload": self.payload(time)})
+
+
+def _payload_function(case: Case) -> Callable[[np.ndarray], np.ndarray] | None:
+    """The payload's position in the body frame at given times, m (if the uncertainty has
+    one)."""
+    model = case.model
+    if "payload_position" not in model.metadata["kernels"]:
+        return None
+    theta = case.plant.theta
+    position = model.payload_position
+    return lambda times: np.array([position(t, theta) for t in times]).reshape(-1, 2)
+
+
+def _scenario_attributes(case: Case) -> dict[str, str]:
+    """The scenario's name and its values as read (JSON)."""
+    scenario = case.scenario
+    values = dumps_json(
+        {"model": scenario.model, "name": scenario.name, "description": scenario.description,
+         **scenario.values}
+    )  # fmt: skip
+    return {"scenario": scenario.name, "scenario_values": values}
+
+
+def result_layout(case: Case) -> tuple[dict[str, list[str]], list[str]]:
+    """Component names of a case's result (with ``body_axis`` if it logs a payload) and the
+    unit of each input: what a :class:`~pfaffian.sim.result.ResultWriter` needs.
+
+    Parameters
+    ----------
+    case : Case
+        The assembled case.
+
+    Returns
+    -------
+    tuple
+        (component names per component dimension, input units).
+    """
+    names = component_names(case.model)
+    if _payload_function(case) is not None:
+        names["body_axis"] = ["x", "y"]
+    return names, [case.spec.input_unit(name) for name in case.model.input_names]
+
+
 def _described(result: SimulationResult, case: Case) -> SimulationResult:
     """The result with what a reader needs besides the states: the scenario as read (JSON,
     attribute ``scenario_values``) and, if the uncertainty has one, the payload's position in
     the body frame at each log time (series ``payload``, m)."""
-    scenario = case.scenario
-    result.attributes["scenario"] = scenario.name
-    result.attributes["scenario_values"] = dumps_json(
-        {"model": scenario.model, "name": scenario.name, "description": scenario.description,
-         **scenario.values}
-    )  # fmt: skip
-    model = case.model
-    if "payload_position" in model.metadata["kernels"]:
-        theta = case.plant.theta
-        result.series["payload"] = np.array([model.payload_position(t, theta) for t in result.time])
+    result.attributes.update(_scenario_attributes(case))
+    payload = _payload_function(case)
+    if payload is not None:
+        result.series["payload"] = payload(result.time)
         result.names["body_axis"] = ["x", "y"]
     return result

@@ -155,8 +155,8 @@ class NumericModel:
     external_power: KernelAttribute[ScalarOfStateTime] = KernelAttribute(
         "with a Lagrangian uncertainty"
     )
-    payload_position: KernelAttribute[Callable[[float, FloatArray], FloatArray]] = (
-        KernelAttribute("with an uncertainty that gives a payload position")
+    payload_position: KernelAttribute[Callable[[float, FloatArray], FloatArray]] = KernelAttribute(
+        "with an uncertainty that gives a payload position"
     )
 
     def __init__(self, module: ModuleType, source: str, backend: str) -> None:

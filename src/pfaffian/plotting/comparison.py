@@ -17,7 +17,7 @@ from pfaffian.plotting.paper import error_figure, reference_figure, torque_figur
 from pfaffian.plotting.style import first_result
 from pfaffian.plotting.tables import metrics_table
 from pfaffian.sim.metrics import Metrics, MetricSpec
-from pfaffian.sim.result import SimulationResult
+from pfaffian.sim.result import SimulationResult, run_files
 
 #: Stems of :func:`comparison_figures`, in order.
 STEMS = ("fig3_reference", "fig4_errors", "fig5_torques", "path", "sliding_ors", "monitors")
@@ -119,9 +119,10 @@ def write_run(directory: Path, label: str, result: SimulationResult, metrics: Me
     metrics : Metrics
         Its metrics.
     """
-    result.to_netcdf(directory / f"{label}.nc")
-    result.to_csv(directory / f"{label}.csv")
-    (directory / f"{label}_metrics.json").write_text(metrics.to_json() + "\n")
+    netcdf, csv, metrics_file = run_files(directory, label)
+    result.to_netcdf(netcdf)
+    result.to_csv(csv)
+    metrics_file.write_text(metrics.to_json() + "\n")
 
 
 def write_comparison(

@@ -18,8 +18,7 @@ model in one call without recompiling.
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -46,13 +45,12 @@ from pfaffian.sim.loop_layout import (
     Status,
     SwitchingParameters,
     initial_metrics,
-    make_logs,
     make_workspace,
     metric_blocks,
 )
 from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.plant import UncertainPlant
-from pfaffian.sim.reference import ReferenceTable
+from pfaffian.sim.reference import ReferenceSource, ReferenceTable
 from pfaffian.sim.result import SimulationResult
 from pfaffian.sim.simulate import (
     Settings,
@@ -60,6 +58,15 @@ from pfaffian.sim.simulate import (
     SimulationRun,
     component_names,
     run_attributes,
+)
+from pfaffian.sim.streaming import (
+    CHUNK_STEPS,
+    Chunk,
+    ChunkCallback,
+    LogSink,
+    SeriesCollector,
+    logged_steps,
+    run_chunks,
 )
 
 _HERE = Path(__file__).parent
@@ -167,11 +174,12 @@ def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
 def run_compiled(
     plant: UncertainPlant,
     tracker: OutputTracker,
-    reference: ReferenceTable,
+    reference: ReferenceSource,
     q0: np.ndarray,
     eta0: np.ndarray,
     settings: Settings,
     spec: MetricSpec,
+    chunk_steps: int = CHUNK_STEPS,
 ) -> SimulationRun:
     """Run one case in the compiled loop (same arguments and result as ``simulate``).
 
@@ -181,8 +189,9 @@ def run_compiled(
         True dynamics (its model must come from :func:`compile_plant_model`).
     tracker : OutputTracker
         Controller on the same model, with the default pseudo-inverse allocator.
-    reference : ReferenceTable
-        Reference at spacing ``settings.dt_s / 2``.
+    reference : ReferenceSource
+        Reference at spacing ``settings.dt_s / 2`` (a :class:`ReferenceTable` or a source of
+        windows, :mod:`pfaffian.sim.streaming`).
     q0 : numpy.ndarray
         Initial restricted coordinates.
     eta0 : numpy.ndarray
@@ -191,6 +200,8 @@ def run_compiled(
         Step, length, integrator, logging decimation.
     spec : MetricSpec
         Metric definitions.
+    chunk_steps : int, optional
+        Steps per call of the loop (the result does not depend on it).
 
     Returns
     -------
@@ -205,13 +216,98 @@ def run_compiled(
     SingularityError
         If F or the true mass matrix became singular.
     """
+    collector = SeriesCollector()
+    metrics, attributes = stream_compiled(
+        plant, tracker, reference, q0, eta0, settings, spec, collector, chunk_steps
+    )
+    times, series = collector.concatenated()
+    result = SimulationResult(times, series, component_names(tracker.model), attributes)
+    result.input_units = [spec.input_unit(name) for name in tracker.model.input_names]
+    return SimulationRun(result, metrics)
+
+
+def stream_compiled(
+    plant: UncertainPlant,
+    tracker: OutputTracker,
+    reference: ReferenceSource,
+    q0: np.ndarray,
+    eta0: np.ndarray,
+    settings: Settings,
+    spec: MetricSpec,
+    sink: LogSink | None,
+    chunk_steps: int = CHUNK_STEPS,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[Metrics, dict[str, Any]]:
+    """Run one case in the compiled loop, streaming its logs chunk by chunk to a sink.
+
+    Memory does not grow with the horizon: the loop runs in chunks
+    (:func:`pfaffian.sim.streaming.run_chunks`), the reference is read window by window and
+    the logged rows go to ``sink`` (nowhere if ``None``: the metrics only).
+
+    Parameters
+    ----------
+    plant, tracker, reference, q0, eta0, settings, spec
+        As for :func:`run_compiled`.
+    sink : LogSink or None
+        Receives the series of each chunk (the keys and order of a
+        :class:`~pfaffian.sim.result.SimulationResult` of the compiled engine).
+    chunk_steps : int, optional
+        Steps per call of the loop.
+    progress : callable, optional
+        ``progress(step, steps)`` after each chunk.
+
+    Returns
+    -------
+    tuple
+        The metrics and the run's attributes (``wall_s``: the loop's wall time, s).
+
+    Raises
+    ------
+    SimulationDivergedError
+        If the state became non-finite.
+    SingularityError
+        If F or the true mass matrix became singular.
+    """
+    model = tracker.model
+    inputs = _loop_inputs(plant, tracker, reference, q0, eta0, settings, spec)
+    blocks = inputs.blocks
+    sizes = LoopSizes(model.n, model.n_eta, model.n_inputs, len(model.full_coordinate_names))
+    on_chunk = None if sink is None else _series_to(sink, model.n, settings.log_every)
+    metrics = initial_metrics(blocks)
+    status, wall = run_chunks(
+        model.module.closed_loop, inputs, sizes, make_workspace(sizes), reference, metrics,
+        on_chunk, chunk_steps, progress,
+    )  # fmt: skip
+    fail_time = float(metrics[Slot.FAIL_TIME])
+    if status == Status.DIVERGED:
+        raise SimulationDivergedError(fail_time, _STATUS_TEXT[Status.DIVERGED])
+    if status == Status.SINGULAR:
+        raise SingularityError(
+            "closed loop", f"{_STATUS_TEXT[Status.SINGULAR]} at t = {fail_time:.4f} s"
+        )
+    attributes = {**run_attributes(tracker, settings), "engine": "compiled", "wall_s": wall}
+    steps, every = settings.steps, settings.log_every
+    return _metrics(metrics, blocks, spec, model, steps, wall, settings.dt_s, every), attributes
+
+
+def _loop_inputs(
+    plant: UncertainPlant,
+    tracker: OutputTracker,
+    reference: ReferenceSource,
+    q0: np.ndarray,
+    eta0: np.ndarray,
+    settings: Settings,
+    spec: MetricSpec,
+) -> LoopInputs:
+    """The loop's inputs for a case (the reference windows are filled in per chunk)."""
     model = _check(plant, tracker)
     dt, steps = settings.dt_s, settings.steps
     if not math.isclose(reference.spacing_s, dt / 2, rel_tol=1e-12) or (
         reference.samples < 2 * steps + 1
     ):
         raise ValidationError("reference", "does not cover the run at spacing dt/2")
-    y_d0, y_dot_d0, _ = reference.at(0)
+    start = reference.window(0, 0)
+    y_d0, y_dot_d0, _ = start.at(0)
     int_e0, int2_e0 = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
     manifold, law = tracker.manifold, tracker.switching
     if law is None:
@@ -222,13 +318,13 @@ def run_compiled(
         switching = SwitchingParameters(True, law.eps1, law.eps2, law.beta0, law.kappa)
     full_names = model.full_coordinate_names
     blocks = metric_blocks(len(spec.angles), model.n_inputs)
-    inputs = LoopInputs(
+    return LoopInputs(
         z0=np.concatenate([q0, eta0, int_e0, int2_e0]).astype(float),
         theta=plant.theta,
-        ref_y=reference.y,
-        ref_y_dot=reference.y_dot,
-        ref_y_ddot=reference.y_ddot,
-        ref_q=reference.q,
+        ref_y=start.y,
+        ref_y_dot=start.y_dot,
+        ref_y_ddot=start.y_ddot,
+        ref_q=start.q,
         K_I=manifold.K_I,
         K_p=manifold.K_p,
         K_d=manifold.K_d,
@@ -251,63 +347,38 @@ def run_compiled(
         rk4=settings.integrator == "rk4",
         log_every=int(settings.log_every),
     )
-    sizes = LoopSizes(model.n, model.n_eta, model.n_inputs, len(full_names))
-    ws = make_workspace(sizes)
-    logs = make_logs(sizes, steps // settings.log_every + 1)
-    closed_loop = model.module.closed_loop
-    # compile or load the machine code outside the timed run
-    closed_loop(inputs._replace(steps=0), ws, logs, initial_metrics(blocks))
-    metrics = initial_metrics(blocks)
-    start = time.perf_counter()
-    status = closed_loop(inputs, ws, logs, metrics)
-    wall = time.perf_counter() - start
-    fail_time = float(metrics[Slot.FAIL_TIME])
-    if status == Status.DIVERGED:
-        raise SimulationDivergedError(fail_time, _STATUS_TEXT[Status.DIVERGED])
-    if status == Status.SINGULAR:
-        raise SingularityError(
-            "closed loop", f"{_STATUS_TEXT[Status.SINGULAR]} at t = {fail_time:.4f} s"
-        )
-    result = _result(model, tracker, settings, logs, reference, wall)
-    result.input_units = [spec.input_unit(name) for name in model.input_names]
-    return SimulationRun(
-        result, _metrics(metrics, blocks, spec, model, steps, wall, dt, settings.log_every)
-    )
 
 
-def _result(
-    model: NumericModel,
-    tracker: OutputTracker,
-    settings: Settings,
-    logs: LoopLogs,
-    reference: ReferenceTable,
-    wall: float,
-) -> SimulationResult:
-    n = model.n
-    every = settings.log_every
-    sample, scalars = logs.sample, logs.scalars
-    series = {
-        "q": logs.z[:, :n],
-        "eta": logs.z[:, n:],
-        "q_full": logs.full,
-        "q_desired": reference.q[: 2 * settings.steps + 1 : 2 * every],
-        "q_full_desired": logs.full_d,
-        "q_full_dot": logs.full_dot,
-        "y": logs.y,
-        "y_desired": logs.y_d,
-        "e": sample[:, Signal.E],
-        "e_dot": sample[:, Signal.E_DOT],
-        "s": sample[:, Signal.S],
-        "v_eq": sample[:, Signal.V_EQ],
-        "v_s": sample[:, Signal.V_S],
-        "tau": logs.tau,
-        "beta": scalars[:, Scalar.BETA],
-        "uncertainty_ratio": scalars[:, Scalar.UNCERTAINTY_RATIO],
-        "sigma_e_norm": scalars[:, Scalar.SIGMA_E_NORM],
-    }
-    attributes = {**run_attributes(tracker, settings), "engine": "compiled", "wall_s": wall}
-    names = component_names(model)
-    return SimulationResult(logs.t, series, names, attributes)
+def _series_to(sink: LogSink, n: int, log_every: int) -> ChunkCallback:
+    """The chunk callback that hands a chunk's logged series to ``sink``."""
+
+    def on_chunk(
+        chunk: Chunk, logs: LoopLogs, rows: int, window: ReferenceTable, ref_step: int
+    ) -> None:
+        sample, scalars = logs.sample, logs.scalars
+        desired = ref_step * (logged_steps(chunk, log_every) - chunk.first)
+        series = {
+            "q": logs.z[:rows, :n],
+            "eta": logs.z[:rows, n:],
+            "q_full": logs.full[:rows],
+            "q_desired": window.q[desired],
+            "q_full_desired": logs.full_d[:rows],
+            "q_full_dot": logs.full_dot[:rows],
+            "y": logs.y[:rows],
+            "y_desired": logs.y_d[:rows],
+            "e": sample[:rows, Signal.E],
+            "e_dot": sample[:rows, Signal.E_DOT],
+            "s": sample[:rows, Signal.S],
+            "v_eq": sample[:rows, Signal.V_EQ],
+            "v_s": sample[:rows, Signal.V_S],
+            "tau": logs.tau[:rows],
+            "beta": scalars[:rows, Scalar.BETA],
+            "uncertainty_ratio": scalars[:rows, Scalar.UNCERTAINTY_RATIO],
+            "sigma_e_norm": scalars[:rows, Scalar.SIGMA_E_NORM],
+        }
+        sink.append(logs.t[:rows], series)
+
+    return on_chunk
 
 
 def _metrics(

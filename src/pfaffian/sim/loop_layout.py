@@ -225,9 +225,10 @@ class LoopInputs(NamedTuple):
     theta : numpy.ndarray
         Uncertainty parameters of the true plant.
     ref_y, ref_y_dot, ref_y_ddot : numpy.ndarray
-        y_d, ẏ_d, ÿ_d at spacing dt/2, shape (2·steps + 1, b).
+        y_d, ẏ_d, ÿ_d from step ``first_step`` on, ``ref_step`` samples per step, shape
+        (ref_step·(stop_step − first_step) + 1, b) (one row fewer for the last chunk).
     ref_q : numpy.ndarray
-        q_d at spacing dt/2, shape (2·steps + 1, n).
+        q_d on the same samples, shape (…, n).
     K_I, K_p, K_d : numpy.ndarray
         Gains of the sliding manifold (eq. 58), b×b.
     switching : SwitchingParameters
@@ -248,6 +249,13 @@ class LoopInputs(NamedTuple):
         RK4 (``True``) or Euler.
     log_every : int
         Log decimation.
+    first_step : int
+        First step of this call (0: z starts from z0; else z, the low-pass state and the
+        metrics carry over from the call that ended there).
+    stop_step : int
+        The call returns after integrating to this step (``steps + 1``: run to the end).
+    ref_step : int
+        Reference samples per step: 2 (spacing dt/2, needed by RK4) or 1 (spacing dt).
     """
 
     z0: FloatArray
@@ -269,6 +277,9 @@ class LoopInputs(NamedTuple):
     steps: int
     rk4: bool
     log_every: int
+    first_step: int = 0
+    stop_step: int = -1
+    ref_step: int = 2
 
 
 class LoopSizes(NamedTuple):

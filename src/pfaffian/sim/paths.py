@@ -17,14 +17,21 @@ parameter's rate follows a quintic step over ``ramp_s``), so that ÿ_d is contin
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numpy as np
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.mechanics.solver import PIVOT_RTOL
-from pfaffian.sim.reference import ReferenceTable, sample_grid, smoothstep
+from pfaffian.sim.reference import (
+    ReferenceTable,
+    SequentialIntegration,
+    WindowedReference,
+    sample_grid,
+    smoothstep,
+)
 
 
 def ramped_progress(t: np.ndarray, rate: float, ramp_s: float) -> tuple[np.ndarray, ...]:
@@ -241,18 +248,82 @@ def output_path_table(
         If h(q_d(0)) is not y_d(0), or F is singular or near-singular (cond F above
         :data:`MAX_CONDITION` at one of :data:`CONDITION_SAMPLES` nodes) along the path.
     """
-    h, times, mid = sample_grid(dt_s, steps)
-    y, y_dot, y_ddot = path.output(times)
-    _, y_dot_mid, _ = path.output(mid)
-    q0 = np.asarray(q0, dtype=float)
-    start = model.output(q0)
-    if not np.allclose(start, y[0], rtol=0.0, atol=1e-9):
-        raise ValidationError(
-            "reference", f"h(q_d(0)) = {start.tolist()} is not the path's start {y[0].tolist()}"
-        )
-    q = np.empty((times.size, model.n))
-    eta = np.empty((times.size, model.n_eta))
-    singular_at = model.module.output_path_rk4(q0, y_dot, y_dot_mid, h, q, eta)
+    return PathReference(model, path, q0, dt_s, steps).window(0, 2 * steps)
+
+
+@dataclass
+class PathReference(WindowedReference):
+    """The reference of an output path, window by window (see :func:`output_path_table`).
+
+    Each window continues the integration of the zero dynamics from the last one (the
+    same operations as one pass), and checks F along it: at the nodes of the
+    :data:`CONDITION_SAMPLES` spread over the whole horizon that fall in the window.
+
+    Parameters
+    ----------
+    model : NumericModel
+        Nominal model with an output.
+    path : OutputPath
+        Any object with an ``output(t)`` method returning (y_d, ẏ_d, ÿ_d).
+    q0 : numpy.ndarray
+        q_d(0), with h(q_d(0)) = y_d(0).
+    dt_s : float
+        Simulation step, s.
+    steps : int
+        Number of simulation steps.
+
+    Raises
+    ------
+    ValidationError
+        If h(q_d(0)) is not y_d(0) (here), or F is singular or near-singular along a
+        window (when it is produced).
+    """
+
+    model: NumericModel
+    path: Any
+    q0: np.ndarray
+    dt_s: float
+    steps: int
+    state: SequentialIntegration = field(init=False)
+    cached: ReferenceTable | None = field(init=False, default=None)
+
+    def __post_init__(self) -> None:
+        sample_grid(self.dt_s, self.steps)
+        self.q0 = np.asarray(self.q0, dtype=float)
+        self.state = SequentialIntegration(self.q0)
+        start, y0 = self.model.output(self.q0), self.path.output(np.zeros(1))[0][0]
+        if not np.allclose(start, y0, rtol=0.0, atol=1e-9):
+            raise ValidationError(
+                "reference", f"h(q_d(0)) = {start.tolist()} is not the path's start {y0.tolist()}"
+            )
+
+    def _produce(self, first: int, last: int, q_first: np.ndarray, stride: int) -> ReferenceTable:
+        """Samples first … last: the path's own y_d, ẏ_d, ÿ_d, and q_d, η_d by RK4 at h."""
+        model, h = self.model, self.spacing_s
+        times = np.arange(first, last + 1) * h
+        y, y_dot, y_ddot = self.path.output(times)
+        _, y_dot_mid, _ = self.path.output(times[:-1] + h / 2)
+        q = np.empty((times.size, model.n))
+        eta = np.empty((times.size, model.n_eta))
+        singular_at = model.module.output_path_rk4(q_first, y_dot, y_dot_mid, h, q, eta)
+        _check_path(model, self.q0, singular_at, first, times, q, eta, self.samples)
+        self.state.done(last, q[-1])
+        table = ReferenceTable(h, q, eta, y, y_dot, y_ddot)
+        return table if stride == 1 else table.window(0, last - first, stride)
+
+
+def _check_path(
+    model: NumericModel,
+    q0: np.ndarray,
+    singular_at: int,
+    first: int,
+    times: np.ndarray,
+    q: np.ndarray,
+    eta: np.ndarray,
+    samples: int,
+) -> None:
+    """Raise if F was singular in the window of samples from ``first`` on (times ``times``)
+    or is near-singular at one of the horizon's nodes in it."""
     if singular_at >= 0 or not (np.isfinite(q).all() and np.isfinite(eta).all()):
         if _singular_everywhere(model, q0):
             raise ValidationError(
@@ -271,7 +342,9 @@ def output_path_table(
         raise ValidationError(
             "reference", "the path's zero dynamics became non-finite (Assumption 5: F invertible)"
         )
-    for j in np.linspace(0, times.size - 1, min(times.size, CONDITION_SAMPLES)).astype(int):
+    nodes = np.linspace(0, samples - 1, min(samples, CONDITION_SAMPLES)).astype(int)
+    for node in nodes[(nodes >= first) & (nodes < first + times.size)]:
+        j = node - first
         condition = np.linalg.cond(model.F(q[j]))
         if not condition <= MAX_CONDITION:
             raise ValidationError(
@@ -280,7 +353,6 @@ def output_path_table(
                 f"{condition:.3g} at t = {times[j]:g} s; Assumption 5)",
                 f"cond F ≤ {MAX_CONDITION:g}",
             )
-    return ReferenceTable(h, q, eta, y, y_dot, y_ddot)
 
 
 #: Random configurations (about q_d(0), unit spread) at which a singular F is re-checked.

@@ -16,7 +16,8 @@ paths see bit-identical references.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -215,6 +216,214 @@ class ReferenceTable:
         """
         return self.y[index], self.y_dot[index], self.y_ddot[index]
 
+    def window(self, first: int, last: int, stride: int = 1) -> ReferenceTable:
+        """Samples ``first, first + stride, …, last`` (views for stride 1, else copies).
+
+        Parameters
+        ----------
+        first, last : int
+            Sample indices (inclusive).
+        stride : int, optional
+            Every ``stride``-th sample (the result's spacing is ``stride · spacing_s``).
+
+        Returns
+        -------
+        ReferenceTable
+            C-contiguous arrays (what the compiled loop reads).
+        """
+        rows = slice(first, last + 1, stride)
+        pick = (lambda a: a[rows]) if stride == 1 else (lambda a: np.ascontiguousarray(a[rows]))
+        return ReferenceTable(
+            self.spacing_s * stride,
+            pick(self.q), pick(self.eta), pick(self.y), pick(self.y_dot), pick(self.y_ddot),
+        )  # fmt: skip
+
+    def table(self) -> ReferenceTable:
+        """The whole table (itself), as for the other reference sources.
+
+        Returns
+        -------
+        ReferenceTable
+            ``self``.
+        """
+        return self
+
+
+class ReferenceSource(Protocol):
+    """A reference produced window by window (what a streamed run reads, in order).
+
+    ``spacing_s`` is the grid spacing h = dt/2 and ``samples`` the number of samples
+    (2·steps + 1); ``window(first, last, stride)`` returns samples ``first … last``
+    (inclusive) every ``stride``, as a :class:`ReferenceTable`. A :class:`ReferenceTable`
+    is one; :class:`CommandReference` and :class:`pfaffian.sim.paths.PathReference` produce
+    their windows on demand, so a run of any length holds one window at a time.
+    """
+
+    @property
+    def spacing_s(self) -> float:
+        """Grid spacing, s."""
+        ...
+
+    @property
+    def samples(self) -> int:
+        """Number of samples."""
+        ...
+
+    def window(self, first: int, last: int, stride: int = 1) -> ReferenceTable:
+        """Samples ``first … last`` every ``stride``."""
+        ...
+
+    def table(self) -> ReferenceTable:
+        """All samples as one table."""
+        ...
+
+
+#: Samples integrated at most at once when a source skips ahead to a later window.
+SKIP_SAMPLES = 1 << 16
+
+
+@dataclass
+class SequentialIntegration:
+    """The integrated state of a :class:`ReferenceSource` between its windows.
+
+    The desired configuration is integrated on the grid from q_d(0); a source keeps the
+    sample it reached and its q_d, so consecutive windows continue the integration exactly
+    as one pass over the whole horizon would (the same operations on the same numbers).
+
+    Parameters
+    ----------
+    q0 : numpy.ndarray
+        q_d(0).
+    """
+
+    q0: np.ndarray
+    reached: int = 0
+    q: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.q = np.array(self.q0, dtype=float)
+
+    def start(self, first: int, advance: Any) -> np.ndarray:
+        """q_d at sample ``first``, integrating forward (``advance(first, last, q)``)."""
+        if first < self.reached:
+            self.reached, self.q = 0, np.array(self.q0, dtype=float)
+        while self.reached < first:
+            last = min(first, self.reached + SKIP_SAMPLES)
+            advance(self.reached, last, self.q)
+        return self.q
+
+    def done(self, last: int, q_last: np.ndarray) -> None:
+        """Record that the integration reached sample ``last`` with q_d = ``q_last``."""
+        self.reached, self.q = last, np.array(q_last, dtype=float)
+
+
+class WindowedReference:
+    """What the integrated reference sources share: windows in order, the whole table once.
+
+    Subclasses are dataclasses with ``model``, ``q0``, ``dt_s``, ``steps``, a
+    :class:`SequentialIntegration` ``state`` and a ``cached`` table, and implement
+    ``_produce(first, last, q_first, stride)``.
+    """
+
+    dt_s: float
+    steps: int
+    state: SequentialIntegration
+    cached: ReferenceTable | None
+
+    @property
+    def spacing_s(self) -> float:
+        """Grid spacing h = dt/2, s."""
+        return self.dt_s / 2
+
+    @property
+    def samples(self) -> int:
+        """2·steps + 1."""
+        return 2 * self.steps + 1
+
+    def table(self) -> ReferenceTable:
+        """The whole reference as one table (computed once; later windows are its slices).
+
+        Returns
+        -------
+        ReferenceTable
+            2·steps + 1 samples.
+        """
+        if self.cached is None:
+            self.cached = self.window(0, 2 * self.steps)
+        return self.cached
+
+    def window(self, first: int, last: int, stride: int = 1) -> ReferenceTable:
+        """Samples ``first … last`` every ``stride`` (in order: the integration continues).
+
+        Parameters
+        ----------
+        first, last : int
+            Sample indices, inclusive.
+        stride : int, optional
+            Every ``stride``-th sample.
+
+        Returns
+        -------
+        ReferenceTable
+            The window.
+        """
+        if self.cached is not None:
+            return self.cached.window(first, last, stride)
+        q_first = self.state.start(first, lambda a, b, q: self._produce(a, b, q, 1))
+        return self._produce(first, last, q_first, stride)
+
+    def _produce(self, first: int, last: int, q_first: np.ndarray, stride: int) -> ReferenceTable:
+        raise NotImplementedError
+
+
+@dataclass
+class CommandReference(WindowedReference):
+    """The reference of quasi-velocity commands, window by window (see :func:`reference_table`).
+
+    Parameters
+    ----------
+    model : NumericModel
+        Nominal model with an output.
+    command : FigureEightCommand
+        Quasi-velocity commands (any object with an ``eta(t)`` method of the same form).
+    q0 : numpy.ndarray
+        q_d(0).
+    dt_s : float
+        Simulation step, s.
+    steps : int
+        Number of simulation steps.
+    """
+
+    model: NumericModel
+    command: Any
+    q0: np.ndarray
+    dt_s: float
+    steps: int
+    state: SequentialIntegration = field(init=False)
+    cached: ReferenceTable | None = field(init=False, default=None)
+
+    def __post_init__(self) -> None:
+        sample_grid(self.dt_s, self.steps)  # validates dt and steps
+        self.state = SequentialIntegration(np.asarray(self.q0, dtype=float))
+
+    def _produce(self, first: int, last: int, q_first: np.ndarray, stride: int) -> ReferenceTable:
+        """Samples first … last: RK4 at h for q_d with the commands at its stages, the
+        output and its derivatives from the model (eqs 20–24) at every ``stride``-th."""
+        h = self.spacing_s
+        times = np.arange(first, last + 1) * h
+        eta, eta_dot = self.command.eta(times)
+        eta_mid, _ = self.command.eta(times[:-1] + h / 2)
+        q = np.empty((times.size, self.model.n))
+        self.model.module.kinematics_rk4(q_first, eta, eta_mid, h, q)
+        self.state.done(last, q[-1])
+        if stride != 1:
+            q, eta, eta_dot = (np.ascontiguousarray(a[::stride]) for a in (q, eta, eta_dot))
+        y = np.empty((q.shape[0], self.model.n_eta))
+        y_dot = np.empty_like(y)
+        y_ddot = np.empty_like(y)
+        self.model.module.output_table(q, eta, eta_dot, y, y_dot, y_ddot)
+        return ReferenceTable(h * stride, q, eta, y, y_dot, y_ddot)
+
 
 def reference_table(
     model: NumericModel,
@@ -246,16 +455,7 @@ def reference_table(
     ReferenceTable
         2·steps + 1 samples.
     """
-    h, times, mid = sample_grid(dt_s, steps)
-    eta, eta_dot = command.eta(times)
-    eta_mid, _ = command.eta(mid)
-    q = np.empty((times.size, model.n))
-    model.module.kinematics_rk4(np.asarray(q0, dtype=float), eta, eta_mid, h, q)
-    y = np.empty((times.size, model.n_eta))
-    y_dot = np.empty_like(y)
-    y_ddot = np.empty_like(y)
-    model.module.output_table(q, eta, eta_dot, y, y_dot, y_ddot)
-    return ReferenceTable(h, q, eta, y, y_dot, y_ddot)
+    return CommandReference(model, command, q0, dt_s, steps).window(0, 2 * steps)
 
 
 def sample_grid(dt_s: float, steps: int) -> tuple[float, np.ndarray, np.ndarray]:

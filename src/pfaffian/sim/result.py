@@ -5,6 +5,11 @@ with named components. ``to_dataset()`` gives an :class:`xarray.Dataset` with di
 ``time`` and one component dimension per signal family; ``to_time_response()`` a
 python-control ``TimeResponseData``; ``to_netcdf`` and ``to_csv`` write files atomically
 (temporary file, then rename).
+
+:class:`ResultWriter` writes the same two files chunk by chunk while a run goes on (the
+netCDF file's ``time`` dimension is unlimited, so it grows by appending and can be read
+while the run is long); ``to_netcdf`` and ``to_csv`` are one chunk of it, so a streamed
+run's files hold what the in-memory result's would.
 """
 
 from __future__ import annotations
@@ -120,10 +125,7 @@ class SimulationResult:
             common = units[0] if len(set(units)) == 1 else "per input: see input_unit"
             dims, values, _ = variables["tau"]
             variables["tau"] = (dims, values, {"units": common})
-        attrs = {
-            k: (v if isinstance(v, int | float | str) else str(v))
-            for k, v in self.attributes.items()
-        }
+        attrs = dataset_attributes(self.attributes)
         return xr.Dataset(variables, coords=coords, attrs=attrs)
 
     def to_time_response(self) -> control.TimeResponseData:
@@ -161,7 +163,7 @@ class SimulationResult:
         )
 
     def to_netcdf(self, path: str | os.PathLike[str]) -> Path:
-        """Write a netCDF file atomically.
+        """Write a netCDF file atomically (the variables of :meth:`to_dataset`).
 
         Parameters
         ----------
@@ -173,7 +175,12 @@ class SimulationResult:
         pathlib.Path
             The written path.
         """
-        return atomic_write(path, lambda tmp: self.to_dataset().to_netcdf(tmp))
+        return atomic_write(path, lambda tmp: self._write(netcdf=Path(tmp)))
+
+    def _write(self, netcdf: Path | None = None, csv: Path | None = None) -> None:
+        with ResultWriter(self.names, self.input_units, netcdf=netcdf, csv=csv) as writer:
+            writer.append(self.time, self.series)
+            writer.attributes.update(self.attributes)
 
     def to_csv(self, path: str | os.PathLike[str]) -> Path:
         """Write a CSV file (one column per component, ``signal[component]``) atomically.
@@ -188,21 +195,177 @@ class SimulationResult:
         pathlib.Path
             The written path.
         """
+        return atomic_write(path, lambda tmp: self._write(csv=Path(tmp)))
+
+
+def run_files(directory: Path, label: str) -> tuple[Path, Path, Path]:
+    """The files of one run in a result folder.
+
+    Parameters
+    ----------
+    directory : pathlib.Path
+        The folder.
+    label : str
+        File stem (the controller).
+
+    Returns
+    -------
+    tuple of pathlib.Path
+        ``label.nc``, ``label.csv`` and ``label_metrics.json``.
+    """
+    return (
+        directory / f"{label}.nc",
+        directory / f"{label}.csv",
+        directory / f"{label}_metrics.json",
+    )
+
+
+def dataset_attributes(attributes: dict[str, Any]) -> dict[str, int | float | str]:
+    """Run attributes as a netCDF file stores them (numbers and text; the rest as text).
+
+    Parameters
+    ----------
+    attributes : dict
+        Run description.
+
+    Returns
+    -------
+    dict
+        The same keys.
+    """
+    return {k: (v if isinstance(v, int | float | str) else str(v)) for k, v in attributes.items()}
+
+
+#: Rows of one netCDF chunk along the (unlimited) time dimension.
+NETCDF_CHUNK_ROWS = 4096
+
+
+class ResultWriter:
+    """Write a result's netCDF and CSV files chunk by chunk, as the run produces it.
+
+    The files are those of :meth:`SimulationResult.to_netcdf` (read with xarray: the
+    dataset of :meth:`SimulationResult.to_dataset`) and :meth:`SimulationResult.to_csv`
+    (the same text), written in place: give paths inside a folder that is published as a
+    whole (:func:`pfaffian.folders.atomic_directory`) or temporary files. The netCDF
+    file's ``time`` dimension is unlimited; the run attributes (``attributes``, filled in
+    until :meth:`close`) are written when it closes.
+
+    Parameters
+    ----------
+    names : dict of str to list of str
+        Component names per component dimension (see :class:`SimulationResult`).
+    input_units : list of str, optional
+        Unit of each input (default: N·m for all).
+    netcdf : pathlib.Path, optional
+        The netCDF file to write.
+    csv : pathlib.Path, optional
+        The CSV file to write.
+    """
+
+    def __init__(
+        self,
+        names: dict[str, list[str]],
+        input_units: list[str] | None = None,
+        *,
+        netcdf: Path | None = None,
+        csv: Path | None = None,
+    ) -> None:
+        self.names = {dim: list(components) for dim, components in names.items()}
+        self.input_units = input_units
+        self.netcdf_path, self.csv_path = netcdf, csv
+        self.attributes: dict[str, Any] = {}
+        self.rows = 0
+        self._netcdf: Any = None
+        self._csv: Any = None
+
+    def __enter__(self) -> ResultWriter:
+        return self
+
+    def __exit__(self, kind: object, error: object, trace: object) -> None:
+        self.close()
+
+    def append(self, time: np.ndarray, series: dict[str, np.ndarray]) -> None:
+        """Append the rows of one chunk (the same series, in the same order, every time).
+
+        Parameters
+        ----------
+        time : numpy.ndarray
+            Log times of the chunk, s.
+        series : dict of str to numpy.ndarray
+            Rows per series (:data:`SIGNALS` with ``(rows, k)``, :data:`SCALARS` ``(rows,)``).
+        """
+        if self.netcdf_path is not None:
+            if self._netcdf is None:
+                self._netcdf = self._create_netcdf(series)
+            rows = slice(self.rows, self.rows + time.size)
+            self._netcdf["time"][rows] = time
+            for key, values in series.items():
+                self._netcdf[key][rows] = values
+        if self.csv_path is not None:
+            if self._csv is None:
+                self._csv = self.csv_path.open("w", encoding="utf-8")
+                self._csv.write(",".join(self._csv_columns(series)) + "\n")
+            table = np.hstack(
+                [time[:, None]] + [v.reshape(v.shape[0], -1) for v in series.values()]
+            )
+            np.savetxt(self._csv, table, delimiter=",")
+        self.rows += time.size
+
+    def _csv_columns(self, series: dict[str, np.ndarray]) -> list[str]:
         columns = ["time"]
-        data = [self.time[:, None]]
-        for key, values in self.series.items():
+        for key, values in series.items():
             if values.ndim == 1:
                 columns.append(key)
-                data.append(values[:, None])
             else:
-                components = self.names[SIGNALS[key][0]]
-                columns += [f"{key}[{c}]" for c in components]
-                data.append(values)
-        table = np.hstack(data)
-        header = ",".join(columns)
-        return atomic_write(
-            path, lambda tmp: np.savetxt(tmp, table, delimiter=",", header=header, comments="")
+                columns += [f"{key}[{c}]" for c in self.names[SIGNALS[key][0]]]
+        return columns
+
+    def _create_netcdf(self, series: dict[str, np.ndarray]) -> Any:
+        import netCDF4
+
+        assert self.netcdf_path is not None
+        data = netCDF4.Dataset(self.netcdf_path, "w", format="NETCDF4")
+        data.createDimension("time", None)
+        dimensions = {"time"}
+        for key, values in series.items():
+            if key in SIGNALS:
+                dimension, unit = SIGNALS[key]
+                if dimension not in dimensions:
+                    data.createDimension(dimension, len(self.names[dimension]))
+                    dimensions.add(dimension)
+                shape: tuple[str, ...] = ("time", dimension)
+                chunks = [NETCDF_CHUNK_ROWS, values.shape[1]]
+            else:
+                shape, unit, chunks = ("time",), SCALARS.get(key, ""), [NETCDF_CHUNK_ROWS]
+            variable = data.createVariable(key, "f8", shape, fill_value=np.nan, chunksizes=chunks)
+            variable.units = unit
+        if self.input_units is not None and "tau" in series:
+            units = [unit.replace("·", " ") for unit in self.input_units]
+            data["tau"].units = units[0] if len(set(units)) == 1 else "per input: see input_unit"
+            data["tau"].coordinates = "input_unit"
+        time = data.createVariable(
+            "time", "f8", ("time",), fill_value=np.nan, chunksizes=[NETCDF_CHUNK_ROWS]
         )
+        time.units = "s"
+        for dimension, components in self.names.items():
+            if dimension not in dimensions:
+                data.createDimension(dimension, len(components))
+            data.createVariable(dimension, str, (dimension,))[:] = np.array(
+                components, dtype=object
+            )
+        if self.input_units is not None and "tau" in series:
+            data.createVariable("input_unit", str, ("input",))[:] = np.array(units, dtype=object)
+        return data
+
+    def close(self) -> None:
+        """Write the run attributes and close the files (a second call does nothing)."""
+        if self._netcdf is not None:
+            self._netcdf.setncatts(dataset_attributes(self.attributes))
+            self._netcdf.close()
+            self._netcdf = None
+        if self._csv is not None:
+            self._csv.close()
+            self._csv = None
 
 
 def stack_logs(rows: Sequence[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
