@@ -30,6 +30,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
+import bench_horizon  # noqa: E402
 from baseline_numpy import NumpyRoverLoop  # noqa: E402
 from pfaffian.experiments.case import build_case, run_case  # noqa: E402
 from pfaffian.experiments.scenario import load_scenario  # noqa: E402
@@ -169,6 +170,9 @@ def main() -> None:
         "warm_steps": warm[0][1]["steps"],
         "warm_peak_rss_MB": max(w[2] for w in warm) / 1024,
     }
+    # issue 16: memory and time against the horizon, first run, warm and cold processes,
+    # each beside the code before it (benchmarks/bench_horizon.py)
+    results["horizon"] = bench_horizon.main()
     out = ROOT / "benchmarks" / "results.json"
     out.write_text(json.dumps(results, indent=2) + "\n")
     print(json.dumps(results, indent=2))

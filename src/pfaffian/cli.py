@@ -167,6 +167,9 @@ def _analyze(args: argparse.Namespace) -> int:
 
 # --------------------------------------------------------------------------- simulate
 def _simulate(args: argparse.Namespace) -> int:
+    started = time.perf_counter()
+    # at once: the imports below and a first run's derivation take a while
+    _say(f"simulate {args.scenario}: loading the model")
     from pfaffian.experiments.case import build_case, run_case
     from pfaffian.folders import atomic_directory
 
@@ -176,7 +179,6 @@ def _simulate(args: argparse.Namespace) -> int:
         raise ValidationError("--report", "needs --out (a result folder)", "--out FOLDER")
     if args.plant == "mujoco":
         return _simulate_mujoco(args, scenario, out)
-    started = time.perf_counter()
     case = build_case(scenario, args.controller)
     settings = case.settings
     _say(

@@ -9,9 +9,11 @@ tracker (OPID or ORS), the reference table, the initial state and the settings â
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,9 +23,9 @@ from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.files import dumps_json
-from pfaffian.mechanics.numeric import NumericModel
-from pfaffian.models.vehicle import vehicle_by_name
-from pfaffian.sim.compiled import compile_plant_model, run_compiled, stream_compiled
+from pfaffian.mechanics.numeric import NumericModel, cached_model, store_alias
+from pfaffian.models.vehicle import Vehicle, vehicle_by_name
+from pfaffian.sim.compiled import CLOSED_LOOP, compile_plant_model, run_compiled, stream_compiled
 from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.paths import PATHS, PathReference, start_configuration
 from pfaffian.sim.plant import UncertainPlant
@@ -61,8 +63,40 @@ def vehicle_model(
         Nominal and uncertain kernels; the uncertainty parameters are runtime values.
     """
     vehicle = vehicle_by_name(model)
+    alias = _shipped_vehicle_key(vehicle, model, parameters, variant)
+    if alias is not None:
+        found = cached_model(alias)
+        if found is not None:  # a warm start: no symbolic work at all
+            return found
     reduced = vehicle.reduce(dict(parameters))
-    return compile_plant_model(reduced, vehicle.uncertainty(reduced.system, variant, {}))
+    numeric = compile_plant_model(reduced, vehicle.uncertainty(reduced.system, variant, {}))
+    if alias is not None:
+        store_alias(alias, numeric)
+    return numeric
+
+
+def _code_hash(package: Path) -> str:
+    digest = hashlib.sha256()
+    for path in sorted(package.glob("*.py")):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+#: Hash of the shipped vehicles' code (pfaffian.models): part of their cache keys.
+_MODELS_CODE = _code_hash(Path(vehicle_by_name.__code__.co_filename).parent)
+
+
+def _shipped_vehicle_key(
+    vehicle: Vehicle, name: str, parameters: tuple[tuple[str, float], ...], variant: str
+) -> str | None:
+    """A key that decides a shipped vehicle's compiled model without deriving it: its name,
+    parameters, variant and the hash of the code that derives and compiles it (``None`` for
+    a user's vehicle, whose code pfaffian does not know)."""
+    functions = (vehicle.reduce, vehicle.uncertainty)
+    if not all(getattr(f, "__module__", "").startswith("pfaffian.models.") for f in functions):
+        return None
+    parts = (name, parameters, variant, _MODELS_CODE, *CLOSED_LOOP.key)
+    return hashlib.sha256(repr(parts).encode()).hexdigest()
 
 
 def scenario_model(scenario: Scenario) -> NumericModel:

@@ -366,6 +366,46 @@ def compile_kernels(
     return NumericModel(load_module(source, backend, cache), source, backend)
 
 
+def cached_model(alias: str, backend: str = "numba") -> NumericModel | None:
+    """A model stored under a caller's key by :func:`store_alias`, without symbolic work.
+
+    :func:`compile_kernels` keys its cache by the derived description, which costs the
+    derivation itself; a caller that knows a cheaper key that decides the description (a
+    shipped vehicle's name, parameters and the hash of its code) stores the source under it
+    too and loads it here. The entry carries :data:`~pfaffian.mechanics.codegen.
+    DERIVATION_CODE_HASH` as every entry does.
+
+    Parameters
+    ----------
+    alias : str
+        The caller's key (a hash).
+    backend : {"numba", "python"}
+        Code backend.
+
+    Returns
+    -------
+    NumericModel or None
+        The model, or ``None`` on a miss.
+    """
+    source = cached_source("alias_" + alias)
+    if source is None:
+        return None
+    return NumericModel(load_module(source, backend), source, backend)
+
+
+def store_alias(alias: str, model: NumericModel) -> None:
+    """Store a compiled model's source under a caller's key (see :func:`cached_model`).
+
+    Parameters
+    ----------
+    alias : str
+        The caller's key (a hash).
+    model : NumericModel
+        The model.
+    """
+    store_source("alias_" + alias, model.source)
+
+
 #: What an extension adds to a compiled model: ``build(reduced, uncertainty, terms)`` →
 #: (kernels, metadata, source appended to the module); see :class:`KernelExtension`.
 ExtensionBuild = Callable[

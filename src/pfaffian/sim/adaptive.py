@@ -14,7 +14,6 @@ steps locating switching instants; the fixed-step integrators then are the right
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
@@ -115,6 +114,8 @@ def simulate_adaptive(
         sample = tracker.evaluate(q, eta, int_e, int2_e, *reference_at(reference, t))
         eta_dot = plant.acceleration(t, q, eta, sample.tau)
         return np.concatenate([model.N(q) @ eta, eta_dot, sample.e, int_e])
+
+    from scipy.integrate import solve_ivp  # imported when used: scipy is slow to import
 
     solution = solve_ivp(
         rhs,

@@ -32,7 +32,6 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.signal import lfilter
 
 from pfaffian.errors import ValidationError
 from pfaffian.sim.result import SimulationResult
@@ -362,6 +361,8 @@ def high_pass(signal: np.ndarray, dt_s: float, corner_hz: float) -> np.ndarray:
     """
     a = dt_s / (dt_s + 1 / (2 * math.pi * corner_hz))
     initial = ((1 - a) * signal[0])[np.newaxis, ...]
+    from scipy.signal import lfilter  # imported when used: scipy.signal is slow to import
+
     low, _ = lfilter([a], [1, a - 1], signal, axis=0, zi=initial)
     high: np.ndarray = signal - low
     return high

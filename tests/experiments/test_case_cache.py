@@ -1,0 +1,40 @@
+"""A shipped vehicle's compiled model loads from the cache without any symbolic work."""
+
+import dataclasses
+import functools
+from pathlib import Path
+
+from pfaffian.experiments import case
+from pfaffian.experiments.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_a_shipped_vehicle_loads_from_the_cache_without_deriving(monkeypatch):
+    scenario = load_scenario(ROOT / "scenarios" / "paper.toml")
+    parameters = tuple(sorted(scenario.values["vehicle"].items()))
+    first = case.vehicle_model.__wrapped__("rover", parameters, "paper")  # stores the key
+    vehicle = case.vehicle_by_name("rover")
+    calls = []
+
+    @functools.wraps(vehicle.reduce)
+    def reduce(values):
+        calls.append(values)
+        return vehicle.reduce(values)
+
+    counted = dataclasses.replace(vehicle, reduce=reduce)
+    monkeypatch.setattr(case, "vehicle_by_name", lambda name: counted)
+    again = case.vehicle_model.__wrapped__("rover", parameters, "paper")
+    assert calls == []
+    assert again.source == first.source
+    # other parameters are another model: derived, not loaded
+    other = dict(parameters) | {"m_r": 601.0}
+    assert case._shipped_vehicle_key(vehicle, "rover", tuple(sorted(other.items())), "paper") != (
+        case._shipped_vehicle_key(vehicle, "rover", parameters, "paper")
+    )
+
+
+def test_a_users_vehicle_has_no_such_key():
+    vehicle = case.vehicle_by_name("rover")
+    users = dataclasses.replace(vehicle, reduce=lambda values: vehicle.reduce(values))
+    assert case._shipped_vehicle_key(users, "mine", (), "paper") is None
