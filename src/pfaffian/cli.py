@@ -227,7 +227,8 @@ def _simulate_streamed(
     with atomic_directory(out, args.command, **options) as work:
         netcdf, csv, metrics_file = run_files(work, args.controller)
         names, units = result_layout(case)
-        with ResultWriter(names, units, netcdf=netcdf, csv=csv) as writer:
+        csv_file = None if args.no_csv else csv
+        with ResultWriter(names, units, netcdf=netcdf, csv=csv_file) as writer:
             metrics, attributes = stream_case(case, writer, progress)
             writer.attributes.update(attributes)
         metrics_file.write_text(metrics.to_json() + "\n")
@@ -509,6 +510,12 @@ def build_parser() -> argparse.ArgumentParser:
         if name == "simulate":
             sub.add_argument("--controller", choices=("opid", "ors"), required=True)
             sub.add_argument("--out", help="folder for the result files (written atomically)")
+            sub.add_argument(
+                "--no-csv",
+                action="store_true",
+                help="compiled engine: write the time series as netCDF only (a long run's "
+                "CSV text is large and slow to write; the netCDF file holds the same numbers)",
+            )
         else:
             sub.add_argument(
                 "--out", required=True, help="folder for the outputs (written atomically)"
