@@ -427,8 +427,14 @@ def _payload_function(case: Case) -> Callable[[np.ndarray], np.ndarray] | None:
     if "payload_position" not in model.metadata["kernels"]:
         return None
     theta = case.plant.theta
-    position = model.payload_position
-    return lambda times: np.array([position(t, theta) for t in times]).reshape(-1, 2)
+    table = model.module.payload_position_table
+
+    def positions(times: np.ndarray) -> np.ndarray:
+        out = np.empty((times.size, 2))
+        table(np.ascontiguousarray(times, dtype=float), theta, out)
+        return out
+
+    return positions
 
 
 def _scenario_attributes(case: Case) -> dict[str, str]:

@@ -275,6 +275,7 @@ _HERE = Path(__file__).parent
 #: the output routines.
 KINEMATICS_SOURCE = read_template(_HERE / "kinematics.py.tmpl")
 OUTPUT_BATCH_SOURCE = read_template(_HERE / "output_batch.py.tmpl")
+PAYLOAD_BATCH_SOURCE = read_template(_HERE / "payload_batch.py.tmpl")
 
 
 def standard_kernels(reduced: ReducedSystem) -> list[Kernel]:
@@ -485,6 +486,8 @@ def compile_reduced_system(
             terms = reduce_uncertainty(reduced, uncertainty)
             kernels += uncertain_kernels(reduced, uncertainty, terms)
             metadata.update(uncertainty.metadata)
+            if uncertainty.payload_position is not None:
+                extra += PAYLOAD_BATCH_SOURCE
         if extension is not None:
             more, more_meta, more_source = extension.build(reduced, uncertainty, terms)
             kernels += more

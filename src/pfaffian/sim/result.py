@@ -237,7 +237,7 @@ def dataset_attributes(attributes: dict[str, Any]) -> dict[str, int | float | st
 
 
 #: Rows of one netCDF chunk along the (unlimited) time dimension.
-NETCDF_CHUNK_ROWS = 4096
+NETCDF_CHUNK_ROWS = 1024
 
 
 class ResultWriter:
@@ -325,6 +325,7 @@ class ResultWriter:
 
         assert self.netcdf_path is not None
         data = netCDF4.Dataset(self.netcdf_path, "w", format="NETCDF4")
+        data.set_fill_off()  # every row is written: no prefill (the _FillValue stays)
         data.createDimension("time", None)
         dimensions = {"time"}
         for key, values in series.items():
