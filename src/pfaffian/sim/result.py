@@ -340,6 +340,9 @@ class ResultWriter:
                 shape, unit, chunks = ("time",), SCALARS.get(key, ""), [NETCDF_CHUNK_ROWS]
             variable = data.createVariable(key, "f8", shape, fill_value=np.nan, chunksizes=chunks)
             variable.units = unit
+            # netCDF's default chunk cache (16 MB a variable) keeps the written chunks: the
+            # memory of a long run would grow with it; chunks are written whole, once
+            variable.set_var_chunk_cache(size=2 * 8 * int(np.prod(chunks)), preemption=1.0)
         if self.input_units is not None and "tau" in series:
             units = [unit.replace("·", " ") for unit in self.input_units]
             data["tau"].units = units[0] if len(set(units)) == 1 else "per input: see input_unit"
@@ -348,6 +351,7 @@ class ResultWriter:
             "time", "f8", ("time",), fill_value=np.nan, chunksizes=[NETCDF_CHUNK_ROWS]
         )
         time.units = "s"
+        time.set_var_chunk_cache(size=2 * 8 * NETCDF_CHUNK_ROWS, preemption=1.0)
         for dimension, components in self.names.items():
             if dimension not in dimensions:
                 data.createDimension(dimension, len(components))
