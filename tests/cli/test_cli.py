@@ -8,7 +8,6 @@ from pathlib import Path
 import pytest
 
 from pfaffian import cli, folders
-from pfaffian.plotting import comparison
 
 #: The repository (tests do not depend on the working directory).
 ROOT = Path(__file__).resolve().parents[2]
@@ -100,7 +99,7 @@ def test_interrupted_run_leaves_no_complete_folder(tmp_path, monkeypatch, short)
     def explode(*_args, **_kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(comparison, "write_run", explode)
+    monkeypatch.setattr("pfaffian.sim.result.ResultWriter.append", explode)  # streamed files
     status = cli.main(["simulate", short, "--controller", "opid", "--out", str(out)])
     assert status == 130
     assert not out.exists()

@@ -146,11 +146,11 @@ def test_disk_full_while_writing_leaves_the_old_result(short, tmp_path, monkeypa
 def test_disk_full_in_a_result_file(short, tmp_path, monkeypatch, capsys):
     out = tmp_path / "run"
 
-    def full(self, path, *_args, **_kwargs):
-        Path(path).write_bytes(b"half")
-        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+    def full(self, *_args, **_kwargs):  # simulate streams its files (ResultWriter)
+        Path(self.csv_path).write_bytes(b"half")
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(self.csv_path))
 
-    monkeypatch.setattr("pfaffian.sim.result.SimulationResult.to_csv", full)
+    monkeypatch.setattr("pfaffian.sim.result.ResultWriter.append", full)
     assert simulate(short, out) == 1
     assert "No space left on device" in error_line(capsys)
     assert list(tmp_path.iterdir()) == []
