@@ -176,7 +176,8 @@ def scenario_schema(vehicle: Vehicle, reference_kind: str) -> dict[str, dict[str
         "reference": reference_fields(reference_kind),
         "simulation": {
             "dt_s": _real(1e-3, "0 < dt_s ≤ 0.01 s", lambda v: 0 < v <= 0.01),
-            "duration_s": _real(120.0, "0 < duration_s ≤ 3600 s", lambda v: 0 < v <= 3600),
+            # ten hours: a streamed run's memory does not grow with it (pfaffian.sim.streaming)
+            "duration_s": _real(120.0, "0 < duration_s ≤ 36000 s", lambda v: 0 < v <= 36000),
             "integrator": _choice("euler", INTEGRATORS),
             "log_every": Field("int", 10, "integer ≥ 1", lambda v: v >= 1),
         },
