@@ -29,7 +29,7 @@ from pfaffian.sim.reference import (
     ReferenceTable,
     SequentialIntegration,
     WindowedReference,
-    sample_grid,
+    check_grid,
     smoothstep,
 )
 
@@ -288,7 +288,7 @@ class PathReference(WindowedReference):
     cached: ReferenceTable | None = field(init=False, default=None)
 
     def __post_init__(self) -> None:
-        sample_grid(self.dt_s, self.steps)
+        check_grid(self.dt_s, self.steps)
         self.q0 = np.asarray(self.q0, dtype=float)
         self.state = SequentialIntegration(self.q0)
         start, y0 = self.model.output(self.q0), self.path.output(np.zeros(1))[0][0]

@@ -403,7 +403,7 @@ class CommandReference(WindowedReference):
     cached: ReferenceTable | None = field(init=False, default=None)
 
     def __post_init__(self) -> None:
-        sample_grid(self.dt_s, self.steps)  # validates dt and steps
+        check_grid(self.dt_s, self.steps)
         self.state = SequentialIntegration(np.asarray(self.q0, dtype=float))
 
     def _produce(self, first: int, last: int, q_first: np.ndarray, stride: int) -> ReferenceTable:
@@ -478,10 +478,28 @@ def sample_grid(dt_s: float, steps: int) -> tuple[float, np.ndarray, np.ndarray]
     ValidationError
         For a step that is not positive and finite, or fewer than one step.
     """
+    check_grid(dt_s, steps)
+    h = dt_s / 2
+    times = np.arange(2 * steps + 1) * h
+    return h, times, times[:-1] + h / 2
+
+
+def check_grid(dt_s: float, steps: int) -> None:
+    """Check a step and a number of steps (without making the grid of :func:`sample_grid`).
+
+    Parameters
+    ----------
+    dt_s : float
+        Simulation step, s.
+    steps : int
+        Number of simulation steps.
+
+    Raises
+    ------
+    ValidationError
+        For a step that is not positive and finite, or fewer than one step.
+    """
     if not (math.isfinite(dt_s) and dt_s > 0):
         raise ValidationError("simulation.dt_s", f"is {dt_s}", "> 0 s")
     if steps < 1:
         raise ValidationError("simulation.steps", f"is {steps}", "≥ 1")
-    h = dt_s / 2
-    times = np.arange(2 * steps + 1) * h
-    return h, times, times[:-1] + h / 2
