@@ -257,6 +257,11 @@ class ReferenceSource(Protocol):
     (inclusive) every ``stride``, as a :class:`ReferenceTable`. A :class:`ReferenceTable`
     is one; :class:`CommandReference` and :class:`pfaffian.sim.paths.PathReference` produce
     their windows on demand, so a run of any length holds one window at a time.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        None: a protocol, not instantiated.
     """
 
     @property
@@ -270,7 +275,20 @@ class ReferenceSource(Protocol):
         ...
 
     def window(self, first: int, last: int, stride: int = 1) -> ReferenceTable:
-        """Samples ``first … last`` every ``stride``."""
+        """Samples ``first … last`` every ``stride``.
+
+        Parameters
+        ----------
+        first, last : int
+            Sample indices, inclusive.
+        stride : int, optional
+            Every ``stride``-th sample.
+
+        Returns
+        -------
+        ReferenceTable
+            The window.
+        """
         ...
 
     def table(self) -> ReferenceTable:
@@ -294,6 +312,8 @@ class SequentialIntegration:
     ----------
     q0 : numpy.ndarray
         q_d(0).
+    reached : int, optional
+        The sample the integration has reached (its q_d is ``q``).
     """
 
     q0: np.ndarray
@@ -304,7 +324,21 @@ class SequentialIntegration:
         self.q = np.array(self.q0, dtype=float)
 
     def start(self, first: int, advance: Any) -> np.ndarray:
-        """q_d at sample ``first``, integrating forward (``advance(first, last, q)``)."""
+        """q_d at sample ``first``, integrating forward to it if needed.
+
+        Parameters
+        ----------
+        first : int
+            The sample wanted.
+        advance : callable
+            ``advance(first, last, q)`` integrates from ``q`` at ``first`` to ``last``
+            (and calls :meth:`done`).
+
+        Returns
+        -------
+        numpy.ndarray
+            q_d at ``first``.
+        """
         if first < self.reached:
             self.reached, self.q = 0, np.array(self.q0, dtype=float)
         while self.reached < first:
@@ -313,7 +347,15 @@ class SequentialIntegration:
         return self.q
 
     def done(self, last: int, q_last: np.ndarray) -> None:
-        """Record that the integration reached sample ``last`` with q_d = ``q_last``."""
+        """Record that the integration reached a sample.
+
+        Parameters
+        ----------
+        last : int
+            The sample.
+        q_last : numpy.ndarray
+            q_d there.
+        """
         self.reached, self.q = last, np.array(q_last, dtype=float)
 
 

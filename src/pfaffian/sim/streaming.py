@@ -38,10 +38,24 @@ CHUNK_STEPS = 1 << 15
 
 
 class LogSink(Protocol):
-    """Where the logged rows of a streamed run go, chunk by chunk, in time order."""
+    """Where the logged rows of a streamed run go, chunk by chunk, in time order.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        None: a protocol, not instantiated.
+    """
 
     def append(self, time: FloatArray, series: dict[str, FloatArray]) -> None:
-        """Take the rows of one chunk (arrays that the caller reuses: copy to keep them)."""
+        """Take the rows of one chunk (arrays that the caller reuses: copy to keep them).
+
+        Parameters
+        ----------
+        time : numpy.ndarray
+            Log times of the chunk, s.
+        series : dict of str to numpy.ndarray
+            The chunk's rows per series.
+        """
         ...
 
 
