@@ -443,6 +443,33 @@ def _presentation_flags(parser: argparse.ArgumentParser, animation: bool = True)
 
 
 # --------------------------------------------------------------------------- parser
+class _VehicleArgument(argparse.Action):
+    """A vehicle name, whose help lists the shipped vehicles only when it is shown (the list
+    imports every vehicle model: sympy and more, seconds before the first line of output)."""
+
+    @property
+    def help(self) -> str:
+        from pfaffian.models import VEHICLE_NAMES
+
+        return (
+            f"a shipped vehicle ({', '.join(VEHICLE_NAMES)}) or module:attribute of your own "
+            "Vehicle (the module is looked up from the current folder)"
+        )
+
+    @help.setter
+    def help(self, value: object) -> None:
+        """The help is computed (see the getter)."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
+        setattr(namespace, self.dest, values)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``pfaffian`` command.
 
@@ -479,19 +506,13 @@ def build_parser() -> argparse.ArgumentParser:
     gains.add_argument("--json", action="store_true", help="JSON on stdout")
     gains.set_defaults(handler=_gains)
 
-    from pfaffian.models import VEHICLE_NAMES
-
     analyze = commands.add_parser(
         "analyze",
         help="control analysis of a model (Sec. III)",
         description="Reachability, feedback linearizability, input-output linearization, "
         "observability and zero dynamics of a model. Example: pfaffian analyze rover --json",
     )
-    analyze.add_argument(
-        "model",
-        help=f"a shipped vehicle ({', '.join(VEHICLE_NAMES)}) or module:attribute of your own "
-        "Vehicle (the module is looked up from the current folder)",
-    )
+    analyze.add_argument("model", action=_VehicleArgument)
     analyze.add_argument("--samples", type=int, default=8, help="random sample states")
     analyze.add_argument("--seed", type=int, default=0, help="seed of the sample states")
     analyze.add_argument("--json", action="store_true", help="JSON on stdout")
