@@ -168,8 +168,12 @@ def _analyze(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------- simulate
 def _simulate(args: argparse.Namespace) -> int:
     started = time.perf_counter()
-    # at once: the imports below and a first run's derivation take a while
-    _say(f"simulate {args.scenario}: loading the model")
+    # at once, on a terminal: the imports below and a first run's derivation take a while;
+    # a transient line (erased by the next), so that bad input still gives one line only
+    transient = sys.stderr.isatty()
+    if transient:
+        sys.stderr.write(f"simulate {args.scenario}: loading the model\r")
+        sys.stderr.flush()
     from pfaffian.experiments.case import build_case, run_case
     from pfaffian.folders import atomic_directory
 
@@ -177,6 +181,8 @@ def _simulate(args: argparse.Namespace) -> int:
     out = _output_folder(args)
     if out is None and (args.report or args.animation):
         raise ValidationError("--report", "needs --out (a result folder)", "--out FOLDER")
+    if transient:
+        sys.stderr.write("\r\033[K")
     if args.plant == "mujoco":
         return _simulate_mujoco(args, scenario, out)
     case = build_case(scenario, args.controller)

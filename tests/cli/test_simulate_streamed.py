@@ -18,8 +18,7 @@ def test_simulate_writes_streamed_files_and_can_skip_the_csv(tmp_path, capsys):
     assert cli.main([*arguments, "--out", str(both), "--json"]) == 0
     metrics = json.loads(capsys.readouterr().out)
     assert cli.main([*arguments, "--out", str(netcdf_only), "--no-csv"]) == 0
-    err = capsys.readouterr().err.splitlines()
-    assert err[0] == f"simulate {PAPER}: loading the model"
+    capsys.readouterr()
     assert {p.name for p in both.iterdir()} >= {"ors.nc", "ors.csv", "ors_metrics.json"}
     assert not (netcdf_only / "ors.csv").exists()
     with xr.open_dataset(both / "ors.nc") as a, xr.open_dataset(netcdf_only / "ors.nc") as b:

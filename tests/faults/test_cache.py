@@ -87,8 +87,7 @@ def test_an_interrupted_compile_stores_nothing(cache, sleigh_scenario, monkeypat
     finally:
         case.vehicle_model.cache_clear()
     lines = capsys.readouterr().err.splitlines()
-    assert lines[0].endswith(": loading the model")  # printed at once
-    assert lines[1].startswith("pfaffian: deriving and compiling the Chaplygin sleigh model")
+    assert lines[0].startswith("pfaffian: deriving and compiling the Chaplygin sleigh model")
     assert lines[-1].startswith("pfaffian: interrupted")
     assert not cache.exists() or list(cache.iterdir()) == []
 
