@@ -167,6 +167,13 @@ def _analyze(args: argparse.Namespace) -> int:
 
 # --------------------------------------------------------------------------- simulate
 def _simulate(args: argparse.Namespace) -> int:
+    started = time.perf_counter()
+    # at once, on a terminal: the imports below and a first run's derivation take a while;
+    # a transient line (erased by the next), so that bad input still gives one line only
+    transient = sys.stderr.isatty()
+    if transient:
+        sys.stderr.write(f"simulate {args.scenario}: loading the model\r")
+        sys.stderr.flush()
     from pfaffian.experiments.case import build_case, run_case
     from pfaffian.folders import atomic_directory
 
@@ -174,25 +181,31 @@ def _simulate(args: argparse.Namespace) -> int:
     out = _output_folder(args)
     if out is None and (args.report or args.animation):
         raise ValidationError("--report", "needs --out (a result folder)", "--out FOLDER")
+    if transient:
+        sys.stderr.write("\r\033[K")
     if args.plant == "mujoco":
         return _simulate_mujoco(args, scenario, out)
-    started = time.perf_counter()
     case = build_case(scenario, args.controller)
     settings = case.settings
     _say(
         f"{scenario.name}: {args.controller.upper()}, {settings.steps} steps of "
         f"{settings.dt_s} s ({args.engine})"
     )
-    result, metrics = run_case(case, args.engine, _progress_bar(case.settings.steps, args.engine))
-    _say(f"loop {metrics.wall_s:.3f} s, whole command {time.perf_counter() - started:.2f} s")
-    passed = _check_assumptions(args, {args.controller.upper(): metrics})
-    if out is not None:
-        from pfaffian.plotting.comparison import write_run
+    progress = _progress_bar(case.settings.steps)
+    options = {"overwrite": args.overwrite, "arguments": args.arguments, "field": "--out"}
+    if args.engine == "compiled":  # streamed: memory independent of the horizon
+        metrics = _simulate_streamed(args, case, out, options, progress)
+    else:
+        result, metrics = run_case(case, args.engine, progress)
+        if out is not None:
+            from pfaffian.plotting.comparison import write_run
 
-        options = {"overwrite": args.overwrite, "arguments": args.arguments, "field": "--out"}
-        with atomic_directory(out, args.command, **options) as work:
-            write_run(work, args.controller, result, metrics)
+            with atomic_directory(out, args.command, **options) as work:
+                write_run(work, args.controller, result, metrics)
+    _say(f"loop {metrics.wall_s:.3f} s, whole command {time.perf_counter() - started:.2f} s")
+    if out is not None:
         _say(f"wrote {out}")
+    passed = _check_assumptions(args, {args.controller.upper(): metrics})
     _present(args, out)
     if args.json:
         print(_json(metrics.report()))
@@ -201,6 +214,31 @@ def _simulate(args: argparse.Namespace) -> int:
 
         print(metrics_table({args.controller.upper(): metrics}))
     return _status(passed)
+
+
+def _simulate_streamed(
+    args: argparse.Namespace,
+    case: Any,
+    out: Path | None,
+    options: dict[str, Any],
+    progress: Callable[[int, int], None] | None,
+) -> Any:
+    """Run a case in the compiled loop, streaming its files into the result folder."""
+    from pfaffian.experiments.case import result_layout, stream_case
+    from pfaffian.folders import atomic_directory
+    from pfaffian.sim.result import ResultWriter, run_files
+
+    if out is None:
+        return stream_case(case, None, progress)[0]
+    with atomic_directory(out, args.command, **options) as work:
+        netcdf, csv, metrics_file = run_files(work, args.controller)
+        names, units = result_layout(case)
+        csv_file = None if args.no_csv else csv
+        with ResultWriter(names, units, netcdf=netcdf, csv=csv_file) as writer:
+            metrics, attributes = stream_case(case, writer, progress)
+            writer.attributes.update(attributes)
+        metrics_file.write_text(metrics.to_json() + "\n")
+    return metrics
 
 
 def _simulate_mujoco(args: argparse.Namespace, scenario: Any, out: Path | None) -> int:
@@ -232,8 +270,8 @@ def _simulate_mujoco(args: argparse.Namespace, scenario: Any, out: Path | None) 
     return _status(passed)
 
 
-def _progress_bar(steps: int, engine: str) -> Callable[[int, int], None] | None:
-    if engine != "reference" or not sys.stderr.isatty():
+def _progress_bar(steps: int) -> Callable[[int, int], None] | None:
+    if not sys.stderr.isatty():
         return None
     from tqdm import tqdm
 
@@ -276,7 +314,9 @@ def _compare(args: argparse.Namespace) -> int:
         comparison = compare_controllers(
             scenario,
             args.engine,
-            progress=lambda _label, steps: _progress_bar(steps, args.engine),
+            progress=lambda _label, steps: (
+                _progress_bar(steps) if args.engine == "reference" else None
+            ),
             report=_say,
         )
     passed = _check_assumptions(args, comparison.metrics)
@@ -431,6 +471,33 @@ def _presentation_flags(parser: argparse.ArgumentParser, animation: bool = True)
 
 
 # --------------------------------------------------------------------------- parser
+class _VehicleArgument(argparse.Action):
+    """A vehicle name, whose help lists the shipped vehicles only when it is shown (the list
+    imports every vehicle model: sympy and more, seconds before the first line of output)."""
+
+    @property
+    def help(self) -> str:
+        from pfaffian.models import VEHICLE_NAMES
+
+        return (
+            f"a shipped vehicle ({', '.join(VEHICLE_NAMES)}) or module:attribute of your own "
+            "Vehicle (the module is looked up from the current folder)"
+        )
+
+    @help.setter
+    def help(self, value: object) -> None:
+        """The help is computed (see the getter)."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
+        setattr(namespace, self.dest, values)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``pfaffian`` command.
 
@@ -467,19 +534,13 @@ def build_parser() -> argparse.ArgumentParser:
     gains.add_argument("--json", action="store_true", help="JSON on stdout")
     gains.set_defaults(handler=_gains)
 
-    from pfaffian.models import VEHICLE_NAMES
-
     analyze = commands.add_parser(
         "analyze",
         help="control analysis of a model (Sec. III)",
         description="Reachability, feedback linearizability, input-output linearization, "
         "observability and zero dynamics of a model. Example: pfaffian analyze rover --json",
     )
-    analyze.add_argument(
-        "model",
-        help=f"a shipped vehicle ({', '.join(VEHICLE_NAMES)}) or module:attribute of your own "
-        "Vehicle (the module is looked up from the current folder)",
-    )
+    analyze.add_argument("model", action=_VehicleArgument)
     analyze.add_argument("--samples", type=int, default=8, help="random sample states")
     analyze.add_argument("--seed", type=int, default=0, help="seed of the sample states")
     analyze.add_argument("--json", action="store_true", help="JSON on stdout")
@@ -498,6 +559,12 @@ def build_parser() -> argparse.ArgumentParser:
         if name == "simulate":
             sub.add_argument("--controller", choices=("opid", "ors"), required=True)
             sub.add_argument("--out", help="folder for the result files (written atomically)")
+            sub.add_argument(
+                "--no-csv",
+                action="store_true",
+                help="compiled engine: write the time series as netCDF only (a long run's "
+                "CSV text is large and slow to write; the netCDF file holds the same numbers)",
+            )
         else:
             sub.add_argument(
                 "--out", required=True, help="folder for the outputs (written atomically)"

@@ -9,9 +9,12 @@ tracker (OPID or ORS), the reference table, the initial state and the settings â
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -20,15 +23,21 @@ from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.files import dumps_json
-from pfaffian.mechanics.numeric import NumericModel
-from pfaffian.models.vehicle import vehicle_by_name
-from pfaffian.sim.compiled import compile_plant_model, run_compiled
+from pfaffian.mechanics.numeric import NumericModel, cached_model, store_alias
+from pfaffian.models.vehicle import Vehicle, vehicle_by_name
+from pfaffian.sim.compiled import CLOSED_LOOP, compile_plant_model, run_compiled, stream_compiled
 from pfaffian.sim.metrics import Metrics, MetricSpec
-from pfaffian.sim.paths import PATHS, output_path_table, start_configuration
+from pfaffian.sim.paths import PATHS, PathReference, start_configuration
 from pfaffian.sim.plant import UncertainPlant
-from pfaffian.sim.reference import FigureEightCommand, ReferenceTable, reference_table
+from pfaffian.sim.reference import (
+    CommandReference,
+    FigureEightCommand,
+    ReferenceSource,
+    ReferenceTable,
+)
 from pfaffian.sim.result import SimulationResult
-from pfaffian.sim.simulate import Settings, simulate
+from pfaffian.sim.simulate import Settings, component_names, simulate
+from pfaffian.sim.streaming import LogSink
 
 CONTROLLERS = ("opid", "ors")
 
@@ -54,8 +63,40 @@ def vehicle_model(
         Nominal and uncertain kernels; the uncertainty parameters are runtime values.
     """
     vehicle = vehicle_by_name(model)
+    alias = _shipped_vehicle_key(vehicle, model, parameters, variant)
+    if alias is not None:
+        found = cached_model(alias)
+        if found is not None:  # a warm start: no symbolic work at all
+            return found
     reduced = vehicle.reduce(dict(parameters))
-    return compile_plant_model(reduced, vehicle.uncertainty(reduced.system, variant, {}))
+    numeric = compile_plant_model(reduced, vehicle.uncertainty(reduced.system, variant, {}))
+    if alias is not None:
+        store_alias(alias, numeric)
+    return numeric
+
+
+def _code_hash(package: Path) -> str:
+    digest = hashlib.sha256()
+    for path in sorted(package.glob("*.py")):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+#: Hash of the shipped vehicles' code (pfaffian.models): part of their cache keys.
+_MODELS_CODE = _code_hash(Path(vehicle_by_name.__code__.co_filename).parent)
+
+
+def _shipped_vehicle_key(
+    vehicle: Vehicle, name: str, parameters: tuple[tuple[str, float], ...], variant: str
+) -> str | None:
+    """A key that decides a shipped vehicle's compiled model without deriving it: its name,
+    parameters, variant and the hash of the code that derives and compiles it (``None`` for
+    a user's vehicle, whose code pfaffian does not know)."""
+    functions = (vehicle.reduce, vehicle.uncertainty)
+    if not all(getattr(f, "__module__", "").startswith("pfaffian.models.") for f in functions):
+        return None
+    parts = (name, parameters, variant, _MODELS_CODE, *CLOSED_LOOP.key)
+    return hashlib.sha256(repr(parts).encode()).hexdigest()
 
 
 def scenario_model(scenario: Scenario) -> NumericModel:
@@ -91,8 +132,9 @@ class Case:
         The true dynamics.
     tracker : OutputTracker
         The controller.
-    reference : ReferenceTable
-        Desired state and output.
+    reference_source : ReferenceSource
+        Desired state and output, produced window by window (``reference``: the whole
+        table, computed on first use).
     q0 : numpy.ndarray
         Initial restricted coordinates.
     eta0 : numpy.ndarray
@@ -108,11 +150,16 @@ class Case:
     model: NumericModel
     plant: UncertainPlant
     tracker: OutputTracker
-    reference: ReferenceTable
+    reference_source: ReferenceSource
     q0: np.ndarray
     eta0: np.ndarray
     settings: Settings
     spec: MetricSpec
+
+    @property
+    def reference(self) -> ReferenceTable:
+        """The whole reference table (computed once, shared by the cases of a sweep)."""
+        return self.reference_source.table()
 
 
 def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndarray:
@@ -135,7 +182,7 @@ def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndar
 
 def _command_reference(
     scenario: Scenario, model: NumericModel, settings: Settings
-) -> tuple[ReferenceTable, tuple[tuple[float, float], ...], np.ndarray]:
+) -> tuple[ReferenceSource, tuple[tuple[float, float], ...], np.ndarray]:
     """The paper's reference (Sec. V-A): spin and steering commands of the rover.
 
     The chattering metric leaves out the torque responses to the steering maneuvers (ramp
@@ -157,7 +204,7 @@ def _command_reference(
     names = model.coordinate_names
     q_d0[names.index("x_b")] = -params.L - params.l
     q_d0[names.index("y_b")] = -params.c
-    table = reference_table(model, command, q_d0, settings.dt_s, settings.steps)
+    table = CommandReference(model, command, q_d0, settings.dt_s, settings.steps)
     settle = ref["ramp_s"] + 1.0
     transients = (
         (ref["first_steer_time_s"], ref["first_steer_time_s"] + settle),
@@ -169,7 +216,7 @@ def _command_reference(
 
 def _path_reference(
     scenario: Scenario, model: NumericModel, settings: Settings
-) -> tuple[ReferenceTable, tuple[tuple[float, float], ...], np.ndarray]:
+) -> tuple[ReferenceSource, tuple[tuple[float, float], ...], np.ndarray]:
     """An output-path reference (:mod:`pfaffian.sim.paths`) for any vehicle.
 
     The vehicle starts at rest with its output at the path's start; the chattering metric
@@ -182,7 +229,7 @@ def _path_reference(
     x, y = (model.coordinate_names.index(n) for n in scenario.vehicle.position)
     position = (x, y)
     q_d0 = start_configuration(model, position, path.output(np.zeros(1))[0][0])
-    table = output_path_table(model, path, q_d0, settings.dt_s, settings.steps)
+    table = PathReference(model, path, q_d0, settings.dt_s, settings.steps)
     transients = tuple((start, end + 1.0) for start, end in path.transients())
     return table, transients, q_d0
 
@@ -328,19 +375,105 @@ def run_case(
     return _described(result, case), metrics
 
 
+def stream_case(
+    case: Case,
+    sink: LogSink | None,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[Metrics, dict[str, Any]]:
+    """Simulate a case in the compiled loop, streaming its logs chunk by chunk to a sink.
+
+    Memory does not grow with the horizon (:func:`pfaffian.sim.compiled.stream_compiled`):
+    the reference is produced window by window and the rows go to ``sink`` with the series
+    :func:`run_case` adds (the payload's position), so a
+    :class:`~pfaffian.sim.result.ResultWriter` writes the files of the in-memory result.
+
+    Parameters
+    ----------
+    case : Case
+        The assembled case.
+    sink : LogSink or None
+        Receives the logged rows of each chunk (``None``: keep only the metrics).
+    progress : callable, optional
+        ``progress(step, steps)`` after each chunk.
+
+    Returns
+    -------
+    metrics : Metrics
+        Computed from every step.
+    attributes : dict
+        The result's attributes (run, scenario).
+    """
+    parts = (case.plant, case.tracker, case.reference_source, case.q0, case.eta0, case.settings)
+    payload = _payload_function(case)
+    described = sink if sink is None or payload is None else _WithPayload(sink, payload)
+    metrics, attributes = stream_compiled(*parts, case.spec, described, progress=progress)
+    return metrics, {**attributes, **_scenario_attributes(case)}
+
+
+class _WithPayload:
+    """A sink that adds the payload's position (series ``payload``) to each chunk."""
+
+    def __init__(self, sink: LogSink, payload: Callable[[np.ndarray], np.ndarray]) -> None:
+        self.sink, self.payload = sink, payload
+
+    def append(self, time: np.ndarray, series: dict[str, np.ndarray]) -> None:
+        self.sink.append(time, {**series, "payload": self.payload(time)})
+
+
+def _payload_function(case: Case) -> Callable[[np.ndarray], np.ndarray] | None:
+    """The payload's position in the body frame at given times, m (if the uncertainty has
+    one)."""
+    model = case.model
+    if "payload_position" not in model.metadata["kernels"]:
+        return None
+    theta = case.plant.theta
+    table = model.module.payload_position_table
+
+    def positions(times: np.ndarray) -> np.ndarray:
+        out = np.empty((times.size, 2))
+        table(np.ascontiguousarray(times, dtype=float), theta, out)
+        return out
+
+    return positions
+
+
+def _scenario_attributes(case: Case) -> dict[str, str]:
+    """The scenario's name and its values as read (JSON)."""
+    scenario = case.scenario
+    values = dumps_json(
+        {"model": scenario.model, "name": scenario.name, "description": scenario.description,
+         **scenario.values}
+    )  # fmt: skip
+    return {"scenario": scenario.name, "scenario_values": values}
+
+
+def result_layout(case: Case) -> tuple[dict[str, list[str]], list[str]]:
+    """Component names of a case's result (with ``body_axis`` if it logs a payload) and the
+    unit of each input: what a :class:`~pfaffian.sim.result.ResultWriter` needs.
+
+    Parameters
+    ----------
+    case : Case
+        The assembled case.
+
+    Returns
+    -------
+    tuple
+        (component names per component dimension, input units).
+    """
+    names = component_names(case.model)
+    if _payload_function(case) is not None:
+        names["body_axis"] = ["x", "y"]
+    return names, [case.spec.input_unit(name) for name in case.model.input_names]
+
+
 def _described(result: SimulationResult, case: Case) -> SimulationResult:
     """The result with what a reader needs besides the states: the scenario as read (JSON,
     attribute ``scenario_values``) and, if the uncertainty has one, the payload's position in
     the body frame at each log time (series ``payload``, m)."""
-    scenario = case.scenario
-    result.attributes["scenario"] = scenario.name
-    result.attributes["scenario_values"] = dumps_json(
-        {"model": scenario.model, "name": scenario.name, "description": scenario.description,
-         **scenario.values}
-    )  # fmt: skip
-    model = case.model
-    if "payload_position" in model.metadata["kernels"]:
-        theta = case.plant.theta
-        result.series["payload"] = np.array([model.payload_position(t, theta) for t in result.time])
+    result.attributes.update(_scenario_attributes(case))
+    payload = _payload_function(case)
+    if payload is not None:
+        result.series["payload"] = payload(result.time)
         result.names["body_axis"] = ["x", "y"]
     return result

@@ -128,7 +128,8 @@ _CONTROLLER_FIELDS = {
 }
 _SIMULATION_FIELDS = {
     "dt_s": schema.real(1e-3, "0 < dt_s ≤ 0.01 s", lambda v: 0 < v <= 0.01),
-    "duration_s": schema.real(120.0, "0 < duration_s ≤ 3600 s", lambda v: 0 < v <= 3600),
+    # ten hours: a streamed run's memory does not grow with it (pfaffian.sim.streaming)
+    "duration_s": schema.real(120.0, "0 < duration_s ≤ 36000 s", lambda v: 0 < v <= 36000),
     "integrator": schema.choice("euler", INTEGRATORS),
     "log_every": schema.integer(10, 1),
 }

@@ -155,8 +155,8 @@ class NumericModel:
     external_power: KernelAttribute[ScalarOfStateTime] = KernelAttribute(
         "with a Lagrangian uncertainty"
     )
-    payload_position: KernelAttribute[Callable[[float, FloatArray], FloatArray]] = (
-        KernelAttribute("with an uncertainty that gives a payload position")
+    payload_position: KernelAttribute[Callable[[float, FloatArray], FloatArray]] = KernelAttribute(
+        "with an uncertainty that gives a payload position"
     )
 
     def __init__(self, module: ModuleType, source: str, backend: str) -> None:
@@ -275,6 +275,7 @@ _HERE = Path(__file__).parent
 #: the output routines.
 KINEMATICS_SOURCE = read_template(_HERE / "kinematics.py.tmpl")
 OUTPUT_BATCH_SOURCE = read_template(_HERE / "output_batch.py.tmpl")
+PAYLOAD_BATCH_SOURCE = read_template(_HERE / "payload_batch.py.tmpl")
 
 
 def standard_kernels(reduced: ReducedSystem) -> list[Kernel]:
@@ -366,6 +367,46 @@ def compile_kernels(
     return NumericModel(load_module(source, backend, cache), source, backend)
 
 
+def cached_model(alias: str, backend: str = "numba") -> NumericModel | None:
+    """A model stored under a caller's key by :func:`store_alias`, without symbolic work.
+
+    :func:`compile_kernels` keys its cache by the derived description, which costs the
+    derivation itself; a caller that knows a cheaper key that decides the description (a
+    shipped vehicle's name, parameters and the hash of its code) stores the source under it
+    too and loads it here. The entry carries :data:`~pfaffian.mechanics.codegen.
+    DERIVATION_CODE_HASH` as every entry does.
+
+    Parameters
+    ----------
+    alias : str
+        The caller's key (a hash).
+    backend : {"numba", "python"}
+        Code backend.
+
+    Returns
+    -------
+    NumericModel or None
+        The model, or ``None`` on a miss.
+    """
+    source = cached_source("alias_" + alias)
+    if source is None:
+        return None
+    return NumericModel(load_module(source, backend), source, backend)
+
+
+def store_alias(alias: str, model: NumericModel) -> None:
+    """Store a compiled model's source under a caller's key (see :func:`cached_model`).
+
+    Parameters
+    ----------
+    alias : str
+        The caller's key (a hash).
+    model : NumericModel
+        The model.
+    """
+    store_source("alias_" + alias, model.source)
+
+
 #: What an extension adds to a compiled model: ``build(reduced, uncertainty, terms)`` →
 #: (kernels, metadata, source appended to the module); see :class:`KernelExtension`.
 ExtensionBuild = Callable[
@@ -445,6 +486,8 @@ def compile_reduced_system(
             terms = reduce_uncertainty(reduced, uncertainty)
             kernels += uncertain_kernels(reduced, uncertainty, terms)
             metadata.update(uncertainty.metadata)
+            if uncertainty.payload_position is not None:
+                extra += PAYLOAD_BATCH_SOURCE
         if extension is not None:
             more, more_meta, more_source = extension.build(reduced, uncertainty, terms)
             kernels += more
