@@ -156,7 +156,7 @@ TOP_LEVEL = {
     "scenario": schema.text(schema.REQUIRED, "path of a scenario TOML file"),
     "samples": schema.integer(1, 1, MAX_CASES),
     "seed": schema.integer(0, 0, 2**63 - 1),
-    "duration_s": schema.real(None, "0 < duration_s ≤ 3600 s"),
+    "duration_s": schema.real(None, "0 < duration_s ≤ 3600 s", lambda v: 0 < v <= 3600),
     "batch_size": schema.integer(None, 1, 100_000),
     "overrides": schema.subtable(),
     "grid": schema.subtable(),
