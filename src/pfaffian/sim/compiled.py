@@ -34,18 +34,22 @@ from pfaffian.mechanics.reduction import ReducedSystem
 from pfaffian.mechanics.system import fingerprint
 from pfaffian.mechanics.uncertainty import ReducedUncertainty, Uncertainty
 from pfaffian.sim.loop_layout import (
+    CONTROL_TERMS,
     LOOP_TERMS,
+    ControlLaw,
     LoopInputs,
     LoopLogs,
     LoopSizes,
     MetricBlocks,
     MetricParameters,
+    ReferenceTables,
     Scalar,
     Signal,
     Slot,
     Status,
     SwitchingParameters,
     initial_metrics,
+    make_control_work,
     make_logs,
     make_workspace,
     metric_blocks,
@@ -131,13 +135,17 @@ def _closed_loop_kernels(
         "N": reduced.N,
     }
     outputs = tuple((name, values[name]) for name in LOOP_TERMS)
+    nominal = tuple((name, values[name]) for name in CONTROL_TERMS)
     sizes = (  # compile-time constants of the loop: numba unrolls the loops over them
         f"# closed loop {_LOOP_FINGERPRINT}\n"
         f"N_COORDINATES = {len(reduced.coordinates)}\nN_ETA = {len(eta)}\n"
         f"N_INPUTS = {reduced.system.n_inputs}\nN_FULL = {len(reduced.system.coordinates)}\n"
     )
-    kernel = JointKernel("loop_terms", arguments, outputs)
-    return [kernel], {"closed_loop": True}, sizes + LOOP_SOURCE
+    kernels: list[Kernel | JointKernel] = [
+        JointKernel("loop_terms", arguments, outputs),
+        JointKernel("control_terms", arguments[:2], nominal),
+    ]
+    return kernels, {"closed_loop": True}, sizes + LOOP_SOURCE
 
 
 _LOOP_FINGERPRINT = fingerprint(LOOP_SOURCE, *_BUILD_SOURCES)
@@ -146,7 +154,36 @@ _LOOP_FINGERPRINT = fingerprint(LOOP_SOURCE, *_BUILD_SOURCES)
 CLOSED_LOOP = KernelExtension((_LOOP_FINGERPRINT,), _closed_loop_kernels)
 
 
-def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
+def control_law(tracker: OutputTracker) -> ControlLaw:
+    """The tracker's gains and switching law as the compiled controller reads them.
+
+    Parameters
+    ----------
+    tracker : OutputTracker
+        OPID (no switching law) or ORS with a boundary layer κ.
+
+    Returns
+    -------
+    ControlLaw
+        K_I, K_p, K_d (eqs 55, 58) and the switching parameters (eqs 59–62, 72).
+
+    Raises
+    ------
+    ValidationError
+        If the switching law has no boundary layer (the compiled controller needs one).
+    """
+    manifold, law = tracker.manifold, tracker.switching
+    if law is None:
+        switching = SwitchingParameters(False, 0.0, 0.0, 0.0, 0.0)
+    elif law.kappa is None:
+        raise ValidationError("switching.kappa", "the compiled loop needs a boundary layer", "> 0")
+    else:
+        switching = SwitchingParameters(True, law.eps1, law.eps2, law.beta0, law.kappa)
+    return ControlLaw(manifold.K_I, manifold.K_p, manifold.K_d, switching)
+
+
+def _check_tracker(tracker: OutputTracker) -> NumericModel:
+    """The tracker's model, if the compiled controller implements the tracker."""
     model = tracker.model
     if type(tracker.allocator) is not PseudoInverseAllocator:
         raise ValidationError(
@@ -155,12 +192,17 @@ def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
             "minimum-norm allocation only",
             "PseudoInverseAllocator, or run the reference engine",
         )
-    if plant.model is not model:
-        raise ValidationError("plant", "the plant and the tracker must share one compiled model")
     if not model.metadata.get("closed_loop"):
         raise ValidationError(
             "model", "was not compiled with the closed loop (compile_plant_model)"
         )
+    return model
+
+
+def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
+    model = _check_tracker(tracker)
+    if plant.model is not model:
+        raise ValidationError("plant", "the plant and the tracker must share one compiled model")
     return model
 
 
@@ -213,26 +255,14 @@ def run_compiled(
         raise ValidationError("reference", "does not cover the run at spacing dt/2")
     y_d0, y_dot_d0, _ = reference.at(0)
     int_e0, int2_e0 = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
-    manifold, law = tracker.manifold, tracker.switching
-    if law is None:
-        switching = SwitchingParameters(False, 0.0, 0.0, 0.0, 0.0)
-    elif law.kappa is None:
-        raise ValidationError("switching.kappa", "the compiled loop needs a boundary layer", "> 0")
-    else:
-        switching = SwitchingParameters(True, law.eps1, law.eps2, law.beta0, law.kappa)
     full_names = model.full_coordinate_names
     blocks = metric_blocks(len(spec.angles), model.n_inputs)
     inputs = LoopInputs(
         z0=np.concatenate([q0, eta0, int_e0, int2_e0]).astype(float),
         theta=plant.theta,
-        ref_y=reference.y,
-        ref_y_dot=reference.y_dot,
-        ref_y_ddot=reference.y_ddot,
+        reference=ReferenceTables(reference.y, reference.y_dot, reference.y_ddot),
         ref_q=reference.q,
-        K_I=manifold.K_I,
-        K_p=manifold.K_p,
-        K_d=manifold.K_d,
-        switching=switching,
+        law=control_law(tracker),
         metric=MetricParameters(
             steady_state_start_s=spec.steady_state_start_s,
             convergence_tolerance_m=spec.convergence_tolerance_m,
@@ -371,6 +401,69 @@ def _metrics(
         steps=steps,
         units=spec.metric_units(inputs),
     )
+
+
+class CompiledController:
+    """The compiled loop's controller, one update at a time, for a caller outside the loop.
+
+    Runs ``control_step`` of the compiled model: the nominal terms at the measured state
+    and the same update as the closed loop (``control_update``: eqs 55, 58, 59–62, 72, 25,
+    11 and the minimum-norm allocation), at machine speed. The integral states are the
+    caller's (the controller holds no hidden state).
+
+    Parameters
+    ----------
+    tracker : OutputTracker
+        OPID or ORS (with a boundary layer) on a model from :func:`compile_plant_model`,
+        with the default pseudo-inverse allocator.
+    reference : ReferenceTable
+        The reference, read by row index (spacing dt/2).
+
+    Attributes
+    ----------
+    sample : numpy.ndarray
+        The last update's signals, rows of :class:`~pfaffian.sim.loop_layout.Signal`, (7, b).
+    tau : numpy.ndarray
+        The last update's torques/forces, (s,).
+
+    Raises
+    ------
+    ValidationError
+        If the tracker is one the compiled controller does not implement.
+    """
+
+    def __init__(self, tracker: OutputTracker, reference: ReferenceTable) -> None:
+        model = _check_tracker(tracker)
+        self.law = control_law(tracker)
+        self.reference = ReferenceTables(reference.y, reference.y_dot, reference.y_ddot)
+        sizes = LoopSizes(model.n, model.n_eta, model.n_inputs, len(model.full_coordinate_names))
+        self.terms, self.scratch = make_control_work(sizes)
+        self.sample = np.zeros((len(Signal), model.n_eta))
+        self.tau = np.zeros(model.n_inputs)
+        self._step = model.module.control_step
+
+    def update(self, index: int, q: np.ndarray, eta: np.ndarray, integrals: np.ndarray) -> None:
+        """One control update; the result is in :attr:`sample` and :attr:`tau`.
+
+        Parameters
+        ----------
+        index : int
+            Reference row (time index·dt/2).
+        q, eta : numpy.ndarray
+            Measured restricted coordinates and quasi-velocities (float64, contiguous).
+        integrals : numpy.ndarray
+            [∫e, ∫∫e], length 2b.
+
+        Raises
+        ------
+        SingularityError
+            If F or B_r B_rᵀ is singular at q (rule of :mod:`pfaffian.mechanics.solver`).
+        """
+        if not self._step(
+            self.law, self.reference, index, q, eta, integrals, self.terms, self.scratch,
+            self.sample, self.tau,
+        ):  # fmt: skip
+            raise SingularityError("controller", f"F or B_r B_rᵀ singular at q = {q.tolist()}")
 
 
 class CompiledCase(NamedTuple):

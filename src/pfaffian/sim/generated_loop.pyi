@@ -31,3 +31,13 @@ def loop_terms(
     dbias: FloatArray,
     N: FloatArray,
 ) -> None: ...
+def control_terms(
+    q: FloatArray,
+    eta: FloatArray,
+    y: FloatArray,
+    F: FloatArray,
+    w: FloatArray,
+    M: FloatArray,
+    bias: FloatArray,
+    B: FloatArray,
+) -> None: ...

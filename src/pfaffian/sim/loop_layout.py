@@ -215,6 +215,77 @@ class MetricParameters(NamedTuple):
     eps2: float
 
 
+class ControlLaw(NamedTuple):
+    """The tracker's constants as the compiled controller reads them.
+
+    Parameters
+    ----------
+    K_I, K_p, K_d : numpy.ndarray
+        Gains of the sliding manifold (eqs 55, 58), b×b.
+    switching : SwitchingParameters
+        The switching law (disabled for OPID).
+    """
+
+    K_I: FloatArray
+    K_p: FloatArray
+    K_d: FloatArray
+    switching: SwitchingParameters
+
+
+class ReferenceTables(NamedTuple):
+    """The reference output and its derivatives, sampled at spacing dt/2.
+
+    Parameters
+    ----------
+    y, y_dot, y_ddot : numpy.ndarray
+        y_d, ẏ_d, ÿ_d, shape (2·steps + 1, b); row ``index`` is the time index·dt/2.
+    """
+
+    y: FloatArray
+    y_dot: FloatArray
+    y_ddot: FloatArray
+
+
+class ControlTerms(NamedTuple):
+    """The nominal model terms the controller reads at the measured state (:data:`CONTROL_TERMS`).
+
+    Parameters
+    ----------
+    y, F, w : numpy.ndarray
+        Output h(q), decoupling matrix F (23) and drift w (21).
+    M, bias, B : numpy.ndarray
+        M_r, C_r η + g_r and B_r (8).
+    """
+
+    y: Annotated[FloatArray, ("b",)]
+    F: Annotated[FloatArray, ("b", "b")]
+    w: Annotated[FloatArray, ("b",)]
+    M: Annotated[FloatArray, ("b", "b")]
+    bias: Annotated[FloatArray, ("b",)]
+    B: Annotated[FloatArray, ("b", "s")]
+
+
+class ControlScratch(NamedTuple):
+    """Work arrays of one control update.
+
+    Parameters
+    ----------
+    mu : numpy.ndarray
+        μ = F⁻¹(u − w) (25).
+    force : numpy.ndarray
+        The required generalized force (11), then the multipliers of the allocation.
+    G : numpy.ndarray
+        B_r B_rᵀ.
+    work : numpy.ndarray
+        The solver's scratch.
+    """
+
+    mu: Annotated[FloatArray, ("b",)]
+    force: Annotated[FloatArray, ("b",)]
+    G: Annotated[FloatArray, ("b", "b")]
+    work: Annotated[FloatArray, ("b", "b")]
+
+
 class LoopInputs(NamedTuple):
     """Everything the loop reads: initial state, reference tables, gains, settings.
 
@@ -224,14 +295,12 @@ class LoopInputs(NamedTuple):
         [q, η, ∫e, ∫∫e] at t = 0.
     theta : numpy.ndarray
         Uncertainty parameters of the true plant.
-    ref_y, ref_y_dot, ref_y_ddot : numpy.ndarray
-        y_d, ẏ_d, ÿ_d at spacing dt/2, shape (2·steps + 1, b).
+    reference : ReferenceTables
+        y_d, ẏ_d, ÿ_d at spacing dt/2.
     ref_q : numpy.ndarray
         q_d at spacing dt/2, shape (2·steps + 1, n).
-    K_I, K_p, K_d : numpy.ndarray
-        Gains of the sliding manifold (eq. 58), b×b.
-    switching : SwitchingParameters
-        The switching law.
+    law : ControlLaw
+        Gains and switching law of the controller.
     metric : MetricParameters
         Metric windows and thresholds.
     blocks : MetricBlocks
@@ -252,14 +321,9 @@ class LoopInputs(NamedTuple):
 
     z0: FloatArray
     theta: FloatArray
-    ref_y: FloatArray
-    ref_y_dot: FloatArray
-    ref_y_ddot: FloatArray
+    reference: ReferenceTables
     ref_q: FloatArray
-    K_I: FloatArray
-    K_p: FloatArray
-    K_d: FloatArray
-    switching: SwitchingParameters
+    law: ControlLaw
     metric: MetricParameters
     blocks: MetricBlocks
     position: IndexArray
@@ -403,6 +467,10 @@ class LoopLogs(NamedTuple):
 #: ΔM_r, ΔC_r η + Δg_r − ϖ_r (35) and N (6), at one state with shared subexpressions.
 LOOP_TERMS = ("y", "F", "w", "M", "bias", "B", "dM", "dbias", "N")
 
+#: Outputs of the ``control_terms`` kernel (the nominal terms only, for a controller evaluated
+#: at a measured state): the fields of :class:`ControlTerms`, the first of :data:`LOOP_TERMS`.
+CONTROL_TERMS = ControlTerms._fields
+
 
 @cache
 def _shapes(record: type) -> dict[str, Shape]:
@@ -441,6 +509,24 @@ def make_workspace(sizes: LoopSizes) -> Workspace:
     (2, 7, 2)
     """
     return Workspace(**_allocate(Workspace, sizes))
+
+
+def make_control_work(sizes: LoopSizes) -> tuple[ControlTerms, ControlScratch]:
+    """Allocate the arrays of one compiled controller (its model terms and scratch).
+
+    Parameters
+    ----------
+    sizes : LoopSizes
+        The model's sizes.
+
+    Returns
+    -------
+    tuple of ControlTerms and ControlScratch
+        Zeroed arrays, shaped as annotated.
+    """
+    return ControlTerms(**_allocate(ControlTerms, sizes)), ControlScratch(
+        **_allocate(ControlScratch, sizes)
+    )
 
 
 def make_logs(sizes: LoopSizes, rows: int) -> LoopLogs:
