@@ -3,8 +3,10 @@
 :func:`run_closed_loop` is the reference loop of :func:`pfaffian.sim.simulate.simulate` with
 MuJoCo as the plant: each control update (every MuJoCo step) reads MuJoCo's state, maps it
 to (q, η) (:class:`~pfaffian.plants.mujoco.coordinates.CoordinateMap`), evaluates the
-tracker (OPID or ORS, nominal model only), holds the torques over the step, and integrates
-the tracker's error integrals by Euler. The log has the same signals as pfaffian's own runs;
+tracker (OPID or ORS, nominal model only) with the compiled loop's controller
+(:class:`~pfaffian.sim.compiled.CompiledController`: same law, switching and allocation as
+the loop), holds the torques over the step, and integrates the tracker's error integrals by
+Euler. The log has the same signals as pfaffian's own runs;
 the full coordinates are MuJoCo's measured ones, so the metrics measure the engine's
 vehicle. The assumption monitors use MuJoCo's own mass matrix seen through the model's
 velocity columns (Λ of Assumption 9 with the engine's true ΔM_r) and η̇ by a backward
@@ -23,10 +25,13 @@ import numpy as np
 from pfaffian.control.monitors import lambda_matrix, sigma_e
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
+from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.plants.mujoco.coordinates import CoordinateMap
 from pfaffian.plants.mujoco.engine import MujocoVehicle
+from pfaffian.sim.compiled import CompiledController
+from pfaffian.sim.loop_layout import Signal
 from pfaffian.sim.reference import ReferenceTable
-from pfaffian.sim.result import SimulationResult, stack_logs
+from pfaffian.sim.result import SimulationResult
 from pfaffian.sim.simulate import (
     Settings,
     SimulationDivergedError,
@@ -80,6 +85,10 @@ def run_closed_loop(
 ) -> tuple[SimulationResult, LoopTiming]:
     """Run a tracker on MuJoCo, logging every step (monitors every ``log_every``-th).
 
+    The control update is the compiled loop's own
+    (:class:`~pfaffian.sim.compiled.CompiledController`): the same law, switching and
+    allocation as ``pfaffian simulate``, at machine speed.
+
     Parameters
     ----------
     vehicle : MujocoVehicle
@@ -87,7 +96,8 @@ def run_closed_loop(
     mapping : CoordinateMap
         State map on the tracker's model.
     tracker : OutputTracker
-        OPID or ORS on the nominal model.
+        OPID or ORS on the nominal model (compiled with the closed loop, minimum-norm
+        allocation).
     reference : ReferenceTable
         Reference at spacing ``settings.dt_s / 2``.
     q0, eta0 : numpy.ndarray
@@ -106,75 +116,114 @@ def run_closed_loop(
     ------
     SimulationDivergedError
         If MuJoCo's state becomes non-finite.
+    ValidationError
+        If the step differs from MuJoCo's, the reference is short or the tracker is one the
+        compiled controller does not implement.
     """
     model = tracker.model
-    dt = settings.dt_s
+    dt, steps = settings.dt_s, settings.steps
     if abs(vehicle.contact.timestep_s - dt) > 1e-12:
         raise ValidationError(
             "simulation.dt_s", f"is {dt}", f"MuJoCo's step {vehicle.contact.timestep_s}"
         )
-    if reference.samples < 2 * settings.steps + 1:
+    if reference.samples < 2 * steps + 1:
         raise ValidationError("reference", "does not cover the run at spacing dt/2")
+    controller = CompiledController(tracker, reference)
+    sample, tau, terms = controller.sample, controller.tau, controller.terms
     _place(vehicle, mapping, q0, eta0)
     y_d0, y_dot_d0, _ = reference.at(0)
-    int_e, int2_e = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
+    b = model.n_eta
+    integrals = np.concatenate(tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0))
     every = settings.log_every
-    logs, engine_s = [], 0.0
+    log = _MujocoLog(model, steps + 1)
+    engine_s = 0.0
     eta_previous = np.array(eta0, dtype=float)
     ratio = sigma = 0.0
     start = time.perf_counter()
-    for k in range(settings.steps + 1):
+    for k in range(steps + 1):
         q_full, q_full_dot = vehicle.measure()
         if not (np.all(np.isfinite(q_full)) and np.all(np.isfinite(q_full_dot))):
             raise SimulationDivergedError(k * dt, "non-finite MuJoCo state")
         q, eta = mapping.reduce(q_full, q_full_dot)
-        y_d, y_dot_d, y_ddot_d = reference.at(2 * k)
-        sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
+        controller.update(2 * k, q, eta, integrals)
         if k % every == 0:
-            F, M_r = model.F(q), model.M_r(q)
+            F, M_r = terms.F, terms.M
             true_mass = vehicle.reduced_mass_matrix(mapping.velocity_columns(q))
             Lambda = lambda_matrix(F, M_r, true_mass - M_r)
-            y_ddot = model.w(q, eta) + F @ ((eta - eta_previous) / dt)
-            ratio = float(np.linalg.norm(Lambda - np.eye(model.n_eta)))
-            sigma = float(np.linalg.norm(sigma_e(Lambda, y_ddot, sample.u, y_ddot_d)))
-        logs.append(_row(model, reference, k, q, eta, q_full, q_full_dot, sample, ratio, sigma))
-        if k == settings.steps:
+            y_ddot = terms.w + F @ ((eta - eta_previous) / dt)
+            ratio = float(np.linalg.norm(Lambda - np.eye(b)))
+            u = sample[Signal.U]
+            sigma = float(np.linalg.norm(sigma_e(Lambda, y_ddot, u, reference.y_ddot[2 * k])))
+        log.record(k, q, eta, q_full, q_full_dot, terms.y, sample, tau, ratio, sigma)
+        if k == steps:
             break
         tick = time.perf_counter()
-        vehicle.step(sample.tau)
+        vehicle.step(tau)
         engine_s += time.perf_counter() - tick
-        int_e, int2_e = int_e + dt * sample.e, int2_e + dt * int_e
+        integrals[b:] += dt * integrals[:b]  # d/dt ∫∫e = ∫e, d/dt ∫e = e (Euler)
+        integrals[:b] += dt * sample[Signal.E]
         eta_previous = eta
+    series = log.series(reference, steps)
     wall = time.perf_counter() - start
     attributes = {**run_attributes(tracker, settings), "engine": "mujoco", "plant": "mujoco"}
     attributes["integrator"] = "mujoco-implicitfast"
-    result = SimulationResult(
-        np.arange(settings.steps + 1) * dt, stack_logs(logs), component_names(model), attributes
-    )
+    result = SimulationResult(np.arange(steps + 1) * dt, series, component_names(model), attributes)
     return result, LoopTiming(wall, engine_s, settings.duration_s)
 
 
-def _row(model, reference, k, q, eta, q_full, q_full_dot, sample, ratio, sigma):
-    q_d = reference.q[2 * k]
-    return {
-        "q": q,
-        "eta": eta,
-        "q_full": q_full,
-        "q_desired": q_d,
-        "q_full_desired": model.full_coordinates(q_d),
-        "q_full_dot": q_full_dot,
-        "y": model.output(q),
-        "y_desired": reference.y[2 * k],
-        "e": sample.e,
-        "e_dot": sample.e_dot,
-        "s": sample.s,
-        "v_eq": sample.v_eq,
-        "v_s": sample.v_s,
-        "tau": sample.tau,
-        "beta": np.float64(sample.beta),
-        "uncertainty_ratio": np.float64(ratio),
-        "sigma_e_norm": np.float64(sigma),
-    }
+class _MujocoLog:
+    """The signals of a MuJoCo run, one preallocated row per step."""
+
+    def __init__(self, model: NumericModel, rows: int) -> None:
+        self.model = model
+        n, b, s, nfull = model.n, model.n_eta, model.n_inputs, len(model.full_coordinate_names)
+        shapes = {
+            "q": (n,), "eta": (b,), "q_full": (nfull,), "q_full_dot": (nfull,), "y": (b,),
+            "tau": (s,), "signals": (len(Signal), b), "monitors": (2,),
+        }  # fmt: skip
+        self.arrays = {key: np.zeros((rows, *shape)) for key, shape in shapes.items()}
+
+    def record(
+        self,
+        k: int,
+        q: np.ndarray,
+        eta: np.ndarray,
+        q_full: np.ndarray,
+        q_full_dot: np.ndarray,
+        y: np.ndarray,
+        sample: np.ndarray,
+        tau: np.ndarray,
+        ratio: float,
+        sigma: float,
+    ) -> None:
+        a = self.arrays
+        a["q"][k], a["eta"][k], a["q_full"][k], a["q_full_dot"][k] = q, eta, q_full, q_full_dot
+        a["y"][k], a["signals"][k], a["tau"][k] = y, sample, tau
+        a["monitors"][k] = ratio, sigma
+
+    def series(self, reference: ReferenceTable, steps: int) -> dict[str, np.ndarray]:
+        a = self.arrays
+        signals, monitors = a["signals"], a["monitors"]
+        q_d = reference.q[: 2 * steps + 1 : 2]
+        return {
+            "q": a["q"],
+            "eta": a["eta"],
+            "q_full": a["q_full"],
+            "q_desired": q_d,
+            "q_full_desired": np.array([self.model.full_coordinates(row) for row in q_d]),
+            "q_full_dot": a["q_full_dot"],
+            "y": a["y"],
+            "y_desired": reference.y[: 2 * steps + 1 : 2],
+            "e": signals[:, Signal.E],
+            "e_dot": signals[:, Signal.E_DOT],
+            "s": signals[:, Signal.S],
+            "v_eq": signals[:, Signal.V_EQ],
+            "v_s": signals[:, Signal.V_S],
+            "tau": a["tau"],
+            "beta": signals[:, Signal.BETA, 0],
+            "uncertainty_ratio": monitors[:, 0],
+            "sigma_e_norm": monitors[:, 1],
+        }
 
 
 def run_open_loop(
