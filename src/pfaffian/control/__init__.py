@@ -10,12 +10,17 @@
   :func:`sigma_from_uncertainty`, :func:`assumption_margins`: monitors of Assumptions 9
   and 11.
 
+- :class:`ActuatorLimits`, :func:`limit_in_place`: motor saturation and slew-rate limits;
+  :class:`Sampling`, :func:`gaussian`: sampled-data control with a delayed measurement and
+  counter-based white noise.
+
 - :class:`OutputTracker`: OPID and ORS, the linearizing feedback of eqs (11, 25) with the
   manifold, the switching law and an allocator (Fig. 1); it holds a nominal
   :class:`~pfaffian.mechanics.numeric.NumericModel` and solves with
   :mod:`pfaffian.mechanics.solver`. The other classes are pure numpy/scipy.
 """
 
+from pfaffian.control.actuators import ActuatorLimits, limit_in_place
 from pfaffian.control.allocation import (
     Allocator,
     PseudoInverseAllocator,
@@ -29,6 +34,7 @@ from pfaffian.control.monitors import (
     sigma_from_uncertainty,
     uncertainty_ratio,
 )
+from pfaffian.control.sampling import Sampling, gaussian
 from pfaffian.control.sliding_manifold import (
     IllConditionedWarning,
     OptimalSlidingManifold,
@@ -40,6 +46,7 @@ from pfaffian.control.tracker import ControlSample, OutputTracker
 
 __all__ = [
     "EPS1_MAX",
+    "ActuatorLimits",
     "Allocator",
     "AssumptionMargins",
     "ControlSample",
@@ -47,11 +54,14 @@ __all__ = [
     "OptimalSlidingManifold",
     "OutputTracker",
     "PseudoInverseAllocator",
+    "Sampling",
     "SwitchingLaw",
     "TPBVPSolution",
     "WeightedPseudoInverseAllocator",
     "assumption_margins",
+    "gaussian",
     "lambda_matrix",
+    "limit_in_place",
     "sat",
     "sigma_e",
     "sigma_from_uncertainty",

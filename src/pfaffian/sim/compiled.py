@@ -36,6 +36,7 @@ from pfaffian.mechanics.uncertainty import ReducedUncertainty, Uncertainty
 from pfaffian.sim.loop_layout import (
     CONTROL_TERMS,
     LOOP_TERMS,
+    ActuatorParameters,
     ControlLaw,
     LoopInputs,
     LoopLogs,
@@ -43,6 +44,7 @@ from pfaffian.sim.loop_layout import (
     MetricBlocks,
     MetricParameters,
     ReferenceTables,
+    SamplingParameters,
     Scalar,
     Signal,
     Slot,
@@ -280,9 +282,11 @@ def run_compiled(
         steps=int(steps),
         rk4=settings.integrator == "rk4",
         log_every=int(settings.log_every),
+        actuators=_actuator_parameters(settings, model.n_inputs),
+        sampling=_sampling_parameters(settings, model.n, model.n_eta),
     )
     sizes = LoopSizes(model.n, model.n_eta, model.n_inputs, len(full_names))
-    ws = make_workspace(sizes)
+    ws = make_workspace(sizes, inputs.sampling.delay_steps + 1)
     logs = make_logs(sizes, steps // settings.log_every + 1)
     closed_loop = model.module.closed_loop
     # compile or load the machine code outside the timed run
@@ -300,8 +304,33 @@ def run_compiled(
         )
     result = _result(model, tracker, settings, logs, reference, wall)
     result.input_units = [spec.input_unit(name) for name in model.input_names]
+    limited = settings.actuators is not None
+    every = settings.log_every
     return SimulationRun(
-        result, _metrics(metrics, blocks, spec, model, steps, wall, dt, settings.log_every)
+        result, _metrics(metrics, blocks, spec, model, steps, wall, dt, every, limited)
+    )
+
+
+def _actuator_parameters(settings: Settings, inputs: int) -> ActuatorParameters:
+    """The settings' motor limits as the loop reads them (disabled without limits)."""
+    if settings.actuators is None:
+        return ActuatorParameters(False, np.full(inputs, np.inf), np.full(inputs, np.inf))
+    limit, rate = settings.actuators.arrays()
+    if limit.shape != (inputs,) or rate.shape != (inputs,):
+        raise ValidationError("actuators", f"has {limit.size} limits", f"{inputs}, one per input")
+    return ActuatorParameters(True, limit, rate)
+
+
+def _sampling_parameters(settings: Settings, n: int, b: int) -> SamplingParameters:
+    """The settings' sampled-data controller as the loop reads it (disabled without one)."""
+    sampling = settings.sampling
+    if sampling is None:
+        return SamplingParameters(False, 1, 0, np.zeros(n), np.zeros(b), 0)
+    q_sigma, eta_sigma = np.array(sampling.q_sigma, float), np.array(sampling.eta_sigma, float)
+    if q_sigma.shape != (n,) or eta_sigma.shape != (b,):
+        raise ValidationError("sampling", "noise levels do not match the model", f"{n} and {b}")
+    return SamplingParameters(
+        True, sampling.hold_steps, sampling.delay_steps, q_sigma, eta_sigma, sampling.seed
     )
 
 
@@ -349,6 +378,7 @@ def _metrics(
     wall: float,
     dt: float,
     log_every: int,
+    limited: bool,
 ) -> Metrics:
     count = acc[Slot.STEADY_COUNT]
     logged = steps // log_every + 1
@@ -399,6 +429,9 @@ def _metrics(
         min_eps2_margin=float(acc[Slot.MIN_EPS2]),
         wall_s=wall,
         steps=steps,
+        saturated_fraction=(
+            float(acc[Slot.SATURATED_COUNT] / acc[Slot.UPDATE_COUNT]) if limited else None
+        ),
         units=spec.metric_units(inputs),
     )
 

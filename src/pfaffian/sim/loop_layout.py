@@ -51,6 +51,8 @@ class Slot(IntEnum):
     MIN_EPS2 = 13  #: min ε₂ − ‖σ_e‖, m/s²
     FAIL_TIME = 14  #: time of a divergence or singularity, s
     CHATTER_COUNT = 15  #: steady-state steps outside the chattering exclusions
+    UPDATE_COUNT = 16  #: control updates (stage-0 evaluations or sampled updates)
+    SATURATED_COUNT = 17  #: control updates with a motor at its torque or rate limit
 
 
 #: Values the accumulators start from (0 for the slots not listed).
@@ -286,6 +288,49 @@ class ControlScratch(NamedTuple):
     work: Annotated[FloatArray, ("b", "b")]
 
 
+class ActuatorParameters(NamedTuple):
+    """Motor limits as the loop reads them (pfaffian.control.actuators).
+
+    Parameters
+    ----------
+    enabled : bool
+        Limits present.
+    limit : numpy.ndarray
+        |τ| limit per input (``inf``: none), N·m.
+    rate : numpy.ndarray
+        |dτ/dt| limit per input (``inf``: none), N·m/s.
+    """
+
+    enabled: bool
+    limit: FloatArray
+    rate: FloatArray
+
+
+class SamplingParameters(NamedTuple):
+    """The sampled-data controller as the loop reads it (pfaffian.control.sampling).
+
+    Parameters
+    ----------
+    enabled : bool
+        Sampled-data control (``False``: the continuous law at every stage).
+    hold_steps : int
+        Plant steps per update.
+    delay_steps : int
+        Measurement delay, plant steps (the history has ``delay_steps + 1`` rows).
+    q_sigma, eta_sigma : numpy.ndarray
+        Noise standard deviation per restricted coordinate and quasi-velocity.
+    seed : int
+        Noise stream.
+    """
+
+    enabled: bool
+    hold_steps: int
+    delay_steps: int
+    q_sigma: FloatArray
+    eta_sigma: FloatArray
+    seed: int
+
+
 class LoopInputs(NamedTuple):
     """Everything the loop reads: initial state, reference tables, gains, settings.
 
@@ -317,6 +362,10 @@ class LoopInputs(NamedTuple):
         RK4 (``True``) or Euler.
     log_every : int
         Log decimation.
+    actuators : ActuatorParameters
+        Motor limits.
+    sampling : SamplingParameters
+        Sampled-data control and measurement.
     """
 
     z0: FloatArray
@@ -333,6 +382,8 @@ class LoopInputs(NamedTuple):
     steps: int
     rk4: bool
     log_every: int
+    actuators: ActuatorParameters
+    sampling: SamplingParameters
 
 
 class LoopSizes(NamedTuple):
@@ -393,6 +444,14 @@ class Workspace(NamedTuple):
         (stage 0) and of the later stages (1).
     lowpass, monitor : numpy.ndarray
         The torques' low-pass state, the monitors (:class:`Monitor`).
+    held : numpy.ndarray
+        The torques of the last control update (zero-order hold, rate limit).
+    history : numpy.ndarray
+        True [q, η] of the last ``delay_steps + 1`` steps (row: step mod rows).
+    q_m, eta_m : numpy.ndarray
+        The measured q and η of a sampled update.
+    m_y, m_F, m_w, m_M, m_bias, m_B : numpy.ndarray
+        The controller's terms (:class:`ControlTerms`) at the measured state.
     """
 
     z: Annotated[FloatArray, ("nz",)]
@@ -427,6 +486,16 @@ class Workspace(NamedTuple):
     taus: Annotated[FloatArray, (2, "s")]
     lowpass: Annotated[FloatArray, ("s",)]
     monitor: Annotated[FloatArray, (len(Monitor),)]
+    held: Annotated[FloatArray, ("s",)]
+    history: Annotated[FloatArray, ("history", "n + b")]
+    q_m: Annotated[FloatArray, ("n",)]
+    eta_m: Annotated[FloatArray, ("b",)]
+    m_y: Annotated[FloatArray, ("b",)]
+    m_F: Annotated[FloatArray, ("b", "b")]
+    m_w: Annotated[FloatArray, ("b",)]
+    m_M: Annotated[FloatArray, ("b", "b")]
+    m_bias: Annotated[FloatArray, ("b",)]
+    m_B: Annotated[FloatArray, ("b", "s")]
 
 
 class LoopLogs(NamedTuple):
@@ -479,10 +548,13 @@ def _shapes(record: type) -> dict[str, Shape]:
     return {name: hint.__metadata__[0] for name, hint in hints.items()}
 
 
-def _allocate(record: type, sizes: LoopSizes, rows: int = 0) -> dict[str, FloatArray]:
+def _allocate(
+    record: type, sizes: LoopSizes, rows: int = 0, history: int = 1
+) -> dict[str, FloatArray]:
     """Zeroed arrays of a record's fields, shaped by their annotations."""
     values = {"n": sizes.n, "b": sizes.b, "s": sizes.s, "nfull": sizes.nfull, "nz": sizes.nz}
     values["rows"] = rows
+    values["history"] = history
     values["n + b"] = sizes.n + sizes.b
     return {
         name: np.zeros(tuple(d if isinstance(d, int) else values[d] for d in shape))
@@ -490,13 +562,15 @@ def _allocate(record: type, sizes: LoopSizes, rows: int = 0) -> dict[str, FloatA
     }
 
 
-def make_workspace(sizes: LoopSizes) -> Workspace:
+def make_workspace(sizes: LoopSizes, history: int = 1) -> Workspace:
     """Allocate the work arrays of a loop.
 
     Parameters
     ----------
     sizes : LoopSizes
         The model's sizes.
+    history : int, optional
+        Rows of the measurement history (delay in steps + 1).
 
     Returns
     -------
@@ -508,7 +582,7 @@ def make_workspace(sizes: LoopSizes) -> Workspace:
     >>> make_workspace(LoopSizes(n=7, b=2, s=8, nfull=9)).samples.shape
     (2, 7, 2)
     """
-    return Workspace(**_allocate(Workspace, sizes))
+    return Workspace(**_allocate(Workspace, sizes, history=history))
 
 
 def make_control_work(sizes: LoopSizes) -> tuple[ControlTerms, ControlScratch]:

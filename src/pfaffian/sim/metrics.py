@@ -59,6 +59,7 @@ UNITS: dict[str, str] = {
     "min_eps2_margin": "m/s²",
     "wall_s": "s",
     "steps": "1",
+    "saturated_fraction": "1",
 }
 
 
@@ -228,6 +229,9 @@ class Metrics:
         Wall time of the integration loop, s.
     steps : int
         Number of integration steps.
+    saturated_fraction : float or None
+        Share of the control updates at which a motor hit its torque or rate limit
+        (``None`` without ``[actuators]``).
     units : dict
         Unit of each metric (:data:`UNITS`, adapted to the inputs by
         :meth:`MetricSpec.metric_units`).
@@ -253,6 +257,7 @@ class Metrics:
     min_eps2_margin: float
     wall_s: float
     steps: int
+    saturated_fraction: float | None = None
     units: dict[str, Any] = field(default_factory=lambda: dict(UNITS))
 
     def to_dict(self) -> dict[str, Any]:

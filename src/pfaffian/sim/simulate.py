@@ -21,12 +21,14 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
 
+from pfaffian.control.actuators import ActuatorLimits, limit_in_place
 from pfaffian.control.monitors import lambda_matrix, sigma_e
+from pfaffian.control.sampling import Sampling
 from pfaffian.control.tracker import ControlSample, OutputTracker
 from pfaffian.errors import PfaffianError, ValidationError
 from pfaffian.mechanics.numeric import NumericModel
@@ -68,12 +70,19 @@ class Settings:
         ``"euler"`` (paper) or ``"rk4"``.
     log_every : int
         Log every ``log_every``-th step (1: every step).
+    actuators : ActuatorLimits, optional
+        Motor torque and rate limits (none by default).
+    sampling : Sampling, optional
+        A sampled-data controller (zero-order hold, delay, measurement noise); by default
+        the continuous law evaluated at every integrator stage on the true state.
     """
 
     dt_s: float = 1e-3
     steps: int = 1000
     integrator: str = "euler"
     log_every: int = 1
+    actuators: ActuatorLimits | None = None
+    sampling: Sampling | None = None
 
     def __post_init__(self) -> None:
         dt = self.dt_s
@@ -167,13 +176,16 @@ def simulate(
         If the reference is too short or its spacing does not match.
     """
     if spec is None:
-        return SimulationRun(
-            _run(plant, tracker, reference, q0, eta0, settings, progress, integral_states), None
-        )
-    every_step = Settings(settings.dt_s, settings.steps, settings.integrator, 1)
+        run = _run(plant, tracker, reference, q0, eta0, settings, progress, integral_states)
+        run.attributes.pop("control_updates"), run.attributes.pop("saturated")
+        return SimulationRun(run, None)
+    every_step = replace(settings, log_every=1)
     full = _run(plant, tracker, reference, q0, eta0, every_step, progress, integral_states)
     wall = float(full.attributes["wall_s"])
     metrics = compute_metrics(full, spec, wall, settings.steps, settings.log_every)
+    updates, saturated = full.attributes.pop("control_updates"), full.attributes.pop("saturated")
+    if settings.actuators is not None:
+        metrics = replace(metrics, saturated_fraction=float(saturated) / float(updates))
     every = settings.log_every
     decimated = SimulationResult(
         full.time[::every],
@@ -215,28 +227,80 @@ def _run(
     def split(state: np.ndarray) -> tuple[np.ndarray, ...]:
         return state[:n], state[n : n + b], state[n + b : n + 2 * b], state[n + 2 * b :]
 
-    def derivative(index: int, state: np.ndarray) -> tuple[np.ndarray, ControlSample]:
+    sampling, actuators = settings.sampling, settings.actuators
+    limits = actuators.arrays() if actuators is not None else None
+    held = np.zeros(model.n_inputs)  # the torques of the last control update
+    held_sample: list[ControlSample] = []
+    counts = {"control_updates": 0, "saturated": 0}
+
+    def actuate(sample: ControlSample, elapsed: float, first: bool, update: bool) -> None:
+        """Limit the update's torques (in place); count the update's saturation."""
+        if limits is not None:
+            saturated = limit_in_place(sample.tau, held, elapsed, *limits, first)
+            if update:
+                counts["saturated"] += int(saturated)
+        if update:
+            counts["control_updates"] += 1
+            held[:] = sample.tau
+
+    def derivative(
+        index: int, state: np.ndarray, update: bool = False, elapsed: float = settings.dt_s
+    ) -> tuple[np.ndarray, ControlSample]:
         t = index * reference.spacing_s
         if not np.all(np.isfinite(state)):
             raise SimulationDivergedError(t, "non-finite state")
         q, eta, int_e, int2_e = split(state)
         y_d, y_dot_d, y_ddot_d = reference.at(index)
-        try:
-            sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
-        except ValidationError as error:  # an internal non-finite value, not bad user input
-            raise SimulationDivergedError(t, f"controller failed: {error}") from None
+        if sampling is not None:  # the held update of the sampled-data controller
+            sample = held_sample[0]
+            e = model.output(q) - y_d  # the true errors, for the log and the metrics
+            sample = replace(sample, e=e, e_dot=model.F(q) @ eta - y_dot_d, tau=held.copy())
+            rates = np.zeros(2 * b)
+        else:
+            try:
+                sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
+            except ValidationError as error:  # an internal non-finite value, not bad input
+                raise SimulationDivergedError(t, f"controller failed: {error}") from None
+            first = index == 0
+            actuate(sample, elapsed, first, update)
+            rates = np.concatenate([sample.e, int_e])
         eta_dot = plant.acceleration(t, q, eta, sample.tau)
         if not np.all(np.isfinite(eta_dot)):
             raise SimulationDivergedError(t, "non-finite acceleration")
-        return np.concatenate([model.N(q) @ eta, eta_dot, sample.e, int_e]), sample
+        return np.concatenate([model.N(q) @ eta, eta_dot, rates]), sample
 
+    def control_update(k: int) -> None:
+        """The sampled-data controller's update at step k (measurement, ZOH, integrals)."""
+        assert sampling is not None
+        j = max(k - sampling.delay_steps, 0)
+        q_true, eta_true = history[j % len(history)]
+        qm, em = sampling.measure(j, q_true.tolist(), eta_true.tolist())
+        int_e, int2_e = z[n + b : n + 2 * b].copy(), z[n + 2 * b :].copy()
+        y_d, y_dot_d, y_ddot_d = reference.at(2 * k)
+        try:
+            sample = tracker.evaluate(
+                np.array(qm), np.array(em), int_e, int2_e, y_d, y_dot_d, y_ddot_d
+            )
+        except ValidationError as error:
+            raise SimulationDivergedError(k * dt, f"controller failed: {error}") from None
+        period = sampling.hold_steps * dt
+        actuate(sample, period, k == 0, True)
+        held_sample[:] = [sample]
+        z[n + 2 * b :] = int2_e + period * int_e  # the controller's integrals (Euler at T)
+        z[n + b : n + 2 * b] = int_e + period * sample.e
+
+    history = [(z[:n], z[n : n + b])] * ((sampling.delay_steps + 1) if sampling else 1)
     logs = []
     log_times = []
     every = max(settings.steps // 100, 1)
     start = time.perf_counter()
     for k in range(settings.steps + 1):
         t = k * dt
-        dz, sample = derivative(2 * k, z)
+        if sampling is not None:
+            history[k % len(history)] = (z[:n].copy(), z[n : n + b].copy())
+            if k % sampling.hold_steps == 0:
+                control_update(k)
+        dz, sample = derivative(2 * k, z, update=True)
         if k % settings.log_every == 0:
             log_times.append(t)
             logs.append(_log_row(plant, tracker, reference, t, 2 * k, z, dz, sample))
@@ -245,9 +309,9 @@ def _run(
         if settings.integrator == "euler":
             z = z + dt * dz
         else:
-            k2, _ = derivative(2 * k + 1, z + dt / 2 * dz)
-            k3, _ = derivative(2 * k + 1, z + dt / 2 * k2)
-            k4, _ = derivative(2 * k + 2, z + dt * k3)
+            k2, _ = derivative(2 * k + 1, z + dt / 2 * dz, elapsed=0.5 * dt)
+            k3, _ = derivative(2 * k + 1, z + dt / 2 * k2, elapsed=0.5 * dt)
+            k4, _ = derivative(2 * k + 2, z + dt * k3, elapsed=dt)
             z = z + dt / 6 * (dz + 2 * k2 + 2 * k3 + k4)
         if not np.all(np.isfinite(z)):
             raise SimulationDivergedError(t + dt, "non-finite state")
@@ -257,6 +321,7 @@ def _run(
     series = stack_logs(logs)
     names = component_names(model)
     attributes = {**run_attributes(tracker, settings), "engine": "reference", "wall_s": wall}
+    attributes.update(counts)
     return SimulationResult(np.array(log_times), series, names, attributes)
 
 
