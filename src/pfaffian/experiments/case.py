@@ -18,6 +18,7 @@ import numpy as np
 from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
+from pfaffian.experiments.control_sections import actuator_limits, sampling_of
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.files import dumps_json
 from pfaffian.mechanics.numeric import NumericModel
@@ -212,7 +213,11 @@ def build_case(scenario: Scenario, controller: str) -> Case:
     model = scenario_model(scenario)
     sim = scenario.section("simulation")
     steps = round(sim["duration_s"] / sim["dt_s"])
-    settings = Settings(sim["dt_s"], steps, sim["integrator"], sim["log_every"])
+    settings = Settings(
+        sim["dt_s"], steps, sim["integrator"], sim["log_every"],
+        actuator_limits(scenario.section("actuators"), vehicle, model),
+        sampling_of(scenario.section("sampling"), vehicle, model, sim["dt_s"]),
+    )  # fmt: skip
     ref = scenario.section("reference")
     build = _command_reference if ref["kind"] == "steering-commands" else _path_reference
     table, transients, q_d0 = build(scenario, model, settings)

@@ -7,8 +7,9 @@ uncertainty model), ``[controller]``, ``[reference]`` (``kind`` = the paper's
 ``steering-commands``, rover only, or an output path: ``figure-eight``, ``lane-change``),
 ``[simulation]``, ``[metrics]`` and ``[contact]`` (the ground of an external engine:
 ``friction_coefficient`` μ, default 1.0, and ``gravity_mps2``, default the vehicle's —
-lunar 1.636 m/s² for the rover, Table I's g_u — used by ``--plant mujoco``), plus ``name``
-and ``description``. The schema of
+lunar 1.636 m/s² for the rover, Table I's g_u — used by ``--plant mujoco``), the real
+controller's ``[actuators]`` and ``[sampling]`` (:mod:`pfaffian.experiments.control_sections`),
+plus ``name`` and ``description``. The schema of
 ``[vehicle]``, ``[uncertainty]`` and ``[reference]`` follows the model and the reference
 kind. Missing keys take the defaults (the paper's values for the rover); unknown keys and
 sections are errors. Every error is a :class:`~pfaffian.errors.ValidationError`
@@ -27,6 +28,7 @@ from typing import Any
 
 from pfaffian.control.switching import EPS1_MAX
 from pfaffian.errors import ValidationError
+from pfaffian.experiments.control_sections import CONTROL_SECTIONS, parse_control_sections
 from pfaffian.models.rover import RoverParameters
 from pfaffian.models.vehicle import Vehicle, module_search_path, vehicle_by_name
 from pfaffian.sim.simulate import INTEGRATORS
@@ -198,6 +200,7 @@ def scenario_schema(vehicle: Vehicle, reference_kind: str) -> dict[str, dict[str
 #: Section names of every scenario.
 SECTIONS = (
     "vehicle", "uncertainty", "controller", "reference", "simulation", "metrics", "contact",
+    *CONTROL_SECTIONS,
 )  # fmt: skip
 TOP_LEVEL = {"name", "description", "model"}
 
@@ -379,6 +382,7 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
             key: _convert(section, key, given[key], field) if key in given else field.default
             for key, field in fields.items()
         }
+    values.update(parse_control_sections(raw, vehicle, values["simulation"]))
     reference = values["reference"]
     if kind == "steering-commands" and (
         reference["second_steer_time_s"] <= reference["first_steer_time_s"]

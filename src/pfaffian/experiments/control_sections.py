@@ -1,0 +1,213 @@
+"""The scenario sections of the real controller: ``[actuators]`` and ``[sampling]``.
+
+``[actuators]`` (motor limits, :mod:`pfaffian.control.actuators`):
+
+* ``torque_limit_Nm`` – symmetric saturation |τ| ≤ limit per motor: one number for every
+  input, or a table keyed by the vehicle's ``torque_groups`` (groups left out are
+  unlimited); in the input's own unit (N for a thrust);
+* ``rate_limit_Nm_per_s`` – optional slew-rate limit |dτ/dt|, the same two forms.
+
+``[sampling]`` (sampled-data control and sensing, :mod:`pfaffian.control.sampling`):
+
+* ``controller_rate_hz`` – updates per second, zero-order hold in between; the plant keeps
+  its step, so 1/(rate·dt_s) must be a whole number of steps;
+* ``delay_s`` – measurement delay, a whole number of plant steps;
+* ``position_noise_m``, ``angle_noise_rad``, ``velocity_noise`` – standard deviations of the
+  white noise on the measured restricted coordinates (the vehicle's ``position``
+  coordinates in m, every other coordinate an angle in rad) and quasi-velocities (each in
+  its own unit);
+* ``seed`` – the noise stream, 0 ≤ seed < 2³².
+
+With any ``[sampling]`` key the controller is a sampled-data one (its integral states
+advance by Euler at its own period); without, the continuous law runs at every integrator
+stage on the true state, as in the paper. Missing keys keep the ideal world (``None``: no
+limit, no sampling). Errors are :class:`~pfaffian.errors.ValidationError` naming the field.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from pfaffian.control.actuators import ActuatorLimits
+from pfaffian.control.sampling import Sampling
+from pfaffian.errors import ValidationError
+from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.models.vehicle import Vehicle
+
+#: The sections this module parses, in scenario order.
+CONTROL_SECTIONS = ("actuators", "sampling")
+
+_LIMITS = {"torque_limit_Nm": "N·m", "rate_limit_Nm_per_s": "N·m/s"}
+_NOISE = {"position_noise_m": ("m", 10.0), "angle_noise_rad": ("rad", math.pi),
+          "velocity_noise": ("the quasi-velocity's unit", 100.0)}  # fmt: skip
+_SAMPLING_KEYS = ("controller_rate_hz", "delay_s", *_NOISE, "seed")
+
+
+def _number(where: str, value: object, allowed: str, low: float, high: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValidationError(where, f"is {value!r}, not a number", allowed)
+    number = float(value)
+    if not (math.isfinite(number) and low <= number <= high):
+        raise ValidationError(where, f"is {value!r}", allowed)
+    return number
+
+
+def _limit(where: str, value: object, unit: str, groups: Mapping[str, Any]) -> Any:
+    allowed = f"a number 0 < value ≤ 1e6 {unit}, or a table of them keyed by {sorted(groups)}"
+    if isinstance(value, Mapping):
+        unknown = sorted(set(value) - set(groups))
+        if unknown:
+            raise ValidationError(
+                f"{where}.{unknown[0]}", "is not a torque group", ", ".join(groups)
+            )
+        return {g: _positive(f"{where}.{g}", v, allowed) for g, v in value.items()}
+    return _positive(where, value, allowed)
+
+
+def _positive(where: str, value: object, allowed: str) -> float:
+    number = _number(where, value, allowed, 0.0, 1e6)
+    if number <= 0:
+        raise ValidationError(where, f"is {value!r}", allowed)
+    return number
+
+
+def _whole_steps(where: str, period_s: float, dt: float) -> int:
+    steps = round(period_s / dt)
+    if abs(steps * dt - period_s) > 1e-9 * max(period_s, dt):
+        raise ValidationError(
+            where, f"gives {period_s / dt:.6g} plant steps", f"a whole number of dt_s = {dt} s"
+        )
+    return steps
+
+
+def parse_control_sections(
+    raw: Mapping[str, Any], vehicle: Vehicle, simulation: Mapping[str, Any]
+) -> dict[str, dict[str, Any]]:
+    """Validate ``[actuators]`` and ``[sampling]`` of a raw scenario.
+
+    Parameters
+    ----------
+    raw : Mapping
+        The scenario as read (sections absent or tables; a value ``None`` is absent).
+    vehicle : Vehicle
+        The scenario's vehicle (its ``torque_groups``).
+    simulation : Mapping
+        The validated ``[simulation]`` section (``dt_s``).
+
+    Returns
+    -------
+    dict
+        ``{"actuators": {...}, "sampling": {...}}`` with every key (``None`` where not set).
+
+    Raises
+    ------
+    ValidationError
+        On an unknown key or group, a wrong type or a value out of range.
+    """
+    dt = float(simulation["dt_s"])
+    sections: dict[str, dict[str, Any]] = {}
+    for section, keys in (("actuators", tuple(_LIMITS)), ("sampling", _SAMPLING_KEYS)):
+        given = {k: v for k, v in dict(raw.get(section) or {}).items() if v is not None}
+        unknown = sorted(set(given) - set(keys))
+        if unknown:
+            raise ValidationError(f"{section}.{unknown[0]}", "is not a known key", ", ".join(keys))
+        sections[section] = {key: given.get(key) for key in keys}
+    actuators = sections["actuators"]
+    for key, unit in _LIMITS.items():
+        if actuators[key] is not None:
+            actuators[key] = _limit(f"actuators.{key}", actuators[key], unit, vehicle.torque_groups)
+    sampling = sections["sampling"]
+    rate = sampling["controller_rate_hz"]
+    if rate is not None:
+        allowed = f"0 < rate ≤ 1/dt_s = {1 / dt:g} Hz, a whole number of plant steps per update"
+        rate = sampling["controller_rate_hz"] = _positive(
+            "sampling.controller_rate_hz", rate, allowed
+        )
+        if rate > 1 / dt * (1 + 1e-12):
+            raise ValidationError("sampling.controller_rate_hz", f"is {rate}", allowed)
+        _whole_steps("sampling.controller_rate_hz", 1 / rate, dt)
+    if sampling["delay_s"] is not None:
+        delay = _number("sampling.delay_s", sampling["delay_s"], "0 ≤ delay_s ≤ 10 s", 0.0, 10.0)
+        sampling["delay_s"] = delay
+        _whole_steps("sampling.delay_s", delay, dt)
+    for key, (unit, high) in _NOISE.items():
+        if sampling[key] is not None:
+            allowed = f"0 ≤ {key} ≤ {high:g} ({unit})"
+            sampling[key] = _number(f"sampling.{key}", sampling[key], allowed, 0.0, high)
+    seed = sampling["seed"]
+    if seed is not None and (
+        isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32
+    ):
+        raise ValidationError("sampling.seed", f"is {seed!r}", "an integer 0 ≤ seed < 2³²")
+    return sections
+
+
+def _per_input(value: Any, vehicle: Vehicle, inputs: list[str]) -> tuple[float, ...]:
+    if value is None:
+        return tuple(math.inf for _ in inputs)
+    if not isinstance(value, Mapping):
+        return tuple(float(value) for _ in inputs)
+    limit = {name: float(v) for g, v in value.items() for name in vehicle.torque_groups[g]}
+    return tuple(limit.get(name, math.inf) for name in inputs)
+
+
+def actuator_limits(
+    values: Mapping[str, Any], vehicle: Vehicle, model: NumericModel
+) -> ActuatorLimits | None:
+    """The motors' limits of a validated ``[actuators]`` section.
+
+    Parameters
+    ----------
+    values : Mapping
+        The section (from :func:`parse_control_sections`).
+    vehicle : Vehicle
+        Its torque groups.
+    model : NumericModel
+        Its input names.
+
+    Returns
+    -------
+    ActuatorLimits or None
+        One limit per input; ``None`` when no limit is set.
+    """
+    if all(values[key] is None for key in _LIMITS):
+        return None
+    inputs = model.input_names
+    return ActuatorLimits(
+        _per_input(values["torque_limit_Nm"], vehicle, inputs),
+        _per_input(values["rate_limit_Nm_per_s"], vehicle, inputs),
+    )
+
+
+def sampling_of(
+    values: Mapping[str, Any], vehicle: Vehicle, model: NumericModel, dt_s: float
+) -> Sampling | None:
+    """The sampled-data controller of a validated ``[sampling]`` section.
+
+    Parameters
+    ----------
+    values : Mapping
+        The section (from :func:`parse_control_sections`).
+    vehicle : Vehicle
+        Its ``position`` coordinates (the others of q are angles).
+    model : NumericModel
+        Its coordinates and quasi-velocities.
+    dt_s : float
+        Plant step, s.
+
+    Returns
+    -------
+    Sampling or None
+        ``None`` when no key is set (the continuous controller).
+    """
+    if all(values[key] is None for key in _SAMPLING_KEYS):
+        return None
+    rate = values["controller_rate_hz"]
+    hold = round(1 / (rate * dt_s)) if rate is not None else 1
+    delay = round((values["delay_s"] or 0.0) / dt_s)
+    position, angle = values["position_noise_m"] or 0.0, values["angle_noise_rad"] or 0.0
+    q_sigma = tuple(position if c in vehicle.position else angle for c in model.coordinate_names)
+    eta_sigma = tuple(values["velocity_noise"] or 0.0 for _ in model.quasi_velocity_names)
+    return Sampling(hold, delay, q_sigma, eta_sigma, values["seed"] or 0)

@@ -1,0 +1,97 @@
+"""[actuators] and [sampling]: validation (one field per error) and their records."""
+
+import math
+from types import SimpleNamespace
+
+import pytest
+
+from pfaffian.errors import ValidationError
+from pfaffian.experiments.control_sections import actuator_limits, sampling_of
+from pfaffian.experiments.scenario import parse_scenario
+
+BASE = {
+    "model": "rover",
+    "simulation": {"duration_s": 1.0},
+    "metrics": {"steady_state_start_s": 0.5},
+}
+
+
+@pytest.fixture
+def ors_model_rover():
+    """The rover model's names (all these records read; no compilation needed)."""
+    return SimpleNamespace(
+        input_names=["tau_psi_s", "tau_delta_s", "tau_1", "tau_2", "tau_3", "tau_4",
+                     "tau_psi_p", "tau_delta_p"],
+        coordinate_names=["x_b", "y_b", "psi_s", "psi_1", "psi_2", "psi_p", "delta_p"],
+        quasi_velocity_names=["psi_p_dot", "delta_p_dot"],
+        n_eta=2,
+    )  # fmt: skip
+
+
+def scenario(**sections):
+    return parse_scenario({**BASE, **sections})
+
+
+@pytest.mark.parametrize(
+    ("sections", "field"),
+    [
+        ({"actuators": {"torque_limit_Nm": 0}}, "actuators.torque_limit_Nm"),
+        ({"actuators": {"torque_limit_Nm": -3.0}}, "actuators.torque_limit_Nm"),
+        ({"actuators": {"torque_limit_Nm": "big"}}, "actuators.torque_limit_Nm"),
+        ({"actuators": {"torque_limit_Nm": math.inf}}, "actuators.torque_limit_Nm"),
+        ({"actuators": {"torque_limit_Nm": {"wheels": 3}}}, "actuators.torque_limit_Nm.wheels"),
+        ({"actuators": {"torque_limit_Nm": {"front": True}}}, "actuators.torque_limit_Nm.front"),
+        ({"actuators": {"rate_limit_Nm_per_s": 0.0}}, "actuators.rate_limit_Nm_per_s"),
+        ({"actuators": {"limit": 3}}, "actuators.limit"),
+        ({"sampling": {"controller_rate_hz": 300}}, "sampling.controller_rate_hz"),
+        ({"sampling": {"controller_rate_hz": 2000}}, "sampling.controller_rate_hz"),
+        ({"sampling": {"controller_rate_hz": 0}}, "sampling.controller_rate_hz"),
+        ({"sampling": {"delay_s": 0.0015}}, "sampling.delay_s"),
+        ({"sampling": {"delay_s": -0.001}}, "sampling.delay_s"),
+        ({"sampling": {"position_noise_m": -1e-3}}, "sampling.position_noise_m"),
+        ({"sampling": {"angle_noise_rad": 4.0}}, "sampling.angle_noise_rad"),
+        ({"sampling": {"velocity_noise": "0.1"}}, "sampling.velocity_noise"),
+        ({"sampling": {"seed": -1}}, "sampling.seed"),
+        ({"sampling": {"seed": 2**32}}, "sampling.seed"),
+        ({"sampling": {"seed": 1.5}}, "sampling.seed"),
+        ({"sampling": {"rate": 100}}, "sampling.rate"),
+    ],
+)
+def test_bad_values_name_their_field(sections, field):
+    with pytest.raises(ValidationError) as info:
+        scenario(**sections)
+    assert info.value.field == field
+    assert "\n" not in str(info.value)
+
+
+def test_group_table_reaches_every_motor_of_the_group(ors_model_rover):
+    model = ors_model_rover
+    s = scenario(actuators={"torque_limit_Nm": {"front": 10.0, "steering": 1.5}})
+    limits = actuator_limits(s.section("actuators"), s.vehicle, model)
+    by_name = dict(zip(model.input_names, limits.torque_limit, strict=True))
+    for group, members in s.vehicle.torque_groups.items():
+        expected = {"front": 10.0, "steering": 1.5}.get(group, math.inf)
+        assert all(by_name[m] == expected for m in members)
+    assert all(math.isinf(r) for r in limits.rate_limit)
+    assert actuator_limits(scenario().section("actuators"), s.vehicle, model) is None
+
+
+def test_sampling_record_from_the_vehicle_positions_and_angles(ors_model_rover):
+    model = ors_model_rover
+    s = scenario(
+        sampling={"controller_rate_hz": 100, "delay_s": 0.003, "position_noise_m": 0.01,
+                  "angle_noise_rad": 0.002, "velocity_noise": 0.05, "seed": 9}
+    )  # fmt: skip
+    record = sampling_of(s.section("sampling"), s.vehicle, model, 1e-3)
+    assert (record.hold_steps, record.delay_steps, record.seed) == (10, 3, 9)
+    for name, sigma in zip(model.coordinate_names, record.q_sigma, strict=True):
+        assert sigma == (0.01 if name in s.vehicle.position else 0.002)
+    assert record.eta_sigma == (0.05,) * model.n_eta
+    assert sampling_of(scenario().section("sampling"), s.vehicle, model, 1e-3) is None
+
+
+def test_values_survive_a_round_trip_through_with_changes():
+    s = scenario(sampling={"controller_rate_hz": 50})
+    again = s.with_changes({"simulation": {"duration_s": 0.8}})
+    assert again.section("sampling") == s.section("sampling")
+    assert again.section("actuators")["torque_limit_Nm"] is None
