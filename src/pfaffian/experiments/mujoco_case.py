@@ -10,6 +10,7 @@ tracker, reference and initial state on it and computes the usual metrics;
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping
 
 from pfaffian.errors import ValidationError
@@ -131,6 +132,9 @@ def run_mujoco_case(case: Case) -> tuple[SimulationResult, Metrics, LoopTiming]:
     )
     every = settings.log_every
     metrics = compute_metrics(full, case.spec, timing.wall_s, settings.steps, every)
+    updates, saturated = full.attributes.pop("control_updates"), full.attributes.pop("saturated")
+    if settings.actuators is not None:
+        metrics = dataclasses.replace(metrics, saturated_fraction=saturated / updates)
     attributes = {
         **full.attributes,
         "log_every": every,

@@ -470,6 +470,7 @@ class CompiledController:
         self.law = control_law(tracker)
         self.reference = ReferenceTables(reference.y, reference.y_dot, reference.y_ddot)
         sizes = LoopSizes(model.n, model.n_eta, model.n_inputs, len(model.full_coordinate_names))
+        self.sizes = sizes
         self.terms, self.scratch = make_control_work(sizes)
         self.sample = np.zeros((len(Signal), model.n_eta))
         self.tau = np.zeros(model.n_inputs)

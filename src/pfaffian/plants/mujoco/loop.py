@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pfaffian.control.actuators import limit_in_place
 from pfaffian.control.monitors import lambda_matrix, sigma_e
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
@@ -29,7 +30,7 @@ from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.plants.mujoco.coordinates import CoordinateMap
 from pfaffian.plants.mujoco.engine import MujocoVehicle
 from pfaffian.sim.compiled import CompiledController
-from pfaffian.sim.loop_layout import Signal
+from pfaffian.sim.loop_layout import Signal, make_control_work
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult
 from pfaffian.sim.simulate import (
@@ -129,7 +130,15 @@ def run_closed_loop(
     if reference.samples < 2 * steps + 1:
         raise ValidationError("reference", "does not cover the run at spacing dt/2")
     controller = CompiledController(tracker, reference)
-    sample, tau, terms = controller.sample, controller.tau, controller.terms
+    sample, tau = controller.sample, controller.tau
+    sampling, actuators = settings.sampling, settings.actuators
+    limits = actuators.arrays() if actuators is not None else None
+    hold = sampling.hold_steps if sampling is not None else 1
+    history: list[tuple[np.ndarray, np.ndarray]] = []
+    held = np.zeros(model.n_inputs)
+    terms = controller.terms if sampling is None else make_control_work(controller.sizes)[0]
+    truth = model.module.control_terms  # the terms at MuJoCo's (q, η) with a noisy controller
+    counts = {"control_updates": 0, "saturated": 0}
     _place(vehicle, mapping, q0, eta0)
     y_d0, y_dot_d0, _ = reference.at(0)
     b = model.n_eta
@@ -145,7 +154,23 @@ def run_closed_loop(
         if not (np.all(np.isfinite(q_full)) and np.all(np.isfinite(q_full_dot))):
             raise SimulationDivergedError(k * dt, "non-finite MuJoCo state")
         q, eta = mapping.reduce(q_full, q_full_dot)
-        controller.update(2 * k, q, eta, integrals)
+        if sampling is not None:  # the last delay + 1 states; [0] is step max(k - delay, 0)
+            history.append((q, eta))
+            del history[: -(sampling.delay_steps + 1)]
+            truth(q, eta, terms.y, terms.F, terms.w, terms.M, terms.bias, terms.B)
+        if k % hold == 0:  # a control update (every step without [sampling])
+            q_c, eta_c = q, eta
+            if sampling is not None:
+                j = max(k - sampling.delay_steps, 0)
+                measured = sampling.measure(j, history[0][0].tolist(), history[0][1].tolist())
+                q_c, eta_c = np.array(measured[0]), np.array(measured[1])
+            controller.update(2 * k, q_c, eta_c, integrals)
+            if limits is not None:
+                counts["saturated"] += limit_in_place(tau, held, hold * dt, *limits, k == 0)
+            counts["control_updates"] += 1
+            held[:] = tau
+            integrals[b:] += hold * dt * integrals[:b]  # d/dt ∫∫e = ∫e, d/dt ∫e = e (Euler)
+            integrals[:b] += hold * dt * sample[Signal.E]
         if k % every == 0:
             F, M_r = terms.F, terms.M
             true_mass = vehicle.reduced_mass_matrix(mapping.velocity_columns(q))
@@ -154,19 +179,23 @@ def run_closed_loop(
             ratio = float(np.linalg.norm(Lambda - np.eye(b)))
             u = sample[Signal.U]
             sigma = float(np.linalg.norm(sigma_e(Lambda, y_ddot, u, reference.y_ddot[2 * k])))
-        log.record(k, q, eta, q_full, q_full_dot, terms.y, sample, tau, ratio, sigma)
+        signals = sample
+        if sampling is not None:  # the true errors for the log and the metrics
+            signals = sample.copy()
+            signals[Signal.E] = terms.y - reference.y[2 * k]
+            signals[Signal.E_DOT] = terms.F @ eta - reference.y_dot[2 * k]
+        log.record(k, q, eta, q_full, q_full_dot, terms.y, signals, held, ratio, sigma)
         if k == steps:
             break
         tick = time.perf_counter()
-        vehicle.step(tau)
+        vehicle.step(held)
         engine_s += time.perf_counter() - tick
-        integrals[b:] += dt * integrals[:b]  # d/dt ∫∫e = ∫e, d/dt ∫e = e (Euler)
-        integrals[:b] += dt * sample[Signal.E]
         eta_previous = eta
     series = log.series(reference, steps)
     wall = time.perf_counter() - start
     attributes = {**run_attributes(tracker, settings), "engine": "mujoco", "plant": "mujoco"}
     attributes["integrator"] = "mujoco-implicitfast"
+    attributes.update(counts)
     result = SimulationResult(np.arange(steps + 1) * dt, series, component_names(model), attributes)
     return result, LoopTiming(wall, engine_s, settings.duration_s)
 
