@@ -9,7 +9,8 @@ beside its parameters (Table I for the rover), and has the sections ``[uncertain
 ``figure-eight``, ``lane-change``), ``[simulation]``, ``[metrics]`` and ``[contact]`` (the
 ground of an external engine: ``friction_coefficient`` μ, default 1.0, and
 ``gravity_mps2``, default the vehicle's — lunar 1.636 m/s² for the rover, Table I's g_u —
-used by ``--plant mujoco``), plus ``name`` and ``description``. The schema of
+used by ``--plant mujoco``), the real controller's ``[actuators]`` and ``[sampling]``
+(:mod:`pfaffian.experiments.control_sections`), plus ``name`` and ``description``. The schema of
 ``[vehicle]``, ``[uncertainty]`` and ``[reference]`` follows the vehicle and the reference
 kind. Missing keys take the defaults (the paper's
 values for the rover); unknown keys and sections are errors. Every error is a
@@ -53,6 +54,7 @@ from typing import Any
 from pfaffian import schema
 from pfaffian.control.switching import EPS1_MAX
 from pfaffian.errors import ValidationError
+from pfaffian.experiments.control_sections import CONTROL_SECTIONS, parse_control_sections
 from pfaffian.models.rover import RoverParameters
 from pfaffian.models.vehicle import Vehicle, module_search_path, vehicle_by_name
 from pfaffian.schema import Field
@@ -178,7 +180,7 @@ SECTION_FIELDS: dict[str, Callable[[Vehicle, str], dict[str, Field]]] = {
     "contact": _contact_fields,
 }
 #: Section names of every scenario.
-SECTIONS = tuple(SECTION_FIELDS)
+SECTIONS = (*SECTION_FIELDS, *CONTROL_SECTIONS)
 #: The top-level keys (not sections).
 TOP_LEVEL = {"name": schema.text(None), "description": schema.text(""), "model": schema.text()}
 
@@ -408,6 +410,7 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
         section: schema.parse_table(given.get(section, {}), section, fields)
         for section, fields in scenario_schema(vehicle, kind).items()
     }
+    values.update(parse_control_sections(raw, vehicle, values["simulation"]))
     check_consistency(values, vehicle)
     return Scenario(
         str(raw.get("name", Path(source).stem)),

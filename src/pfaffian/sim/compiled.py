@@ -33,18 +33,24 @@ from pfaffian.mechanics.reduction import ReducedSystem
 from pfaffian.mechanics.system import fingerprint
 from pfaffian.mechanics.uncertainty import ReducedUncertainty, Uncertainty
 from pfaffian.sim.loop_layout import (
+    CONTROL_TERMS,
     LOOP_TERMS,
+    ActuatorParameters,
+    ControlLaw,
     LoopInputs,
     LoopLogs,
     LoopSizes,
     MetricBlocks,
     MetricParameters,
+    ReferenceTables,
+    SamplingParameters,
     Scalar,
     Signal,
     Slot,
     Status,
     SwitchingParameters,
     initial_metrics,
+    make_control_work,
     make_workspace,
     metric_blocks,
 )
@@ -138,13 +144,17 @@ def _closed_loop_kernels(
         "N": reduced.N,
     }
     outputs = tuple((name, values[name]) for name in LOOP_TERMS)
+    nominal = tuple((name, values[name]) for name in CONTROL_TERMS)
     sizes = (  # compile-time constants of the loop: numba unrolls the loops over them
         f"# closed loop {_LOOP_FINGERPRINT}\n"
         f"N_COORDINATES = {len(reduced.coordinates)}\nN_ETA = {len(eta)}\n"
         f"N_INPUTS = {reduced.system.n_inputs}\nN_FULL = {len(reduced.system.coordinates)}\n"
     )
-    kernel = JointKernel("loop_terms", arguments, outputs)
-    return [kernel], {"closed_loop": True}, sizes + LOOP_SOURCE
+    kernels: list[Kernel | JointKernel] = [
+        JointKernel("loop_terms", arguments, outputs),
+        JointKernel("control_terms", arguments[:2], nominal),
+    ]
+    return kernels, {"closed_loop": True}, sizes + LOOP_SOURCE
 
 
 _LOOP_FINGERPRINT = fingerprint(LOOP_SOURCE, *_BUILD_SOURCES)
@@ -153,7 +163,36 @@ _LOOP_FINGERPRINT = fingerprint(LOOP_SOURCE, *_BUILD_SOURCES)
 CLOSED_LOOP = KernelExtension((_LOOP_FINGERPRINT,), _closed_loop_kernels)
 
 
-def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
+def control_law(tracker: OutputTracker) -> ControlLaw:
+    """The tracker's gains and switching law as the compiled controller reads them.
+
+    Parameters
+    ----------
+    tracker : OutputTracker
+        OPID (no switching law) or ORS with a boundary layer κ.
+
+    Returns
+    -------
+    ControlLaw
+        K_I, K_p, K_d (eqs 55, 58) and the switching parameters (eqs 59–62, 72).
+
+    Raises
+    ------
+    ValidationError
+        If the switching law has no boundary layer (the compiled controller needs one).
+    """
+    manifold, law = tracker.manifold, tracker.switching
+    if law is None:
+        switching = SwitchingParameters(False, 0.0, 0.0, 0.0, 0.0)
+    elif law.kappa is None:
+        raise ValidationError("switching.kappa", "the compiled loop needs a boundary layer", "> 0")
+    else:
+        switching = SwitchingParameters(True, law.eps1, law.eps2, law.beta0, law.kappa)
+    return ControlLaw(manifold.K_I, manifold.K_p, manifold.K_d, switching)
+
+
+def _check_tracker(tracker: OutputTracker) -> NumericModel:
+    """The tracker's model, if the compiled controller implements the tracker."""
     model = tracker.model
     if type(tracker.allocator) is not PseudoInverseAllocator:
         raise ValidationError(
@@ -162,12 +201,17 @@ def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
             "minimum-norm allocation only",
             "PseudoInverseAllocator, or run the reference engine",
         )
-    if plant.model is not model:
-        raise ValidationError("plant", "the plant and the tracker must share one compiled model")
     if not model.metadata.get("closed_loop"):
         raise ValidationError(
             "model", "was not compiled with the closed loop (compile_plant_model)"
         )
+    return model
+
+
+def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
+    model = _check_tracker(tracker)
+    if plant.model is not model:
+        raise ValidationError("plant", "the plant and the tracker must share one compiled model")
     return model
 
 
@@ -275,7 +319,8 @@ def stream_compiled(
     on_chunk = None if sink is None else _series_to(sink, model.n, settings.log_every)
     metrics = initial_metrics(blocks)
     status, wall = run_chunks(
-        model.module.closed_loop, inputs, sizes, make_workspace(sizes), reference, metrics,
+        model.module.closed_loop, inputs, sizes,
+        make_workspace(sizes, inputs.sampling.delay_steps + 1), reference, metrics,
         on_chunk, chunk_steps, progress,
     )  # fmt: skip
     fail_time = float(metrics[Slot.FAIL_TIME])
@@ -287,7 +332,11 @@ def stream_compiled(
         )
     attributes = {**run_attributes(tracker, settings), "engine": "compiled", "wall_s": wall}
     steps, every = settings.steps, settings.log_every
-    return _metrics(metrics, blocks, spec, model, steps, wall, settings.dt_s, every), attributes
+    limited = settings.actuators is not None
+    return (
+        _metrics(metrics, blocks, spec, model, steps, wall, settings.dt_s, every, limited),
+        attributes,
+    )
 
 
 def _loop_inputs(
@@ -309,26 +358,14 @@ def _loop_inputs(
     start = reference.window(0, 0)
     y_d0, y_dot_d0, _ = start.at(0)
     int_e0, int2_e0 = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
-    manifold, law = tracker.manifold, tracker.switching
-    if law is None:
-        switching = SwitchingParameters(False, 0.0, 0.0, 0.0, 0.0)
-    elif law.kappa is None:
-        raise ValidationError("switching.kappa", "the compiled loop needs a boundary layer", "> 0")
-    else:
-        switching = SwitchingParameters(True, law.eps1, law.eps2, law.beta0, law.kappa)
     full_names = model.full_coordinate_names
     blocks = metric_blocks(len(spec.angles), model.n_inputs)
     return LoopInputs(
         z0=np.concatenate([q0, eta0, int_e0, int2_e0]).astype(float),
         theta=plant.theta,
-        ref_y=start.y,
-        ref_y_dot=start.y_dot,
-        ref_y_ddot=start.y_ddot,
+        reference=ReferenceTables(start.y, start.y_dot, start.y_ddot),
         ref_q=start.q,
-        K_I=manifold.K_I,
-        K_p=manifold.K_p,
-        K_d=manifold.K_d,
-        switching=switching,
+        law=control_law(tracker),
         metric=MetricParameters(
             steady_state_start_s=spec.steady_state_start_s,
             convergence_tolerance_m=spec.convergence_tolerance_m,
@@ -346,6 +383,30 @@ def _loop_inputs(
         steps=int(steps),
         rk4=settings.integrator == "rk4",
         log_every=int(settings.log_every),
+        actuators=_actuator_parameters(settings, model.n_inputs),
+        sampling=_sampling_parameters(settings, model.n, model.n_eta),
+    )
+
+def _actuator_parameters(settings: Settings, inputs: int) -> ActuatorParameters:
+    """The settings' motor limits as the loop reads them (disabled without limits)."""
+    if settings.actuators is None:
+        return ActuatorParameters(False, np.full(inputs, np.inf), np.full(inputs, np.inf))
+    limit, rate = settings.actuators.arrays()
+    if limit.shape != (inputs,) or rate.shape != (inputs,):
+        raise ValidationError("actuators", f"has {limit.size} limits", f"{inputs}, one per input")
+    return ActuatorParameters(True, limit, rate)
+
+
+def _sampling_parameters(settings: Settings, n: int, b: int) -> SamplingParameters:
+    """The settings' sampled-data controller as the loop reads it (disabled without one)."""
+    sampling = settings.sampling
+    if sampling is None:
+        return SamplingParameters(False, 1, 0, np.zeros(n), np.zeros(b), 0)
+    q_sigma, eta_sigma = np.array(sampling.q_sigma, float), np.array(sampling.eta_sigma, float)
+    if q_sigma.shape != (n,) or eta_sigma.shape != (b,):
+        raise ValidationError("sampling", "noise levels do not match the model", f"{n} and {b}")
+    return SamplingParameters(
+        True, sampling.hold_steps, sampling.delay_steps, q_sigma, eta_sigma, sampling.seed
     )
 
 
@@ -390,6 +451,7 @@ def _metrics(
     wall: float,
     dt: float,
     log_every: int,
+    limited: bool,
 ) -> Metrics:
     count = acc[Slot.STEADY_COUNT]
     logged = steps // log_every + 1
@@ -440,8 +502,75 @@ def _metrics(
         min_eps2_margin=float(acc[Slot.MIN_EPS2]),
         wall_s=wall,
         steps=steps,
+        saturated_fraction=(
+            float(acc[Slot.SATURATED_COUNT] / acc[Slot.UPDATE_COUNT]) if limited else None
+        ),
         units=spec.metric_units(inputs),
     )
+
+
+class CompiledController:
+    """The compiled loop's controller, one update at a time, for a caller outside the loop.
+
+    Runs ``control_step`` of the compiled model: the nominal terms at the measured state
+    and the same update as the closed loop (``control_update``: eqs 55, 58, 59–62, 72, 25,
+    11 and the minimum-norm allocation), at machine speed. The integral states are the
+    caller's (the controller holds no hidden state).
+
+    Parameters
+    ----------
+    tracker : OutputTracker
+        OPID or ORS (with a boundary layer) on a model from :func:`compile_plant_model`,
+        with the default pseudo-inverse allocator.
+    reference : ReferenceTable
+        The reference, read by row index (spacing dt/2).
+
+    Attributes
+    ----------
+    sample : numpy.ndarray
+        The last update's signals, rows of :class:`~pfaffian.sim.loop_layout.Signal`, (7, b).
+    tau : numpy.ndarray
+        The last update's torques/forces, (s,).
+
+    Raises
+    ------
+    ValidationError
+        If the tracker is one the compiled controller does not implement.
+    """
+
+    def __init__(self, tracker: OutputTracker, reference: ReferenceTable) -> None:
+        model = _check_tracker(tracker)
+        self.law = control_law(tracker)
+        self.reference = ReferenceTables(reference.y, reference.y_dot, reference.y_ddot)
+        sizes = LoopSizes(model.n, model.n_eta, model.n_inputs, len(model.full_coordinate_names))
+        self.sizes = sizes
+        self.terms, self.scratch = make_control_work(sizes)
+        self.sample = np.zeros((len(Signal), model.n_eta))
+        self.tau = np.zeros(model.n_inputs)
+        self._step = model.module.control_step
+
+    def update(self, index: int, q: np.ndarray, eta: np.ndarray, integrals: np.ndarray) -> None:
+        """One control update; the result is in :attr:`sample` and :attr:`tau`.
+
+        Parameters
+        ----------
+        index : int
+            Reference row (time index·dt/2).
+        q, eta : numpy.ndarray
+            Measured restricted coordinates and quasi-velocities (float64, contiguous).
+        integrals : numpy.ndarray
+            [∫e, ∫∫e], length 2b.
+
+        Raises
+        ------
+        SingularityError
+            If F or B_r B_rᵀ is singular at q (rule of :mod:`pfaffian.mechanics.solver`).
+        """
+        if not self._step(
+            self.law, self.reference, index, q, eta, integrals, self.terms, self.scratch,
+            self.sample, self.tau,
+        ):  # fmt: skip
+            raise SingularityError("controller", f"F or B_r B_rᵀ singular at q = {q.tolist()}")
 
 
 class CompiledCase(NamedTuple):

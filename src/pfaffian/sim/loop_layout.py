@@ -51,6 +51,8 @@ class Slot(IntEnum):
     MIN_EPS2 = 13  #: min ε₂ − ‖σ_e‖, m/s²
     FAIL_TIME = 14  #: time of a divergence or singularity, s
     CHATTER_COUNT = 15  #: steady-state steps outside the chattering exclusions
+    UPDATE_COUNT = 16  #: control updates (stage-0 evaluations or sampled updates)
+    SATURATED_COUNT = 17  #: control updates with a motor at its torque or rate limit
 
 
 #: Values the accumulators start from (0 for the slots not listed).
@@ -215,6 +217,120 @@ class MetricParameters(NamedTuple):
     eps2: float
 
 
+class ControlLaw(NamedTuple):
+    """The tracker's constants as the compiled controller reads them.
+
+    Parameters
+    ----------
+    K_I, K_p, K_d : numpy.ndarray
+        Gains of the sliding manifold (eqs 55, 58), b×b.
+    switching : SwitchingParameters
+        The switching law (disabled for OPID).
+    """
+
+    K_I: FloatArray
+    K_p: FloatArray
+    K_d: FloatArray
+    switching: SwitchingParameters
+
+
+class ReferenceTables(NamedTuple):
+    """The reference output and its derivatives, sampled at spacing dt/2.
+
+    Parameters
+    ----------
+    y, y_dot, y_ddot : numpy.ndarray
+        y_d, ẏ_d, ÿ_d, shape (2·steps + 1, b); row ``index`` is the time index·dt/2.
+    """
+
+    y: FloatArray
+    y_dot: FloatArray
+    y_ddot: FloatArray
+
+
+class ControlTerms(NamedTuple):
+    """The nominal model terms the controller reads at the measured state (:data:`CONTROL_TERMS`).
+
+    Parameters
+    ----------
+    y, F, w : numpy.ndarray
+        Output h(q), decoupling matrix F (23) and drift w (21).
+    M, bias, B : numpy.ndarray
+        M_r, C_r η + g_r and B_r (8).
+    """
+
+    y: Annotated[FloatArray, ("b",)]
+    F: Annotated[FloatArray, ("b", "b")]
+    w: Annotated[FloatArray, ("b",)]
+    M: Annotated[FloatArray, ("b", "b")]
+    bias: Annotated[FloatArray, ("b",)]
+    B: Annotated[FloatArray, ("b", "s")]
+
+
+class ControlScratch(NamedTuple):
+    """Work arrays of one control update.
+
+    Parameters
+    ----------
+    mu : numpy.ndarray
+        μ = F⁻¹(u − w) (25).
+    force : numpy.ndarray
+        The required generalized force (11), then the multipliers of the allocation.
+    G : numpy.ndarray
+        B_r B_rᵀ.
+    work : numpy.ndarray
+        The solver's scratch.
+    """
+
+    mu: Annotated[FloatArray, ("b",)]
+    force: Annotated[FloatArray, ("b",)]
+    G: Annotated[FloatArray, ("b", "b")]
+    work: Annotated[FloatArray, ("b", "b")]
+
+
+class ActuatorParameters(NamedTuple):
+    """Motor limits as the loop reads them (pfaffian.control.actuators).
+
+    Parameters
+    ----------
+    enabled : bool
+        Limits present.
+    limit : numpy.ndarray
+        |τ| limit per input (``inf``: none), N·m.
+    rate : numpy.ndarray
+        |dτ/dt| limit per input (``inf``: none), N·m/s.
+    """
+
+    enabled: bool
+    limit: FloatArray
+    rate: FloatArray
+
+
+class SamplingParameters(NamedTuple):
+    """The sampled-data controller as the loop reads it (pfaffian.control.sampling).
+
+    Parameters
+    ----------
+    enabled : bool
+        Sampled-data control (``False``: the continuous law at every stage).
+    hold_steps : int
+        Plant steps per update.
+    delay_steps : int
+        Measurement delay, plant steps (the history has ``delay_steps + 1`` rows).
+    q_sigma, eta_sigma : numpy.ndarray
+        Noise standard deviation per restricted coordinate and quasi-velocity.
+    seed : int
+        Noise stream.
+    """
+
+    enabled: bool
+    hold_steps: int
+    delay_steps: int
+    q_sigma: FloatArray
+    eta_sigma: FloatArray
+    seed: int
+
+
 class LoopInputs(NamedTuple):
     """Everything the loop reads: initial state, reference tables, gains, settings.
 
@@ -224,15 +340,13 @@ class LoopInputs(NamedTuple):
         [q, η, ∫e, ∫∫e] at t = 0.
     theta : numpy.ndarray
         Uncertainty parameters of the true plant.
-    ref_y, ref_y_dot, ref_y_ddot : numpy.ndarray
+    reference : ReferenceTables
         y_d, ẏ_d, ÿ_d from step ``first_step`` on, ``ref_step`` samples per step, shape
         (ref_step·(stop_step − first_step) + 1, b) (one row fewer for the last chunk).
     ref_q : numpy.ndarray
         q_d on the same samples, shape (…, n).
-    K_I, K_p, K_d : numpy.ndarray
-        Gains of the sliding manifold (eq. 58), b×b.
-    switching : SwitchingParameters
-        The switching law.
+    law : ControlLaw
+        Gains and switching law of the controller.
     metric : MetricParameters
         Metric windows and thresholds.
     blocks : MetricBlocks
@@ -249,6 +363,10 @@ class LoopInputs(NamedTuple):
         RK4 (``True``) or Euler.
     log_every : int
         Log decimation.
+    actuators : ActuatorParameters
+        Motor limits.
+    sampling : SamplingParameters
+        Sampled-data control and measurement.
     first_step : int
         First step of this call (0: z starts from z0; else z, the low-pass state and the
         metrics carry over from the call that ended there).
@@ -260,14 +378,9 @@ class LoopInputs(NamedTuple):
 
     z0: FloatArray
     theta: FloatArray
-    ref_y: FloatArray
-    ref_y_dot: FloatArray
-    ref_y_ddot: FloatArray
+    reference: ReferenceTables
     ref_q: FloatArray
-    K_I: FloatArray
-    K_p: FloatArray
-    K_d: FloatArray
-    switching: SwitchingParameters
+    law: ControlLaw
     metric: MetricParameters
     blocks: MetricBlocks
     position: IndexArray
@@ -277,6 +390,8 @@ class LoopInputs(NamedTuple):
     steps: int
     rk4: bool
     log_every: int
+    actuators: ActuatorParameters
+    sampling: SamplingParameters
     first_step: int = 0
     stop_step: int = -1
     ref_step: int = 2
@@ -340,6 +455,14 @@ class Workspace(NamedTuple):
         (stage 0) and of the later stages (1).
     lowpass, monitor : numpy.ndarray
         The torques' low-pass state, the monitors (:class:`Monitor`).
+    held : numpy.ndarray
+        The torques of the last control update (zero-order hold, rate limit).
+    history : numpy.ndarray
+        True [q, η] of the last ``delay_steps + 1`` steps (row: step mod rows).
+    q_m, eta_m : numpy.ndarray
+        The measured q and η of a sampled update.
+    m_y, m_F, m_w, m_M, m_bias, m_B : numpy.ndarray
+        The controller's terms (:class:`ControlTerms`) at the measured state.
     """
 
     z: Annotated[FloatArray, ("nz",)]
@@ -374,6 +497,16 @@ class Workspace(NamedTuple):
     taus: Annotated[FloatArray, (2, "s")]
     lowpass: Annotated[FloatArray, ("s",)]
     monitor: Annotated[FloatArray, (len(Monitor),)]
+    held: Annotated[FloatArray, ("s",)]
+    history: Annotated[FloatArray, ("history", "n + b")]
+    q_m: Annotated[FloatArray, ("n",)]
+    eta_m: Annotated[FloatArray, ("b",)]
+    m_y: Annotated[FloatArray, ("b",)]
+    m_F: Annotated[FloatArray, ("b", "b")]
+    m_w: Annotated[FloatArray, ("b",)]
+    m_M: Annotated[FloatArray, ("b", "b")]
+    m_bias: Annotated[FloatArray, ("b",)]
+    m_B: Annotated[FloatArray, ("b", "s")]
 
 
 class LoopLogs(NamedTuple):
@@ -414,6 +547,10 @@ class LoopLogs(NamedTuple):
 #: ΔM_r, ΔC_r η + Δg_r − ϖ_r (35) and N (6), at one state with shared subexpressions.
 LOOP_TERMS = ("y", "F", "w", "M", "bias", "B", "dM", "dbias", "N")
 
+#: Outputs of the ``control_terms`` kernel (the nominal terms only, for a controller evaluated
+#: at a measured state): the fields of :class:`ControlTerms`, the first of :data:`LOOP_TERMS`.
+CONTROL_TERMS = ControlTerms._fields
+
 
 @cache
 def _shapes(record: type) -> dict[str, Shape]:
@@ -422,10 +559,13 @@ def _shapes(record: type) -> dict[str, Shape]:
     return {name: hint.__metadata__[0] for name, hint in hints.items()}
 
 
-def _allocate(record: type, sizes: LoopSizes, rows: int = 0) -> dict[str, FloatArray]:
+def _allocate(
+    record: type, sizes: LoopSizes, rows: int = 0, history: int = 1
+) -> dict[str, FloatArray]:
     """Zeroed arrays of a record's fields, shaped by their annotations."""
     values = {"n": sizes.n, "b": sizes.b, "s": sizes.s, "nfull": sizes.nfull, "nz": sizes.nz}
     values["rows"] = rows
+    values["history"] = history
     values["n + b"] = sizes.n + sizes.b
     return {
         name: np.zeros(tuple(d if isinstance(d, int) else values[d] for d in shape))
@@ -433,13 +573,15 @@ def _allocate(record: type, sizes: LoopSizes, rows: int = 0) -> dict[str, FloatA
     }
 
 
-def make_workspace(sizes: LoopSizes) -> Workspace:
+def make_workspace(sizes: LoopSizes, history: int = 1) -> Workspace:
     """Allocate the work arrays of a loop.
 
     Parameters
     ----------
     sizes : LoopSizes
         The model's sizes.
+    history : int, optional
+        Rows of the measurement history (delay in steps + 1).
 
     Returns
     -------
@@ -451,7 +593,25 @@ def make_workspace(sizes: LoopSizes) -> Workspace:
     >>> make_workspace(LoopSizes(n=7, b=2, s=8, nfull=9)).samples.shape
     (2, 7, 2)
     """
-    return Workspace(**_allocate(Workspace, sizes))
+    return Workspace(**_allocate(Workspace, sizes, history=history))
+
+
+def make_control_work(sizes: LoopSizes) -> tuple[ControlTerms, ControlScratch]:
+    """Allocate the arrays of one compiled controller (its model terms and scratch).
+
+    Parameters
+    ----------
+    sizes : LoopSizes
+        The model's sizes.
+
+    Returns
+    -------
+    tuple of ControlTerms and ControlScratch
+        Zeroed arrays, shaped as annotated.
+    """
+    return ControlTerms(**_allocate(ControlTerms, sizes)), ControlScratch(
+        **_allocate(ControlScratch, sizes)
+    )
 
 
 def make_logs(sizes: LoopSizes, rows: int) -> LoopLogs:

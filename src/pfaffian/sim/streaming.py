@@ -26,6 +26,7 @@ from pfaffian.sim.loop_layout import (
     LoopInputs,
     LoopLogs,
     LoopSizes,
+    ReferenceTables,
     Status,
     Workspace,
     make_logs,
@@ -215,7 +216,7 @@ def run_chunks(
         last_sample = 2 * min(chunk.stop, steps)
         window = reference.window(2 * chunk.first, last_sample, 2 // ref_step)
         call = inputs._replace(
-            ref_y=window.y, ref_y_dot=window.y_dot, ref_y_ddot=window.y_ddot, ref_q=window.q,
+            reference=ReferenceTables(window.y, window.y_dot, window.y_ddot), ref_q=window.q,
             first_step=chunk.first, stop_step=chunk.stop, ref_step=ref_step,
         )  # fmt: skip
         if number == 0:  # compile or load the machine code outside the timed run
