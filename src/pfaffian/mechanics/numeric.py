@@ -33,6 +33,10 @@ attribute; with an uncertainty (:func:`compile_reduced_system`) it also has
 ``total_energy(q, eta, t, theta)``              energy function, J (Lagrangian uncertainty)
 ``external_power(q, eta, t, theta)``            −∂L_Δ/∂t + ϖ̂·q̂̇, W (Lagrangian uncertainty)
 ==============================================  ============================================
+
+and with the contact extension of a slip reduction
+(:func:`pfaffian.mechanics.contact.contact_extension`) ``contact_jacobian(q)``,
+``rolling_rows(q)`` and ``wheel_steer(q)``.
 """
 
 from __future__ import annotations
@@ -155,6 +159,9 @@ class NumericModel:
     external_power: KernelAttribute[ScalarOfStateTime] = KernelAttribute(
         "with a Lagrangian uncertainty"
     )
+    contact_jacobian: KernelAttribute[OfQ] = KernelAttribute("with a contact extension")
+    rolling_rows: KernelAttribute[OfQ] = KernelAttribute("with a contact extension")
+    wheel_steer: KernelAttribute[OfQ] = KernelAttribute("with a contact extension")
     payload_position: KernelAttribute[Callable[[float, FloatArray], FloatArray]] = (
         KernelAttribute("with an uncertainty that gives a payload position")
     )

@@ -170,6 +170,10 @@ class ConstrainedSystem:
         Sampling interval per coordinate for the numeric checks (default (−1, 1)).
     samples : int, optional
         Number of random sample points for the numeric checks.
+    plant_only : bool, optional
+        A system that is only simulated, never given a tracking controller (the slip plant
+        of :mod:`pfaffian.mechanics.contact`): fewer inputs than admissible directions are
+        allowed (Assumption 2 is a condition of the controller, not of the mechanics).
 
     Raises
     ------
@@ -196,8 +200,10 @@ class ConstrainedSystem:
         input_names: Sequence[str] | None = None,
         coordinate_ranges: Mapping[sp.Symbol, tuple[float, float]] | None = None,
         samples: int = 6,
+        plant_only: bool = False,
     ) -> None:
         self.name = name
+        self.plant_only = plant_only
         self.coordinates = self._check_symbols(coordinates, "coordinates")
         n = len(self.coordinates)
         self.velocities = (
@@ -405,7 +411,7 @@ class ConstrainedSystem:
             raise ValidationError("mass_matrix", "is not symmetric", "M̂ = M̂ᵀ")
         points = self.sample_points()
         r, n, s = self.n_constraints, self.n_coordinates, self.n_inputs
-        if 0 < s < n - r:  # s = 0: a passive system (no inputs), for analysis and open loop
+        if 0 < s < n - r and not self.plant_only:  # s = 0: a passive system (no inputs), for analysis and open loop
             raise ValidationError(
                 "inputs",
                 f"has {s} columns, fewer than the {n - r} admissible directions",

@@ -1,0 +1,485 @@
+"""The slip plant: wheels that slip, contact forces from a tyre law (``[contact] model = "slip"``).
+
+The plant integrates the slip reduction of a vehicle (:mod:`pfaffian.mechanics.contact`:
+the same :class:`~pfaffian.mechanics.system.ConstrainedSystem` without its contact rows, every
+wheel spin an independent state) with the contact forces of :mod:`pfaffian.sim.tyre`
+entering as generalized forces Wᵀf (eq. S1):
+
+    (M_s + ΔM_s) η̇_s = B_s τ − (C_s + ΔC_s) η_s − g_s − Δg_s + ϖ_s + W(q_s)ᵀ f(s, N),
+    s = W(q_s) η_s,  q̇_s = N_s η_s,
+
+with the true plant's uncertain terms (eq. 35) reduced on the slip reduction.
+
+Integration (eq. S2), one step of length dt with τ held: the contact force's dependence on the
+slip velocities (at the step's reference speeds and loads) is taken *linearly implicitly*
+(Rosenbrock–Euler), everything else explicitly:
+
+    q_{k+1} = q_k + dt N(q_k) η_k,
+    (M − dt Wᵀ D W) Δη = dt (B τ − bias + Wᵀ f),  η_{k+1} = η_k + Δη,
+
+with M, bias, B at (q_k, η_k), the contact terms W, f and D = ∂f/∂s at (q_{k+1}, η_k) (:func:`pfaffian.sim.tyre.dugoff`, negative semi-definite per wheel). A stiff
+contact (D → −∞) then projects the velocity onto the no-slip directions at the new
+configuration, W(q_{k+1}) η_{k+1} → 0, instead of exploding:
+the step is stable for any stiffness, and as stiffness and μ grow it tends to the
+constrained plant's explicit Euler step.
+
+Load transfer (eq. T5) needs the body's acceleration, which the forces cause: the step
+evaluates the forces once at the static loads, takes the body-frame acceleration of the
+centre of mass as their sum over the total mass, and evaluates them again at the
+transferred loads (one fixed-point iteration; the plant holds no hidden state).
+
+What the controller sees (:meth:`SlipPlant.measure`) is the rolling model's state nearest to
+the slip plant's, as for an external engine: q minimises ‖W_q (ι_Q(q) − q̂)‖ and η minimises
+‖W_q (J N η − q̂̇)‖ with the wheel spins weighted by 10⁻³, so the pose decides and the
+wheel-rate quasi-velocity is the rate the wheel would have rolling with the body.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pfaffian.errors import ValidationError
+from pfaffian.mechanics.contact import ContactDescription
+from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.mechanics.solver import solve
+from pfaffian.sim.tyre import (
+    LATERAL_STIFFNESS,
+    LONGITUDINAL_STIFFNESS,
+    SPEED_FLOOR_MPS,
+    dugoff,
+    plane_loads,
+    reference_speed,
+)
+
+#: Weight of the wheel spin angles and rates in the measurement (per rad, against m and rad).
+SPIN_WEIGHT = 1e-3
+
+
+@dataclass(frozen=True)
+class TyreParameters:
+    """The numbers of the contact law.
+
+    Parameters
+    ----------
+    friction_coefficient : float
+        μ (> 0).
+    gravity_mps2 : float
+        g, m/s².
+    stiffness_scale : float
+        k, multiplies both slip stiffnesses (> 0).
+    longitudinal_stiffness : float
+        c_x, per N of static load per unit slip ratio.
+    lateral_stiffness : float
+        c_y, per N of static load per rad.
+    speed_floor_mps : float
+        v_ε of eq. (T1), m/s.
+    """
+
+    friction_coefficient: float = 1.0
+    gravity_mps2: float = 9.80665
+    stiffness_scale: float = 1.0
+    longitudinal_stiffness: float = LONGITUDINAL_STIFFNESS
+    lateral_stiffness: float = LATERAL_STIFFNESS
+    speed_floor_mps: float = SPEED_FLOOR_MPS
+
+    def __post_init__(self) -> None:
+        for name in (
+            "friction_coefficient", "gravity_mps2", "stiffness_scale",
+            "longitudinal_stiffness", "lateral_stiffness", "speed_floor_mps",
+        ):  # fmt: skip
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValidationError(f"contact.{name}", f"is {value!r}", "a number > 0")
+
+
+@dataclass(frozen=True)
+class ContactSample:
+    """The contact at one state (per wheel, in the wheel's order).
+
+    Parameters
+    ----------
+    force : numpy.ndarray
+        (n_w, 2) forces (longitudinal, lateral) on the vehicle, N.
+    load : numpy.ndarray
+        Normal loads N, N.
+    slip_ratio : numpy.ndarray
+        κ = −s_x / v_r (eq. T2).
+    slip_angle : numpy.ndarray
+        α = atan(s_y / v_r), rad (0 for a wheel without lateral friction).
+    utilisation : numpy.ndarray
+        |F| / (μ N) (0 for a lifted wheel).
+    dissipation : float
+        −Σ F·s ≥ 0, W.
+    """
+
+    force: np.ndarray
+    load: np.ndarray
+    slip_ratio: np.ndarray
+    slip_angle: np.ndarray
+    utilisation: np.ndarray
+    dissipation: float
+
+
+class SlipPlant:
+    """The slip plant of a vehicle (module docstring).
+
+    Parameters
+    ----------
+    model : NumericModel
+        The slip reduction compiled with the contact extension (and an uncertainty for a
+        true plant).
+    rolling : NumericModel
+        The vehicle's rolling reduction (the controller's model; for :meth:`measure` and
+        :meth:`initial_state`).
+    contact : ContactDescription
+        Wheels, load geometry.
+    tyre : TyreParameters
+        μ, g, stiffnesses.
+    theta : numpy.ndarray, optional
+        Uncertainty parameters of ``model`` (default: its defaults).
+    """
+
+    def __init__(
+        self,
+        model: NumericModel,
+        rolling: NumericModel,
+        contact: ContactDescription,
+        tyre: TyreParameters,
+        theta: np.ndarray | None = None,
+    ) -> None:
+        self.model = model
+        self.rolling = rolling
+        self.contact = contact
+        self.tyre = tyre
+        if model.has_uncertainty:
+            self.theta = model.uncertainty_defaults if theta is None else np.asarray(theta, float)
+        else:
+            self.theta = np.zeros(0)
+        full = model.full_coordinate_names
+        if full != rolling.full_coordinate_names:
+            raise ValidationError("contact", "the slip and rolling models differ", "one vehicle")
+        self.n_wheels = len(contact.wheels)
+        self.positions = np.array([w.position for w in contact.wheels], dtype=float)
+        self.lateral = np.array(contact.has_lateral)
+        weight = contact.mass * tyre.gravity_mps2
+        self.weight = weight
+        self.static_loads = plane_loads(self.positions, weight, contact.centre[:2])
+        k = tyre.stiffness_scale
+        self.C_x = k * tyre.longitudinal_stiffness * self.static_loads
+        self.C_y = k * tyre.lateral_stiffness * self.static_loads * self.lateral
+        self._slip_index = np.array([full.index(n) for n in model.coordinate_names])
+        spins = {w.spin.name for w in contact.wheels}
+        self._weights = np.array([SPIN_WEIGHT if n in spins else 1.0 for n in full])
+        self._restricted = np.array([full.index(n) for n in rolling.coordinate_names])
+        self._unit_eta = np.eye(rolling.n_eta)
+
+    # ------------------------------------------------------------------ states
+    @property
+    def n(self) -> int:
+        """Number of slip coordinates."""
+        return self.model.n
+
+    @property
+    def n_eta(self) -> int:
+        """Number of slip quasi-velocities."""
+        return self.model.n_eta
+
+    def initial_state(self, q: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The slip state of a rolling state (on the constraints: no slip).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Rolling restricted coordinates.
+        eta : numpy.ndarray
+            Rolling quasi-velocities.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (q_s, η_s).
+        """
+        q_full = self.rolling.full_coordinates(q)
+        q_dot = self.rolling.full_velocities(q, eta)
+        q_s = q_full[self._slip_index]
+        columns = np.array([self.model.full_velocities(q_s, e) for e in np.eye(self.n_eta)]).T
+        eta_s = np.linalg.lstsq(columns, q_dot, rcond=None)[0]
+        return q_s, eta_s
+
+    def full_state(self, q_s: np.ndarray, eta_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q̂, q̂̇) of a slip state.
+
+        Parameters
+        ----------
+        q_s, eta_s : numpy.ndarray
+            Slip state.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Full coordinates and velocities.
+        """
+        return self.model.full_coordinates(q_s), self.model.full_velocities(q_s, eta_s)
+
+    def measure(self, q_s: np.ndarray, eta_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The rolling state the controller sees (module docstring).
+
+        Parameters
+        ----------
+        q_s, eta_s : numpy.ndarray
+            Slip state.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (q, η) of the rolling model.
+        """
+        rolling, w = self.rolling, self._weights
+        q_full, q_dot = self.full_state(q_s, eta_s)
+        q = np.array(q_full[self._restricted], dtype=float)
+        base = rolling.full_coordinates(q)
+        step = 1e-7
+        jacobian = np.array(
+            [(rolling.full_coordinates(q + step * e) - base) / step for e in np.eye(rolling.n)]
+        ).T
+        q = q + _weighted_least_squares(jacobian, q_full - base, w)
+        columns = np.array([rolling.full_velocities(q, e) for e in self._unit_eta]).T
+        return q, _weighted_least_squares(columns, q_dot, w)
+
+    def rolling_columns(self, q: np.ndarray, q_s: np.ndarray) -> np.ndarray:
+        """η_s per unit of each rolling quasi-velocity at a rolling q (for the monitors).
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Rolling coordinates.
+        q_s : numpy.ndarray
+            Slip coordinates.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n_eta_s, b).
+        """
+        q_dot = np.array([self.rolling.full_velocities(q, e) for e in self._unit_eta]).T
+        columns = np.array([self.model.full_velocities(q_s, e) for e in np.eye(self.n_eta)]).T
+        result: np.ndarray = np.linalg.lstsq(columns, q_dot, rcond=None)[0]
+        return result
+
+    # ------------------------------------------------------------------ dynamics
+    def mass_and_bias(
+        self, t: float, q_s: np.ndarray, eta_s: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """True mass matrix and bias of the slip reduction (eq. S1 without contact).
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q_s, eta_s : numpy.ndarray
+            Slip state.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (M_s + ΔM_s, (C_s + ΔC_s)η_s + g_s + Δg_s − ϖ_s).
+        """
+        m = self.model
+        mass, bias = m.M_r(q_s), m.bias(q_s, eta_s)
+        if m.has_uncertainty:
+            mass = mass + m.delta_M_r(q_s, t, self.theta)
+            bias = bias + m.delta_bias(q_s, eta_s, t, self.theta)
+        return mass, bias
+
+    def _forces(
+        self, slip: np.ndarray, v_r: np.ndarray, loads: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Forces (n_w, 2) and the Jacobian blocks (n_w, 2, 2) at given loads."""
+        mu = self.tyre.friction_coefficient
+        nw = self.n_wheels
+        force = np.zeros((nw, 2))
+        jac = np.zeros((nw, 2, 2))
+        for i in range(nw):
+            fx, fy, a, b, c, d = dugoff(
+                slip[i], slip[nw + i], v_r[i], self.C_x[i], self.C_y[i], mu * loads[i]
+            )
+            force[i] = fx, fy
+            jac[i] = ((a, b), (c, d))
+        return force, jac
+
+    def _kinematics(
+        self, q_s: np.ndarray, eta_s: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """W, the slip velocities s = W η (2 n_w) and the reference speeds v_r (eq. T1)."""
+        m, nw = self.model, self.n_wheels
+        W = m.contact_jacobian(q_s)
+        slip = W @ eta_s
+        rolling = m.rolling_rows(q_s) @ eta_s
+        forward = slip[:nw] + rolling
+        floor = self.tyre.speed_floor_mps
+        v_r = np.array([reference_speed(forward[i], rolling[i], floor) for i in range(nw)])
+        return W, slip, v_r
+
+    def _stacked(
+        self, slip: np.ndarray, v_r: np.ndarray, loads: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """f (F_x of every wheel, then F_y) and D = ∂f/∂s (2n_w × 2n_w) at given loads."""
+        nw = self.n_wheels
+        force, jac = self._forces(slip, v_r, loads)
+        D = np.zeros((2 * nw, 2 * nw))
+        for i in range(nw):
+            index = [i, nw + i]
+            D[np.ix_(index, index)] = jac[i]
+        return np.concatenate([force[:, 0], force[:, 1]]), D
+
+    def sample(
+        self, f: np.ndarray, slip: np.ndarray, v_r: np.ndarray, loads: np.ndarray
+    ) -> ContactSample:
+        """The contact sample of stacked forces, slips, reference speeds and loads.
+
+        Parameters
+        ----------
+        f : numpy.ndarray
+            Stacked forces (F_x of every wheel, then F_y), N.
+        slip : numpy.ndarray
+            Stacked slip velocities, m/s.
+        v_r : numpy.ndarray
+            Reference speeds, m/s.
+        loads : numpy.ndarray
+            Normal loads, N.
+
+        Returns
+        -------
+        ContactSample
+            Per-wheel forces, slips, utilisation and the dissipation −fᵀs.
+        """
+        nw = self.n_wheels
+        force = np.stack([f[:nw], f[nw:]], axis=1)
+        capacity = self.tyre.friction_coefficient * loads
+        magnitude = np.hypot(force[:, 0], force[:, 1])
+        utilisation = np.divide(
+            magnitude, capacity, out=np.zeros(nw), where=capacity > 1e-12 * self.weight
+        )
+        return ContactSample(
+            force=force,
+            load=loads,
+            slip_ratio=-slip[:nw] / v_r,
+            slip_angle=np.arctan(slip[nw:] / v_r) * self.lateral,
+            utilisation=utilisation,
+            dissipation=float(-(f @ slip)),
+        )
+
+    def contact_forces(
+        self, q_s: np.ndarray, eta_s: np.ndarray
+    ) -> tuple[np.ndarray, ContactSample]:
+        """The continuous-time contact force at a state (loads by one fixed-point pass).
+
+        Parameters
+        ----------
+        q_s, eta_s : numpy.ndarray
+            Slip state.
+
+        Returns
+        -------
+        tuple
+            f (2 n_w: F_x of every wheel, then F_y), N, and the :class:`ContactSample`.
+        """
+        _, slip, v_r = self._kinematics(q_s, eta_s)
+        f, _ = self._stacked(slip, v_r, self.static_loads)
+        loads = self.transferred_loads(f, self.model.wheel_steer(q_s))
+        f, _ = self._stacked(slip, v_r, loads)
+        return f, self.sample(f, slip, v_r, loads)
+
+    def transferred_loads(self, f: np.ndarray, steer: np.ndarray) -> np.ndarray:
+        """Loads of eq. (T5) under the acceleration that the given forces cause.
+
+        Parameters
+        ----------
+        f : numpy.ndarray
+            Stacked wheel-frame forces (F_x of every wheel, then F_y), N.
+        steer : numpy.ndarray
+            Steering angle of each wheel relative to the body, rad.
+
+        Returns
+        -------
+        numpy.ndarray
+            N per wheel, N.
+        """
+        nw = self.n_wheels
+        f_x, f_y = f[:nw], f[nw:]
+        c, s = np.cos(steer), np.sin(steer)
+        a_x = float(np.sum(f_x * c - f_y * s)) / self.contact.mass
+        a_y = float(np.sum(f_x * s + f_y * c)) / self.contact.mass
+        x_c, y_c, h = self.contact.centre
+        g = self.tyre.gravity_mps2
+        return plane_loads(self.positions, self.weight, (x_c - a_x * h / g, y_c - a_y * h / g))
+
+    def step(
+        self, t: float, q_s: np.ndarray, eta_s: np.ndarray, tau: np.ndarray, dt: float
+    ) -> tuple[np.ndarray, np.ndarray, ContactSample]:
+        """One step of eq. (S2) with τ held.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        q_s, eta_s : numpy.ndarray
+            Slip state.
+        tau : numpy.ndarray
+            Inputs.
+        dt : float
+            Step, s.
+
+        Returns
+        -------
+        tuple
+            (q_s, η_s) after the step and the contact sample of the step (at q_{k+1}, η_k).
+
+        Raises
+        ------
+        SingularityError
+            If the step's matrix is singular.
+        """
+        mass, bias = self.mass_and_bias(t, q_s, eta_s)
+        q_next = q_s + dt * (self.model.N(q_s) @ eta_s)
+        W, slip, v_r = self._kinematics(q_next, eta_s)
+        drive = self.model.B_r(q_s) @ tau - bias
+        steer = self.model.wheel_steer(q_next)
+        loads = self.static_loads
+        for transfer in (True, False):  # static loads, then those the first pass transfers
+            f, D = self._stacked(slip, v_r, loads)
+            matrix = mass - dt * (W.T @ D @ W)
+            delta = solve(matrix, dt * (drive + W.T @ f), "slip step matrix", f"at t = {t:.4f} s")
+            applied = f + D @ (W @ delta)  # the linearly implicit force (eq. S2)
+            if transfer:
+                loads = self.transferred_loads(applied, steer)
+        eta_next = eta_s + delta
+        return q_next, eta_next, self.sample(applied, W @ eta_next, v_r, loads)
+
+    def power(self, q_s: np.ndarray, eta_s: np.ndarray, tau: np.ndarray) -> tuple[float, float]:
+        """Input power and contact power at a state (the energy balance of eq. S1).
+
+        Parameters
+        ----------
+        q_s, eta_s : numpy.ndarray
+            Slip state.
+        tau : numpy.ndarray
+            Inputs.
+
+        Returns
+        -------
+        tuple of float
+            (τᵀ B_sᵀ η_s, fᵀ W η_s = −dissipation), W.
+        """
+        _, sample = self.contact_forces(q_s, eta_s)
+        return float(tau @ (self.model.B_r(q_s).T @ eta_s)), -sample.dissipation
+
+
+def _weighted_least_squares(A: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """argmin ‖W (A x − b)‖ by the normal equations (A has full column rank, few columns)."""
+    weighted = A.T * (w * w)
+    result: np.ndarray = np.linalg.solve(weighted @ A, weighted @ b)
+    return result

@@ -1,0 +1,140 @@
+"""Tyre/soil force law and wheel loads of the slip plant (scalar code, numba-compatible).
+
+Force law: Dugoff's combined-slip model (Dugoff, Fancher & Segel, "An analysis of tire
+traction properties and their influence on vehicle dynamic performance", SAE 700377, 1970;
+as in Rajamani, *Vehicle Dynamics and Control*, 2nd ed., §13.8), written on regularized
+slips. For a wheel with longitudinal and lateral slip velocities s_x, s_y (m/s, the Pfaffian
+rows' residuals, :mod:`pfaffian.mechanics.contact`), rolling speed R ψ̇ and forward speed
+v_x = s_x + R ψ̇:
+
+* reference speed v_r = max(|v_x|, |R ψ̇|, v_ε) (eq. T1): the slip ratio
+  κ = (R ψ̇ − v_x)/v_r = −s_x/v_r and the slip angle tan α = s_y/v_r (eq. T2) are the
+  usual ones above v_ε and stay finite at standstill, where the law becomes a stiff viscous
+  contact (force C s/v_ε) instead of the singular 0/0 of the textbook definitions;
+* linear forces u = (−C_x s_x, −C_y s_y)/v_r = (C_x κ, −C_y tan α), S = |u| (eq. T3);
+* Dugoff's saturation with λ = μN/(2S): F = u·g(S) with g = 1 for λ ≥ 1 and
+  g = (2 − λ)λ = μN/S − (μN)²/(4S²) for λ < 1 (eq. T4). |F| ≤ μN always (the friction
+  circle; the directions are coupled through S, and C_x ≠ C_y make the slip-space
+  iso-force curves ellipses), F is C¹ in s, and Fᵀs = −g (C_x s_x² + C_y s_y²)/v_r ≤ 0 (the contact
+  only dissipates).
+
+The slip stiffnesses are proportional to the static load: C_x = k·c_x N₀, C_y = k·c_y N₀,
+with c_x = 10 per unit slip ratio and c_y = 8 per rad (typical pneumatic-tyre values,
+Pacejka, *Tire and Vehicle Dynamics*, 3rd ed., §1.3: BCD/F_z ≈ 8–20) and k the scenario's
+``slip_stiffness_scale``.
+
+Normal loads (eq. T5): the body on equally stiff wheel supports, N_i = a + b (x_i − x̄) +
+c (y_i − ȳ) with ΣN = mg, ΣN x = mg x_e, ΣN y = mg y_e, where the effective centre
+x_e = x_c − a_x h/g, y_e = y_c − a_y h/g shifts with the body-frame acceleration (a_x, a_y)
+of the centre of mass at height h (longitudinal and lateral load transfer). A wheel whose
+load would be negative lifts off (N = 0) and the others are scaled to carry mg.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: Longitudinal slip stiffness per newton of static load, per unit slip ratio.
+LONGITUDINAL_STIFFNESS = 10.0
+#: Lateral (cornering) stiffness per newton of static load, per rad.
+LATERAL_STIFFNESS = 8.0
+#: Speed below which the slips are taken relative to v_ε (eq. T1), m/s.
+SPEED_FLOOR_MPS = 0.1
+
+
+def reference_speed(forward: float, rolling: float, floor: float) -> float:
+    """v_r of eq. (T1), m/s.
+
+    Parameters
+    ----------
+    forward : float
+        Forward speed of the contact point v_x, m/s.
+    rolling : float
+        Rolling speed R ψ̇, m/s.
+    floor : float
+        v_ε, m/s.
+
+    Returns
+    -------
+    float
+        max(|v_x|, |R ψ̇|, v_ε).
+    """
+    return max(abs(forward), abs(rolling), floor)
+
+
+def dugoff(
+    s_x: float, s_y: float, v_r: float, C_x: float, C_y: float, limit: float
+) -> tuple[float, float, float, float, float, float]:
+    """Dugoff's combined-slip forces (eqs T3–T4) and their slip-velocity Jacobian.
+
+    Parameters
+    ----------
+    s_x, s_y : float
+        Longitudinal and lateral slip velocities, m/s.
+    v_r : float
+        Reference speed (eq. T1), m/s.
+    C_x, C_y : float
+        Longitudinal (N per unit slip ratio) and lateral (N/rad) slip stiffness.
+    limit : float
+        μN, N.
+
+    Returns
+    -------
+    tuple of float
+        (F_x, F_y, ∂F_x/∂s_x, ∂F_x/∂s_y, ∂F_y/∂s_x, ∂F_y/∂s_y) at fixed v_r and N; forces
+        in N, derivatives in N·s/m.
+    """
+    u_x = -C_x * s_x / v_r
+    u_y = -C_y * s_y / v_r
+    S = math.hypot(u_x, u_y)
+    if limit <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if 2.0 * S <= limit:
+        g = 1.0
+        h = 0.0
+    else:
+        g = limit / S - limit * limit / (4.0 * S * S)
+        h = (-limit / (S * S) + limit * limit / (2.0 * S * S * S)) / S  # g'(S)/S
+    a_x = -C_x / v_r
+    a_y = -C_y / v_r
+    return (
+        u_x * g,
+        u_y * g,
+        (g + h * u_x * u_x) * a_x,
+        h * u_x * u_y * a_y,
+        h * u_y * u_x * a_x,
+        (g + h * u_y * u_y) * a_y,
+    )
+
+
+def plane_loads(
+    positions: np.ndarray, weight: float, centre: tuple[float, float]
+) -> np.ndarray:
+    """Loads of eq. (T5) for an effective centre (x_e, y_e), with lift-off.
+
+    Parameters
+    ----------
+    positions : numpy.ndarray
+        (n_w, 2) wheel contact positions in the body frame, m.
+    weight : float
+        mg, N.
+    centre : tuple of float
+        (x_e, y_e), m.
+
+    Returns
+    -------
+    numpy.ndarray
+        N_i ≥ 0 with ΣN_i = mg, N.
+    """
+    n = positions.shape[0]
+    mean = positions.mean(axis=0)
+    d = positions - mean
+    moments = weight * (np.asarray(centre) - mean)
+    slopes = np.linalg.pinv(d.T @ d) @ moments
+    loads = weight / n + d @ slopes
+    loads = np.maximum(loads, 0.0)
+    total = float(loads.sum())
+    result: np.ndarray = loads * (weight / total) if total > 0 else np.full(n, weight / n)
+    return result
