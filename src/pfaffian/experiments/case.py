@@ -18,6 +18,7 @@ import numpy as np
 from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
+from pfaffian.experiments.contact_section import slip_plant
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.files import dumps_json
 from pfaffian.mechanics.numeric import NumericModel
@@ -29,6 +30,7 @@ from pfaffian.sim.plant import UncertainPlant
 from pfaffian.sim.reference import FigureEightCommand, ReferenceTable, reference_table
 from pfaffian.sim.result import SimulationResult
 from pfaffian.sim.simulate import Settings, simulate
+from pfaffian.sim.slip_plant import SlipPlant
 
 CONTROLLERS = ("opid", "ors")
 
@@ -87,8 +89,8 @@ class Case:
         ``"opid"`` or ``"ors"``.
     model : NumericModel
         Compiled model (nominal + uncertainty kernels).
-    plant : UncertainPlant
-        The true dynamics.
+    plant : UncertainPlant or SlipPlant
+        The true dynamics (``[contact] model = "slip"``: the slip plant).
     tracker : OutputTracker
         The controller.
     reference : ReferenceTable
@@ -106,7 +108,7 @@ class Case:
     scenario: Scenario
     controller: str
     model: NumericModel
-    plant: UncertainPlant
+    plant: UncertainPlant | SlipPlant
     tracker: OutputTracker
     reference: ReferenceTable
     q0: np.ndarray
@@ -250,8 +252,8 @@ def controlled_parts(
     model: NumericModel,
     manifold: OptimalSlidingManifold,
     spec: MetricSpec,
-) -> tuple[UncertainPlant, OutputTracker, MetricSpec]:
-    """The parts of a case that the ``[uncertainty]`` and ``[controller]`` sections decide.
+) -> tuple[UncertainPlant | SlipPlant, OutputTracker, MetricSpec]:
+    """The parts of a case that the ``[uncertainty]``, ``[controller]`` and ``[contact]`` decide.
 
     Shared by :func:`build_case` and the sweeps, which vary only those sections and reuse the
     model, the reference table and the manifold design of a template case.
@@ -278,7 +280,11 @@ def controlled_parts(
     unc = scenario.section("uncertainty")
     unc.pop("variant")
     defaults = scenario.vehicle.uncertainty_defaults
-    plant = UncertainPlant(model, uncertainty_vector(model, {**defaults, **unc}))
+    plant: UncertainPlant | SlipPlant = UncertainPlant(
+        model, uncertainty_vector(model, {**defaults, **unc})
+    )
+    if scenario.values["contact"]["model"] == "slip":
+        plant = slip_plant(scenario.vehicle, scenario.values, model, {**defaults, **unc})
     ctl = scenario.section("controller")
     ors = controller == "ors"
     switching = SwitchingLaw(ctl["eps1"], ctl["eps2"], ctl["beta0"], ctl["kappa"]) if ors else None

@@ -5,9 +5,10 @@ A scenario names its vehicle with the top-level key ``model`` (default ``"rover"
 for the rover), ``[uncertainty]`` (variant and runtime parameters of the vehicle's
 uncertainty model), ``[controller]``, ``[reference]`` (``kind`` = the paper's
 ``steering-commands``, rover only, or an output path: ``figure-eight``, ``lane-change``),
-``[simulation]``, ``[metrics]`` and ``[contact]`` (the ground of an external engine:
-``friction_coefficient`` μ, default 1.0, and ``gravity_mps2``, default the vehicle's —
-lunar 1.636 m/s² for the rover, Table I's g_u — used by ``--plant mujoco``), plus ``name``
+``[simulation]``, ``[metrics]`` and ``[contact]`` (the ground: ``model`` rolling or slip,
+``friction_coefficient`` μ, default 1.0, ``gravity_mps2``, default the vehicle's —
+lunar 1.636 m/s² for the rover, Table I's g_u — and ``slip_stiffness_scale``;
+:mod:`pfaffian.experiments.contact_section`), plus ``name``
 and ``description``. The schema of
 ``[vehicle]``, ``[uncertainty]`` and ``[reference]`` follows the model and the reference
 kind. Missing keys take the defaults (the paper's values for the rover); unknown keys and
@@ -27,6 +28,7 @@ from typing import Any
 
 from pfaffian.control.switching import EPS1_MAX
 from pfaffian.errors import ValidationError
+from pfaffian.experiments.contact_section import check_contact, contact_fields
 from pfaffian.models.rover import RoverParameters
 from pfaffian.models.vehicle import Vehicle, module_search_path, vehicle_by_name
 from pfaffian.sim.simulate import INTEGRATORS
@@ -186,12 +188,7 @@ def scenario_schema(vehicle: Vehicle, reference_kind: str) -> dict[str, dict[str
             "chattering_corner_hz": _positive(1.0, "Hz"),
             "speed_window_start_s": _real(100.0, "≥ 0 s", lambda v: v >= 0),
         },
-        "contact": {
-            "friction_coefficient": _real(
-                1.0, "0.001 ≤ value ≤ 10 (sliding friction μ)", lambda v: 1e-3 <= v <= 10
-            ),
-            "gravity_mps2": _bounded(vehicle.gravity_mps2, 0.01, 100.0, "m/s²"),
-        },
+        "contact": {key: Field(*spec) for key, spec in contact_fields(vehicle).items()},
     }
 
 
@@ -410,6 +407,7 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
     uncertainty = dict(values["uncertainty"])
     uncertainty.pop("variant")
     vehicle.check_uncertainty(uncertainty)
+    check_contact(values, vehicle)
     return Scenario(
         str(raw.get("name", Path(source).stem)),
         str(raw.get("description", "")),

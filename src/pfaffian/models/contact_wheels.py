@@ -1,4 +1,5 @@
-"""The rover's and the car's wheel contact (:class:`~pfaffian.mechanics.contact.ContactDescription`).
+"""The rover's and the car's wheel contact (a :class:`~pfaffian.mechanics.contact.
+ContactDescription` each).
 
 Each vehicle names the rows of its Â that are rolling contact and the wheels that carry
 lateral friction; the slip velocities come from the same planar wheel kinematics that built
@@ -55,8 +56,8 @@ def wheel_contact(
     rows : sequence of int
         Rows of Â that are rolling contact.
     linkage : tuple
-        (follower steering angle, its expression in the leader): the holonomic steering
-        linkage that stays a constraint.
+        (follower steering angle, φ): the holonomic steering linkage φ = 0 that stays a
+        constraint (φ the integral of its row of Â), solved for the follower.
 
     Returns
     -------
@@ -68,11 +69,9 @@ def wheel_contact(
         spin, steer = wheel[2], wheel[3]
         part = bodies.wheel(spin.name)
         s_x, s_y = body.wheel_slip(wheel, radius)
+        friction = s_y if spin in lateral else None
         contact_wheels.append(
-            ContactWheel(
-                part.name, spin, steer, s_x, s_y if spin in lateral else None,
-                part.radius, part.position,
-            )  # fmt: skip
+            ContactWheel(part.name, spin, steer, s_x, friction, part.radius, part.position)
         )
     masses = [(bodies.body_mass, bodies.body_centre[:2])]
     masses += [(w.mass, w.position) for w in bodies.wheels]
@@ -84,11 +83,11 @@ def wheel_contact(
     centre_x = sum(m * p[0] for m, p in masses) / total
     centre_y = sum(m * p[1] for m, p in masses) / total
     height = max(w.radius for w in bodies.wheels) + bodies.body_centre[2]
-    follower, expression = linkage
+    follower, function = linkage
     return ContactDescription(
         tuple(contact_wheels),
         tuple(rows),
-        holonomic=(follower - expression,),
+        holonomic=(function,),
         eliminate=(follower,),
         mass=total,
         centre=(centre_x, centre_y, height),
@@ -115,11 +114,13 @@ def rover_contact(
     return wheel_contact(
         rv.BODY, rv.WHEELS, rv.R_w, rover_bodies(values, uncertainty),
         (rv.psi_p, rv.psi_s, rv.psi_1, rv.psi_2), range(1, 9),
-        (rv.delta_s, rv.ackermann(rv.delta_p)),
+        (rv.delta_s, rv.delta_s - rv.ackermann(rv.delta_p)),
     )  # fmt: skip
 
 
-def car_contact(values: Mapping[str, float], uncertainty: Mapping[str, float]) -> ContactDescription:
+def car_contact(
+    values: Mapping[str, float], uncertainty: Mapping[str, float]
+) -> ContactDescription:
     """The car's contact (module docstring).
 
     Parameters
@@ -137,5 +138,5 @@ def car_contact(values: Mapping[str, float], uncertainty: Mapping[str, float]) -
     return wheel_contact(
         cr.BODY, cr.WHEELS, cr.R_w, car_bodies(values, uncertainty),
         (cr.psi_RL, cr.psi_RR, cr.psi_FL, cr.psi_FR), range(1, 7),
-        (cr.delta_R, cr.ackermann(cr.delta_L)),
+        (cr.delta_R, cr.ackermann_function()),
     )  # fmt: skip

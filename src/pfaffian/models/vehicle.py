@@ -20,6 +20,7 @@ from pathlib import Path
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
+from pfaffian.mechanics.contact import ContactDescription
 from pfaffian.mechanics.uncertainty import Uncertainty
 from pfaffian.models.multibody import MultibodyDescription
 from pfaffian.models.outline import Outline
@@ -101,6 +102,11 @@ class Vehicle:
     gravity_mps2 : float, optional
         Gravity where the vehicle drives, m/s² (default Earth's; the lunar rover's is
         Table I's g_u).
+    contact : callable, optional
+        ``contact(values, uncertainty)`` → :class:`~pfaffian.mechanics.contact.
+        ContactDescription`, which of its Pfaffian rows are wheel contact, for the slip
+        plant (``[contact] model = "slip"``); ``None`` for a vehicle without wheels that
+        can slip.
     """
 
     name: str
@@ -140,6 +146,9 @@ class Vehicle:
         None
     )
     gravity_mps2: float = EARTH_GRAVITY_MPS2
+    contact: Callable[[Mapping[str, float], Mapping[str, float]], ContactDescription] | None = (
+        None
+    )
 
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
@@ -168,6 +177,7 @@ def _record_parameters(record: PhysicalParameters) -> dict[str, Parameter]:
 def _rover() -> Vehicle:
     from pfaffian.models import rover as rv
     from pfaffian.models import rover_uncertainty as ru
+    from pfaffian.models.contact_wheels import rover_contact
     from pfaffian.models.vehicle_bodies import rover_bodies
 
     return Vehicle(
@@ -193,6 +203,7 @@ def _rover() -> Vehicle:
         outline=rv.outline,
         multibody=rover_bodies,
         gravity_mps2=ru.PAPER_UNCERTAINTY["g_u"],
+        contact=rover_contact,
     )
 
 
@@ -208,6 +219,8 @@ def _payload_vehicle(
     check_parameters: Callable[[Mapping[str, float]], object] | None = None,
     input_units: Mapping[str, str] | None = None,
     multibody: Callable[[Mapping[str, float], Mapping[str, float]], MultibodyDescription]
+    | None = None,
+    contact: Callable[[Mapping[str, float], Mapping[str, float]], ContactDescription]
     | None = None,
 ) -> Vehicle:
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
@@ -246,11 +259,13 @@ def _payload_vehicle(
         input_units=dict(input_units or {}),
         outline=module.outline,  # type: ignore[attr-defined]
         multibody=multibody,
+        contact=contact,
     )
 
 
 def _car() -> Vehicle:
     from pfaffian.models import car
+    from pfaffian.models.contact_wheels import car_contact
     from pfaffian.models.vehicle_bodies import car_bodies
 
     return _payload_vehicle(
@@ -264,6 +279,7 @@ def _car() -> Vehicle:
         steering=("delta_L", "delta_R"),
         check_parameters=car.CarParameters.from_mapping,
         multibody=car_bodies,
+        contact=car_contact,
     )
 
 

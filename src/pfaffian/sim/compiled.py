@@ -148,6 +148,12 @@ CLOSED_LOOP = KernelExtension((_LOOP_FINGERPRINT,), _closed_loop_kernels)
 
 def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
     model = tracker.model
+    if not isinstance(plant, UncertainPlant):
+        raise ValidationError(
+            "contact.model",
+            f"the compiled loop runs the rolling plant only, not a {type(plant).__name__}",
+            "rolling, or run the reference engine (--engine reference)",
+        )
     if type(tracker.allocator) is not PseudoInverseAllocator:
         raise ValidationError(
             "tracker.allocator",

@@ -18,6 +18,12 @@ Definitions (steady state means t ≥ ``steady_state_start_s``, default 15 s):
   which it stays there (``None`` if it never does), s;
 * circling speed – mean speed of the frame origin for t ≥ ``speed_window_start_s``, m/s;
 * sliding – fraction of steady-state samples with every |s_i| ≤ κ (boundary layer);
+* contact (slip plant only, ``None`` on the rolling plant) – max over wheels and the whole
+  run of |κ| (slip ratio), |α| (slip angle, rad) and |F|/(μN) (traction utilisation), and
+  the fraction of steps in which some wheel used ≥ 99 % of its friction circle
+  (``traction_limited_fraction``);
+* reference feasibility (:mod:`pfaffian.sim.feasibility`) – whether the reference's peak
+  lateral and longitudinal accelerations stay within μg, and those peaks, m/s²;
 * assumptions – fraction of the monitored samples (every ``log_every``-th step) where
   Assumption 9 (‖FM_r⁻¹ΔM_rF⁻¹‖_F < ε₁) and Assumption 11 (‖σ_e‖ < ε₂) held, and their
   worst margins.
@@ -59,6 +65,13 @@ UNITS: dict[str, str] = {
     "min_eps2_margin": "m/s²",
     "wall_s": "s",
     "steps": "1",
+    "max_slip_ratio": "1",
+    "max_slip_angle_rad": "rad",
+    "max_traction_utilisation": "1",
+    "traction_limited_fraction": "1",
+    "reference_feasible": "1",
+    "reference_peak_lateral_acceleration_mps2": "m/s²",
+    "reference_peak_longitudinal_acceleration_mps2": "m/s²",
 }
 
 
@@ -228,6 +241,16 @@ class Metrics:
         Wall time of the integration loop, s.
     steps : int
         Number of integration steps.
+    max_slip_ratio, max_slip_angle_rad, max_traction_utilisation : float or None
+        Contact extremes over wheels and time (slip plant only).
+    traction_limited_fraction : float or None
+        Fraction of steps with a wheel at ≥ 99 % of μN (slip plant only).
+    reference_feasible : bool or None
+        Whether the reference respects the contact model's μg (``None``: not checked).
+    reference_peak_lateral_acceleration_mps2 : float or None
+        The reference's peak lateral acceleration of the frame origin, m/s².
+    reference_peak_longitudinal_acceleration_mps2 : float or None
+        The reference's peak longitudinal acceleration of the frame origin, m/s².
     units : dict
         Unit of each metric (:data:`UNITS`, adapted to the inputs by
         :meth:`MetricSpec.metric_units`).
@@ -253,6 +276,13 @@ class Metrics:
     min_eps2_margin: float
     wall_s: float
     steps: int
+    max_slip_ratio: float | None = None
+    max_slip_angle_rad: float | None = None
+    max_traction_utilisation: float | None = None
+    traction_limited_fraction: float | None = None
+    reference_feasible: bool | None = None
+    reference_peak_lateral_acceleration_mps2: float | None = None
+    reference_peak_longitudinal_acceleration_mps2: float | None = None
     units: dict[str, Any] = field(default_factory=lambda: dict(UNITS))
 
     def to_dict(self) -> dict[str, Any]:
@@ -470,5 +500,38 @@ def compute_metrics(
         min_eps2_margin=float(np.min(spec.eps2 - sigma)),
         wall_s=float(wall_s),
         steps=int(steps),
+        **contact_metrics(result),
         units=spec.metric_units(result.names["input"]),
     )
+
+
+#: Share of μN above which a wheel counts as traction-limited.
+TRACTION_LIMIT = 0.99
+
+
+def contact_metrics(result: SimulationResult) -> dict[str, float | None]:
+    """The contact metrics of a run (``None`` each for a run without slip contact).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The logged run (every step for exact values).
+
+    Returns
+    -------
+    dict
+        ``max_slip_ratio``, ``max_slip_angle_rad``, ``max_traction_utilisation`` and
+        ``traction_limited_fraction``.
+    """
+    if "traction_utilisation" not in result.series:
+        return {
+            "max_slip_ratio": None, "max_slip_angle_rad": None,
+            "max_traction_utilisation": None, "traction_limited_fraction": None,
+        }  # fmt: skip
+    utilisation = result["traction_utilisation"]
+    return {
+        "max_slip_ratio": float(np.max(np.abs(result["slip_ratio"]))),
+        "max_slip_angle_rad": float(np.max(np.abs(result["slip_angle"]))),
+        "max_traction_utilisation": float(np.max(utilisation)),
+        "traction_limited_fraction": float(np.mean(np.any(utilisation >= TRACTION_LIMIT, axis=1))),
+    }

@@ -39,11 +39,16 @@ SIGNALS: dict[str, tuple[str, str]] = {
     "v_s": ("output", "m/s^2"),
     "tau": ("input", "N m"),
     "payload": ("body_axis", "m"),  # payload position in the body frame (x forward, y left)
+    "slip_ratio": ("wheel", "1"),  # slip plant only (pfaffian.sim.slip_plant)
+    "slip_angle": ("wheel", "rad"),
+    "traction_utilisation": ("wheel", "1"),
+    "normal_load": ("wheel", "N"),
 }
 SCALARS: dict[str, str] = {
     "beta": "m/s^2",
     "uncertainty_ratio": "1",
     "sigma_e_norm": "m/s^2",
+    "contact_dissipation": "W",
 }
 
 

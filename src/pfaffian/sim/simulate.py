@@ -34,6 +34,8 @@ from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
 from pfaffian.sim.plant import NominalPlant
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult, stack_logs
+from pfaffian.sim.slip_loop import run_slip
+from pfaffian.sim.slip_plant import SlipPlant
 
 INTEGRATORS = ("euler", "rk4")
 
@@ -119,7 +121,7 @@ class SimulationRun(NamedTuple):
 
 
 def simulate(
-    plant: NominalPlant,
+    plant: NominalPlant | SlipPlant,
     tracker: OutputTracker,
     reference: ReferenceTable,
     q0: np.ndarray,
@@ -133,8 +135,9 @@ def simulate(
 
     Parameters
     ----------
-    plant : NominalPlant
-        The true dynamics (nominal or uncertain).
+    plant : NominalPlant or SlipPlant
+        The true dynamics (nominal or uncertain; or the slip plant, run by
+        :func:`pfaffian.sim.slip_loop.run_slip` with Euler).
     tracker : OutputTracker
         The controller (holds the nominal model only).
     reference : ReferenceTable
@@ -186,7 +189,7 @@ def simulate(
 
 
 def _run(
-    plant: NominalPlant,
+    plant: NominalPlant | SlipPlant,
     tracker: OutputTracker,
     reference: ReferenceTable,
     q0: np.ndarray,
@@ -197,6 +200,21 @@ def _run(
 ) -> SimulationResult:
     """The loop of :func:`simulate`, logged as the settings say."""
     model = tracker.model
+    if isinstance(plant, SlipPlant):
+        if settings.integrator != "euler":
+            raise ValidationError(
+                "simulation.integrator", f"is {settings.integrator!r} on the slip plant", "euler"
+            )
+        run, wall = run_slip(
+            plant, tracker, reference, q0, eta0, settings.dt_s, settings.steps,
+            settings.log_every, progress, integral_states,
+        )  # fmt: skip
+        names = {**component_names(model), "wheel": [w.name for w in plant.contact.wheels]}
+        attributes = {
+            **run_attributes(tracker, settings), "engine": "reference", "wall_s": wall,
+            "contact": "slip",
+        }  # fmt: skip
+        return SimulationResult(run.time, run.series, names, attributes)
     n, b = model.n, tracker.b
     dt = settings.dt_s
     if not math.isclose(reference.spacing_s, dt / 2, rel_tol=1e-12):

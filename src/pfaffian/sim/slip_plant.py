@@ -10,23 +10,29 @@ entering as generalized forces Wᵀf (eq. S1):
 
 with the true plant's uncertain terms (eq. 35) reduced on the slip reduction.
 
-Integration (eq. S2), one step of length dt with τ held: the contact force's dependence on the
-slip velocities (at the step's reference speeds and loads) is taken *linearly implicitly*
-(Rosenbrock–Euler), everything else explicitly:
+Integration (eq. S2), one step of length dt with τ held. The tyre force is written with its
+secant stiffness, f = −K(s) s with K = g(S) diag(C_x, C_y)/v_r ≥ 0 per wheel
+(:func:`pfaffian.sim.tyre.dugoff`), and taken implicitly in the slip velocity with K frozen
+(a Picard-linearized implicit Euler step); everything else is explicit:
 
     q_{k+1} = q_k + dt N(q_k) η_k,
-    (M − dt Wᵀ D W) Δη = dt (B τ − bias + Wᵀ f),  η_{k+1} = η_k + Δη,
+    (M + dt Wᵀ K W) Δη = dt (B τ − bias − Wᵀ K W η_k),  η_{k+1} = η_k + Δη,
 
-with M, bias, B at (q_k, η_k), the contact terms W, f and D = ∂f/∂s at (q_{k+1}, η_k) (:func:`pfaffian.sim.tyre.dugoff`, negative semi-definite per wheel). A stiff
-contact (D → −∞) then projects the velocity onto the no-slip directions at the new
-configuration, W(q_{k+1}) η_{k+1} → 0, instead of exploding:
-the step is stable for any stiffness, and as stiffness and μ grow it tends to the
-constrained plant's explicit Euler step.
+with M, bias, B at (q_k, η_k), and W, v_r at (q_{k+1}, η_k). The matrix is symmetric
+positive definite for any K ≥ 0 and the step's contact power −s_{k+1}ᵀ K s_{k+1} is never
+positive, so the step is stable for any stiffness: a stiff contact (K → ∞) projects the
+velocity onto the no-slip directions at the new configuration, W(q_{k+1}) η_{k+1} → 0,
+and as stiffness and μ grow the step tends to the constrained plant's explicit Euler step.
+In the linear range (g = 1) the secant is the tangent and the step is the linearly
+implicit (Rosenbrock) Euler step; saturated (g < 1), the secant keeps the force through
+zero at zero slip, which a tangent linearized far out on the curve would not.
 
-Load transfer (eq. T5) needs the body's acceleration, which the forces cause: the step
-evaluates the forces once at the static loads, takes the body-frame acceleration of the
-centre of mass as their sum over the total mass, and evaluates them again at the
-transferred loads (one fixed-point iteration; the plant holds no hidden state).
+The step solves :data:`PASSES` = 3 times. The first pass takes K at s = W(q_{k+1}) η_k and
+the static loads. Load transfer (eq. T5) needs the body's acceleration, which the forces
+cause: each further pass takes the body-frame acceleration of the centre of mass as the sum
+of the previous pass's contact forces over the total mass, and K at the loads that
+acceleration transfers and at the previous pass's end slip W η_{k+1} (Picard iterations).
+The plant holds no hidden state.
 
 What the controller sees (:meth:`SlipPlant.measure`) is the rolling model's state nearest to
 the slip plant's, as for an external engine: q minimises ‖W_q (ι_Q(q) − q̂)‖ and η minimises
@@ -54,6 +60,8 @@ from pfaffian.sim.tyre import (
     reference_speed,
 )
 
+#: Linearizations per step (eq. S2): static loads at the start slip, then Newton passes.
+PASSES = 3
 #: Weight of the wheel spin angles and rates in the measurement (per rad, against m and rad).
 SPIN_WEIGHT = 1e-3
 
@@ -175,6 +183,11 @@ class SlipPlant:
         self._weights = np.array([SPIN_WEIGHT if n in spins else 1.0 for n in full])
         self._restricted = np.array([full.index(n) for n in rolling.coordinate_names])
         self._unit_eta = np.eye(rolling.n_eta)
+        velocities = [f"{n}_dot" for n in model.coordinate_names]
+        if model.quasi_velocity_names != velocities:
+            raise ValidationError(
+                "contact", "the slip reduction's η are not its coordinates' rates", "N = I"
+            )
 
     # ------------------------------------------------------------------ states
     @property
@@ -204,10 +217,7 @@ class SlipPlant:
         """
         q_full = self.rolling.full_coordinates(q)
         q_dot = self.rolling.full_velocities(q, eta)
-        q_s = q_full[self._slip_index]
-        columns = np.array([self.model.full_velocities(q_s, e) for e in np.eye(self.n_eta)]).T
-        eta_s = np.linalg.lstsq(columns, q_dot, rcond=None)[0]
-        return q_s, eta_s
+        return q_full[self._slip_index], q_dot[self._slip_index]
 
     def full_state(self, q_s: np.ndarray, eta_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q̂, q̂̇) of a slip state.
@@ -257,7 +267,7 @@ class SlipPlant:
         q : numpy.ndarray
             Rolling coordinates.
         q_s : numpy.ndarray
-            Slip coordinates.
+            Slip coordinates (unused: η_s are the rates of q_s, N_s = I).
 
         Returns
         -------
@@ -265,8 +275,7 @@ class SlipPlant:
             Shape (n_eta_s, b).
         """
         q_dot = np.array([self.rolling.full_velocities(q, e) for e in self._unit_eta]).T
-        columns = np.array([self.model.full_velocities(q_s, e) for e in np.eye(self.n_eta)]).T
-        result: np.ndarray = np.linalg.lstsq(columns, q_dot, rcond=None)[0]
+        result: np.ndarray = q_dot[self._slip_index]
         return result
 
     # ------------------------------------------------------------------ dynamics
@@ -294,22 +303,6 @@ class SlipPlant:
             bias = bias + m.delta_bias(q_s, eta_s, t, self.theta)
         return mass, bias
 
-    def _forces(
-        self, slip: np.ndarray, v_r: np.ndarray, loads: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Forces (n_w, 2) and the Jacobian blocks (n_w, 2, 2) at given loads."""
-        mu = self.tyre.friction_coefficient
-        nw = self.n_wheels
-        force = np.zeros((nw, 2))
-        jac = np.zeros((nw, 2, 2))
-        for i in range(nw):
-            fx, fy, a, b, c, d = dugoff(
-                slip[i], slip[nw + i], v_r[i], self.C_x[i], self.C_y[i], mu * loads[i]
-            )
-            force[i] = fx, fy
-            jac[i] = ((a, b), (c, d))
-        return force, jac
-
     def _kinematics(
         self, q_s: np.ndarray, eta_s: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -323,17 +316,17 @@ class SlipPlant:
         v_r = np.array([reference_speed(forward[i], rolling[i], floor) for i in range(nw)])
         return W, slip, v_r
 
-    def _stacked(
-        self, slip: np.ndarray, v_r: np.ndarray, loads: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """f (F_x of every wheel, then F_y) and D = ∂f/∂s (2n_w × 2n_w) at given loads."""
-        nw = self.n_wheels
-        force, jac = self._forces(slip, v_r, loads)
-        D = np.zeros((2 * nw, 2 * nw))
+    def _secant(self, slip: np.ndarray, v_r: np.ndarray, loads: np.ndarray) -> np.ndarray:
+        """Secant stiffnesses K (2 n_w: K_x of every wheel, then K_y) with f = −K s, N·s/m."""
+        mu, nw = self.tyre.friction_coefficient, self.n_wheels
+        K = np.zeros(2 * nw)
         for i in range(nw):
-            index = [i, nw + i]
-            D[np.ix_(index, index)] = jac[i]
-        return np.concatenate([force[:, 0], force[:, 1]]), D
+            _, _, g = dugoff(
+                slip[i], slip[nw + i], v_r[i], self.C_x[i], self.C_y[i], mu * loads[i]
+            )
+            K[i] = g * self.C_x[i] / v_r[i]
+            K[nw + i] = g * self.C_y[i] / v_r[i]
+        return K
 
     def sample(
         self, f: np.ndarray, slip: np.ndarray, v_r: np.ndarray, loads: np.ndarray
@@ -388,9 +381,9 @@ class SlipPlant:
             f (2 n_w: F_x of every wheel, then F_y), N, and the :class:`ContactSample`.
         """
         _, slip, v_r = self._kinematics(q_s, eta_s)
-        f, _ = self._stacked(slip, v_r, self.static_loads)
+        f = -self._secant(slip, v_r, self.static_loads) * slip
         loads = self.transferred_loads(f, self.model.wheel_steer(q_s))
-        f, _ = self._stacked(slip, v_r, loads)
+        f = -self._secant(slip, v_r, loads) * slip
         return f, self.sample(f, slip, v_r, loads)
 
     def transferred_loads(self, f: np.ndarray, steer: np.ndarray) -> np.ndarray:
@@ -448,16 +441,19 @@ class SlipPlant:
         W, slip, v_r = self._kinematics(q_next, eta_s)
         drive = self.model.B_r(q_s) @ tau - bias
         steer = self.model.wheel_steer(q_next)
-        loads = self.static_loads
-        for transfer in (True, False):  # static loads, then those the first pass transfers
-            f, D = self._stacked(slip, v_r, loads)
-            matrix = mass - dt * (W.T @ D @ W)
-            delta = solve(matrix, dt * (drive + W.T @ f), "slip step matrix", f"at t = {t:.4f} s")
-            applied = f + D @ (W @ delta)  # the linearly implicit force (eq. S2)
-            if transfer:
-                loads = self.transferred_loads(applied, steer)
+        loads, point = self.static_loads, slip
+        for _ in range(PASSES):
+            used = loads
+            K = self._secant(point, v_r, used)
+            matrix = mass + dt * (W.T * K) @ W
+            rhs = dt * (drive - W.T @ (K * slip))
+            delta = solve(matrix, rhs, "slip step matrix", f"at t = {t:.4f} s")
+            point = W @ (eta_s + delta)
+            applied = -K * point  # the implicit force f = −K s_{k+1} (eq. S2)
+            # next pass: the loads this force transfers, K at this pass's end slip
+            loads = self.transferred_loads(applied, steer)
         eta_next = eta_s + delta
-        return q_next, eta_next, self.sample(applied, W @ eta_next, v_r, loads)
+        return q_next, eta_next, self.sample(applied, point, v_r, used)
 
     def power(self, q_s: np.ndarray, eta_s: np.ndarray, tau: np.ndarray) -> tuple[float, float]:
         """Input power and contact power at a state (the energy balance of eq. S1).

@@ -66,8 +66,11 @@ def reference_speed(forward: float, rolling: float, floor: float) -> float:
 
 def dugoff(
     s_x: float, s_y: float, v_r: float, C_x: float, C_y: float, limit: float
-) -> tuple[float, float, float, float, float, float]:
-    """Dugoff's combined-slip forces (eqs T3–T4) and their slip-velocity Jacobian.
+) -> tuple[float, float, float]:
+    """Dugoff's combined-slip forces (eqs T3–T4) and the saturation factor g.
+
+    F = −g (C_x s_x, C_y s_y)/v_r: g is also the factor of the *secant* stiffness
+    K = g diag(C_x, C_y)/v_r with F = −K s, which the slip plant's implicit step uses.
 
     Parameters
     ----------
@@ -83,35 +86,18 @@ def dugoff(
     Returns
     -------
     tuple of float
-        (F_x, F_y, ∂F_x/∂s_x, ∂F_x/∂s_y, ∂F_y/∂s_x, ∂F_y/∂s_y) at fixed v_r and N; forces
-        in N, derivatives in N·s/m.
+        (F_x, F_y) in N and g (1 in the linear range, < 1 saturated, 0 without load).
     """
     u_x = -C_x * s_x / v_r
     u_y = -C_y * s_y / v_r
     S = math.hypot(u_x, u_y)
     if limit <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    if 2.0 * S <= limit:
-        g = 1.0
-        h = 0.0
-    else:
-        g = limit / S - limit * limit / (4.0 * S * S)
-        h = (-limit / (S * S) + limit * limit / (2.0 * S * S * S)) / S  # g'(S)/S
-    a_x = -C_x / v_r
-    a_y = -C_y / v_r
-    return (
-        u_x * g,
-        u_y * g,
-        (g + h * u_x * u_x) * a_x,
-        h * u_x * u_y * a_y,
-        h * u_y * u_x * a_x,
-        (g + h * u_y * u_y) * a_y,
-    )
+        return 0.0, 0.0, 0.0
+    g = 1.0 if 2.0 * S <= limit else limit / S - limit * limit / (4.0 * S * S)
+    return u_x * g, u_y * g, g
 
 
-def plane_loads(
-    positions: np.ndarray, weight: float, centre: tuple[float, float]
-) -> np.ndarray:
+def plane_loads(positions: np.ndarray, weight: float, centre: tuple[float, float]) -> np.ndarray:
     """Loads of eq. (T5) for an effective centre (x_e, y_e), with lift-off.
 
     Parameters

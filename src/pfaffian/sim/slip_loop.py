@@ -1,0 +1,182 @@
+"""The closed loop on the slip plant, in plain Python (the reference engine's slip path).
+
+The same algorithm as :func:`pfaffian.sim.simulate.simulate` with Euler: at every step the
+controller sees the measured rolling state (:meth:`SlipPlant.measure`), evaluates the tracker
+(nominal rolling model only), holds the torques over the step; the plant advances by its
+linearly implicit step (:meth:`SlipPlant.step`) and the tracker's error integrals by Euler.
+The log has the signals of a rolling run – the full coordinates are the slip plant's true
+ones – plus, per wheel, the slip ratio, slip angle, traction utilisation |F|/(μN) and
+normal load, and the contact dissipation. The assumption monitors see the slip plant's mass
+matrix through the rolling model's velocity columns (Λ of Assumption 9) and take η̇ as the
+backward difference of the measured η (σ_e of Assumption 11), as for an external engine.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from pfaffian.control.monitors import lambda_matrix, sigma_e
+from pfaffian.control.tracker import ControlSample, OutputTracker
+from pfaffian.errors import PfaffianError, ValidationError
+from pfaffian.sim.reference import ReferenceTable
+from pfaffian.sim.result import SimulationResult, stack_logs
+from pfaffian.sim.slip_plant import ContactSample, SlipPlant
+
+
+class SlipDivergedError(PfaffianError):
+    """The slip plant's state became non-finite.
+
+    Parameters
+    ----------
+    time_s : float
+        Time, s.
+    detail : str
+        What was observed.
+    """
+
+    def __init__(self, time_s: float, detail: str) -> None:
+        self.time_s = time_s
+        super().__init__(f"simulation diverged at t = {time_s:.4f} s: {detail}")
+
+
+def run_slip(
+    plant: SlipPlant,
+    tracker: OutputTracker,
+    reference: ReferenceTable,
+    q0: np.ndarray,
+    eta0: np.ndarray,
+    dt: float,
+    steps: int,
+    log_every: int,
+    progress: Callable[[int, int], None] | None = None,
+    integral_states: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[SimulationResult, float]:
+    """Run the closed loop on a slip plant.
+
+    Parameters
+    ----------
+    plant : SlipPlant
+        The true plant.
+    tracker : OutputTracker
+        The controller (rolling model).
+    reference : ReferenceTable
+        Reference at spacing dt/2.
+    q0, eta0 : numpy.ndarray
+        Initial rolling state (the slip plant starts on it, without slip).
+    dt : float
+        Step, s.
+    steps : int
+        Number of steps.
+    log_every : int
+        Log decimation.
+    progress : callable, optional
+        ``progress(step, steps)`` every 1 %.
+    integral_states : tuple of numpy.ndarray, optional
+        Initial (∫e, ∫∫e) (default: Remark 9).
+
+    Returns
+    -------
+    tuple
+        (result, wall time of the loop in s); the result's names gain ``wheel``.
+    """
+    model = tracker.model
+    b = tracker.b
+    if not math.isclose(reference.spacing_s, dt / 2, rel_tol=1e-12):
+        raise ValidationError("reference", f"spacing {reference.spacing_s} s", f"dt/2 = {dt / 2} s")
+    if reference.samples < 2 * steps + 1:
+        raise ValidationError(
+            "reference", f"has {reference.samples} samples", f"≥ 2·steps + 1 = {2 * steps + 1}"
+        )
+    y_d0, y_dot_d0, _ = reference.at(0)
+    if integral_states is None:
+        integral_states = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
+    int_e, int2_e = (np.array(v, dtype=float) for v in integral_states)
+    q_s, eta_s = plant.initial_state(q0, eta0)
+    logs: list[dict[str, np.ndarray]] = []
+    times: list[float] = []
+    eta_previous: np.ndarray | None = None
+    every = max(steps // 100, 1)
+    start = time.perf_counter()
+    for k in range(steps + 1):
+        t = k * dt
+        if not (np.all(np.isfinite(q_s)) and np.all(np.isfinite(eta_s))):
+            raise SlipDivergedError(t, "non-finite state")
+        q, eta = plant.measure(q_s, eta_s)
+        y_d, y_dot_d, y_ddot_d = reference.at(2 * k)
+        try:
+            sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
+        except ValidationError as error:
+            raise SlipDivergedError(t, f"controller failed: {error}") from None
+        if k < steps:
+            q_next, eta_next, contact = plant.step(t, q_s, eta_s, sample.tau, dt)
+        else:
+            _, contact = plant.contact_forces(q_s, eta_s)
+        if k % log_every == 0:
+            eta_dot = np.zeros(b) if eta_previous is None else (eta - eta_previous) / dt
+            times.append(t)
+            logs.append(
+                _log_row(plant, tracker, reference, t, 2 * k, (q_s, eta_s, q, eta, eta_dot),
+                         sample, contact)
+            )  # fmt: skip
+        eta_previous = eta
+        if k == steps:
+            break
+        q_s, eta_s = q_next, eta_next
+        int_e, int2_e = int_e + dt * sample.e, int2_e + dt * int_e
+        if progress is not None and k % every == 0:
+            progress(k, steps)
+    wall = time.perf_counter() - start
+    del model
+    return SimulationResult(np.array(times), stack_logs(logs), {}, {}), wall
+
+
+def _log_row(
+    plant: SlipPlant,
+    tracker: OutputTracker,
+    reference: ReferenceTable,
+    t: float,
+    index: int,
+    state: tuple[np.ndarray, ...],
+    sample: ControlSample,
+    contact: ContactSample,
+) -> dict[str, np.ndarray]:
+    """One log row of a slip run (module docstring)."""
+    model = tracker.model
+    q_s, eta_s, q, eta, eta_dot = state
+    F, M_r = model.F(q), model.M_r(q)
+    columns = plant.rolling_columns(q, q_s)
+    mass, _ = plant.mass_and_bias(t, q_s, eta_s)
+    Lambda = lambda_matrix(F, M_r, columns.T @ mass @ columns - M_r)
+    y_ddot = model.w(q, eta) + F @ eta_dot
+    _, _, y_ddot_d = reference.at(index)
+    sigma = sigma_e(Lambda, y_ddot, sample.u, y_ddot_d)
+    q_full, q_full_dot = plant.full_state(q_s, eta_s)
+    q_d = reference.q[index]
+    return {
+        "q": q,
+        "eta": eta,
+        "q_full": q_full,
+        "q_desired": q_d,
+        "q_full_desired": model.full_coordinates(q_d),
+        "q_full_dot": q_full_dot,
+        "y": model.output(q),
+        "y_desired": reference.y[index],
+        "e": sample.e,
+        "e_dot": sample.e_dot,
+        "s": sample.s,
+        "v_eq": sample.v_eq,
+        "v_s": sample.v_s,
+        "tau": sample.tau,
+        "beta": np.asarray(sample.beta, dtype=float),
+        "uncertainty_ratio": np.asarray(np.linalg.norm(Lambda - np.eye(tracker.b))),
+        "sigma_e_norm": np.asarray(np.linalg.norm(sigma)),
+        "slip_ratio": contact.slip_ratio,
+        "slip_angle": contact.slip_angle,
+        "traction_utilisation": contact.utilisation,
+        "normal_load": contact.load,
+        "contact_dissipation": np.asarray(contact.dissipation),
+    }
