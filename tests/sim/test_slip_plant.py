@@ -1,6 +1,7 @@
 """The slip plant: limit of a stiff contact, energy balance, stability, friction circle."""
 
 import dataclasses
+import itertools
 
 import numpy as np
 import pytest
@@ -101,7 +102,7 @@ def test_the_slip_plant_tends_to_the_rolling_plant_as_the_contact_stiffens(rover
         full, worst = _slip_run(plant, rolling, steps)
         errors.append(float(np.max(np.abs(full[:3] - reference[:3]))))
         assert worst < 0.5  # μ = 100: far from the friction circle, the linear range
-    assert all(b < 0.3 * a for a, b in zip(errors[:3], errors[1:], strict=False)), errors
+    assert all(b < 0.3 * a for a, b in itertools.pairwise(errors)), errors
     assert errors[-1] < 1e-5, errors  # 1000× stiffer: within 10 µm of the rolling plant
     print("pose error vs stiffness scale 1, 10, 100, 1000 (m):", errors)
 

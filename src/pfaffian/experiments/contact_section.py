@@ -55,13 +55,18 @@ def contact_fields(vehicle: Vehicle) -> dict[str, FieldSpec]:
     return {
         "model": ("str", "rolling", " | ".join(CONTACT_MODELS), lambda v: v in CONTACT_MODELS),
         "friction_coefficient": (
-            "float", 1.0, "0.001 ≤ value ≤ 10 (sliding friction μ)", lambda v: 1e-3 <= v <= 10,
-        ),  # fmt: skip
+            "float",
+            1.0,
+            "0.001 ≤ value ≤ 10 (sliding friction μ)",
+            lambda v: 1e-3 <= v <= 10,
+        ),
         "gravity_mps2": ("float", g, "0.01 ≤ value ≤ 100 m/s²", lambda v: 0.01 <= v <= 100.0),
         "slip_stiffness_scale": (
-            "float", 1.0, "1e-3 ≤ value ≤ 1e6 (multiplies the slip stiffnesses)",
+            "float",
+            1.0,
+            "1e-3 ≤ value ≤ 1e6 (multiplies the slip stiffnesses)",
             lambda v: 1e-3 <= v <= 1e6,
-        ),  # fmt: skip
+        ),
     }
 
 
@@ -151,7 +156,9 @@ def slip_plant(
         The true plant.
     """
     if vehicle.contact is None:
-        raise ValidationError("contact.model", f"vehicle {vehicle.name!r} has no contact", "rolling")
+        raise ValidationError(
+            "contact.model", f"vehicle {vehicle.name!r} has no contact", "rolling"
+        )
     parameters = tuple(sorted(values["vehicle"].items()))
     model = slip_model(vehicle.name, parameters, values["uncertainty"]["variant"])
     contact = vehicle.contact(dict(values["vehicle"]), uncertainty)

@@ -162,8 +162,8 @@ class NumericModel:
     contact_jacobian: KernelAttribute[OfQ] = KernelAttribute("with a contact extension")
     rolling_rows: KernelAttribute[OfQ] = KernelAttribute("with a contact extension")
     wheel_steer: KernelAttribute[OfQ] = KernelAttribute("with a contact extension")
-    payload_position: KernelAttribute[Callable[[float, FloatArray], FloatArray]] = (
-        KernelAttribute("with an uncertainty that gives a payload position")
+    payload_position: KernelAttribute[Callable[[float, FloatArray], FloatArray]] = KernelAttribute(
+        "with an uncertainty that gives a payload position"
     )
 
     def __init__(self, module: ModuleType, source: str, backend: str) -> None:

@@ -411,7 +411,8 @@ class ConstrainedSystem:
             raise ValidationError("mass_matrix", "is not symmetric", "M̂ = M̂ᵀ")
         points = self.sample_points()
         r, n, s = self.n_constraints, self.n_coordinates, self.n_inputs
-        if 0 < s < n - r and not self.plant_only:  # s = 0: a passive system (no inputs), for analysis and open loop
+        # s = 0: a passive system (no inputs), for analysis and open loop
+        if 0 < s < n - r and not self.plant_only:
             raise ValidationError(
                 "inputs",
                 f"has {s} columns, fewer than the {n - r} admissible directions",

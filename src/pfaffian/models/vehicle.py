@@ -146,9 +146,7 @@ class Vehicle:
         None
     )
     gravity_mps2: float = EARTH_GRAVITY_MPS2
-    contact: Callable[[Mapping[str, float], Mapping[str, float]], ContactDescription] | None = (
-        None
-    )
+    contact: Callable[[Mapping[str, float], Mapping[str, float]], ContactDescription] | None = None
 
     def default_parameters(self) -> dict[str, float]:
         """Every parameter at its default value.
@@ -220,8 +218,7 @@ def _payload_vehicle(
     input_units: Mapping[str, str] | None = None,
     multibody: Callable[[Mapping[str, float], Mapping[str, float]], MultibodyDescription]
     | None = None,
-    contact: Callable[[Mapping[str, float], Mapping[str, float]], ContactDescription]
-    | None = None,
+    contact: Callable[[Mapping[str, float], Mapping[str, float]], ContactDescription] | None = None,
 ) -> Vehicle:
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
 

@@ -321,9 +321,7 @@ class SlipPlant:
         mu, nw = self.tyre.friction_coefficient, self.n_wheels
         K = np.zeros(2 * nw)
         for i in range(nw):
-            _, _, g = dugoff(
-                slip[i], slip[nw + i], v_r[i], self.C_x[i], self.C_y[i], mu * loads[i]
-            )
+            _, _, g = dugoff(slip[i], slip[nw + i], v_r[i], self.C_x[i], self.C_y[i], mu * loads[i])
             K[i] = g * self.C_x[i] / v_r[i]
             K[nw + i] = g * self.C_y[i] / v_r[i]
         return K
