@@ -214,10 +214,9 @@ def record_written(folder: str | os.PathLike[str], paths: Sequence[Path], field:
     if manifest is None:
         raise ValidationError(field, f"{folder} has no {MANIFEST}", "a folder pfaffian wrote")
     root = Path(folder).resolve()
-    files = {
-        *map(str, manifest.get("files") or ()),
-        *(Path(p).resolve().relative_to(root).as_posix() for p in paths),
-    }
+    files = {*map(str, manifest.get("files") or ()), *(
+        Path(p).resolve().relative_to(root).as_posix() for p in paths
+    )}
     write_manifest(folder, manifest["command"], sorted(files), manifest.get("arguments"))
 
 
