@@ -179,6 +179,9 @@ def _simulate(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     case = build_case(scenario, args.controller)
     settings = case.settings
+    if case.feasibility is not None and not case.feasibility.feasible:
+        contact = scenario.values["contact"]
+        _say(case.feasibility.warning(contact["friction_coefficient"], contact["gravity_mps2"]))
     _say(
         f"{scenario.name}: {args.controller.upper()}, {settings.steps} steps of "
         f"{settings.dt_s} s ({args.engine})"

@@ -18,12 +18,13 @@ import numpy as np
 from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
-from pfaffian.experiments.contact_section import slip_plant
+from pfaffian.experiments.contact_section import reference_feasibility, slip_plant
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.files import dumps_json
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.sim.compiled import compile_plant_model, run_compiled
+from pfaffian.sim.feasibility import Feasibility
 from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.paths import PATHS, output_path_table, start_configuration
 from pfaffian.sim.plant import UncertainPlant
@@ -103,6 +104,9 @@ class Case:
         Integration settings.
     spec : MetricSpec
         Metric definitions.
+    feasibility : Feasibility or None
+        The reference checked against the contact model (slip plant only;
+        :mod:`pfaffian.sim.feasibility`).
     """
 
     scenario: Scenario
@@ -115,6 +119,7 @@ class Case:
     eta0: np.ndarray
     settings: Settings
     spec: MetricSpec
+    feasibility: Feasibility | None = None
 
 
 def uncertainty_vector(model: NumericModel, values: dict[str, float]) -> np.ndarray:
@@ -235,9 +240,12 @@ def build_case(scenario: Scenario, controller: str) -> Case:
     ctl = scenario.section("controller")
     manifold = OptimalSlidingManifold(np.diag(ctl["Kv"]), np.diag(ctl["Ke"]), ctl["tf_s"])
     plant, tracker, spec = controlled_parts(scenario, controller, model, manifold, spec)
+    feasibility = None
+    if isinstance(plant, SlipPlant):
+        feasibility = reference_feasibility(plant, table, vehicle.position, model)
     return Case(
         scenario, controller, model, plant, tracker, table, q0, np.zeros(model.n_eta), settings,
-        spec,
+        spec, feasibility,
     )  # fmt: skip
 
 
@@ -331,6 +339,13 @@ def run_case(
     else:
         result, metrics = simulate(*parts, case.spec, progress)
     assert metrics is not None  # a spec was given
+    if case.feasibility is not None:
+        metrics = dataclasses.replace(
+            metrics,
+            reference_feasible=case.feasibility.feasible,
+            reference_peak_lateral_acceleration_mps2=case.feasibility.peak_lateral_mps2,
+            reference_peak_longitudinal_acceleration_mps2=case.feasibility.peak_longitudinal_mps2,
+        )
     return _described(result, case), metrics
 
 

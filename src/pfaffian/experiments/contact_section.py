@@ -29,6 +29,8 @@ from pfaffian.errors import ValidationError
 from pfaffian.mechanics.contact import contact_extension, slip_reduction
 from pfaffian.mechanics.numeric import NumericModel, compile_reduced_system
 from pfaffian.models.vehicle import Vehicle, vehicle_by_name
+from pfaffian.sim.feasibility import Feasibility, check_reference
+from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.slip_plant import SlipPlant, TyreParameters
 
 #: Contact models.
@@ -170,3 +172,33 @@ def slip_plant(
     )
     theta = np.array([uncertainty[name] for name in model.uncertainty_parameters])
     return SlipPlant(model, rolling, contact, tyre, theta)
+
+
+def reference_feasibility(
+    plant: SlipPlant, reference: ReferenceTable, position: tuple[str, str], model: NumericModel
+) -> Feasibility:
+    """The reference checked against the slip plant's contact (:mod:`pfaffian.sim.feasibility`).
+
+    Parameters
+    ----------
+    plant : SlipPlant
+        The slip plant (contact, μ, g).
+    reference : ReferenceTable
+        The reference (desired restricted coordinates at dt/2).
+    position : tuple of str
+        The restricted coordinates of the frame origin.
+    model : NumericModel
+        The rolling model (coordinate names).
+
+    Returns
+    -------
+    Feasibility
+        Verdict, peaks and the worst point.
+    """
+    index = [model.coordinate_names.index(name) for name in position]
+    time_s = np.arange(reference.samples) * reference.spacing_s
+    tyre = plant.tyre
+    return check_reference(
+        time_s, reference.q[:, index], plant.contact, tyre.friction_coefficient,
+        tyre.gravity_mps2,
+    )  # fmt: skip

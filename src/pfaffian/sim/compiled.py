@@ -185,12 +185,6 @@ def control_law(tracker: OutputTracker) -> ControlLaw:
 def _check_tracker(tracker: OutputTracker) -> NumericModel:
     """The tracker's model, if the compiled controller implements the tracker."""
     model = tracker.model
-    if not isinstance(plant, UncertainPlant):
-        raise ValidationError(
-            "contact.model",
-            f"the compiled loop runs the rolling plant only, not a {type(plant).__name__}",
-            "rolling, or run the reference engine (--engine reference)",
-        )
     if type(tracker.allocator) is not PseudoInverseAllocator:
         raise ValidationError(
             "tracker.allocator",
@@ -206,6 +200,12 @@ def _check_tracker(tracker: OutputTracker) -> NumericModel:
 
 
 def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
+    if not isinstance(plant, UncertainPlant):
+        raise ValidationError(
+            "contact.model",
+            f"the compiled loop runs the rolling plant only, not a {type(plant).__name__}",
+            "rolling, or run the reference engine (--engine reference)",
+        )
     model = _check_tracker(tracker)
     if plant.model is not model:
         raise ValidationError("plant", "the plant and the tracker must share one compiled model")

@@ -174,7 +174,10 @@ def simulate(
             _run(plant, tracker, reference, q0, eta0, settings, progress, integral_states), None
         )
     every_step = Settings(settings.dt_s, settings.steps, settings.integrator, 1)
-    full = _run(plant, tracker, reference, q0, eta0, every_step, progress, integral_states)
+    full = _run(
+        plant, tracker, reference, q0, eta0, every_step, progress, integral_states,
+        settings.log_every,
+    )  # fmt: skip
     wall = float(full.attributes["wall_s"])
     metrics = compute_metrics(full, spec, wall, settings.steps, settings.log_every)
     every = settings.log_every
@@ -197,8 +200,10 @@ def _run(
     settings: Settings,
     progress: Callable[[int, int], None] | None,
     integral_states: tuple[np.ndarray, np.ndarray] | None,
+    monitor_every: int = 1,
 ) -> SimulationResult:
-    """The loop of :func:`simulate`, logged as the settings say."""
+    """The loop of :func:`simulate`, logged as the settings say (slip: monitors every
+    ``monitor_every``-th step, the ones the metrics read)."""
     model = tracker.model
     if isinstance(plant, SlipPlant):
         if settings.integrator != "euler":
@@ -207,7 +212,7 @@ def _run(
             )
         run, wall = run_slip(
             plant, tracker, reference, q0, eta0, settings.dt_s, settings.steps,
-            settings.log_every, progress, integral_states,
+            settings.log_every, progress, integral_states, monitor_every,
         )  # fmt: skip
         names = {**component_names(model), "wheel": [w.name for w in plant.contact.wheels]}
         attributes = {

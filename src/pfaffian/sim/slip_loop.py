@@ -54,6 +54,7 @@ def run_slip(
     log_every: int,
     progress: Callable[[int, int], None] | None = None,
     integral_states: tuple[np.ndarray, np.ndarray] | None = None,
+    monitor_every: int = 1,
 ) -> tuple[SimulationResult, float]:
     """Run the closed loop on a slip plant.
 
@@ -77,6 +78,9 @@ def run_slip(
         ``progress(step, steps)`` every 1 %.
     integral_states : tuple of numpy.ndarray, optional
         Initial (∫e, ∫∫e) (default: Remark 9).
+    monitor_every : int, optional
+        Evaluate the assumption monitors every ``monitor_every``-th step (the metrics read
+        those steps only); other rows repeat the last values.
 
     Returns
     -------
@@ -99,6 +103,7 @@ def run_slip(
     logs: list[dict[str, np.ndarray]] = []
     times: list[float] = []
     eta_previous: np.ndarray | None = None
+    monitors = (np.zeros(0), np.zeros(0))
     every = max(steps // 100, 1)
     start = time.perf_counter()
     for k in range(steps + 1):
@@ -117,11 +122,12 @@ def run_slip(
             _, contact = plant.contact_forces(q_s, eta_s)
         if k % log_every == 0:
             eta_dot = np.zeros(b) if eta_previous is None else (eta - eta_previous) / dt
+            state = (q_s, eta_s, q, eta, eta_dot)
+            if k % monitor_every == 0:
+                monitors = _monitors(plant, tracker, reference, t, 2 * k, state, sample)
             times.append(t)
-            logs.append(
-                _log_row(plant, tracker, reference, t, 2 * k, (q_s, eta_s, q, eta, eta_dot),
-                         sample, contact)
-            )  # fmt: skip
+            logs.append(_log_row(plant, tracker, reference, 2 * k, state, sample, contact))
+            logs[-1]["uncertainty_ratio"], logs[-1]["sigma_e_norm"] = monitors
         eta_previous = eta
         if k == steps:
             break
@@ -134,7 +140,7 @@ def run_slip(
     return SimulationResult(np.array(times), stack_logs(logs), {}, {}), wall
 
 
-def _log_row(
+def _monitors(
     plant: SlipPlant,
     tracker: OutputTracker,
     reference: ReferenceTable,
@@ -142,9 +148,8 @@ def _log_row(
     index: int,
     state: tuple[np.ndarray, ...],
     sample: ControlSample,
-    contact: ContactSample,
-) -> dict[str, np.ndarray]:
-    """One log row of a slip run (module docstring)."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """‖Λ − I‖ (Assumption 9) and ‖σ_e‖ (Assumption 11) seen through the rolling model."""
     model = tracker.model
     q_s, eta_s, q, eta, eta_dot = state
     F, M_r = model.F(q), model.M_r(q)
@@ -154,6 +159,24 @@ def _log_row(
     y_ddot = model.w(q, eta) + F @ eta_dot
     _, _, y_ddot_d = reference.at(index)
     sigma = sigma_e(Lambda, y_ddot, sample.u, y_ddot_d)
+    return (
+        np.asarray(np.linalg.norm(Lambda - np.eye(tracker.b))),
+        np.asarray(np.linalg.norm(sigma)),
+    )
+
+
+def _log_row(
+    plant: SlipPlant,
+    tracker: OutputTracker,
+    reference: ReferenceTable,
+    index: int,
+    state: tuple[np.ndarray, ...],
+    sample: ControlSample,
+    contact: ContactSample,
+) -> dict[str, np.ndarray]:
+    """One log row of a slip run (module docstring), without the monitors."""
+    model = tracker.model
+    q_s, eta_s, q, eta, _ = state
     q_full, q_full_dot = plant.full_state(q_s, eta_s)
     q_d = reference.q[index]
     return {
@@ -172,8 +195,6 @@ def _log_row(
         "v_s": sample.v_s,
         "tau": sample.tau,
         "beta": np.asarray(sample.beta, dtype=float),
-        "uncertainty_ratio": np.asarray(np.linalg.norm(Lambda - np.eye(tracker.b))),
-        "sigma_e_norm": np.asarray(np.linalg.norm(sigma)),
         "slip_ratio": contact.slip_ratio,
         "slip_angle": contact.slip_angle,
         "traction_utilisation": contact.utilisation,

@@ -313,18 +313,14 @@ class SlipPlant:
         rolling = m.rolling_rows(q_s) @ eta_s
         forward = slip[:nw] + rolling
         floor = self.tyre.speed_floor_mps
-        v_r = np.array([reference_speed(forward[i], rolling[i], floor) for i in range(nw)])
+        v_r = reference_speed(forward, rolling, floor)
         return W, slip, v_r
 
     def _secant(self, slip: np.ndarray, v_r: np.ndarray, loads: np.ndarray) -> np.ndarray:
         """Secant stiffnesses K (2 n_w: K_x of every wheel, then K_y) with f = −K s, N·s/m."""
         mu, nw = self.tyre.friction_coefficient, self.n_wheels
-        K = np.zeros(2 * nw)
-        for i in range(nw):
-            _, _, g = dugoff(slip[i], slip[nw + i], v_r[i], self.C_x[i], self.C_y[i], mu * loads[i])
-            K[i] = g * self.C_x[i] / v_r[i]
-            K[nw + i] = g * self.C_y[i] / v_r[i]
-        return K
+        _, _, g = dugoff(slip[:nw], slip[nw:], v_r, self.C_x, self.C_y, mu * loads)
+        return np.concatenate([g * self.C_x / v_r, g * self.C_y / v_r])
 
     def sample(
         self, f: np.ndarray, slip: np.ndarray, v_r: np.ndarray, loads: np.ndarray

@@ -32,9 +32,8 @@ load would be negative lifts off (N = 0) and the others are scaled to carry mg.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
+from numpy.typing import ArrayLike
 
 #: Longitudinal slip stiffness per newton of static load, per unit slip ratio.
 LONGITUDINAL_STIFFNESS = 10.0
@@ -44,56 +43,59 @@ LATERAL_STIFFNESS = 8.0
 SPEED_FLOOR_MPS = 0.1
 
 
-def reference_speed(forward: float, rolling: float, floor: float) -> float:
-    """v_r of eq. (T1), m/s.
+def reference_speed(forward: np.ndarray, rolling: np.ndarray, floor: float) -> np.ndarray:
+    """v_r of eq. (T1) per wheel, m/s.
 
     Parameters
     ----------
-    forward : float
-        Forward speed of the contact point v_x, m/s.
-    rolling : float
-        Rolling speed R ψ̇, m/s.
+    forward : numpy.ndarray
+        Forward speed of each contact point v_x, m/s.
+    rolling : numpy.ndarray
+        Rolling speed R ψ̇ of each wheel, m/s.
     floor : float
         v_ε, m/s.
 
     Returns
     -------
-    float
+    numpy.ndarray
         max(|v_x|, |R ψ̇|, v_ε).
     """
-    return max(abs(forward), abs(rolling), floor)
+    result: np.ndarray = np.maximum(np.maximum(np.abs(forward), np.abs(rolling)), floor)
+    return result
 
 
 def dugoff(
-    s_x: float, s_y: float, v_r: float, C_x: float, C_y: float, limit: float
-) -> tuple[float, float, float]:
-    """Dugoff's combined-slip forces (eqs T3–T4) and the saturation factor g.
+    s_x: ArrayLike, s_y: ArrayLike, v_r: ArrayLike, C_x: ArrayLike, C_y: ArrayLike, limit: ArrayLike
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Dugoff's combined-slip forces (eqs T3–T4) and the saturation factor g, per wheel.
 
     F = −g (C_x s_x, C_y s_y)/v_r: g is also the factor of the *secant* stiffness
     K = g diag(C_x, C_y)/v_r with F = −K s, which the slip plant's implicit step uses.
+    Every argument is a number or an array over wheels (broadcast).
 
     Parameters
     ----------
-    s_x, s_y : float
+    s_x, s_y : float or numpy.ndarray
         Longitudinal and lateral slip velocities, m/s.
-    v_r : float
+    v_r : float or numpy.ndarray
         Reference speed (eq. T1), m/s.
-    C_x, C_y : float
+    C_x, C_y : float or numpy.ndarray
         Longitudinal (N per unit slip ratio) and lateral (N/rad) slip stiffness.
-    limit : float
+    limit : float or numpy.ndarray
         μN, N.
 
     Returns
     -------
-    tuple of float
+    tuple of numpy.ndarray
         (F_x, F_y) in N and g (1 in the linear range, < 1 saturated, 0 without load).
     """
-    u_x = -C_x * s_x / v_r
-    u_y = -C_y * s_y / v_r
-    S = math.hypot(u_x, u_y)
-    if limit <= 0.0:
-        return 0.0, 0.0, 0.0
-    g = 1.0 if 2.0 * S <= limit else limit / S - limit * limit / (4.0 * S * S)
+    u_x = -np.asarray(C_x) * s_x / v_r
+    u_y = -np.asarray(C_y) * s_y / v_r
+    S = np.hypot(u_x, u_y)
+    limit = np.asarray(limit, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        saturated = limit / S - limit * limit / (4.0 * S * S)
+    g = np.where(limit <= 0.0, 0.0, np.where(2.0 * S <= limit, 1.0, saturated))
     return u_x * g, u_y * g, g
 
 
