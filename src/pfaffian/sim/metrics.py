@@ -69,6 +69,7 @@ UNITS: dict[str, str] = {
     "max_slip_angle_rad": "rad",
     "max_traction_utilisation": "1",
     "traction_limited_fraction": "1",
+    "stopped_at_s": "s",
     "reference_feasible": "1",
     "reference_peak_lateral_acceleration_mps2": "m/s²",
     "reference_peak_longitudinal_acceleration_mps2": "m/s²",
@@ -245,6 +246,9 @@ class Metrics:
         Contact extremes over wheels and time (slip plant only).
     traction_limited_fraction : float or None
         Fraction of steps with a wheel at ≥ 99 % of μN (slip plant only).
+    stopped_at_s : float or None
+        When a slip run ended early because the vehicle left the region the models cover
+        (slid away), s; ``None`` for a complete run.
     reference_feasible : bool or None
         Whether the reference respects the contact model's μg (``None``: not checked).
     reference_peak_lateral_acceleration_mps2 : float or None
@@ -280,6 +284,7 @@ class Metrics:
     max_slip_angle_rad: float | None = None
     max_traction_utilisation: float | None = None
     traction_limited_fraction: float | None = None
+    stopped_at_s: float | None = None
     reference_feasible: bool | None = None
     reference_peak_lateral_acceleration_mps2: float | None = None
     reference_peak_longitudinal_acceleration_mps2: float | None = None
@@ -520,13 +525,14 @@ def contact_metrics(result: SimulationResult) -> dict[str, float | None]:
     Returns
     -------
     dict
-        ``max_slip_ratio``, ``max_slip_angle_rad``, ``max_traction_utilisation`` and
-        ``traction_limited_fraction``.
+        ``max_slip_ratio``, ``max_slip_angle_rad``, ``max_traction_utilisation``,
+        ``traction_limited_fraction`` and ``stopped_at_s``.
     """
     if "traction_utilisation" not in result.series:
         return {
             "max_slip_ratio": None, "max_slip_angle_rad": None,
             "max_traction_utilisation": None, "traction_limited_fraction": None,
+            "stopped_at_s": None,
         }  # fmt: skip
     utilisation = result["traction_utilisation"]
     return {
@@ -534,4 +540,5 @@ def contact_metrics(result: SimulationResult) -> dict[str, float | None]:
         "max_slip_angle_rad": float(np.max(np.abs(result["slip_angle"]))),
         "max_traction_utilisation": float(np.max(utilisation)),
         "traction_limited_fraction": float(np.mean(np.any(utilisation >= TRACTION_LIMIT, axis=1))),
+        "stopped_at_s": result.attributes.get("stopped_at_s"),
     }

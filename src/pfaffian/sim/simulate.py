@@ -218,6 +218,7 @@ def _run(
         attributes = {
             **run_attributes(tracker, settings), "engine": "reference", "wall_s": wall,
             "contact": "slip",
+            **run.attributes,
         }  # fmt: skip
         return SimulationResult(run.time, run.series, names, attributes)
     n, b = model.n, tracker.b

@@ -85,7 +85,10 @@ def run_slip(
     Returns
     -------
     tuple
-        (result, wall time of the loop in s); the result's names gain ``wheel``.
+        (result, wall time of the loop in s). A run whose state leaves the region the models
+        cover (a singular matrix, a non-finite state: the rover slid away and spun its
+        steering past the linkage's singularity) ends there, a valid result: its attributes
+        hold ``stopped_at_s`` and ``stop_reason``.
     """
     model = tracker.model
     b = tracker.b
@@ -106,20 +109,27 @@ def run_slip(
     monitors = (np.zeros(0), np.zeros(0))
     every = max(steps // 100, 1)
     start = time.perf_counter()
+    stopped: tuple[float, str] | None = None
     for k in range(steps + 1):
         t = k * dt
-        if not (np.all(np.isfinite(q_s)) and np.all(np.isfinite(eta_s))):
-            raise SlipDivergedError(t, "non-finite state")
-        q, eta = plant.measure(q_s, eta_s)
-        y_d, y_dot_d, y_ddot_d = reference.at(2 * k)
         try:
-            sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
-        except ValidationError as error:
-            raise SlipDivergedError(t, f"controller failed: {error}") from None
-        if k < steps:
-            q_next, eta_next, contact = plant.step(t, q_s, eta_s, sample.tau, dt)
-        else:
-            _, contact = plant.contact_forces(q_s, eta_s)
+            if not (np.all(np.isfinite(q_s)) and np.all(np.isfinite(eta_s))):
+                raise SlipDivergedError(t, "non-finite state")
+            q, eta = plant.measure(q_s, eta_s)
+            y_d, y_dot_d, y_ddot_d = reference.at(2 * k)
+            try:
+                sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
+            except ValidationError as error:
+                raise SlipDivergedError(t, f"controller failed: {error}") from None
+            if k < steps:
+                q_next, eta_next, contact = plant.step(t, q_s, eta_s, sample.tau, dt)
+            else:
+                _, contact = plant.contact_forces(q_s, eta_s)
+        except (PfaffianError, np.linalg.LinAlgError) as error:
+            if not logs:
+                raise
+            stopped = (t, str(error))  # the vehicle left the modelled region: end the run
+            break
         if k % log_every == 0:
             eta_dot = np.zeros(b) if eta_previous is None else (eta - eta_previous) / dt
             state = (q_s, eta_s, q, eta, eta_dot)
@@ -137,7 +147,10 @@ def run_slip(
             progress(k, steps)
     wall = time.perf_counter() - start
     del model
-    return SimulationResult(np.array(times), stack_logs(logs), {}, {}), wall
+    attributes: dict[str, object] = {}
+    if stopped is not None:
+        attributes = {"stopped_at_s": stopped[0], "stop_reason": stopped[1]}
+    return SimulationResult(np.array(times), stack_logs(logs), {}, attributes), wall
 
 
 def _monitors(
