@@ -333,11 +333,17 @@ def run_case(
     """
     if engine not in ENGINES:
         raise ValidationError("engine", f"is {engine!r}", " or ".join(ENGINES))
-    parts = (case.plant, case.tracker, case.reference, case.q0, case.eta0, case.settings)
+    parts = (case.tracker, case.reference, case.q0, case.eta0, case.settings)
     if engine == "compiled":
-        result, metrics = run_compiled(*parts, case.spec)
+        if not isinstance(case.plant, UncertainPlant):
+            raise ValidationError(
+                "contact.model",
+                "is 'slip': the compiled loop runs the rolling plant only",
+                "rolling, or the reference engine (--engine reference)",
+            )
+        result, metrics = run_compiled(case.plant, *parts, case.spec)
     else:
-        result, metrics = simulate(*parts, case.spec, progress)
+        result, metrics = simulate(case.plant, *parts, case.spec, progress)
     assert metrics is not None  # a spec was given
     if case.feasibility is not None:
         metrics = dataclasses.replace(

@@ -142,6 +142,14 @@ def _rate(wheel: ContactWheel) -> sp.Symbol:
     raise ValidationError(f"contact.{wheel.name}.longitudinal", f"has no term in {name}")
 
 
+class SlipSystem(ConstrainedSystem):
+    """A constrained system without its contact rows: a plant only (fewer inputs than
+    admissible directions are allowed, :class:`~pfaffian.mechanics.system.ConstrainedSystem`).
+    """
+
+    plant_only = True
+
+
 def slip_system(system: ConstrainedSystem, contact: ContactDescription) -> ConstrainedSystem:
     """The system without its contact rows: the remaining rows stay constraints.
 
@@ -164,7 +172,7 @@ def slip_system(system: ConstrainedSystem, contact: ContactDescription) -> Const
     keep = [k for k in range(r) if k not in contact.rows]
     n = len(system.coordinates)
     rows = system.constraints.extract(keep, list(range(n))) if keep else sp.zeros(0, n)
-    return ConstrainedSystem(
+    return SlipSystem(
         system.coordinates,
         velocities=system.velocities,
         mass_matrix=system.mass_matrix,
@@ -179,7 +187,6 @@ def slip_system(system: ConstrainedSystem, contact: ContactDescription) -> Const
         name=f"{system.name} (slip contact)",
         input_names=system.input_names,
         coordinate_ranges=system.coordinate_ranges,
-        plant_only=True,
     )
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 from collections.abc import Mapping, Sequence
 from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 import sympy as sp
@@ -133,6 +134,11 @@ def fingerprint(*parts: object) -> str:
 class ConstrainedSystem:
     """A mechanical system with Pfaffian constraints, eq. (2) of the paper.
 
+    A subclass with ``plant_only = True`` describes a system that is only simulated, never
+    given a tracking controller (the slip plant of :mod:`pfaffian.mechanics.contact`):
+    fewer inputs than admissible directions are allowed there (Assumption 2 is a condition
+    of the controller, not of the mechanics).
+
     Exactly one of ``kinetic_energy`` and ``mass_matrix`` must be given; at most one of
     ``potential`` and ``potential_forces``.
 
@@ -170,11 +176,6 @@ class ConstrainedSystem:
         Sampling interval per coordinate for the numeric checks (default (−1, 1)).
     samples : int, optional
         Number of random sample points for the numeric checks.
-    plant_only : bool, optional
-        A system that is only simulated, never given a tracking controller (the slip plant
-        of :mod:`pfaffian.mechanics.contact`): fewer inputs than admissible directions are
-        allowed (Assumption 2 is a condition of the controller, not of the mechanics).
-
     Raises
     ------
     ValidationError
@@ -182,6 +183,9 @@ class ConstrainedSystem:
         definite at a sample point, linearly dependent constraint rows, fewer inputs than
         admissible directions, or an input column in the image of Âᵀ (Assumption 2).
     """
+
+    #: Whether the system is only simulated (see the class docstring).
+    plant_only: ClassVar[bool] = False
 
     def __init__(
         self,
@@ -200,10 +204,8 @@ class ConstrainedSystem:
         input_names: Sequence[str] | None = None,
         coordinate_ranges: Mapping[sp.Symbol, tuple[float, float]] | None = None,
         samples: int = 6,
-        plant_only: bool = False,
     ) -> None:
         self.name = name
-        self.plant_only = plant_only
         self.coordinates = self._check_symbols(coordinates, "coordinates")
         n = len(self.coordinates)
         self.velocities = (

@@ -200,12 +200,6 @@ def _check_tracker(tracker: OutputTracker) -> NumericModel:
 
 
 def _check(plant: UncertainPlant, tracker: OutputTracker) -> NumericModel:
-    if not isinstance(plant, UncertainPlant):
-        raise ValidationError(
-            "contact.model",
-            f"the compiled loop runs the rolling plant only, not a {type(plant).__name__}",
-            "rolling, or run the reference engine (--engine reference)",
-        )
     model = _check_tracker(tracker)
     if plant.model is not model:
         raise ValidationError("plant", "the plant and the tracker must share one compiled model")

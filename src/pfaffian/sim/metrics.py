@@ -505,7 +505,7 @@ def compute_metrics(
         min_eps2_margin=float(np.min(spec.eps2 - sigma)),
         wall_s=float(wall_s),
         steps=int(steps),
-        **contact_metrics(result),
+        **contact_metrics(result),  # type: ignore[arg-type]
         units=spec.metric_units(result.names["input"]),
     )
 

@@ -33,7 +33,9 @@ load would be negative lifts off (N = 0) and the others are scaled to carry mg.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike
+
+#: A number or an array over wheels.
+Values = float | np.ndarray
 
 #: Longitudinal slip stiffness per newton of static load, per unit slip ratio.
 LONGITUDINAL_STIFFNESS = 10.0
@@ -65,7 +67,7 @@ def reference_speed(forward: np.ndarray, rolling: np.ndarray, floor: float) -> n
 
 
 def dugoff(
-    s_x: ArrayLike, s_y: ArrayLike, v_r: ArrayLike, C_x: ArrayLike, C_y: ArrayLike, limit: ArrayLike
+    s_x: Values, s_y: Values, v_r: Values, C_x: Values, C_y: Values, limit: Values
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Dugoff's combined-slip forces (eqs T3–T4) and the saturation factor g, per wheel.
 
@@ -89,13 +91,14 @@ def dugoff(
     tuple of numpy.ndarray
         (F_x, F_y) in N and g (1 in the linear range, < 1 saturated, 0 without load).
     """
-    u_x = -np.asarray(C_x) * s_x / v_r
-    u_y = -np.asarray(C_y) * s_y / v_r
+    speed = np.asarray(v_r, dtype=float)
+    u_x = -np.asarray(C_x, dtype=float) * np.asarray(s_x, dtype=float) / speed
+    u_y = -np.asarray(C_y, dtype=float) * np.asarray(s_y, dtype=float) / speed
     S = np.hypot(u_x, u_y)
-    limit = np.asarray(limit, dtype=float)
+    cap = np.asarray(limit, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
-        saturated = limit / S - limit * limit / (4.0 * S * S)
-    g = np.where(limit <= 0.0, 0.0, np.where(2.0 * S <= limit, 1.0, saturated))
+        saturated = cap / S - cap * cap / (4.0 * S * S)
+    g = np.where(cap <= 0.0, 0.0, np.where(2.0 * S <= cap, 1.0, saturated))
     return u_x * g, u_y * g, g
 
 
