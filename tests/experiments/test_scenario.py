@@ -80,7 +80,7 @@ def test_steering_angles_satisfy_the_papers_statements(paper):
         ({"contact": {"friction_coefficient": "ice"}}, "contact.friction_coefficient", "number"),
         ({"contact": {"gravity_mps2": 500.0}}, "contact.gravity_mps2", "100 m/s²"),
         ({"contact": {"gravity_mps2": True}}, "contact.gravity_mps2", "not a number"),
-        ({"contact": {"model": "slip"}}, "contact.model", "not a known key"),
+        ({"contact": {"tyre": "slick"}}, "contact.tyre", "not a known key"),
         ({"name": 3}, "name", "string"),
         ({"vehicle": 3}, "vehicle", "table"),
     ],
@@ -131,4 +131,9 @@ def test_reference_acceleration_is_bounded():
 @pytest.mark.parametrize(("model", "gravity"), [("rover", 1.636), ("car", 9.80665)])
 def test_contact_defaults_come_from_the_vehicle(model, gravity):
     contact = parse_scenario({"model": model}).section("contact")
-    assert contact == {"friction_coefficient": 1.0, "gravity_mps2": gravity}
+    assert contact == {
+        "model": "rolling",
+        "friction_coefficient": 1.0,
+        "gravity_mps2": gravity,
+        "slip_stiffness_scale": 1.0,
+    }
