@@ -56,3 +56,20 @@ def test_a_circle_beyond_mu_g_is_infeasible_and_the_warning_names_the_worst_poin
     assert "\n" not in line and "3.00 m/s" in line and "0.9 m/s²" in line
     earth = check_reference(t, path, contact, 0.6, 9.81)
     assert earth.feasible and earth.warning(0.6, 9.81) == ""
+
+
+def test_the_slip_closed_loop_tends_to_the_rolling_closed_loop(short_scenario):
+    """ORS on the slip plant with μ = 10 and 10⁴ × the stiffness follows the rolling run.
+
+    (Over the paper's first 12 s, its first turn included, the distance stayed below 1e-5 m;
+    here 0.3 s.)
+    """
+    changes = {"simulation": {"duration_s": 0.3}, "metrics": {"steady_state_start_s": 0.0}}
+    rolling = short_scenario.with_changes(changes)
+    stiff = rolling.with_changes(
+        {"contact": {"model": "slip", "friction_coefficient": 10.0, "slip_stiffness_scale": 1e4}}
+    )
+    rolling_result, _ = run_case(build_case(rolling, "ors"), "compiled")
+    slip_result, _ = run_case(build_case(stiff, "ors"), "reference")
+    distance = np.abs(rolling_result["q_full"][:, :2] - slip_result["q_full"][:, :2])
+    assert distance.max() < 1e-6
