@@ -21,12 +21,14 @@ import numpy as np
 from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
+from pfaffian.experiments.contact_section import reference_feasibility, slip_plant
 from pfaffian.experiments.control_sections import actuator_limits, sampling_of
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.files import dumps_json
 from pfaffian.mechanics.numeric import NumericModel, cached_model, store_alias
 from pfaffian.models.vehicle import Vehicle, vehicle_by_name
 from pfaffian.sim.compiled import CLOSED_LOOP, compile_plant_model, run_compiled, stream_compiled
+from pfaffian.sim.feasibility import Feasibility
 from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.paths import PATHS, PathReference, start_configuration
 from pfaffian.sim.plant import UncertainPlant
@@ -38,6 +40,7 @@ from pfaffian.sim.reference import (
 )
 from pfaffian.sim.result import SimulationResult
 from pfaffian.sim.simulate import Settings, component_names, simulate
+from pfaffian.sim.slip_plant import SlipPlant
 from pfaffian.sim.streaming import LogSink
 
 CONTROLLERS = ("opid", "ors")
@@ -129,8 +132,8 @@ class Case:
         ``"opid"`` or ``"ors"``.
     model : NumericModel
         Compiled model (nominal + uncertainty kernels).
-    plant : UncertainPlant
-        The true dynamics.
+    plant : UncertainPlant or SlipPlant
+        The true dynamics (``[contact] model = "slip"``: the slip plant).
     tracker : OutputTracker
         The controller.
     reference_source : ReferenceSource
@@ -144,18 +147,22 @@ class Case:
         Integration settings.
     spec : MetricSpec
         Metric definitions.
+    feasibility : Feasibility or None
+        The reference checked against the contact model (slip plant only;
+        :mod:`pfaffian.sim.feasibility`).
     """
 
     scenario: Scenario
     controller: str
     model: NumericModel
-    plant: UncertainPlant
+    plant: UncertainPlant | SlipPlant
     tracker: OutputTracker
     reference_source: ReferenceSource
     q0: np.ndarray
     eta0: np.ndarray
     settings: Settings
     spec: MetricSpec
+    feasibility: Feasibility | None = None
 
     @property
     def reference(self) -> ReferenceTable:
@@ -285,9 +292,12 @@ def build_case(scenario: Scenario, controller: str) -> Case:
     ctl = scenario.section("controller")
     manifold = OptimalSlidingManifold(np.diag(ctl["Kv"]), np.diag(ctl["Ke"]), ctl["tf_s"])
     plant, tracker, spec = controlled_parts(scenario, controller, model, manifold, spec)
+    feasibility = None
+    if isinstance(plant, SlipPlant):
+        feasibility = reference_feasibility(plant, table, vehicle.position, model)
     return Case(
         scenario, controller, model, plant, tracker, table, q0, np.zeros(model.n_eta), settings,
-        spec,
+        spec, feasibility,
     )  # fmt: skip
 
 
@@ -302,8 +312,8 @@ def controlled_parts(
     model: NumericModel,
     manifold: OptimalSlidingManifold,
     spec: MetricSpec,
-) -> tuple[UncertainPlant, OutputTracker, MetricSpec]:
-    """The parts of a case that the ``[uncertainty]`` and ``[controller]`` sections decide.
+) -> tuple[UncertainPlant | SlipPlant, OutputTracker, MetricSpec]:
+    """The parts of a case that the ``[uncertainty]``, ``[controller]`` and ``[contact]`` decide.
 
     Shared by :func:`build_case` and the sweeps, which vary only those sections and reuse the
     model, the reference table and the manifold design of a template case.
@@ -330,7 +340,11 @@ def controlled_parts(
     unc = scenario.section("uncertainty")
     unc.pop("variant")
     defaults = scenario.vehicle.uncertainty_defaults
-    plant = UncertainPlant(model, uncertainty_vector(model, {**defaults, **unc}))
+    plant: UncertainPlant | SlipPlant = UncertainPlant(
+        model, uncertainty_vector(model, {**defaults, **unc})
+    )
+    if scenario.values["contact"]["model"] == "slip":
+        plant = slip_plant(scenario.vehicle, scenario.values, model, {**defaults, **unc})
     ctl = scenario.section("controller")
     ors = controller == "ors"
     switching = SwitchingLaw(ctl["eps1"], ctl["eps2"], ctl["beta0"], ctl["kappa"]) if ors else None
@@ -371,12 +385,25 @@ def run_case(
     """
     if engine not in ENGINES:
         raise ValidationError("engine", f"is {engine!r}", " or ".join(ENGINES))
-    parts = (case.plant, case.tracker, case.reference, case.q0, case.eta0, case.settings)
+    parts = (case.tracker, case.reference, case.q0, case.eta0, case.settings)
     if engine == "compiled":
-        result, metrics = run_compiled(*parts, case.spec)
+        if not isinstance(case.plant, UncertainPlant):
+            raise ValidationError(
+                "contact.model",
+                "is 'slip': the compiled loop runs the rolling plant only",
+                "rolling, or the reference engine (--engine reference)",
+            )
+        result, metrics = run_compiled(case.plant, *parts, case.spec)
     else:
-        result, metrics = simulate(*parts, case.spec, progress)
+        result, metrics = simulate(case.plant, *parts, case.spec, progress)
     assert metrics is not None  # a spec was given
+    if case.feasibility is not None:
+        metrics = dataclasses.replace(
+            metrics,
+            reference_feasible=case.feasibility.feasible,
+            reference_peak_lateral_acceleration_mps2=case.feasibility.peak_lateral_mps2,
+            reference_peak_longitudinal_acceleration_mps2=case.feasibility.peak_longitudinal_mps2,
+        )
     return _described(result, case), metrics
 
 

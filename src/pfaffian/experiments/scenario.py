@@ -7,13 +7,13 @@ beside its parameters (Table I for the rover), and has the sections ``[uncertain
 ``[reference]`` (``kind`` = the paper's ``steering-commands``, for a vehicle with
 :attr:`~pfaffian.models.vehicle.Vehicle.steering_commands`, or an output path:
 ``figure-eight``, ``lane-change``), ``[simulation]``, ``[metrics]`` and ``[contact]`` (the
-ground of an external engine: ``friction_coefficient`` μ, default 1.0, and
+ground: ``model`` rolling or slip, ``friction_coefficient`` μ, default 1.0,
 ``gravity_mps2``, default the vehicle's — lunar 1.636 m/s² for the rover, Table I's g_u —
-used by ``--plant mujoco``), the real controller's ``[actuators]`` and ``[sampling]``
-(:mod:`pfaffian.experiments.control_sections`), plus ``name`` and ``description``. The schema of
-``[vehicle]``, ``[uncertainty]`` and ``[reference]`` follows the vehicle and the reference
-kind. Missing keys take the defaults (the paper's
-values for the rover); unknown keys and sections are errors. Every error is a
+and ``slip_stiffness_scale``; :mod:`pfaffian.experiments.contact_section`), the real
+controller's ``[actuators]`` and ``[sampling]`` (:mod:`pfaffian.experiments.control_sections`),
+plus ``name`` and ``description``. The schema of ``[vehicle]``, ``[uncertainty]`` and
+``[reference]`` follows the vehicle and the reference kind. Missing keys take the defaults
+(the paper's values for the rover); unknown keys and sections are errors. Every error is a
 :class:`~pfaffian.errors.ValidationError` naming the field (``controller.eps1``) and the
 allowed range, so that the command line can print one line and exit with status 2.
 
@@ -54,6 +54,7 @@ from typing import Any
 from pfaffian import schema
 from pfaffian.control.switching import EPS1_MAX
 from pfaffian.errors import ValidationError
+from pfaffian.experiments.contact_section import check_contact, contact_fields
 from pfaffian.experiments.control_sections import CONTROL_SECTIONS, parse_control_sections
 from pfaffian.models.rover import RoverParameters
 from pfaffian.models.vehicle import Vehicle, module_search_path, vehicle_by_name
@@ -160,15 +161,6 @@ def _uncertainty_fields(vehicle: Vehicle, _kind: str) -> dict[str, Field]:
     return fields
 
 
-def _contact_fields(vehicle: Vehicle, _kind: str) -> dict[str, Field]:
-    return {
-        "friction_coefficient": schema.real(
-            1.0, "0.001 ≤ value ≤ 10 (sliding friction μ)", lambda v: 1e-3 <= v <= 10
-        ),
-        "gravity_mps2": schema.bounded(vehicle.gravity_mps2, 0.01, 100.0, "m/s²"),
-    }
-
-
 #: Section → its fields for a vehicle and a reference kind (see "Adding a section").
 SECTION_FIELDS: dict[str, Callable[[Vehicle, str], dict[str, Field]]] = {
     "vehicle": _vehicle_fields,
@@ -177,7 +169,7 @@ SECTION_FIELDS: dict[str, Callable[[Vehicle, str], dict[str, Field]]] = {
     "reference": lambda _vehicle, kind: reference_fields(kind),
     "simulation": lambda _vehicle, _kind: _SIMULATION_FIELDS,
     "metrics": lambda _vehicle, _kind: _METRICS_FIELDS,
-    "contact": _contact_fields,
+    "contact": contact_fields,
 }
 #: Section names of every scenario.
 SECTIONS = (*SECTION_FIELDS, *CONTROL_SECTIONS)
@@ -412,6 +404,7 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
     }
     values.update(parse_control_sections(raw, vehicle, values["simulation"]))
     check_consistency(values, vehicle)
+    check_contact(values, vehicle)
     return Scenario(
         str(raw.get("name", Path(source).stem)),
         str(raw.get("description", "")),

@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 from collections.abc import Mapping, Sequence
 from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 import sympy as sp
@@ -248,6 +249,11 @@ def check_rows_and_inputs(A: np.ndarray, B: np.ndarray, where: str) -> None:
 class ConstrainedSystem:
     """A mechanical system with Pfaffian constraints, eq. (2) of the paper.
 
+    A subclass with ``plant_only = True`` describes a system that is only simulated, never
+    given a tracking controller (the slip plant of :mod:`pfaffian.mechanics.contact`):
+    fewer inputs than admissible directions are allowed there (Assumption 2 is a condition
+    of the controller, not of the mechanics).
+
     Exactly one of ``kinetic_energy`` and ``mass_matrix`` must be given; at most one of
     ``potential`` and ``potential_forces``.
 
@@ -285,7 +291,6 @@ class ConstrainedSystem:
         Sampling interval per coordinate for the numeric checks (default (−1, 1)).
     samples : int, optional
         Number of random sample points for the numeric checks.
-
     Raises
     ------
     ValidationError
@@ -293,6 +298,9 @@ class ConstrainedSystem:
         definite at a sample point, linearly dependent constraint rows, fewer inputs than
         admissible directions, or an input column in the image of Âᵀ (Assumption 2).
     """
+
+    #: Whether the system is only simulated (see the class docstring).
+    plant_only: ClassVar[bool] = False
 
     def __init__(
         self,
@@ -478,7 +486,8 @@ class ConstrainedSystem:
             raise ValidationError("mass_matrix", "is not symmetric", "M̂ = M̂ᵀ")
         points = self.sample_points()
         r, n, s = self.n_constraints, self.n_coordinates, self.n_inputs
-        if 0 < s < n - r:  # s = 0: a passive system (no inputs), for analysis and open loop
+        # s = 0: a passive system (no inputs), for analysis and open loop
+        if 0 < s < n - r and not self.plant_only:
             raise ValidationError(
                 "inputs",
                 f"has {s} columns, fewer than the {n - r} admissible directions",

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
+from pfaffian.mechanics.contact import ContactDescription
 from pfaffian.mechanics.uncertainty import Uncertainty
 from pfaffian.models.multibody import MultibodyDescription
 from pfaffian.models.outline import Outline
@@ -116,6 +117,11 @@ class Vehicle:
     fixed_uncertainties : tuple of str, optional
         Runtime parameters that a sweep never draws (the rover's g_u: the gravity where it
         drives).
+    contact : callable, optional
+        ``contact(values, uncertainty)`` → :class:`~pfaffian.mechanics.contact.
+        ContactDescription`, which of its Pfaffian rows are wheel contact, for the slip
+        plant (``[contact] model = "slip"``); ``None`` for a vehicle without wheels that
+        can slip.
     """
 
     name: str
@@ -159,6 +165,7 @@ class Vehicle:
     scaled_uncertainties: tuple[str, ...] = ()
     derived_rates: Mapping[str, tuple[str, str]] = field(default_factory=dict)
     fixed_uncertainties: tuple[str, ...] = ()
+    contact: Callable[[Mapping[str, float], Mapping[str, float]], ContactDescription] | None = None
 
     def __post_init__(self) -> None:
         named = {
@@ -202,6 +209,7 @@ def _record_parameters(record: PhysicalParameters) -> dict[str, Parameter]:
 def _rover() -> Vehicle:
     from pfaffian.models import rover as rv
     from pfaffian.models import rover_uncertainty as ru
+    from pfaffian.models.contact_wheels import rover_contact
     from pfaffian.models.vehicle_bodies import rover_bodies
 
     return Vehicle(
@@ -239,6 +247,7 @@ def _rover() -> Vehicle:
             "m_u_rate_printed": ("m_u_amplitude", "m_u_frequency"),
         },
         fixed_uncertainties=("g_u",),
+        contact=rover_contact,
     )
 
 
@@ -255,6 +264,7 @@ def _payload_vehicle(
     input_units: Mapping[str, str] | None = None,
     multibody: Callable[[Mapping[str, float], Mapping[str, float]], MultibodyDescription]
     | None = None,
+    contact: Callable[[Mapping[str, float], Mapping[str, float]], ContactDescription] | None = None,
 ) -> Vehicle:
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
 
@@ -293,11 +303,13 @@ def _payload_vehicle(
         outline=module.outline,  # type: ignore[attr-defined]
         multibody=multibody,
         scaled_uncertainties=pu.MAGNITUDES,
+        contact=contact,
     )
 
 
 def _car() -> Vehicle:
     from pfaffian.models import car
+    from pfaffian.models.contact_wheels import car_contact
     from pfaffian.models.vehicle_bodies import car_bodies
 
     return _payload_vehicle(
@@ -311,6 +323,7 @@ def _car() -> Vehicle:
         steering=("delta_L", "delta_R"),
         check_parameters=car.CarParameters.from_mapping,
         multibody=car_bodies,
+        contact=car_contact,
     )
 
 

@@ -37,6 +37,8 @@ from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
 from pfaffian.sim.plant import NominalPlant
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult, stack_logs
+from pfaffian.sim.slip_loop import run_slip
+from pfaffian.sim.slip_plant import SlipPlant
 
 INTEGRATORS = ("euler", "rk4")
 
@@ -122,7 +124,7 @@ class SimulationRun(NamedTuple):
 
 
 def simulate(
-    plant: NominalPlant,
+    plant: NominalPlant | SlipPlant,
     tracker: OutputTracker,
     reference: ReferenceTable,
     q0: np.ndarray,
@@ -136,8 +138,9 @@ def simulate(
 
     Parameters
     ----------
-    plant : NominalPlant
-        The true dynamics (nominal or uncertain).
+    plant : NominalPlant or SlipPlant
+        The true dynamics (nominal or uncertain; or the slip plant, run by
+        :func:`pfaffian.sim.slip_loop.run_slip` with Euler).
     tracker : OutputTracker
         The controller (holds the nominal model only).
     reference : ReferenceTable
@@ -171,13 +174,17 @@ def simulate(
     """
     if spec is None:
         run = _run(plant, tracker, reference, q0, eta0, settings, progress, integral_states)
-        run.attributes.pop("control_updates"), run.attributes.pop("saturated")
+        run.attributes.pop("control_updates", None), run.attributes.pop("saturated", None)
         return SimulationRun(run, None)
     every_step = replace(settings, log_every=1)
-    full = _run(plant, tracker, reference, q0, eta0, every_step, progress, integral_states)
+    full = _run(
+        plant, tracker, reference, q0, eta0, every_step, progress, integral_states,
+        settings.log_every,
+    )  # fmt: skip
     wall = float(full.attributes["wall_s"])
     metrics = compute_metrics(full, spec, wall, settings.steps, settings.log_every)
-    updates, saturated = full.attributes.pop("control_updates"), full.attributes.pop("saturated")
+    updates = full.attributes.pop("control_updates", None)
+    saturated = full.attributes.pop("saturated", None)
     if settings.actuators is not None:
         metrics = replace(metrics, saturated_fraction=float(saturated) / float(updates))
     every = settings.log_every
@@ -192,7 +199,7 @@ def simulate(
 
 
 def _run(
-    plant: NominalPlant,
+    plant: NominalPlant | SlipPlant,
     tracker: OutputTracker,
     reference: ReferenceTable,
     q0: np.ndarray,
@@ -200,9 +207,32 @@ def _run(
     settings: Settings,
     progress: Callable[[int, int], None] | None,
     integral_states: tuple[np.ndarray, np.ndarray] | None,
+    monitor_every: int = 1,
 ) -> SimulationResult:
-    """The loop of :func:`simulate`, logged as the settings say."""
+    """The loop of :func:`simulate`, logged as the settings say (slip: monitors every
+    ``monitor_every``-th step, the ones the metrics read)."""
     model = tracker.model
+    if isinstance(plant, SlipPlant):
+        for section in ("actuators", "sampling"):
+            if getattr(settings, section) is not None:
+                raise ValidationError(
+                    section, "is not yet supported on the slip plant", "the rolling contact"
+                )
+        if settings.integrator != "euler":
+            raise ValidationError(
+                "simulation.integrator", f"is {settings.integrator!r} on the slip plant", "euler"
+            )
+        run, wall = run_slip(
+            plant, tracker, reference, q0, eta0, settings.dt_s, settings.steps,
+            settings.log_every, progress, integral_states, monitor_every,
+        )  # fmt: skip
+        names = {**component_names(model), "wheel": [w.name for w in plant.contact.wheels]}
+        attributes = {
+            **run_attributes(tracker, settings), "engine": "reference", "wall_s": wall,
+            "contact": "slip",
+            **run.attributes,
+        }  # fmt: skip
+        return SimulationResult(run.time, run.series, names, attributes)
     n, b = model.n, tracker.b
     dt = settings.dt_s
     if not math.isclose(reference.spacing_s, dt / 2, rel_tol=1e-12):
