@@ -294,7 +294,7 @@ def build_case(scenario: Scenario, controller: str) -> Case:
     plant, tracker, spec = controlled_parts(scenario, controller, model, manifold, spec)
     feasibility = None
     if isinstance(plant, SlipPlant):
-        feasibility = reference_feasibility(plant, table, vehicle.position, model)
+        feasibility = reference_feasibility(plant, table.table(), vehicle.position, model)
     return Case(
         scenario, controller, model, plant, tracker, table, q0, np.zeros(model.n_eta), settings,
         spec, feasibility,
@@ -387,13 +387,7 @@ def run_case(
         raise ValidationError("engine", f"is {engine!r}", " or ".join(ENGINES))
     parts = (case.tracker, case.reference, case.q0, case.eta0, case.settings)
     if engine == "compiled":
-        if not isinstance(case.plant, UncertainPlant):
-            raise ValidationError(
-                "contact.model",
-                "is 'slip': the compiled loop runs the rolling plant only",
-                "rolling, or the reference engine (--engine reference)",
-            )
-        result, metrics = run_compiled(case.plant, *parts, case.spec)
+        result, metrics = run_compiled(_rolling_plant(case), *parts, case.spec)
     else:
         result, metrics = simulate(case.plant, *parts, case.spec, progress)
     assert metrics is not None  # a spec was given
@@ -405,6 +399,17 @@ def run_case(
             reference_peak_longitudinal_acceleration_mps2=case.feasibility.peak_longitudinal_mps2,
         )
     return _described(result, case), metrics
+
+
+def _rolling_plant(case: Case) -> UncertainPlant:
+    """The case's plant for the compiled loop, which runs the rolling plant only."""
+    if not isinstance(case.plant, UncertainPlant):
+        raise ValidationError(
+            "contact.model",
+            "is 'slip': the compiled loop runs the rolling plant only",
+            "rolling, or the reference engine (--engine reference)",
+        )
+    return case.plant
 
 
 def stream_case(
@@ -435,7 +440,10 @@ def stream_case(
     attributes : dict
         The result's attributes (run, scenario).
     """
-    parts = (case.plant, case.tracker, case.reference_source, case.q0, case.eta0, case.settings)
+    parts = (
+        _rolling_plant(case), case.tracker, case.reference_source, case.q0, case.eta0,
+        case.settings,
+    )  # fmt: skip
     payload = _payload_function(case)
     described = sink if sink is None or payload is None else _WithPayload(sink, payload)
     metrics, attributes = stream_compiled(*parts, case.spec, described, progress=progress)
