@@ -9,7 +9,7 @@ noise levels (white, seeded: ``low`` σ = 1 mm, 1 mrad, 0.01 per quasi-velocity 
 position error (steady state), the chattering metric, the share of the steady state inside
 the boundary layer, or the time at which the run diverged. Results go to
 ``benchmarks/results_control_rate_noise.json``; the markdown table is printed (it is the
-table of docs/realism-control.md).
+table of docs/realism.md, "Motors, control rate and noise").
 """
 
 from __future__ import annotations

@@ -87,7 +87,9 @@ def test_an_interrupted_compile_stores_nothing(cache, sleigh_scenario, monkeypat
     finally:
         case.vehicle_model.cache_clear()
     lines = capsys.readouterr().err.splitlines()
-    assert lines[0].startswith("pfaffian: deriving and compiling the Chaplygin sleigh model")
+    # the first line comes before the symbolic reduction, the second before code generation
+    assert lines[0].startswith("pfaffian: deriving the chaplygin-sleigh model's reduced")
+    assert lines[1].startswith("pfaffian: deriving and compiling the Chaplygin sleigh model")
     assert lines[-1].startswith("pfaffian: interrupted")
     assert not cache.exists() or list(cache.iterdir()) == []
 

@@ -194,7 +194,8 @@ def test_worker_lost_mid_execution(cluster, spec, reference, tmp_path, monkeypat
 
 def test_worker_lost_during_the_last_batch(cluster, spec, reference, tmp_path, monkeypatch):
     monkeypatch.setattr(sweep_module, "run_batch", slow_batch)
-    last = f"-part-{len(spec.cases) - 1:07d}-"  # the key of the last batch (one case)
+    index = len(spec.cases) - 1
+    last = f"-batch-{index:07d}-{index:07d}"  # the key of the last batch (one case)
     summary, _ = run_with_kill(cluster, spec, tmp_path / "out", lambda done: True, last)
     check_complete(summary, spec, tmp_path / "out", reference)
 

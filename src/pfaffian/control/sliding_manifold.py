@@ -23,7 +23,6 @@ from functools import cached_property
 from typing import Literal
 
 import numpy as np
-from scipy.integrate import solve_bvp
 from scipy.linalg import expm
 
 import pfaffian.checks as check
@@ -618,6 +617,8 @@ def solve_tpbvp(
     t_mesh = np.linspace(0.0, tf_val, _TPBVP_INITIAL_NODES)
     guess = np.zeros((6 * b, t_mesh.size))
     guess[: 3 * b] = np.outer(y0, 1.0 - t_mesh / tf_val)
+    from scipy.integrate import solve_bvp  # the numerical cross-check only: not at start-up
+
     result = solve_bvp(rhs, boundary, t_mesh, guess, tol=tol_val, max_nodes=nodes)
     if result.status != 0:
         raise PfaffianError(f"solve_bvp did not converge: {result.message}")

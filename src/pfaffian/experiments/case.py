@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import logging
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
@@ -46,6 +47,11 @@ from pfaffian.sim.streaming import LogSink
 CONTROLLERS = ("opid", "ors")
 
 
+#: Says, at level INFO, when a first run starts deriving a vehicle (the command line shows
+#: it; the library itself never prints).
+LOG = logging.getLogger(__name__)
+
+
 @lru_cache(maxsize=8)
 def vehicle_model(
     model: str, parameters: tuple[tuple[str, float], ...], variant: str
@@ -72,6 +78,8 @@ def vehicle_model(
         found = cached_model(alias)
         if found is not None:  # a warm start: no symbolic work at all
             return found
+    # said before the symbolic reduction, the first slow step of a first run
+    LOG.info("deriving the %s model's reduced equations — first run (cached afterwards)", model)
     reduced = vehicle.reduce(dict(parameters))
     numeric = compile_plant_model(reduced, vehicle.uncertainty(reduced.system, variant, {}))
     if alias is not None:

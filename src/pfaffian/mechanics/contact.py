@@ -142,7 +142,7 @@ def _rate(wheel: ContactWheel) -> sp.Symbol:
     raise ValidationError(f"contact.{wheel.name}.longitudinal", f"has no term in {name}")
 
 
-class SlipSystem(ConstrainedSystem):
+class _SlipSystem(ConstrainedSystem):
     """A constrained system without its contact rows: a plant only (fewer inputs than
     admissible directions are allowed, :class:`~pfaffian.mechanics.system.ConstrainedSystem`).
     """
@@ -172,7 +172,7 @@ def slip_system(system: ConstrainedSystem, contact: ContactDescription) -> Const
     keep = [k for k in range(r) if k not in contact.rows]
     n = len(system.coordinates)
     rows = system.constraints.extract(keep, list(range(n))) if keep else sp.zeros(0, n)
-    return SlipSystem(
+    return _SlipSystem(
         system.coordinates,
         velocities=system.velocities,
         mass_matrix=system.mass_matrix,

@@ -291,6 +291,7 @@ class ConstrainedSystem:
         Sampling interval per coordinate for the numeric checks (default (−1, 1)).
     samples : int, optional
         Number of random sample points for the numeric checks.
+
     Raises
     ------
     ValidationError

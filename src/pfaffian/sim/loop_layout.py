@@ -106,7 +106,7 @@ def metric_blocks(n_angles: int, n_inputs: int) -> MetricBlocks:
     Examples
     --------
     >>> metric_blocks(3, 8)
-    MetricBlocks(angles=16, peaks=19, hp_sumsq=27, hp_peak=35, size=43)
+    MetricBlocks(angles=18, peaks=21, hp_sumsq=29, hp_peak=37, size=45)
     """
     angles = len(Slot)
     peaks = angles + n_angles
