@@ -145,3 +145,25 @@ class UncertainPlant(NominalPlant):
             m.M_r(q) + m.delta_M_r(q, t, self.theta),
             m.bias(q, eta) + m.delta_bias(q, eta, t, self.theta),
         )
+
+
+def weighted_least_squares(A: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """argmin ‖W (A x − b)‖ by the normal equations: the rolling state nearest a measurement.
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        Columns, m×k with full column rank and few columns (k ≤ m).
+    b : numpy.ndarray
+        Target, length m.
+    w : numpy.ndarray
+        Weight per row (W = diag(w)), length m.
+
+    Returns
+    -------
+    numpy.ndarray
+        x, length k.
+    """
+    weighted = A.T * (w * w)
+    result: np.ndarray = np.linalg.solve(weighted @ A, weighted @ b)
+    return result

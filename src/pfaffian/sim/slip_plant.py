@@ -51,6 +51,7 @@ from pfaffian.errors import ValidationError
 from pfaffian.mechanics.contact import ContactDescription
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.mechanics.solver import solve
+from pfaffian.sim.plant import weighted_least_squares
 from pfaffian.sim.tyre import (
     LATERAL_STIFFNESS,
     LONGITUDINAL_STIFFNESS,
@@ -255,9 +256,9 @@ class SlipPlant:
         jacobian = np.array(
             [(rolling.full_coordinates(q + step * e) - base) / step for e in np.eye(rolling.n)]
         ).T
-        q = q + _weighted_least_squares(jacobian, q_full - base, w)
+        q = q + weighted_least_squares(jacobian, q_full - base, w)
         columns = np.array([rolling.full_velocities(q, e) for e in self._unit_eta]).T
-        return q, _weighted_least_squares(columns, q_dot, w)
+        return q, weighted_least_squares(columns, q_dot, w)
 
     def rolling_columns(self, q: np.ndarray, q_s: np.ndarray) -> np.ndarray:
         """η_s per unit of each rolling quasi-velocity at a rolling q (for the monitors).
@@ -466,10 +467,3 @@ class SlipPlant:
         """
         _, sample = self.contact_forces(q_s, eta_s)
         return float(tau @ (self.model.B_r(q_s).T @ eta_s)), -sample.dissipation
-
-
-def _weighted_least_squares(A: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """argmin ‖W (A x − b)‖ by the normal equations (A has full column rank, few columns)."""
-    weighted = A.T * (w * w)
-    result: np.ndarray = np.linalg.solve(weighted @ A, weighted @ b)
-    return result

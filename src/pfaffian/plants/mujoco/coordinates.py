@@ -23,6 +23,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.sim.plant import weighted_least_squares
 
 #: Weight of the wheel spin angles and rates against the pose and steering (per rad).
 SPIN_WEIGHT = 1e-3
@@ -86,7 +87,7 @@ class CoordinateMap:
         for _ in range(ITERATIONS):
             base = model.full_coordinates(q)
             jacobian = (np.array([model.full_coordinates(q + e) for e in self._unit_q]) - base).T
-            q = q + _weighted_least_squares(jacobian / STEP, q_full - base, w)
+            q = q + weighted_least_squares(jacobian / STEP, q_full - base, w)
         return q
 
     def quasi_velocities(self, q: np.ndarray, q_full_dot: np.ndarray) -> np.ndarray:
@@ -104,7 +105,7 @@ class CoordinateMap:
         numpy.ndarray
             Quasi-velocities.
         """
-        return _weighted_least_squares(self.velocity_columns(q), q_full_dot, self.weights)
+        return weighted_least_squares(self.velocity_columns(q), q_full_dot, self.weights)
 
     def reduce(self, q_full: np.ndarray, q_full_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, η) of a measured full state.
@@ -123,9 +124,3 @@ class CoordinateMap:
         """
         q = self.configuration(q_full)
         return q, self.quasi_velocities(q, q_full_dot)
-
-
-def _weighted_least_squares(A: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """argmin ‖W (A x − b)‖ by the normal equations (A has full column rank, few columns)."""
-    weighted = A.T * (w * w)
-    return np.linalg.solve(weighted @ A, weighted @ b)
