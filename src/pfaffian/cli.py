@@ -22,10 +22,10 @@ import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from pfaffian import __version__
-from pfaffian.console import argument_parser, run_command
+from pfaffian.console import INTERRUPTED_STATUS, argument_parser, exit_program, run_command
 from pfaffian.console import say as _say
 from pfaffian.errors import ValidationError
 from pfaffian.folders import check_output_folder
@@ -384,7 +384,7 @@ def _sweep(args: argparse.Namespace) -> int:
     except SweepInterrupted as interrupted:
         write_manifest(out, "sweep", written_files(out), args.arguments)
         _say(f"pfaffian: {interrupted}")
-        return 130
+        return INTERRUPTED_STATUS
     from pfaffian.plotting.sweep import sweep_report  # matplotlib, pandas: after the run
 
     figures = sweep_report(out)
@@ -693,5 +693,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     return run_command(handler, args, INTERRUPTED.get(args.command, "interrupted"))
 
 
+def entry() -> NoReturn:
+    """The ``pfaffian`` executable: :func:`main` on ``sys.argv``, then exit with its status.
+
+    Raises
+    ------
+    SystemExit
+        Always, with the status of :func:`main` (after Ctrl-C the process ends directly with
+        130: :func:`pfaffian.console.exit_program`).
+    """
+    exit_program(main())
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry()

@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import logging
 import os
+import signal
 import sys
 import traceback
 import warnings
@@ -35,6 +36,8 @@ from pfaffian.errors import PfaffianError, ValidationError
 
 #: Environment variable that makes failures print their traceback.
 DEBUG_VARIABLE = "PFAFFIAN_DEBUG"
+#: Exit status of a command stopped by Ctrl-C (128 + SIGINT, the shells' convention).
+INTERRUPTED_STATUS = 130
 
 
 def one_line(text: object) -> str:
@@ -170,7 +173,7 @@ def run_command(
 def _describe(error: BaseException, interrupted: str) -> tuple[int, str]:
     """Exit status and message of a failure."""
     if isinstance(error, KeyboardInterrupt):
-        return 130, interrupted
+        return INTERRUPTED_STATUS, interrupted
     if isinstance(error, ValidationError):
         return 2, f"error: {one_line(error)}"
     if isinstance(error, PfaffianError):
@@ -182,3 +185,29 @@ def _describe(error: BaseException, interrupted: str) -> tuple[int, str]:
         return 1, "error: out of memory"
     detail = one_line(f"{type(error).__name__}: {error}")
     return 1, f"internal error: {detail} (set {DEBUG_VARIABLE}=1 for the traceback)"
+
+
+def exit_program(status: int) -> NoReturn:
+    """End the program with ``status`` (the end of the ``pfaffian`` executable).
+
+    After Ctrl-C the command has already stopped its work, closed its cluster and printed
+    its one line; the process then ends at once with status 130 (standard streams flushed,
+    further SIGINTs ignored) instead of through the interpreter's exit. That exit would run
+    Dask's and multiprocessing's exit handlers again, and CPython reports a SIGINT that it
+    still considers unhandled, or that arrives while it finalizes, by killing itself with
+    SIGINT (exit status -2 to a parent) — seen once in CI after the one line was printed.
+
+    Parameters
+    ----------
+    status : int
+        The exit status (:func:`run_command`'s).
+    """
+    if status == INTERRUPTED_STATUS:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):  # closed or broken: nothing more can be said
+                pass
+        os._exit(INTERRUPTED_STATUS)
+    sys.exit(status)
