@@ -30,7 +30,7 @@ def test_loop_terms_declaration_matches_the_table():
     functions = {node.name: node for node in stub.body if isinstance(node, ast.FunctionDef)}
     declaration = functions["loop_terms"]
     parameters = [a.arg for a in declaration.args.args]
-    assert parameters == ["q", "eta", "t", "theta", *LOOP_TERMS]
+    assert parameters == ["q", "q_dep", "eta", "t", "theta", *LOOP_TERMS]
     assert set(LOOP_TERMS) <= set(Workspace._fields)  # each output is the work array it fills
 
 

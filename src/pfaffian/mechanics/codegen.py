@@ -67,6 +67,34 @@ BACKENDS = ("numba", "python")
 
 
 @dataclass(frozen=True)
+class Solved:
+    """Symbols a kernel computes from its arguments instead of receiving them.
+
+    In the argument list of a :class:`Kernel` or :class:`JointKernel`, after the arguments
+    it reads: the kernel's body binds ``name = call`` (``call`` a function of the module,
+    e.g. the dependent coordinates of an implicit ι_Q solved from ``q``) and reads
+    ``symbols`` from its entries; the generated function has no parameter for it.
+
+    Parameters
+    ----------
+    name : str
+        The local array's name.
+    call : str
+        The expression that computes it (arguments named as in the kernel).
+    symbols : tuple of sympy.Symbol
+        The symbols read from its entries.
+    """
+
+    name: str
+    call: str
+    symbols: tuple[sp.Symbol, ...]
+
+
+#: One argument of a kernel: a vector of symbols, a scalar symbol or a :class:`Solved` vector.
+Argument = tuple[str, tuple[sp.Symbol, ...] | sp.Symbol] | Solved
+
+
+@dataclass(frozen=True)
 class Kernel:
     """A matrix expression to compile, with its argument vectors.
 
@@ -74,9 +102,10 @@ class Kernel:
     ----------
     name : str
         Function name in the generated module (a Python identifier).
-    arguments : tuple of (str, tuple of sympy.Symbol or sympy.Symbol)
+    arguments : tuple of (str, tuple of sympy.Symbol or sympy.Symbol) or Solved
         Ordered arguments: a name and the symbols read from the entries of a vector, or a
-        name and one symbol for a scalar argument (such as the time t).
+        name and one symbol for a scalar argument (such as the time t); a :class:`Solved`
+        entry is computed in the body from the arguments before it.
     expression : sympy.Matrix
         The value. A 1×1 matrix with ``scalar=True`` returns a float; a column vector
         returns a 1-D array; anything else a 2-D array.
@@ -85,7 +114,7 @@ class Kernel:
     """
 
     name: str
-    arguments: tuple[tuple[str, tuple[sp.Symbol, ...] | sp.Symbol], ...]
+    arguments: tuple[Argument, ...]
     expression: sp.Matrix
     scalar: bool = False
 
@@ -189,7 +218,7 @@ def _angle_sums(entries: list[sp.Expr]) -> list[sp.Expr]:
 
 def _body(
     name: str,
-    arguments: Sequence[tuple[str, tuple[sp.Symbol, ...] | sp.Symbol]],
+    arguments: Sequence[Argument],
     outputs: Sequence[tuple[str, sp.MatrixBase]],
     constants: Mapping[sp.Symbol, float],
 ) -> tuple[list[str], list[str], list[str]]:
@@ -201,9 +230,15 @@ def _body(
     lines: list[str] = []
     replacements: dict[sp.Symbol, sp.Symbol] = {}
     arg_names = []
-    for arg_name, symbols in arguments:
-        arg_id = _identifier(arg_name, taken)
-        arg_names.append(arg_id)
+    for argument in arguments:
+        if isinstance(argument, Solved):  # computed here, e.g. q_dep = dependent_coordinates(q)
+            arg_id = _identifier(argument.name, taken)
+            lines.append(f"    {arg_id} = {argument.call}")
+            arg_name, symbols = argument.name, argument.symbols
+        else:
+            arg_name, symbols = argument
+            arg_id = _identifier(arg_name, taken)
+            arg_names.append(arg_id)
         if isinstance(symbols, sp.Symbol):  # a scalar argument such as the time t
             replacements[symbols] = sp.Symbol(arg_id, real=True)
             continue
@@ -280,14 +315,14 @@ class JointKernel:
     ----------
     name : str
         Function name.
-    arguments : tuple of (str, tuple of sympy.Symbol or sympy.Symbol)
+    arguments : tuple of (str, tuple of sympy.Symbol or sympy.Symbol) or Solved
         As for :class:`Kernel`.
     outputs : tuple of (str, sympy.Matrix)
         Output array names (the function's trailing parameters) and their values.
     """
 
     name: str
-    arguments: tuple[tuple[str, tuple[sp.Symbol, ...] | sp.Symbol], ...]
+    arguments: tuple[Argument, ...]
     outputs: tuple[tuple[str, sp.Matrix], ...]
 
 

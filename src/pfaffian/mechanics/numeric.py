@@ -298,26 +298,26 @@ def standard_kernels(reduced: ReducedSystem) -> list[Kernel]:
     list of Kernel
         Kernel descriptions (symbolic work happens here).
     """
-    q = ("q", reduced.coordinates)
+    q = reduced.coordinate_arguments()
     eta = ("eta", reduced.quasi_velocities)
     system = reduced.system
     on_Q = dict(zip(system.coordinates, reduced.inclusion, strict=True))
     residual = system.constraints.xreplace(on_Q) * reduced.full_velocities
     kernels = [
-        Kernel("M_r", (q,), reduced.M_r),
-        Kernel("bias", (q, eta), reduced.bias),
-        Kernel("B_r", (q,), reduced.B_r),
-        Kernel("N", (q,), reduced.N),
-        Kernel("full_coordinates", (q,), reduced.inclusion),
-        Kernel("full_velocities", (q, eta), reduced.full_velocities),
-        Kernel("constraint_residual", (q, eta), residual),
-        Kernel("kinetic_energy", (q, eta), sp.Matrix([reduced.kinetic_energy]), scalar=True),
+        Kernel("M_r", q, reduced.M_r),
+        Kernel("bias", (*q, eta), reduced.bias),
+        Kernel("B_r", q, reduced.B_r),
+        Kernel("N", q, reduced.N),
+        Kernel("full_coordinates", q, reduced.inclusion),
+        Kernel("full_velocities", (*q, eta), reduced.full_velocities),
+        Kernel("constraint_residual", (*q, eta), residual),
+        Kernel("kinetic_energy", (*q, eta), sp.Matrix([reduced.kinetic_energy]), scalar=True),
     ]
     if reduced.has_output:
         kernels += [
-            Kernel("output", (q,), reduced.output),
-            Kernel("F", (q,), reduced.F),
-            Kernel("w", (q, eta), reduced.w),
+            Kernel("output", q, reduced.output),
+            Kernel("F", q, reduced.F),
+            Kernel("w", (*q, eta), reduced.w),
         ]
     return kernels
 
@@ -488,6 +488,11 @@ def compile_reduced_system(
             "report": report_of(reduced),
         }
         extra = KINEMATICS_SOURCE + (OUTPUT_BATCH_SOURCE if reduced.has_output else "")
+        inclusion_kernels, inclusion_source = reduced.inclusion_kernels()  # ι_Q by Newton
+        kernels += inclusion_kernels
+        extra += inclusion_source
+        if reduced.dependent_coordinates:
+            metadata["dependent_coordinates"] = [str(s) for s in reduced.dependent_coordinates]
         terms = None
         if uncertainty is not None:
             terms = reduce_uncertainty(reduced, uncertainty)

@@ -37,6 +37,8 @@ from pfaffian.mechanics.holonomic import (
     closed_combinations,
     solve_inclusion,
 )
+from pfaffian.mechanics.codegen import Argument, Kernel
+from pfaffian.mechanics.implicit_inclusion import explicit_inclusion_source
 from pfaffian.mechanics.lie import Closure, certified_rank_at_rational_point, involutive_closure
 from pfaffian.mechanics.sampling import (
     SamplePoints,
@@ -444,6 +446,38 @@ class ReducedSystem:
     def coordinates(self) -> tuple[sp.Symbol, ...]:
         """q, the restricted coordinates (n of them)."""
         return self._restriction[0]
+
+    @property
+    def dependent_coordinates(self) -> tuple[sp.Symbol, ...]:
+        """The coordinates of q̂ solved numerically from implicit holonomic constraints.
+
+        None for an explicit ι_Q (see :class:`pfaffian.mechanics.implicit_reduced.
+        ImplicitReducedSystem`, whose matrices are over q and these coordinates).
+        """
+        return ()
+
+    def coordinate_arguments(self) -> tuple[Argument, ...]:
+        """The kernel arguments that give the coordinates (``q``; a solved ``q_dep`` too).
+
+        Returns
+        -------
+        tuple
+            Argument specifications of :class:`~pfaffian.mechanics.codegen.Kernel`.
+        """
+        return (("q", self.coordinates),)
+
+    def inclusion_kernels(self) -> tuple[list[Kernel], str]:
+        """Kernels and source of the dependent coordinates (Newton for an implicit ι_Q).
+
+        Returns
+        -------
+        tuple
+            ``(kernels, source)`` appended to every compiled model: for an explicit ι_Q
+            ``dependent_start(q_dep)``, ``dependent_into(q, q_dep) -> True`` and
+            ``dependent_coordinates(q)`` that do nothing
+            (:mod:`pfaffian.mechanics.implicit_inclusion`).
+        """
+        return [], explicit_inclusion_source()
 
     @property
     def inclusion(self) -> sp.Matrix:

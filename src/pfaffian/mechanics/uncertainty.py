@@ -405,14 +405,14 @@ def uncertain_kernels(
     ValidationError
         For a Lagrangian uncertainty on a system given without its potential V.
     """
-    q = ("q", reduced.coordinates)
+    q = reduced.coordinate_arguments()
     eta_symbols = reduced.quasi_velocities
     eta = ("eta", eta_symbols)
     t = ("t", uncertainty.time)
     theta = ("theta", tuple(uncertainty.parameters))
     kernels = [
-        Kernel("delta_M_r", (q, t, theta), terms.delta_M_r),
-        Kernel("delta_bias", (q, eta, t, theta), terms.delta_bias(eta_symbols)),
+        Kernel("delta_M_r", (*q, t, theta), terms.delta_M_r),
+        Kernel("delta_bias", (*q, eta, t, theta), terms.delta_bias(eta_symbols)),
     ]
     if uncertainty.payload_position is not None:
         kernels.append(Kernel("payload_position", (t, theta), uncertainty.payload_position))
@@ -438,7 +438,7 @@ def uncertain_kernels(
         ).xreplace(to_velocities)
         total = sp.Matrix([reduced.kinetic_energy]) + nominal_V + h
         kernels += [
-            Kernel("total_energy", (q, eta, t, theta), total, scalar=True),
-            Kernel("external_power", (q, eta, t, theta), power, scalar=True),
+            Kernel("total_energy", (*q, eta, t, theta), total, scalar=True),
+            Kernel("external_power", (*q, eta, t, theta), power, scalar=True),
         ]
     return kernels

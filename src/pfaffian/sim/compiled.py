@@ -26,7 +26,7 @@ import numpy as np
 
 from pfaffian.control.allocation import PseudoInverseAllocator
 from pfaffian.control.tracker import OutputTracker
-from pfaffian.errors import SingularityError, ValidationError
+from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
 from pfaffian.mechanics.codegen import JointKernel, Kernel, read_template
 from pfaffian.mechanics.numeric import KernelExtension, NumericModel, compile_reduced_system
 from pfaffian.mechanics.reduction import ReducedSystem
@@ -86,6 +86,8 @@ LOOP_SOURCE = read_template(_HERE / "closed_loop.py.tmpl")
 _STATUS_TEXT = {
     Status.DIVERGED: "non-finite state",
     Status.SINGULAR: "singular decoupling or mass matrix",
+    Status.INCLUSION: "Newton's method for the dependent coordinates of ι_Q failed "
+    "(singular ∂φ/∂q_d or no convergence from the last step's values)",
 }
 
 
@@ -126,12 +128,11 @@ def _closed_loop_kernels(
     if uncertainty is None or terms is None:
         raise ValidationError("uncertainty", "the closed loop needs the true plant's terms")
     eta = reduced.quasi_velocities
-    arguments = (
-        ("q", reduced.coordinates),
-        ("eta", eta),
-        ("t", uncertainty.time),
-        ("theta", tuple(uncertainty.parameters)),
-    )
+    # the loop solves the dependent coordinates of an implicit ι_Q itself (Newton from the
+    # last step's values, dependent_into) and passes them as q_dep (empty for an explicit ι_Q)
+    coordinates = (("q", reduced.coordinates), ("q_dep", reduced.dependent_coordinates))
+    arguments = (*coordinates, ("eta", eta), ("t", uncertainty.time))
+    arguments += (("theta", tuple(uncertainty.parameters)),)
     values = {
         "y": reduced.output,
         "F": reduced.F,
@@ -152,7 +153,10 @@ def _closed_loop_kernels(
     )
     kernels: list[Kernel | JointKernel] = [
         JointKernel("loop_terms", arguments, outputs),
-        JointKernel("control_terms", arguments[:2], nominal),
+        JointKernel("control_terms", (*reduced.coordinate_arguments(), arguments[2]), nominal),
+        JointKernel("control_terms_at", arguments[:3], nominal),
+        Kernel("loop_inclusion", coordinates, reduced.inclusion),
+        Kernel("loop_velocities", arguments[:3], reduced.full_velocities),
     ]
     return kernels, {"closed_loop": True}, sizes + LOOP_SOURCE
 
@@ -329,6 +333,10 @@ def stream_compiled(
     if status == Status.SINGULAR:
         raise SingularityError(
             "closed loop", f"{_STATUS_TEXT[Status.SINGULAR]} at t = {fail_time:.4f} s"
+        )
+    if status == Status.INCLUSION:
+        raise ConvergenceError(
+            "closed loop", f"{_STATUS_TEXT[Status.INCLUSION]} at t = {fail_time:.4f} s"
         )
     attributes = {**run_attributes(tracker, settings), "engine": "compiled", "wall_s": wall}
     steps, every = settings.steps, settings.log_every

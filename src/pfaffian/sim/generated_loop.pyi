@@ -2,7 +2,8 @@
 
 The closed-loop template (``closed_loop.py.tmpl``) imports these names in its stub header,
 stripped at generation: the model's sizes as compile-time constants and the joint kernel
-``loop_terms``, whose trailing parameters are :data:`pfaffian.sim.loop_layout.LOOP_TERMS`
+``loop_terms`` (q_dep: the dependent coordinates of an implicit ι_Q, empty for an explicit
+one), whose trailing parameters are :data:`pfaffian.sim.loop_layout.LOOP_TERMS`
 (a test checks the two agree).
 """
 
@@ -18,6 +19,7 @@ N_FULL: int
 
 def loop_terms(
     q: FloatArray,
+    q_dep: FloatArray,
     eta: FloatArray,
     t: float,
     theta: FloatArray,
@@ -41,3 +43,16 @@ def control_terms(
     bias: FloatArray,
     B: FloatArray,
 ) -> None: ...
+def control_terms_at(
+    q: FloatArray,
+    q_dep: FloatArray,
+    eta: FloatArray,
+    y: FloatArray,
+    F: FloatArray,
+    w: FloatArray,
+    M: FloatArray,
+    bias: FloatArray,
+    B: FloatArray,
+) -> None: ...
+def loop_inclusion(q: FloatArray, q_dep: FloatArray, out: FloatArray) -> None: ...
+def loop_velocities(q: FloatArray, q_dep: FloatArray, eta: FloatArray, out: FloatArray) -> None: ...

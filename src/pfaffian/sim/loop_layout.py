@@ -30,6 +30,7 @@ class Status(IntEnum):
     FINISHED = 0
     DIVERGED = 1  #: a non-finite state
     SINGULAR = 2  #: F, B_r B_rᵀ or the true mass matrix singular (pfaffian.mechanics.solver)
+    INCLUSION = 3  #: Newton's method for the dependent coordinates of an implicit ι_Q failed
 
 
 class Slot(IntEnum):
@@ -463,6 +464,9 @@ class Workspace(NamedTuple):
         The measured q and η of a sampled update.
     m_y, m_F, m_w, m_M, m_bias, m_B : numpy.ndarray
         The controller's terms (:class:`ControlTerms`) at the measured state.
+    q_dep, q_dep_d, q_dep_m : numpy.ndarray
+        The dependent coordinates of an implicit ι_Q at q, q_d and the measured q, each
+        the warm start of the next Newton solve (unused for an explicit ι_Q).
     """
 
     z: Annotated[FloatArray, ("nz",)]
@@ -507,6 +511,9 @@ class Workspace(NamedTuple):
     m_M: Annotated[FloatArray, ("b", "b")]
     m_bias: Annotated[FloatArray, ("b",)]
     m_B: Annotated[FloatArray, ("b", "s")]
+    q_dep: Annotated[FloatArray, ("p",)]
+    q_dep_d: Annotated[FloatArray, ("p",)]
+    q_dep_m: Annotated[FloatArray, ("p",)]
 
 
 class LoopLogs(NamedTuple):
@@ -567,6 +574,7 @@ def _allocate(
     values["rows"] = rows
     values["history"] = history
     values["n + b"] = sizes.n + sizes.b
+    values["p"] = sizes.nfull - sizes.n
     return {
         name: np.zeros(tuple(d if isinstance(d, int) else values[d] for d in shape))
         for name, shape in _shapes(record).items()
