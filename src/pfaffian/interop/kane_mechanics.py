@@ -30,17 +30,23 @@ Every error is a :class:`~pfaffian.errors.ValidationError` naming the argument.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 import sympy as sp
 from sympy.core.function import AppliedUndef
 from sympy.physics.mechanics import KanesMethod, ReferenceFrame, dynamicsymbols
 
 from pfaffian.errors import ValidationError
+from pfaffian.interop.kane_fingerprint import kane_inputs_key
 from pfaffian.interop.sympy_mechanics import Load, _as_expression, _check_dynamic, _symbol_tuple
 from pfaffian.mechanics.implicit import ImplicitReduction
 from pfaffian.mechanics.kane import KaneSystem
+from pfaffian.mechanics.snapshot import cached_reduction
 
 __all__ = ["from_kane"]
+
+#: The code that turns the inputs into a description (part of the cache key).
+_MODULE_SOURCE = Path(__file__).read_text(encoding="utf-8")
 
 #: The arguments of :func:`from_kane` behind the fields of :class:`ImplicitReduction`.
 _ARGUMENTS = {
@@ -129,6 +135,7 @@ def from_kane(
     coordinate_ranges: Mapping[sp.Expr, tuple[float, float]] | None = None,
     initial: Sequence[float] | None = None,
     samples: int = 4,
+    cache: bool = True,
 ) -> ImplicitReduction:
     """Reduce a model given as to ``sympy.physics.mechanics.KanesMethod``.
 
@@ -167,6 +174,11 @@ def from_kane(
         Starting values of the dependent coordinates for Newton's method (default zero).
     samples : int, optional
         Number of sample points of the checks.
+    cache : bool, optional
+        Keep the result in the kernel cache, keyed by the inputs
+        (:mod:`pfaffian.interop.kane_fingerprint`): a second call, in this process or
+        another, skips ``KanesMethod`` and the symbolic description (a damaged entry is
+        rebuilt; :func:`pfaffian.mechanics.snapshot.cached_reduction`).
 
     Returns
     -------
@@ -239,6 +251,54 @@ def from_kane(
         )
     if not isinstance(frame, ReferenceFrame):
         raise ValidationError("frame", f"is {frame!r}", "a sympy.physics.mechanics ReferenceFrame")
+
+    def build() -> ImplicitReduction:
+        return _reduce(
+            frame, bodies, loads, q_i, u_i, kd_eqs, configuration, velocity, q, u, aux,
+            inputs, parameters, name, input_names, coordinate_ranges, initial, samples,
+        )  # fmt: skip
+
+    if not cache:
+        return build()
+    arguments = {
+        "q": q, "u": u, "aux": aux, "n_q_ind": len(q_i), "n_u_ind": len(u_i),
+        "kd_eqs": list(kd_eqs), "configuration": configuration, "velocity": velocity,
+        "inputs": list(inputs), "parameters": dict(parameters or {}), "name": name,
+        "input_names": None if input_names is None else list(input_names),
+        "coordinate_ranges": None if coordinate_ranges is None else dict(coordinate_ranges),
+        "initial": None if initial is None else [float(v) for v in initial],
+        "samples": samples,
+    }  # fmt: skip
+    try:
+        key = kane_inputs_key(frame, bodies, loads, arguments)
+    except (ValueError, TypeError, AttributeError):  # e.g. a velocity not set: refused below
+        return build()
+    # the key also holds this module's code and sympy's version (KanesMethod's equations)
+    return cached_reduction((key, _MODULE_SOURCE, sp.__version__), build)
+
+
+def _reduce(
+    frame: ReferenceFrame,
+    bodies: Sequence[object],
+    loads: Sequence[Load],
+    q_i: tuple[sp.Expr, ...],
+    u_i: tuple[sp.Expr, ...],
+    kd_eqs: Sequence[sp.Expr],
+    configuration: list[sp.Expr],
+    velocity: list[sp.Expr],
+    q: tuple[sp.Expr, ...],
+    u: tuple[sp.Expr, ...],
+    aux: tuple[sp.Expr, ...],
+    inputs: Sequence[sp.Symbol],
+    parameters: Mapping[sp.Symbol, float] | None,
+    name: str,
+    input_names: Sequence[str] | None,
+    coordinate_ranges: Mapping[sp.Expr, tuple[float, float]] | None,
+    initial: Sequence[float] | None,
+    samples: int,
+) -> ImplicitReduction:
+    """The work of :func:`from_kane` after its argument checks: Kane's equations, reduced."""
+    t = dynamicsymbols._t
     plain = _Plain(q, u, aux)
     values = {sp.sympify(k): float(v) for k, v in dict(parameters or {}).items()}
     clash = set(values) & set(plain.coordinates + plain.speeds)

@@ -78,6 +78,11 @@ class DescriptionRecord:
         return len(self.input_names)
 
     @property
+    def n_speeds(self) -> int:
+        """The number of velocities (generalized speeds of a description in Kane form)."""
+        return len(self.velocities)
+
+    @property
     def speeds(self) -> tuple[sp.Symbol, ...]:
         """The velocities (generalized speeds of a description in Kane form)."""
         return self.velocities
