@@ -110,6 +110,8 @@ class OutputTracker:
                 "b = n − m (Assumption 4)",
             )
         self.model = model
+        #: Whether ι_Q is implicit: each evaluation checks that q_d can be solved at q.
+        self._implicit = bool(getattr(model, "dependent_coordinate_names", ()))
         self.manifold = manifold
         self.switching = switching
         self.allocator = allocator or PseudoInverseAllocator()
@@ -196,8 +198,13 @@ class OutputTracker:
         SingularityError
             If the decoupling matrix F is singular at q (Assumption 5 violated) under the
             rule of :mod:`pfaffian.mechanics.solver`, the compiled loop's rule.
+        ConvergenceError
+            If the dependent coordinates of an implicit ι_Q cannot be solved at q (the
+            kernels would return NaN; the compiled loop stops there too).
         """
         m, manifold = self.model, self.manifold
+        if self._implicit:
+            m.dependent_coordinates(q)  # raises where Newton's method fails
         F = m.F(q)
         e = m.output(q) - y_d
         e_dot = F @ eta - y_dot_d

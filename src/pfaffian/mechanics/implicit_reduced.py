@@ -259,7 +259,14 @@ class ImplicitReducedSystem(ReducedSystem):
 
     @cached_property
     def J(self) -> sp.Matrix:
-        """J = ∂ι_Q/∂q by the implicit function theorem (eq. 5), over (q, q_d)."""
+        """J = ∂ι_Q/∂q by the implicit function theorem (eq. 5), over (q, q_d).
+
+        Raises
+        ------
+        ValidationError
+            If a given φ fails :attr:`holonomic_constraints`' check (every term uses J).
+        """
+        self.holonomic_constraints  # noqa: B018  (verifies φ on Q before it is used)
         q_hat = sp.Matrix(self.system.coordinates)
         gradient = self.phi.jacobian(q_hat)
         columns = [list(self.system.coordinates).index(q) for q in self.coordinates]

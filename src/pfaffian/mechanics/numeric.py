@@ -53,7 +53,7 @@ import numpy as np
 import sympy as sp
 from numpy.typing import NDArray
 
-from pfaffian.errors import ValidationError
+from pfaffian.errors import ConvergenceError, ValidationError
 from pfaffian.mechanics.codegen import (
     JointKernel,
     Kernel,
@@ -209,6 +209,39 @@ class NumericModel:
     def n_inputs(self) -> int:
         """Number of inputs s."""
         return int(self.metadata["inputs"])
+
+    @property
+    def dependent_coordinate_names(self) -> list[str]:
+        """Names of the coordinates of q̂ solved from an implicit ι_Q (empty if explicit)."""
+        return list(self.metadata.get("dependent_coordinates", []))
+
+    def dependent_coordinates(self, q: FloatArray) -> FloatArray:
+        """The dependent coordinates at q, by the kernels' Newton solve from the declared start.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Restricted coordinates.
+
+        Returns
+        -------
+        numpy.ndarray
+            q_d (empty for an explicit ι_Q).
+
+        Raises
+        ------
+        ConvergenceError
+            If ∂φ/∂q_d is singular or Newton's method does not converge at q (every kernel
+            would return NaN there).
+        """
+        point = np.ascontiguousarray(q, dtype=float)
+        values: FloatArray = np.asarray(self.module.dependent_coordinates(point))
+        if not np.all(np.isfinite(values)):
+            raise ConvergenceError(
+                f"Newton's method for {', '.join(self.dependent_coordinate_names)} of ι_Q",
+                f"singular ∂φ/∂q_d or no root from the declared start at q = {point.tolist()}",
+            )
+        return values
 
     @property
     def has_output(self) -> bool:

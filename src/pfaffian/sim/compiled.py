@@ -86,8 +86,7 @@ LOOP_SOURCE = read_template(_HERE / "closed_loop.py.tmpl")
 _STATUS_TEXT = {
     Status.DIVERGED: "non-finite state",
     Status.SINGULAR: "singular decoupling or mass matrix",
-    Status.INCLUSION: "Newton's method for the dependent coordinates of ι_Q failed "
-    "(singular ∂φ/∂q_d or no convergence from the last step's values)",
+    Status.INCLUSION: "singular ∂φ/∂q_d or no root near the last step's values",
 }
 
 
@@ -336,7 +335,8 @@ def stream_compiled(
         )
     if status == Status.INCLUSION:
         raise ConvergenceError(
-            "closed loop", f"{_STATUS_TEXT[Status.INCLUSION]} at t = {fail_time:.4f} s"
+            "Newton's method for the dependent coordinates of ι_Q in the closed loop",
+            f"{_STATUS_TEXT[Status.INCLUSION]} at t = {fail_time:.4f} s",
         )
     attributes = {**run_attributes(tracker, settings), "engine": "compiled", "wall_s": wall}
     steps, every = settings.steps, settings.log_every

@@ -1,0 +1,52 @@
+"""The closed loop with an implicit ι_Q against the explicit one, on both engines (issue 15).
+
+The differential drive reduced with θ implicit (:mod:`pfaffian.models.implicit_drive`: θ
+solved by Newton's method in the loop, from the last step's value) must run exactly as the
+shipped differential drive (θ eliminated in closed form): the same motion, torques and
+metrics, in the compiled loop and in the reference engine.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pfaffian.experiments.case import build_case, run_case
+from pfaffian.experiments.scenario import load_scenario
+from pfaffian.models.implicit_drive import NAME
+
+ROOT = Path(__file__).resolve().parents[2]
+SIGNALS = ("q", "eta", "tau", "s", "e", "e_dot", "v_eq", "v_s", "uncertainty_ratio")
+
+
+def relative_gap(a, b):
+    return np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300)
+
+
+@pytest.mark.slow
+def test_implicit_heading_runs_as_the_explicit_one_on_both_engines():
+    explicit = load_scenario(ROOT / "scenarios" / "vehicles" / "differential-drive.toml")
+    explicit = explicit.with_changes(
+        {
+            "simulation": {"duration_s": 2.0, "log_every": 1, "integrator": "rk4"},
+            "metrics": {"steady_state_start_s": 0.5},
+        }
+    )
+    implicit = explicit.with_changes({"vehicle": {"name": NAME}})
+    runs = {
+        (kind, engine): run_case(build_case(scenario, "ors"), engine)
+        for kind, scenario in (("explicit", explicit), ("implicit", implicit))
+        for engine in ("compiled", "reference")
+    }
+    names = runs["implicit", "compiled"][0].names["full_coordinate"]
+    assert names == runs["explicit", "compiled"][0].names["full_coordinate"]
+    for engine in ("compiled", "reference"):
+        (a, ma), (b, mb) = runs["implicit", engine], runs["explicit", engine]
+        for key in (*SIGNALS, "q_full", "q_full_desired", "q_full_dot"):
+            assert relative_gap(a[key], b[key]) < 1e-9, (engine, key)
+        da, db = ma.to_dict(), mb.to_dict()
+        for key in ("max_output_error_m", "rms_position_error_m", "chattering_Nm"):
+            assert da[key] == pytest.approx(db[key], rel=1e-9), (engine, key)
+    compiled, reference = runs["implicit", "compiled"][0], runs["implicit", "reference"][0]
+    for key in SIGNALS:
+        assert relative_gap(compiled[key], reference[key]) < 1e-9, key
