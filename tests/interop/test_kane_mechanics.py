@@ -28,7 +28,6 @@ from pfaffian.benchmarks.sympy_bicycle import REAR_RADIUS, kane_bicycle
 from pfaffian.benchmarks.whipple import TABLE_2, match_eigenvalues
 from pfaffian.errors import ValidationError
 from pfaffian.interop.kane_mechanics import from_kane
-from pfaffian.mechanics.kane import KaneSystem
 
 
 @pytest.fixture(scope="module")

@@ -29,14 +29,16 @@ def _compiled(reduced):  # with the payload uncertainty of the differential driv
 @pytest.fixture(scope="module")
 def models():
     implicit, _ = _compiled(implicit_differential_drive())
-    explicit, uncertainty = _compiled(dd.differential_drive())
+    explicit, _ = _compiled(dd.differential_drive())
     return implicit, explicit, explicit.uncertainty_defaults
 
 
 def test_every_kernel_equals_the_explicit_reduction(models):
     implicit, explicit, theta = models
     assert implicit.coordinate_names == explicit.coordinate_names == ["x", "y", "phi_L", "phi_R"]
-    assert implicit.dependent_coordinate_names == ["theta"] and not explicit.dependent_coordinate_names
+    assert (
+        implicit.dependent_coordinate_names == ["theta"] and not explicit.dependent_coordinate_names
+    )
     rng = np.random.default_rng(3)
     for _ in range(4):
         q, eta, t = rng.uniform(-4.0, 4.0, 4), rng.uniform(-2.0, 2.0, 2), rng.uniform(0, 9)
@@ -117,5 +119,5 @@ def test_bad_declarations_name_the_field(options, field):
 def test_a_constraint_outside_the_rows_is_refused_on_Q():
     reduced = reduce_implicit(_system(), holonomic=[dd.theta - dd.x], dependent=[dd.theta])
     with pytest.raises(ValidationError, match="does not annihilate") as error:
-        reduced.M_r  # noqa: B018
+        reduced.M_r
     assert error.value.field == "holonomic[0]"

@@ -9,12 +9,16 @@
   or without an uncertainty (``reduce_system(...).numeric()`` is the same).
 * :class:`ImplicitReduction` – the reduced dynamics evaluated numerically, with holonomic
   constraints that have no closed-form solution kept as implicit coordinates.
+* :func:`reduce_implicit` – the symbolic reduction with such constraints
+  (:class:`ImplicitReducedSystem`: q_d solved by Newton's method in the compiled kernels and
+  the closed loop, J by the implicit function theorem).
 * :class:`KaneSystem` – a description in Kane form: generalized speeds with q̂̇ = W u,
   velocity constraints in the speeds, Kane's generalized mass matrix and inertia forces.
 """
 
 from pfaffian.mechanics.holonomic import HolonomicConstraint
 from pfaffian.mechanics.implicit import ImplicitReduction
+from pfaffian.mechanics.implicit_reduced import ImplicitReducedSystem, reduce_implicit
 from pfaffian.mechanics.kane import KaneSystem
 from pfaffian.mechanics.lie import Closure, involutive_closure, lie_bracket
 from pfaffian.mechanics.numeric import NumericModel, compile_reduced_system
@@ -27,6 +31,7 @@ __all__ = [
     "Closure",
     "ConstrainedSystem",
     "HolonomicConstraint",
+    "ImplicitReducedSystem",
     "ImplicitReduction",
     "KaneSystem",
     "NumericModel",
@@ -36,5 +41,6 @@ __all__ = [
     "compile_reduced_system",
     "involutive_closure",
     "lie_bracket",
+    "reduce_implicit",
     "reduce_system",
 ]

@@ -34,7 +34,7 @@ NEWTON_STEP_TOLERANCE = 1e-13
 
 _NEWTON_SOURCE = read_template(Path(__file__).parent / "implicit_newton.py.tmpl")
 
-_EXPLICIT_SOURCE = '''
+_EXPLICIT_SOURCE = """
 @jit
 def dependent_start(q_dep):
     pass
@@ -48,7 +48,7 @@ def dependent_into(q, q_dep):
 @jit
 def dependent_coordinates(q):
     return np.empty(0)
-'''
+"""
 
 
 def explicit_inclusion_source() -> str:

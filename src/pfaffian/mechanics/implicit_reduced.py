@@ -94,9 +94,9 @@ class ImplicitReducedSystem(ReducedSystem):
                 "one dependent coordinate per holonomic constraint",
             )
         coordinates = set(system.coordinates)
-        if any(q not in coordinates for q in self._dependent) or len(
-            set(self._dependent)
-        ) != len(self._dependent):
+        if any(q not in coordinates for q in self._dependent) or len(set(self._dependent)) != len(
+            self._dependent
+        ):
             raise ValidationError(
                 "dependent", f"{list(self._dependent)} are not distinct coordinates of the system"
             )
@@ -138,7 +138,10 @@ class ImplicitReducedSystem(ReducedSystem):
         tuple
             Argument specifications of :class:`~pfaffian.mechanics.codegen.Kernel`.
         """
-        return (("q", self.coordinates), Solved("q_dep", "dependent_coordinates(q)", self._dependent))
+        return (
+            ("q", self.coordinates),
+            Solved("q_dep", "dependent_coordinates(q)", self._dependent),
+        )
 
     def inclusion_kernels(self) -> tuple[list[Kernel], str]:
         """φ, ∂φ/∂q_d and Newton's method (:mod:`pfaffian.mechanics.implicit_inclusion`).
@@ -379,5 +382,8 @@ def reduce_implicit(
     if unknown:
         raise ValidationError(unknown[0], "is not an option of reduce_implicit", ", ".join(allowed))
     return ImplicitReducedSystem(
-        system, holonomic=holonomic, dependent=dependent, **options  # type: ignore[arg-type]
+        system,
+        holonomic=holonomic,
+        dependent=dependent,
+        **options,  # type: ignore[arg-type]
     )

@@ -29,6 +29,7 @@ import numpy as np
 import sympy as sp
 
 from pfaffian.errors import ValidationError
+from pfaffian.mechanics.codegen import Argument, Kernel
 from pfaffian.mechanics.holonomic import (
     ClosedCombination,
     HolonomicConstraint,
@@ -37,7 +38,6 @@ from pfaffian.mechanics.holonomic import (
     closed_combinations,
     solve_inclusion,
 )
-from pfaffian.mechanics.codegen import Argument, Kernel
 from pfaffian.mechanics.implicit_inclusion import explicit_inclusion_source
 from pfaffian.mechanics.lie import Closure, certified_rank_at_rational_point, involutive_closure
 from pfaffian.mechanics.sampling import (
