@@ -6,7 +6,7 @@ One run, on this machine:
   again with the cache the first run left (warm): wall time and the child's CPU time;
 * the numeric classification of the restored bicycle (median of 3);
 * sympy's own bicycle (test_kane3.py) through :func:`pfaffian.interop.kane_mechanics.from_kane`:
-  the time to reduce it, its largest eigenvalue error against Table 2, its weave and capsize
+  the time to reduce it (and of a second call, restored from the cache), its largest eigenvalue error against Table 2, its weave and capsize
   speeds against the published ones, and its numeric classification.
 
 Run::
@@ -77,6 +77,10 @@ def main() -> None:
         kane = from_kane(**kane_bicycle())
         kane_build = time.perf_counter() - start
         kane_build_cpu = time.process_time() - clock
+        arguments = kane_bicycle()  # new sympy objects, the same model: the cache's key
+        start, clock = time.perf_counter(), time.process_time()
+        kane = from_kane(**arguments)
+        kane_warm, kane_warm_cpu = time.perf_counter() - start, time.process_time() - clock
 
         def eigenvalues(speed: float) -> np.ndarray:
             x0 = np.zeros(len(kane.state))
@@ -95,6 +99,8 @@ def main() -> None:
             "closure_dimensions": list(closure.dimensions),
             "kane_bicycle_from_kane_s": kane_build,
             "kane_bicycle_from_kane_cpu_s": kane_build_cpu,
+            "kane_bicycle_from_kane_warm_s": kane_warm,
+            "kane_bicycle_from_kane_warm_cpu_s": kane_warm_cpu,
             "kane_bicycle_table_2_max_error": max(errors.values()),
             "kane_bicycle_table_2_errors": {f"{v:g}": e for v, e in errors.items()},
             "kane_bicycle_weave_error": abs(weave_speed(eigenvalues) - WEAVE_SPEED),

@@ -39,7 +39,7 @@ from pfaffian.mechanics.implicit_inclusion import (
     implicit_inclusion_source,
 )
 from pfaffian.mechanics.reduction import IDENTITY_ATOL, Classification, ReducedSystem
-from pfaffian.mechanics.sampling import SamplePoints, max_abs_at, vanishes_identically
+from pfaffian.mechanics.sampling import SamplePoints, max_abs_at
 from pfaffian.mechanics.system import ConstrainedSystem, fingerprint
 
 
@@ -332,17 +332,7 @@ class ImplicitReducedSystem(ReducedSystem):
         ValidationError
             If any check fails.
         """
-        classification = self.classification
-        m = self.classification_counts[1]
-        if self.m != m:
-            raise ValidationError(
-                "constraints",
-                f"Â J has {self.m} independent rows on Q but the closure implies m = r − p = {m}",
-                "consistent holonomic constraints",
-            )
-        symbols = (*self.coordinates, *self._dependent)
-        if not vanishes_identically(self.A * self.N, symbols, self.system.parameters):
-            raise ValidationError("null_basis", "A N is not identically zero", "A N = 0")
+        classification = super().verify()
         tangent = self.phi.jacobian(sp.Matrix(self.system.coordinates)) * self.J
         if max_abs_at(self.sample_points, sp.Matrix.vstack(self.phi, tangent.T)) > IDENTITY_ATOL:
             raise ValidationError("holonomic", "φ or dφ J does not vanish on Q", "φ = 0, dφ J = 0")

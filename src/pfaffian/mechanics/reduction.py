@@ -778,7 +778,8 @@ class ReducedSystem:
                 f"Â J has {self.m} independent rows on Q but the closure implies m = r − p = {m}",
                 "consistent holonomic constraints",
             )
-        if not vanishes_identically(self.A * self.N, self.coordinates, self.system.parameters):
+        variables = (*self.coordinates, *self.dependent_coordinates)
+        if not vanishes_identically(self.A * self.N, variables, self.system.parameters):
             raise ValidationError("null_basis", "A N is not identically zero", "A N = 0")
         return classification
 
