@@ -6,8 +6,9 @@ One run, on this machine:
   again with the cache the first run left (warm): wall time and the child's CPU time;
 * the numeric classification of the restored bicycle (median of 3);
 * sympy's own bicycle (test_kane3.py) through :func:`pfaffian.interop.kane_mechanics.from_kane`:
-  the time to reduce it (and of a second call, restored from the cache), its largest eigenvalue error against Table 2, its weave and capsize
-  speeds against the published ones, and its numeric classification.
+  the time to reduce it (and of a second call, restored from the cache), its largest
+  eigenvalue error against Table 2, its weave and capsize speeds against the published
+  ones, and its numeric classification.
 
 Run::
 

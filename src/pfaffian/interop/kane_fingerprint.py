@@ -21,8 +21,8 @@ costs a rebuild, never a wrong result.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import Any
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, cast
 
 import sympy as sp
 from sympy.physics.mechanics import Particle, Point, ReferenceFrame, RigidBody
@@ -73,7 +73,7 @@ class _Keys:
 
     def load(self, load: object) -> list[object]:
         try:
-            where, vector = load  # type: ignore[misc]  # Force, Torque and tuples unpack
+            where, vector = cast(Iterable[object], load)  # Force, Torque and pairs unpack
         except (TypeError, ValueError):
             raise ValidationError("loads", f"contains {load!r}", "Force, Torque or pairs") from None
         if isinstance(where, Point):

@@ -24,7 +24,7 @@ for a few dependent coordinates; for the bicycle's large description use the num
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from functools import cached_property
 
 import numpy as np
@@ -201,7 +201,9 @@ class ImplicitReducedSystem(ReducedSystem):
         )
 
     @cached_property
-    def _newton_functions(self) -> tuple[object, object]:
+    def _newton_functions(
+        self,
+    ) -> tuple[Callable[[np.ndarray], np.ndarray], Callable[[np.ndarray], np.ndarray]]:
         symbols = (*self.coordinates, *self._dependent)
         points = SamplePoints(tuple(symbols), np.zeros((0, len(symbols))), self.system.parameters)
         return (

@@ -130,8 +130,12 @@ def _closed_loop_kernels(
     # the loop solves the dependent coordinates of an implicit ι_Q itself (Newton from the
     # last step's values, dependent_into) and passes them as q_dep (empty for an explicit ι_Q)
     coordinates = (("q", reduced.coordinates), ("q_dep", reduced.dependent_coordinates))
-    arguments = (*coordinates, ("eta", eta), ("t", uncertainty.time))
-    arguments += (("theta", tuple(uncertainty.parameters)),)
+    arguments = (
+        *coordinates,
+        ("eta", eta),
+        ("t", uncertainty.time),
+        ("theta", tuple(uncertainty.parameters)),
+    )
     values = {
         "y": reduced.output,
         "F": reduced.F,
