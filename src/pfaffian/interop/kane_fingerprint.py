@@ -6,11 +6,12 @@ key computed here from everything Kane's equations depend on, each sympy object 
 ``srepr``:
 
 * per body: its type, name, mass, the velocity of its mass center in the inertial frame and
-  (a rigid body) the angular velocity of its frame and its central inertia in that frame;
+  (a rigid body) the angular velocity of its frame and its central inertia dyadic;
 * per load: the point's velocity (a force) or the frame's angular velocity (a torque) and
   the load vector;
 * every vector as its components in the frames it is stored in, with each such frame's
-  direction cosine matrix relative to the inertial frame;
+  direction cosine matrix relative to the inertial frame (or, for a frame given only an
+  angular velocity, that angular velocity);
 * the coordinates, speeds, kinematic differential equations, constraints, inputs,
   parameter values and the other arguments.
 
@@ -43,8 +44,15 @@ class _Keys:
         self._orientations: dict[str, str] = {}
 
     def orientation(self, other: ReferenceFrame) -> str:
+        """The DCM to the inertial frame, or (a frame given only an angular velocity, as a
+        wheel's) the angular velocity relative to it."""
         if other.name not in self._orientations:
-            self._orientations[other.name] = sp.srepr(other.dcm(self.frame))
+            try:
+                text = sp.srepr(other.dcm(self.frame))
+            except ValueError:  # no orientation path: Kane's method uses only its motion
+                self._orientations[other.name] = "motion only"
+                text = "motion:" + repr(self.vector(other.ang_vel_in(self.frame)))
+            self._orientations[other.name] = text
         return self._orientations[other.name]
 
     def vector(self, vector: object) -> list[str]:
@@ -57,12 +65,15 @@ class _Keys:
 
     def body(self, body: object) -> list[object]:
         if isinstance(body, RigidBody):
-            inertia = body.central_inertia.to_matrix(body.frame)
+            inertia = [
+                (sp.srepr(c), self.vector(a), self.vector(b))
+                for c, a, b in body.central_inertia.args
+            ]
             return [
                 "rigid body", body.name, sp.srepr(body.mass),
                 self.vector(body.masscenter.vel(self.frame)),
                 self.vector(body.frame.ang_vel_in(self.frame)),
-                self.orientation(body.frame), sp.srepr(inertia),
+                self.orientation(body.frame), inertia,
             ]  # fmt: skip
         if isinstance(body, Particle):
             return [
