@@ -49,7 +49,10 @@ def _assert_same(implicit, explicit, label):
         assert relative_gap(a[key], b[key]) < 1e-9, (label, key)
     da, db = ma.to_dict(), mb.to_dict()
     for key in METRICS:
-        assert da[key] == pytest.approx(db[key], rel=1e-9), (label, key)
+        if db[key] is None:  # e.g. no chattering window
+            assert da[key] is None, (label, key)
+        else:
+            assert da[key] == pytest.approx(db[key], rel=1e-9), (label, key)
 
 
 @pytest.mark.slow
