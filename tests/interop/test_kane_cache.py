@@ -8,10 +8,11 @@ import sympy as sp
 from sympy.physics.mechanics import Point, ReferenceFrame, RigidBody, dynamicsymbols, inertia
 
 from pfaffian.interop import kane_mechanics
+from pfaffian.interop.kane_fingerprint import kane_inputs_key
 from pfaffian.interop.kane_mechanics import from_kane
 
 
-def _knife_edge(mass=2.0):
+def _knife_edge(mass=2.0, inertia_scale=1):
     """A knife edge in Kane form: forward speed v without a coordinate, w dependent."""
     th, w_z, v, w = dynamicsymbols("theta omega v w")
     m, I_c, F, T = sp.symbols("m I_c F T")
@@ -20,7 +21,7 @@ def _knife_edge(mass=2.0):
     B.set_ang_vel(N, w_z * N.z)
     P = Point("P")
     P.set_vel(N, v * B.x + w * B.y)
-    body = RigidBody("body", P, B, m, (inertia(B, 0, 0, I_c), P))
+    body = RigidBody("body", P, B, m, (inertia(B, 0, 0, inertia_scale * I_c), P))
     return dict(
         frame=N, bodies=[body], loads=[(P, F * B.x), (B, T * N.z)], q_ind=[th], u_ind=[w_z, v],
         kd_eqs=[th.diff() - w_z], u_dependent=[w], velocity_constraints=[P.vel(N).dot(B.y)],
@@ -71,3 +72,15 @@ def test_a_truncated_cache_entry_is_rebuilt_quietly(cache_dir, caplog):
     assert "damaged" in caplog.text
     np.testing.assert_array_equal(_rates(again), expected)
     assert '"kane_form"' in records[0].read_text()  # stored again, whole
+
+
+def _key(**changes):
+    model = _knife_edge(**changes)
+    frame, bodies, loads = model.pop("frame"), model.pop("bodies"), model.pop("loads")
+    return kane_inputs_key(frame, bodies, loads, model)
+
+
+def test_the_key_follows_the_model_not_the_objects():
+    assert _key() == _key()  # rebuilt sympy objects
+    assert _key(inertia_scale=2) != _key()  # the body's inertia
+    assert _key(mass=3.0) != _key()  # a parameter value

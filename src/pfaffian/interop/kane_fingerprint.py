@@ -2,8 +2,8 @@
 
 ``from_kane`` spends most of its time in sympy's ``KanesMethod`` (5–7 s on the Whipple
 bicycle); its result is kept by :func:`pfaffian.mechanics.snapshot.cached_reduction` under a
-key computed here from everything Kane's equations depend on, each sympy object through
-``srepr``:
+key computed here from everything Kane's equations depend on, each sympy object by a digest
+of its expression tree (what ``srepr`` prints, shared subtrees digested once):
 
 * per body: its type, name, mass, the velocity of its mass center in the inertial frame and
   (a rigid body) the angular velocity of its frame and its central inertia dyadic;
@@ -22,6 +22,7 @@ costs a rebuild, never a wrong result.
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, cast
 
@@ -33,22 +34,48 @@ from pfaffian.errors import ValidationError
 from pfaffian.mechanics.system import fingerprint
 
 #: Bump when the key's contents change.
-KEY_VERSION = "1"
+KEY_VERSION = "2"
 
 
 class _Keys:
-    """srepr texts of vectors, with each frame's orientation relative to the inertial frame."""
+    """Digests of expressions and vectors, with each frame's orientation (inertial frame)."""
 
     def __init__(self, frame: ReferenceFrame) -> None:
         self.frame = frame
         self._orientations: dict[str, str] = {}
+        self._texts: dict[int, tuple[object, str]] = {}
+
+    def text(self, expression: object) -> str:
+        """A digest of an expression's tree: class names, symbol names and assumptions,
+        exact numbers, arguments in order (what ``srepr`` prints, without its printer's
+        cost: shared subtrees are digested once)."""
+        if isinstance(expression, sp.MatrixBase):
+            return "M" + repr(expression.shape) + ",".join(self.text(e) for e in expression)
+        known = self._texts.get(id(expression))
+        if known is not None and known[0] is expression:
+            return known[1]
+        if isinstance(expression, sp.Symbol):
+            assumptions = sorted(expression.assumptions0.items())
+            raw = f"{type(expression).__name__}:{expression.name}:{assumptions}"
+        elif isinstance(expression, sp.Float):
+            raw = f"F:{expression._mpf_!r}"
+        elif isinstance(expression, sp.Number | sp.NumberSymbol):
+            raw = f"{type(expression).__name__}:{expression}"
+        elif isinstance(expression, sp.Basic):
+            name = type(expression).__name__
+            raw = name + "(" + ",".join(self.text(a) for a in expression.args) + ")"
+        else:
+            raw = repr(expression)
+        digest = hashlib.sha256(raw.encode()).hexdigest()[:32]
+        self._texts[id(expression)] = (expression, digest)  # the object kept: ids stay unique
+        return digest
 
     def orientation(self, other: ReferenceFrame) -> str:
         """The DCM to the inertial frame, or (a frame given only an angular velocity, as a
         wheel's) the angular velocity relative to it."""
         if other.name not in self._orientations:
             try:
-                text = sp.srepr(other.dcm(self.frame))
+                text = self.text(other.dcm(self.frame))
             except ValueError:  # no orientation path: Kane's method uses only its motion
                 self._orientations[other.name] = "motion only"
                 text = "motion:" + repr(self.vector(other.ang_vel_in(self.frame)))
@@ -57,27 +84,27 @@ class _Keys:
 
     def vector(self, vector: object) -> list[str]:
         if vector == 0 or not isinstance(vector, Vector):
-            return [sp.srepr(sp.sympify(vector))]
+            return [self.text(sp.sympify(vector))]
         return [
-            f"{other.name}:{sp.srepr(matrix)}:{self.orientation(other)}"
+            f"{other.name}:{self.text(matrix)}:{self.orientation(other)}"
             for matrix, other in vector.args
         ]
 
     def body(self, body: object) -> list[object]:
         if isinstance(body, RigidBody):
             inertia = [
-                (sp.srepr(c), self.vector(a), self.vector(b))
+                (self.text(c), self.vector(a), self.vector(b))
                 for c, a, b in body.central_inertia.args
             ]
             return [
-                "rigid body", body.name, sp.srepr(body.mass),
+                "rigid body", body.name, self.text(body.mass),
                 self.vector(body.masscenter.vel(self.frame)),
                 self.vector(body.frame.ang_vel_in(self.frame)),
                 self.orientation(body.frame), inertia,
             ]  # fmt: skip
         if isinstance(body, Particle):
             return [
-                "particle", body.name, sp.srepr(body.mass),
+                "particle", body.name, self.text(body.mass),
                 self.vector(body.masscenter.vel(self.frame)),
             ]  # fmt: skip
         raise ValidationError("bodies", f"contains {body!r}", "RigidBody or Particle")
@@ -131,18 +158,18 @@ def kane_inputs_key(
     parts += [keys.body(body) for body in bodies]
     parts += [keys.load(load) for load in loads]
     for name in sorted(arguments):
-        parts.append((name, _plain(arguments[name])))
+        parts.append((name, _plain(arguments[name], keys)))
     return fingerprint(*parts)
 
 
-def _plain(value: object) -> object:
-    """Text of an argument: srepr for sympy objects, recursively through containers."""
+def _plain(value: object, keys: _Keys) -> object:
+    """Text of an argument: digests of sympy objects, recursively through containers."""
     if isinstance(value, sp.Basic | sp.MatrixBase):
-        return sp.srepr(value)
+        return keys.text(value)
     if isinstance(value, Mapping):
-        return sorted((str(_plain(k)), _plain(v)) for k, v in value.items())
+        return sorted((str(_plain(k, keys)), _plain(v, keys)) for k, v in value.items())
     if isinstance(value, str):
         return value
     if isinstance(value, Sequence):
-        return [_plain(v) for v in value]
+        return [_plain(v, keys) for v in value]
     return repr(value)
