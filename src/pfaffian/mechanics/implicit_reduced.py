@@ -304,22 +304,20 @@ class ImplicitReducedSystem(ReducedSystem):
             result += sp.Matrix(matrix).diff(q) * q_dot
         return result
 
-    @cached_property
-    def F(self) -> sp.Matrix:
-        """Decoupling matrix F = ∂h/∂q̂ J N (eq. 23).
+    def jacobian_on_Q(self, matrix: sp.MatrixBase) -> sp.Matrix:
+        """∂X/∂q along Q: ∂X/∂q̂ J (so that F = ∂h/∂q̂ J N, eq. 23).
 
-        Raises
-        ------
-        ValidationError
-            If the output does not have b = n − m components (Assumption 4).
+        Parameters
+        ----------
+        matrix : sympy.MatrixBase
+            A column over q̂.
+
+        Returns
+        -------
+        sympy.Matrix
+            Its Jacobian with respect to q, over (q, q_d).
         """
-        if self.output.rows != self.n - self.m:
-            raise ValidationError(
-                "output",
-                f"has {self.output.rows} components",
-                f"b = n − m = {self.n - self.m} (Assumption 4: F must be square)",
-            )
-        return self.output.jacobian(sp.Matrix(self.system.coordinates)) * self.J * self.N
+        return sp.Matrix(matrix).jacobian(sp.Matrix(self.system.coordinates)) * self.J
 
     def verify(self) -> Classification:
         """The checks of :meth:`ReducedSystem.verify`, plus φ = 0 and dφ J = 0 on Q.
@@ -335,7 +333,7 @@ class ImplicitReducedSystem(ReducedSystem):
             If any check fails.
         """
         classification = super().verify()
-        tangent = self.phi.jacobian(sp.Matrix(self.system.coordinates)) * self.J
+        tangent = self.jacobian_on_Q(self.phi)
         if max_abs_at(self.sample_points, sp.Matrix.vstack(self.phi, tangent.T)) > IDENTITY_ATOL:
             raise ValidationError("holonomic", "φ or dφ J does not vanish on Q", "φ = 0, dφ J = 0")
         return classification

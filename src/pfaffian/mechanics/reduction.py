@@ -744,7 +744,22 @@ class ReducedSystem:
                 f"has {self.output.rows} components",
                 f"b = n − m = {self.n - self.m} (Assumption 4: F must be square)",
             )
-        return self.output.jacobian(sp.Matrix(self.coordinates)) * self.N
+        return self.jacobian_on_Q(self.output) * self.N
+
+    def jacobian_on_Q(self, matrix: sp.MatrixBase) -> sp.Matrix:
+        """∂X/∂q of a column over Q (eq. 23's ∂h/∂q).
+
+        Parameters
+        ----------
+        matrix : sympy.MatrixBase
+            A column over q (over q and the dependent coordinates of an implicit ι_Q).
+
+        Returns
+        -------
+        sympy.Matrix
+            Its Jacobian with respect to the restricted coordinates q.
+        """
+        return sp.Matrix(matrix).jacobian(sp.Matrix(self.coordinates))
 
     @cached_property
     def w(self) -> sp.Matrix:
