@@ -53,7 +53,7 @@ import numpy as np
 import sympy as sp
 from numpy.typing import NDArray
 
-from pfaffian.errors import ValidationError
+from pfaffian.errors import ConvergenceError, ValidationError
 from pfaffian.mechanics.codegen import (
     JointKernel,
     Kernel,
@@ -211,6 +211,39 @@ class NumericModel:
         return int(self.metadata["inputs"])
 
     @property
+    def dependent_coordinate_names(self) -> list[str]:
+        """Names of the coordinates of q̂ solved from an implicit ι_Q (empty if explicit)."""
+        return list(self.metadata.get("dependent_coordinates", []))
+
+    def dependent_coordinates(self, q: FloatArray) -> FloatArray:
+        """The dependent coordinates at q, by the kernels' Newton solve from the declared start.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Restricted coordinates.
+
+        Returns
+        -------
+        numpy.ndarray
+            q_d (empty for an explicit ι_Q).
+
+        Raises
+        ------
+        ConvergenceError
+            If ∂φ/∂q_d is singular or Newton's method does not converge at q (every kernel
+            would return NaN there).
+        """
+        point = np.ascontiguousarray(q, dtype=float)
+        values: FloatArray = np.asarray(self.module.dependent_coordinates(point))
+        if not np.all(np.isfinite(values)):
+            raise ConvergenceError(
+                f"Newton's method for {', '.join(self.dependent_coordinate_names)} of ι_Q",
+                f"singular ∂φ/∂q_d or no root from the declared start at q = {point.tolist()}",
+            )
+        return values
+
+    @property
     def has_output(self) -> bool:
         """Whether output, F and w kernels exist."""
         return "output" in self.metadata["kernels"]
@@ -298,26 +331,26 @@ def standard_kernels(reduced: ReducedSystem) -> list[Kernel]:
     list of Kernel
         Kernel descriptions (symbolic work happens here).
     """
-    q = ("q", reduced.coordinates)
+    q = reduced.coordinate_arguments()
     eta = ("eta", reduced.quasi_velocities)
     system = reduced.system
     on_Q = dict(zip(system.coordinates, reduced.inclusion, strict=True))
     residual = system.constraints.xreplace(on_Q) * reduced.full_velocities
     kernels = [
-        Kernel("M_r", (q,), reduced.M_r),
-        Kernel("bias", (q, eta), reduced.bias),
-        Kernel("B_r", (q,), reduced.B_r),
-        Kernel("N", (q,), reduced.N),
-        Kernel("full_coordinates", (q,), reduced.inclusion),
-        Kernel("full_velocities", (q, eta), reduced.full_velocities),
-        Kernel("constraint_residual", (q, eta), residual),
-        Kernel("kinetic_energy", (q, eta), sp.Matrix([reduced.kinetic_energy]), scalar=True),
+        Kernel("M_r", q, reduced.M_r),
+        Kernel("bias", (*q, eta), reduced.bias),
+        Kernel("B_r", q, reduced.B_r),
+        Kernel("N", q, reduced.N),
+        Kernel("full_coordinates", q, reduced.inclusion),
+        Kernel("full_velocities", (*q, eta), reduced.full_velocities),
+        Kernel("constraint_residual", (*q, eta), residual),
+        Kernel("kinetic_energy", (*q, eta), sp.Matrix([reduced.kinetic_energy]), scalar=True),
     ]
     if reduced.has_output:
         kernels += [
-            Kernel("output", (q,), reduced.output),
-            Kernel("F", (q,), reduced.F),
-            Kernel("w", (q, eta), reduced.w),
+            Kernel("output", q, reduced.output),
+            Kernel("F", q, reduced.F),
+            Kernel("w", (*q, eta), reduced.w),
         ]
     return kernels
 
@@ -488,6 +521,11 @@ def compile_reduced_system(
             "report": report_of(reduced),
         }
         extra = KINEMATICS_SOURCE + (OUTPUT_BATCH_SOURCE if reduced.has_output else "")
+        inclusion_kernels, inclusion_source = reduced.inclusion_kernels()  # ι_Q by Newton
+        kernels += inclusion_kernels
+        extra += inclusion_source
+        if reduced.dependent_coordinates:
+            metadata["dependent_coordinates"] = [str(s) for s in reduced.dependent_coordinates]
         terms = None
         if uncertainty is not None:
             terms = reduce_uncertainty(reduced, uncertainty)

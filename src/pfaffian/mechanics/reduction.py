@@ -29,6 +29,7 @@ import numpy as np
 import sympy as sp
 
 from pfaffian.errors import ValidationError
+from pfaffian.mechanics.codegen import Argument, Kernel
 from pfaffian.mechanics.holonomic import (
     ClosedCombination,
     HolonomicConstraint,
@@ -37,6 +38,7 @@ from pfaffian.mechanics.holonomic import (
     closed_combinations,
     solve_inclusion,
 )
+from pfaffian.mechanics.implicit_inclusion import explicit_inclusion_source
 from pfaffian.mechanics.lie import Closure, certified_rank_at_rational_point, involutive_closure
 from pfaffian.mechanics.sampling import (
     SamplePoints,
@@ -446,6 +448,38 @@ class ReducedSystem:
         return self._restriction[0]
 
     @property
+    def dependent_coordinates(self) -> tuple[sp.Symbol, ...]:
+        """The coordinates of q̂ solved numerically from implicit holonomic constraints.
+
+        None for an explicit ι_Q (see :class:`pfaffian.mechanics.implicit_reduced.
+        ImplicitReducedSystem`, whose matrices are over q and these coordinates).
+        """
+        return ()
+
+    def coordinate_arguments(self) -> tuple[Argument, ...]:
+        """The kernel arguments that give the coordinates (``q``; a solved ``q_dep`` too).
+
+        Returns
+        -------
+        tuple
+            Argument specifications of :class:`~pfaffian.mechanics.codegen.Kernel`.
+        """
+        return (("q", self.coordinates),)
+
+    def inclusion_kernels(self) -> tuple[list[Kernel], str]:
+        """Kernels and source of the dependent coordinates (Newton for an implicit ι_Q).
+
+        Returns
+        -------
+        tuple
+            ``(kernels, source)`` appended to every compiled model: for an explicit ι_Q
+            ``dependent_start(q_dep)``, ``dependent_into(q, q_dep) -> True`` and
+            ``dependent_coordinates(q)`` that do nothing
+            (:mod:`pfaffian.mechanics.implicit_inclusion`).
+        """
+        return [], explicit_inclusion_source()
+
+    @property
     def inclusion(self) -> sp.Matrix:
         """ι_Q(q): the full coordinates q̂ as functions of q (eq. 84 for the rover)."""
         return self._restriction[1]
@@ -710,7 +744,22 @@ class ReducedSystem:
                 f"has {self.output.rows} components",
                 f"b = n − m = {self.n - self.m} (Assumption 4: F must be square)",
             )
-        return self.output.jacobian(sp.Matrix(self.coordinates)) * self.N
+        return self.jacobian_on_Q(self.output) * self.N
+
+    def jacobian_on_Q(self, matrix: sp.MatrixBase) -> sp.Matrix:
+        """∂X/∂q of a column over Q (eq. 23's ∂h/∂q).
+
+        Parameters
+        ----------
+        matrix : sympy.MatrixBase
+            A column over q (over q and the dependent coordinates of an implicit ι_Q).
+
+        Returns
+        -------
+        sympy.Matrix
+            Its Jacobian with respect to the restricted coordinates q.
+        """
+        return sp.Matrix(matrix).jacobian(sp.Matrix(self.coordinates))
 
     @cached_property
     def w(self) -> sp.Matrix:
@@ -744,7 +793,8 @@ class ReducedSystem:
                 f"Â J has {self.m} independent rows on Q but the closure implies m = r − p = {m}",
                 "consistent holonomic constraints",
             )
-        if not vanishes_identically(self.A * self.N, self.coordinates, self.system.parameters):
+        variables = (*self.coordinates, *self.dependent_coordinates)
+        if not vanishes_identically(self.A * self.N, variables, self.system.parameters):
             raise ValidationError("null_basis", "A N is not identically zero", "A N = 0")
         return classification
 
