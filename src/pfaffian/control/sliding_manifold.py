@@ -11,7 +11,8 @@ conditions (50)–(51) give the state/co-state system (52) with matrix :math:`A_
 transition matrix over the horizon, :math:`B_{Lf} = \\exp(A_L t_f)`, yields the gains of
 eq. (56). The gains define the closed loop (57) and the sliding variable (58).
 
-Everything here is pure numpy/scipy and works for any output dimension ``b``.
+Everything here is pure numpy (the TPBVP cross-check: scipy) and works for any output
+dimension ``b``.
 """
 
 from __future__ import annotations
@@ -23,10 +24,9 @@ from functools import cached_property
 from typing import Literal
 
 import numpy as np
-from scipy.linalg import expm
-
 import pfaffian.checks as check
 from pfaffian.control import _validation as bounds
+from pfaffian.control.expm import expm
 from pfaffian.errors import PfaffianError, ValidationError
 
 __all__ = [

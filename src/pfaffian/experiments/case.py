@@ -25,6 +25,7 @@ from pfaffian.errors import ValidationError
 from pfaffian.experiments.contact_section import reference_feasibility, slip_plant
 from pfaffian.experiments.control_sections import actuator_limits, sampling_of
 from pfaffian.experiments.scenario import Scenario
+from pfaffian.experiments.shipped_kernels import shipped_model
 from pfaffian.files import dumps_json
 from pfaffian.mechanics.numeric import NumericModel, cached_model, store_alias
 from pfaffian.models.vehicle import Vehicle, vehicle_by_name
@@ -78,6 +79,10 @@ def vehicle_model(
         found = cached_model(alias)
         if found is not None:  # a warm start: no symbolic work at all
             return found
+        # a first run of a shipped configuration: the package's generated source
+        found = shipped_model(alias)
+        if found is not None:
+            return found
     # said before the symbolic reduction, the first slow step of a first run
     LOG.info("deriving the %s model's reduced equations — first run (cached afterwards)", model)
     reduced = vehicle.reduce(dict(parameters))
@@ -107,6 +112,26 @@ def _shipped_vehicle_key(
     functions = (vehicle.reduce, vehicle.uncertainty)
     if not all(getattr(f, "__module__", "").startswith("pfaffian.models.") for f in functions):
         return None
+    return shipped_vehicle_alias(name, parameters, variant)
+
+
+def shipped_vehicle_alias(name: str, parameters: tuple[tuple[str, float], ...], variant: str) -> str:
+    """The cache key of a shipped vehicle's compiled model (see ``_shipped_vehicle_key``).
+
+    Parameters
+    ----------
+    name : str
+        Vehicle name.
+    parameters : tuple of (str, float)
+        Every vehicle parameter.
+    variant : str
+        Uncertainty variant.
+
+    Returns
+    -------
+    str
+        A SHA-256 of the name, parameters, variant, the models' code and the closed loop's.
+    """
     parts = (name, parameters, variant, _MODELS_CODE, *CLOSED_LOOP.key)
     return hashlib.sha256(repr(parts).encode()).hexdigest()
 

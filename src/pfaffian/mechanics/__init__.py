@@ -11,16 +11,46 @@
   constraints that have no closed-form solution kept as implicit coordinates.
 * :class:`KaneSystem` – a description in Kane form: generalized speeds with q̂̇ = W u,
   velocity constraints in the speeds, Kane's generalized mass matrix and inertia forces.
+
+The names are imported when first read (PEP 562, :func:`pfaffian._lazy.lazy_exports`):
+``import pfaffian.mechanics.solver`` or loading a cached :class:`NumericModel` does not
+import the symbolic modules.
 """
 
-from pfaffian.mechanics.holonomic import HolonomicConstraint
-from pfaffian.mechanics.implicit import ImplicitReduction
-from pfaffian.mechanics.kane import KaneSystem
-from pfaffian.mechanics.lie import Closure, involutive_closure, lie_bracket
-from pfaffian.mechanics.numeric import NumericModel, compile_reduced_system
-from pfaffian.mechanics.reduction import Classification, ReducedSystem, reduce_system
-from pfaffian.mechanics.system import ConstrainedSystem, christoffel_matrix
-from pfaffian.mechanics.uncertainty import Uncertainty
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from pfaffian._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from pfaffian.mechanics.holonomic import HolonomicConstraint
+    from pfaffian.mechanics.implicit import ImplicitReduction
+    from pfaffian.mechanics.kane import KaneSystem
+    from pfaffian.mechanics.lie import Closure, involutive_closure, lie_bracket
+    from pfaffian.mechanics.numeric import NumericModel, compile_reduced_system
+    from pfaffian.mechanics.reduction import Classification, ReducedSystem, reduce_system
+    from pfaffian.mechanics.system import ConstrainedSystem, christoffel_matrix
+    from pfaffian.mechanics.uncertainty import Uncertainty
+
+_EXPORTS = {
+    "Classification": "pfaffian.mechanics.reduction",
+    "Closure": "pfaffian.mechanics.lie",
+    "ConstrainedSystem": "pfaffian.mechanics.system",
+    "HolonomicConstraint": "pfaffian.mechanics.holonomic",
+    "ImplicitReduction": "pfaffian.mechanics.implicit",
+    "KaneSystem": "pfaffian.mechanics.kane",
+    "NumericModel": "pfaffian.mechanics.numeric",
+    "ReducedSystem": "pfaffian.mechanics.reduction",
+    "Uncertainty": "pfaffian.mechanics.uncertainty",
+    "christoffel_matrix": "pfaffian.mechanics.system",
+    "compile_reduced_system": "pfaffian.mechanics.numeric",
+    "involutive_closure": "pfaffian.mechanics.lie",
+    "lie_bracket": "pfaffian.mechanics.lie",
+    "reduce_system": "pfaffian.mechanics.reduction",
+}
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 __all__ = [
     "Classification",
