@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test bench kernels lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -21,6 +21,11 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/run.py
+
+# the shipped vehicles' generated kernel source (src/pfaffian/models/kernels), after an edit
+# of the derivation, the models or the closed loop (tests/experiments/test_shipped_kernels.py)
+kernels: $(STAMP)
+	$(PY) -c "from pfaffian.experiments.shipped_kernels import write_shipped_kernels as w; w()"
 
 TEMPLATES := $(wildcard src/pfaffian/*/*.py.tmpl)
 

@@ -80,7 +80,12 @@ def test_A_L_matches_appendix_I() -> None:
 
 
 def test_transition_blocks_partition_B_Lf(paper: OptimalSlidingManifold) -> None:
-    np.testing.assert_allclose(paper.B_Lf, expm(paper.A_L * 10.0), rtol=1e-12)
+    # against exp(A_L tf) to 60 digits, normwise (largest entry 589; scipy's expm is
+    # 4e-14 away in this norm, pfaffian.control.expm 2e-15)
+    with mpmath.workdps(60):
+        exact = np.array(mpmath.expm(mpmath.matrix((paper.A_L * 10.0).tolist())).tolist(), float)
+    assert np.max(np.abs(paper.B_Lf - exact)) <= 1e-14 * np.max(np.abs(exact))
+    np.testing.assert_allclose(paper.B_Lf, expm(paper.A_L * 10.0), rtol=0, atol=1e-13 * 600)
     top = np.hstack([paper.B_Lf11, paper.B_Lf12])
     bottom = np.hstack([paper.B_Lf21, paper.B_Lf22])
     np.testing.assert_array_equal(np.vstack([top, bottom]), paper.B_Lf)
