@@ -24,6 +24,7 @@ from functools import cached_property
 from typing import Literal
 
 import numpy as np
+
 import pfaffian.checks as check
 from pfaffian.control import _validation as bounds
 from pfaffian.control.expm import expm

@@ -115,7 +115,9 @@ def _shipped_vehicle_key(
     return shipped_vehicle_alias(name, parameters, variant)
 
 
-def shipped_vehicle_alias(name: str, parameters: tuple[tuple[str, float], ...], variant: str) -> str:
+def shipped_vehicle_alias(
+    name: str, parameters: tuple[tuple[str, float], ...], variant: str
+) -> str:
     """The cache key of a shipped vehicle's compiled model (see ``_shipped_vehicle_key``).
 
     Parameters
