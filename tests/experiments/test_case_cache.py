@@ -1,7 +1,6 @@
 """A shipped vehicle's compiled model loads from the cache without any symbolic work."""
 
 import dataclasses
-import functools
 from pathlib import Path
 
 from pfaffian.experiments import case
@@ -10,20 +9,12 @@ from pfaffian.experiments.scenario import load_scenario
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_a_shipped_vehicle_loads_from_the_cache_without_deriving(monkeypatch):
+def test_a_shipped_vehicle_loads_from_the_cache_without_deriving(request):
     scenario = load_scenario(ROOT / "scenarios" / "paper.toml")
     parameters = tuple(sorted(scenario.values["vehicle"].items()))
-    first = case.vehicle_model.__wrapped__("rover", parameters, "paper")  # stores the key
     vehicle = case.vehicle_by_name("rover")
-    calls = []
-
-    @functools.wraps(vehicle.reduce)
-    def reduce(values):
-        calls.append(values)
-        return vehicle.reduce(values)
-
-    counted = dataclasses.replace(vehicle, reduce=reduce)
-    monkeypatch.setattr(case, "vehicle_by_name", lambda name: counted)
+    first = case.vehicle_model.__wrapped__("rover", parameters, "paper")  # stores the key
+    calls = request.getfixturevalue("reduce_calls")
     again = case.vehicle_model.__wrapped__("rover", parameters, "paper")
     assert calls == []
     assert again.source == first.source

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
-import functools
 from pathlib import Path
 
 import pytest
@@ -55,22 +53,14 @@ def test_regeneration_gives_the_same_bytes() -> None:
     assert source == generate_kernel_source(name, parameters, variant), STALE
 
 
-def test_a_first_run_loads_the_shipped_source_without_deriving(monkeypatch, tmp_path) -> None:
+def test_a_first_run_loads_the_shipped_source_without_deriving(
+    monkeypatch, tmp_path, reduce_calls
+) -> None:
     monkeypatch.setenv("PFAFFIAN_CACHE_DIR", str(tmp_path))  # an empty cache
     scenario = load_scenario(ROOT / "scenarios" / "paper.toml")
     parameters = tuple(sorted(scenario.values["vehicle"].items()))
-    vehicle = case.vehicle_by_name("rover")
-    calls: list[object] = []
-
-    @functools.wraps(vehicle.reduce)
-    def reduce(values):  # type: ignore[no-untyped-def]
-        calls.append(values)
-        return vehicle.reduce(values)
-
-    counted = dataclasses.replace(vehicle, reduce=reduce)
-    monkeypatch.setattr(case, "vehicle_by_name", lambda name: counted)
     model = case.vehicle_model.__wrapped__("rover", parameters, "paper")
-    assert calls == []
+    assert reduce_calls == []
     alias = _alias("rover", parameters, "paper")
     assert model.source == shipped_kernels._read_source(shipped_file(alias))
     assert model.n_eta == 2 and "closed_loop" in model.metadata
