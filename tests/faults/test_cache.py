@@ -11,7 +11,7 @@ import pytest
 import sympy as sp
 
 from pfaffian import cli
-from pfaffian.experiments import case
+from pfaffian.experiments import case, shipped_kernels
 from pfaffian.mechanics import codegen
 from pfaffian.mechanics.codegen import Kernel
 from pfaffian.mechanics.numeric import compile_kernels
@@ -81,6 +81,8 @@ def test_an_interrupted_compile_stores_nothing(cache, sleigh_scenario, monkeypat
 
     scenario = sleigh_scenario
     monkeypatch.setattr("pfaffian.mechanics.numeric.generate_source", interrupt)
+    # a package without the shipped source, so that the first run derives
+    monkeypatch.setattr(shipped_kernels, "KERNEL_DIRECTORY", cache.parent / "none")
     case.vehicle_model.cache_clear()
     try:
         assert cli.main(["simulate", str(scenario), "--controller", "ors"]) == 130
