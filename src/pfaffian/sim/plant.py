@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pfaffian.errors import ValidationError
+from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.mechanics.solver import solve
 
@@ -150,6 +150,9 @@ class UncertainPlant(NominalPlant):
 def weighted_least_squares(A: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
     """argmin ‖W (A x − b)‖ by the normal equations: the rolling state nearest a measurement.
 
+    The compiled ``weighted_least_squares_in_place`` of :mod:`pfaffian.sim.rolling_map`
+    (the one implementation; the MuJoCo coordinate map calls it inside its compiled map).
+
     Parameters
     ----------
     A : numpy.ndarray
@@ -163,7 +166,24 @@ def weighted_least_squares(A: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.nd
     -------
     numpy.ndarray
         x, length k.
+
+    Raises
+    ------
+    SingularityError
+        If Aᵀ W² A is singular (rule of :mod:`pfaffian.mechanics.solver`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> weighted_least_squares(np.ones((2, 1)), np.array([0.0, 3.0]), np.array([1.0, 2.0]))
+    array([2.4])
     """
-    weighted = A.T * (w * w)
-    result: np.ndarray = np.linalg.solve(weighted @ A, weighted @ b)
-    return result
+    from pfaffian.sim.rolling_map import least_squares_kernel
+
+    A = np.ascontiguousarray(A, dtype=np.float64)
+    k = A.shape[1]
+    x, normal, work = np.empty(k), np.empty((k, k)), np.empty((k, k))
+    b, w = np.ascontiguousarray(b, dtype=np.float64), np.ascontiguousarray(w, dtype=np.float64)
+    if not least_squares_kernel()(A, b, w, x, normal, work):
+        raise SingularityError("weighted least squares", f"Aᵀ W² A singular for w = {w.tolist()}")
+    return x

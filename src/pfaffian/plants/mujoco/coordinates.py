@@ -14,6 +14,9 @@ W weighs the pose and the steering angles (m, rad) by 1 and the wheel spin angle
 body's measured heading (the spin angles absorb the difference, keeping their measured
 mean), and the wheel-rate quasi-velocity is the rate at which the wheel *would* spin rolling
 with the body's measured motion, not its own slipping spin; on Q (no slip) the map is exact.
+
+The map is the compiled ``rolling_state`` of :mod:`pfaffian.sim.rolling_map` on the model's
+kernels, into buffers allocated once: one call per control update, nothing allocated.
 """
 
 from __future__ import annotations
@@ -22,8 +25,9 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.mechanics.numeric import NumericModel
-from pfaffian.sim.plant import weighted_least_squares
+from pfaffian.sim import rolling_map
 
 #: Weight of the wheel spin angles and rates against the pose and steering (per rad).
 SPIN_WEIGHT = 1e-3
@@ -43,31 +47,84 @@ class CoordinateMap:
         The reduced model (``full_coordinates`` and ``full_velocities`` kernels).
     spins : iterable of str
         Full coordinates that are wheel spin angles (weighted by :data:`SPIN_WEIGHT`).
+
+    Attributes
+    ----------
+    q, eta : numpy.ndarray
+        The last :meth:`update`'s restricted coordinates and quasi-velocities (overwritten by
+        the next one: copy them to keep them).
+    columns : numpy.ndarray
+        The velocity columns J N at :attr:`q`, shape (n̂, b) (:meth:`velocity_columns`).
     """
 
     def __init__(self, model: NumericModel, spins: Iterable[str]) -> None:
         self.model = model
         full = model.full_coordinate_names
         spins = set(spins)
-        self.weights = np.array([SPIN_WEIGHT if n in spins else 1.0 for n in full])
-        self._restricted = np.array([full.index(n) for n in model.coordinate_names])
-        self._unit_q = STEP * np.eye(model.n)
-        self._unit_eta = np.eye(model.n_eta)
+        m, n, b = len(full), model.n, model.n_eta
+        self.weights = np.array([SPIN_WEIGHT if name in spins else 1.0 for name in full])
+        self._restricted = np.array([full.index(name) for name in model.coordinate_names], np.int64)
+        self.q, self.eta, self.columns = np.zeros(n), np.zeros(b), np.zeros((m, b))
+        k = max(n, b)
+        self._scratch = (
+            np.zeros((m, n)), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(n), np.zeros(b),
+            np.zeros((k, k)), np.zeros((k, k)),
+        )  # fmt: skip
+        self._map = rolling_map.rolling_state_kernel(model.module)
 
-    def velocity_columns(self, q: np.ndarray) -> np.ndarray:
-        """q̂̇ per unit of each quasi-velocity at q: the columns of J N.
+    def update(self, q_full: np.ndarray, q_full_dot: np.ndarray) -> bool:
+        """Map a measured full state into :attr:`q`, :attr:`eta` and :attr:`columns`.
 
         Parameters
         ----------
-        q : numpy.ndarray
-            Restricted coordinates.
+        q_full : numpy.ndarray
+            Measured full coordinates (float64).
+        q_full_dot : numpy.ndarray
+            Measured full velocities (float64).
 
         Returns
         -------
-        numpy.ndarray
-            Shape (n̂, b).
+        bool
+            ``False`` if the measurement is not finite (nothing is mapped).
+
+        Raises
+        ------
+        SingularityError
+            If a normal matrix of the least squares is singular (rule of
+            :mod:`pfaffian.mechanics.solver`).
         """
-        return np.array([self.model.full_velocities(q, e) for e in self._unit_eta]).T
+        outcome = self._map(
+            q_full, q_full_dot, self.weights, self._restricted, STEP,
+            ITERATIONS, self.q, self.eta, self.columns, *self._scratch,
+        )  # fmt: skip
+        if outcome == rolling_map.SINGULAR:
+            raise SingularityError(
+                "coordinate map", f"normal equations singular at q̂ = {q_full.tolist()}"
+            )
+        return bool(outcome == rolling_map.OK)
+
+    def reduce(self, q_full: np.ndarray, q_full_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, η) of a measured full state (new arrays).
+
+        Parameters
+        ----------
+        q_full : numpy.ndarray
+            Measured full coordinates.
+        q_full_dot : numpy.ndarray
+            Measured full velocities.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (q, η).
+
+        Raises
+        ------
+        ValidationError
+            If the measurement is not finite.
+        """
+        self._checked(q_full, q_full_dot)
+        return self.q.copy(), self.eta.copy()
 
     def configuration(self, q_full: np.ndarray) -> np.ndarray:
         """q with ι_Q(q) nearest to a measured q̂.
@@ -82,45 +139,25 @@ class CoordinateMap:
         numpy.ndarray
             Restricted coordinates.
         """
-        model, w = self.model, self.weights
-        q = np.array(q_full[self._restricted], dtype=float)
-        for _ in range(ITERATIONS):
-            base = model.full_coordinates(q)
-            jacobian = (np.array([model.full_coordinates(q + e) for e in self._unit_q]) - base).T
-            q = q + weighted_least_squares(jacobian / STEP, q_full - base, w)
-        return q
+        self._checked(q_full, np.zeros(len(q_full)))
+        return self.q.copy()
 
-    def quasi_velocities(self, q: np.ndarray, q_full_dot: np.ndarray) -> np.ndarray:
-        """η with J N(q) η nearest to a measured q̂̇.
+    def velocity_columns(self, q: np.ndarray) -> np.ndarray:
+        """q̂̇ per unit of each quasi-velocity at q: the columns of J N.
 
         Parameters
         ----------
         q : numpy.ndarray
-            Restricted coordinates (from :meth:`configuration`).
-        q_full_dot : numpy.ndarray
-            Measured full velocities.
+            Restricted coordinates.
 
         Returns
         -------
         numpy.ndarray
-            Quasi-velocities.
+            Shape (n̂, b).
         """
-        return weighted_least_squares(self.velocity_columns(q), q_full_dot, self.weights)
+        units = np.eye(self.model.n_eta)
+        return np.array([self.model.full_velocities(q, e) for e in units]).T
 
-    def reduce(self, q_full: np.ndarray, q_full_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q, η) of a measured full state.
-
-        Parameters
-        ----------
-        q_full : numpy.ndarray
-            Measured full coordinates.
-        q_full_dot : numpy.ndarray
-            Measured full velocities.
-
-        Returns
-        -------
-        tuple of numpy.ndarray
-            (q, η).
-        """
-        q = self.configuration(q_full)
-        return q, self.quasi_velocities(q, q_full_dot)
+    def _checked(self, q_full: np.ndarray, q_full_dot: np.ndarray) -> None:
+        if not self.update(np.asarray(q_full, dtype=float), np.asarray(q_full_dot, dtype=float)):
+            raise ValidationError("q_full", "is not finite", "finite numbers")

@@ -115,6 +115,19 @@ class MujocoVehicle:
         self._payload_qpos = [int(self.model.jnt_qposadr[i]) for i in slides]
         self._payload_qvel = [int(self.model.jnt_dofadr[i]) for i in slides]
         self._heading = 0.0
+        self._bind_views()
+
+    def _bind_views(self) -> None:
+        """Views of MjData's arrays (MuJoCo's own memory: they follow its state) and the
+        buffers of :meth:`read`, made once so that a step creates no arrays."""
+        data = self.data
+        self._qpos_view, self._qvel_view, self._ctrl = data.qpos, data.qvel, data.ctrl
+        self._xmat = data.xmat[self._body]  # the body frame's rotation, row-major
+        self._warnings = data.warning.number
+        self._mj_step = _mujoco().mj_step
+        self.q_full = np.zeros(len(self.names))
+        self.q_full_dot = np.zeros(len(self.names))
+        self._joint_array = np.array(self._joints, dtype=np.int64)
 
     @property
     def time_s(self) -> float:
@@ -148,7 +161,7 @@ class MujocoVehicle:
         mujoco.mj_forward(self.model, self.data)
 
     def measure(self) -> tuple[np.ndarray, np.ndarray]:
-        """Full coordinates and rates of the current state.
+        """Full coordinates and rates of the current state (new arrays).
 
         Returns
         -------
@@ -157,19 +170,26 @@ class MujocoVehicle:
         q_full_dot : numpy.ndarray
             q̂̇: the body frame's velocity and yaw rate, the joint rates.
         """
-        data = self.data
-        w, a, b, c = data.qpos[3:7]
+        self.read()
+        return self.q_full.copy(), self.q_full_dot.copy()
+
+    def read(self) -> None:
+        """:meth:`measure` into the buffers :attr:`q_full` and :attr:`q_full_dot`.
+
+        The heading is continued from the previous reading, so read every step.
+        """
+        qpos, qvel, xmat = self._qpos_view, self._qvel_view, self._xmat
+        x, y, _, w, a, b, c = qpos[:7].tolist()
         yaw = math.atan2(2 * (w * c + a * b), 1 - 2 * (b * b + c * c))
         self._heading += (yaw - self._heading + math.pi) % (2 * math.pi) - math.pi
-        rotation = data.xmat[self._body].reshape(3, 3)
-        omega_world = rotation @ data.qvel[3:6]
-        q = np.empty(len(self.names))
-        q_dot = np.empty(len(self.names))
-        q[self._pose] = (data.qpos[0], data.qpos[1], self._heading)
-        q_dot[self._pose] = (data.qvel[0], data.qvel[1], omega_world[2])
-        q[self._joints] = data.qpos[self._qpos]
-        q_dot[self._joints] = data.qvel[self._qvel]
-        return q, q_dot
+        vx, vy, _, p, r, s = qvel[:6].tolist()
+        r20, r21, r22 = xmat[6:9].tolist()
+        q, q_dot = self.q_full, self.q_full_dot
+        ix, iy, itheta = self._pose
+        q[ix], q[iy], q[itheta] = x, y, self._heading
+        q_dot[ix], q_dot[iy], q_dot[itheta] = vx, vy, r20 * p + r21 * r + r22 * s  # ω_z, world
+        q[self._joint_array] = qpos[self._qpos]
+        q_dot[self._joint_array] = qvel[self._qvel]
 
     def step(self, tau: np.ndarray) -> None:
         """Advance one time step with the input torques τ held.
@@ -181,25 +201,25 @@ class MujocoVehicle:
         """
         data = self.data
         t = float(data.time)
-        if not np.all(np.isfinite(tau)):
+        if not math.isfinite(float(np.sum(tau))):  # any inf or nan makes the sum non-finite
             raise SimulationDivergedError(t, f"non-finite torques {np.asarray(tau).tolist()}")
-        data.ctrl[self._motors] = tau
+        self._ctrl[self._motors] = tau
         payload = self.description.payload
         if self._payload_qpos and payload is not None:
             (x, y), (vx, vy) = payload.position(t), payload.velocity(t)
-            data.ctrl[self._servo] = (x, vx, y, vy)
+            self._ctrl[self._servo] = (x, vx, y, vy)
         if self.description.resistance is not None:
             coulomb, viscous = self.description.resistance
-            heading = data.xmat[self._body].reshape(3, 3)[:, 0]
-            speed = float(heading[:2] @ data.qvel[:2])
+            heading = self._xmat[0:7:3]  # the body's x axis in the world (a column)
+            speed = float(heading[:2] @ self._qvel_view[:2])
             force = -(coulomb * math.copysign(1.0, speed) if speed else 0.0) - viscous * speed
             data.xfrc_applied[self._body, :3] = force * heading
-        mujoco = _mujoco()
-        mujoco.mj_step(self.model, data)
-        for warning in _BAD_STATE:
-            if data.warning[warning].number:
-                # MuJoCo has reset or zeroed part of its state: the run is lost, say so
-                raise SimulationDivergedError(t, f"MuJoCo reported {warning.name}")
+        self._mj_step(self.model, data)
+        if self._warnings.any():
+            for warning in _BAD_STATE:
+                if data.warning[warning].number:
+                    # MuJoCo has reset or zeroed part of its state: the run is lost, say so
+                    raise SimulationDivergedError(t, f"MuJoCo reported {warning.name}")
 
     def reduced_mass_matrix(self, columns: np.ndarray) -> np.ndarray:
         """MuJoCo's mass matrix seen through velocity columns: Gᵀ M G.

@@ -148,14 +148,17 @@ def run_closed_loop(
     engine_s = 0.0
     eta_previous = np.array(eta0, dtype=float)
     ratio = sigma = 0.0
+    q_full, q_full_dot = vehicle.q_full, vehicle.q_full_dot  # buffers of vehicle.read()
+    q, eta = mapping.q, mapping.eta  # buffers of mapping.update()
+    step, update, read, record = vehicle.step, controller.update, vehicle.read, log.record
+    y_ddot_d = reference.y_ddot
     start = time.perf_counter()
     for k in range(steps + 1):
-        q_full, q_full_dot = vehicle.measure()
-        if not (np.all(np.isfinite(q_full)) and np.all(np.isfinite(q_full_dot))):
+        read()
+        if not mapping.update(q_full, q_full_dot):
             raise SimulationDivergedError(k * dt, "non-finite MuJoCo state")
-        q, eta = mapping.reduce(q_full, q_full_dot)
         if sampling is not None:  # the last delay + 1 states; [0] is step max(k - delay, 0)
-            history.append((q, eta))
+            history.append((q.copy(), eta.copy()))
             del history[: -(sampling.delay_steps + 1)]
             truth(q, eta, terms.y, terms.F, terms.w, terms.M, terms.bias, terms.B)
         if k % hold == 0:  # a control update (every step without [sampling])
@@ -164,7 +167,7 @@ def run_closed_loop(
                 j = max(k - sampling.delay_steps, 0)
                 measured = sampling.measure(j, history[0][0].tolist(), history[0][1].tolist())
                 q_c, eta_c = np.array(measured[0]), np.array(measured[1])
-            controller.update(2 * k, q_c, eta_c, integrals)
+            update(2 * k, q_c, eta_c, integrals)
             if limits is not None:
                 counts["saturated"] += limit_in_place(tau, held, hold * dt, *limits, k == 0)
             counts["control_updates"] += 1
@@ -173,24 +176,24 @@ def run_closed_loop(
             integrals[:b] += hold * dt * sample[Signal.E]
         if k % every == 0:
             F, M_r = terms.F, terms.M
-            true_mass = vehicle.reduced_mass_matrix(mapping.velocity_columns(q))
+            true_mass = vehicle.reduced_mass_matrix(mapping.columns)
             Lambda = lambda_matrix(F, M_r, true_mass - M_r)
             y_ddot = terms.w + F @ ((eta - eta_previous) / dt)
             ratio = float(np.linalg.norm(Lambda - np.eye(b)))
             u = sample[Signal.U]
-            sigma = float(np.linalg.norm(sigma_e(Lambda, y_ddot, u, reference.y_ddot[2 * k])))
+            sigma = float(np.linalg.norm(sigma_e(Lambda, y_ddot, u, y_ddot_d[2 * k])))
         signals = sample
         if sampling is not None:  # the true errors for the log and the metrics
             signals = sample.copy()
             signals[Signal.E] = terms.y - reference.y[2 * k]
             signals[Signal.E_DOT] = terms.F @ eta - reference.y_dot[2 * k]
-        log.record(k, q, eta, q_full, q_full_dot, terms.y, signals, held, ratio, sigma)
+        record(k, q, eta, q_full, q_full_dot, terms.y, signals, held, ratio, sigma)
         if k == steps:
             break
         tick = time.perf_counter()
-        vehicle.step(held)
+        step(held)
         engine_s += time.perf_counter() - tick
-        eta_previous = eta
+        eta_previous[:] = eta
     series = log.series(reference, steps)
     wall = time.perf_counter() - start
     attributes = {**run_attributes(tracker, settings), "engine": "mujoco", "plant": "mujoco"}
@@ -211,6 +214,10 @@ class _MujocoLog:
             "tau": (s,), "signals": (len(Signal), b), "monitors": (2,),
         }  # fmt: skip
         self.arrays = {key: np.zeros((rows, *shape)) for key, shape in shapes.items()}
+        a = self.arrays
+        self._rows = (a["q"], a["eta"], a["q_full"], a["q_full_dot"], a["y"], a["signals"],
+                      a["tau"])  # fmt: skip
+        self._monitors = a["monitors"]
 
     def record(
         self,
@@ -225,10 +232,11 @@ class _MujocoLog:
         ratio: float,
         sigma: float,
     ) -> None:
-        a = self.arrays
-        a["q"][k], a["eta"][k], a["q_full"][k], a["q_full_dot"][k] = q, eta, q_full, q_full_dot
-        a["y"][k], a["signals"][k], a["tau"][k] = y, sample, tau
-        a["monitors"][k] = ratio, sigma
+        rows = self._rows
+        rows[0][k], rows[1][k], rows[2][k], rows[3][k] = q, eta, q_full, q_full_dot
+        rows[4][k], rows[5][k], rows[6][k] = y, sample, tau
+        monitors = self._monitors[k]
+        monitors[0], monitors[1] = ratio, sigma
 
     def series(self, reference: ReferenceTable, steps: int) -> dict[str, np.ndarray]:
         a = self.arrays
