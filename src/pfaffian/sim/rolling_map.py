@@ -72,5 +72,6 @@ def least_squares_kernel() -> Callable[..., bool]:
         argmin ‖diag(w) (A x − b)‖ into ``x``; ``normal`` and ``work`` are k×k scratch;
         ``False`` if Aᵀ W² A is singular.
     """
-    kernel: Callable[..., bool] = load_module(_ALONE + SOURCE, "numba").weighted_least_squares_in_place
+    module = load_module(_ALONE + SOURCE, "numba")
+    kernel: Callable[..., bool] = module.weighted_least_squares_in_place
     return kernel

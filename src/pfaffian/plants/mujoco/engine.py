@@ -39,6 +39,14 @@ def _warn(message: str) -> None:
         pass
 
 
+def _contiguous(indices: Sequence[int] | np.ndarray) -> slice | np.ndarray:
+    """A slice for consecutive indices (a view, no fancy indexing), else the index array."""
+    ids = np.asarray(indices, dtype=np.int64)
+    if ids.size and np.array_equal(ids, np.arange(ids[0], ids[0] + ids.size)):
+        return slice(int(ids[0]), int(ids[0]) + ids.size)
+    return ids
+
+
 def _bad_state_warnings() -> tuple:
     warning = _mujoco().mjtWarning
     return (
@@ -127,7 +135,10 @@ class MujocoVehicle:
         self._mj_step = _mujoco().mj_step
         self.q_full = np.zeros(len(self.names))
         self.q_full_dot = np.zeros(len(self.names))
-        self._joint_array = np.array(self._joints, dtype=np.int64)
+        self._joint_at = _contiguous(self._joints)
+        self._qpos_at, self._qvel_at = _contiguous(self._qpos), _contiguous(self._qvel)
+        self._motors_at = _contiguous(self._motors)
+        self._servo_at = tuple(int(i) for i in self._servo)
 
     @property
     def time_s(self) -> float:
@@ -188,8 +199,8 @@ class MujocoVehicle:
         ix, iy, itheta = self._pose
         q[ix], q[iy], q[itheta] = x, y, self._heading
         q_dot[ix], q_dot[iy], q_dot[itheta] = vx, vy, r20 * p + r21 * r + r22 * s  # ω_z, world
-        q[self._joint_array] = qpos[self._qpos]
-        q_dot[self._joint_array] = qvel[self._qvel]
+        q[self._joint_at] = qpos[self._qpos_at]
+        q_dot[self._joint_at] = qvel[self._qvel_at]
 
     def step(self, tau: np.ndarray) -> None:
         """Advance one time step with the input torques τ held.
@@ -201,13 +212,15 @@ class MujocoVehicle:
         """
         data = self.data
         t = float(data.time)
-        if not math.isfinite(float(np.sum(tau))):  # any inf or nan makes the sum non-finite
+        if not all(map(math.isfinite, np.asarray(tau).tolist())):
             raise SimulationDivergedError(t, f"non-finite torques {np.asarray(tau).tolist()}")
-        self._ctrl[self._motors] = tau
+        ctrl = self._ctrl
+        ctrl[self._motors_at] = tau
         payload = self.description.payload
         if self._payload_qpos and payload is not None:
             (x, y), (vx, vy) = payload.position(t), payload.velocity(t)
-            self._ctrl[self._servo] = (x, vx, y, vy)
+            px, pvx, py, pvy = self._servo_at
+            ctrl[px], ctrl[pvx], ctrl[py], ctrl[pvy] = x, vx, y, vy
         if self.description.resistance is not None:
             coulomb, viscous = self.description.resistance
             heading = self._xmat[0:7:3]  # the body's x axis in the world (a column)
@@ -215,7 +228,7 @@ class MujocoVehicle:
             force = -(coulomb * math.copysign(1.0, speed) if speed else 0.0) - viscous * speed
             data.xfrc_applied[self._body, :3] = force * heading
         self._mj_step(self.model, data)
-        if self._warnings.any():
+        if any(self._warnings.tolist()):
             for warning in _BAD_STATE:
                 if data.warning[warning].number:
                     # MuJoCo has reset or zeroed part of its state: the run is lost, say so

@@ -23,14 +23,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from pfaffian.control.actuators import limit_in_place
-from pfaffian.control.monitors import lambda_matrix, sigma_e
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.plants.mujoco.coordinates import CoordinateMap
 from pfaffian.plants.mujoco.engine import MujocoVehicle
 from pfaffian.sim.compiled import CompiledController
-from pfaffian.sim.loop_layout import Signal, make_control_work
+from pfaffian.sim.loop_layout import Monitor, Signal, make_control_work
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult
 from pfaffian.sim.simulate import (
@@ -148,6 +147,10 @@ def run_closed_loop(
     engine_s = 0.0
     eta_previous = np.array(eta0, dtype=float)
     ratio = sigma = 0.0
+    monitors = model.module.closed_loop_monitors  # the compiled loop's (eqs 43–45)
+    delta_mass, eta_dot, monitor = np.zeros((b, b)), np.zeros(b), np.zeros(len(Monitor))
+    monitor_work = (np.zeros((b, b)), np.zeros(b), np.zeros((b, b)), np.zeros((b, b)),
+                    np.zeros((b, b)))  # fmt: skip
     q_full, q_full_dot = vehicle.q_full, vehicle.q_full_dot  # buffers of vehicle.read()
     q, eta = mapping.q, mapping.eta  # buffers of mapping.update()
     step, update, read, record = vehicle.step, controller.update, vehicle.read, log.record
@@ -174,14 +177,14 @@ def run_closed_loop(
             held[:] = tau
             integrals[b:] += hold * dt * integrals[:b]  # d/dt ∫∫e = ∫e, d/dt ∫e = e (Euler)
             integrals[:b] += hold * dt * sample[Signal.E]
-        if k % every == 0:
-            F, M_r = terms.F, terms.M
-            true_mass = vehicle.reduced_mass_matrix(mapping.columns)
-            Lambda = lambda_matrix(F, M_r, true_mass - M_r)
-            y_ddot = terms.w + F @ ((eta - eta_previous) / dt)
-            ratio = float(np.linalg.norm(Lambda - np.eye(b)))
-            u = sample[Signal.U]
-            sigma = float(np.linalg.norm(sigma_e(Lambda, y_ddot, u, y_ddot_d[2 * k])))
+        if k % every == 0:  # Assumptions 9 and 11 with MuJoCo's mass matrix, η̇ backwards
+            M_r = terms.M
+            np.subtract(vehicle.reduced_mass_matrix(mapping.columns), M_r, out=delta_mass)
+            np.subtract(eta, eta_previous, out=eta_dot)
+            eta_dot /= dt
+            monitors(terms.F, M_r, delta_mass, terms.w, eta_dot, *monitor_work, y_ddot_d, 2 * k,
+                     sample[Signal.U], monitor)  # fmt: skip
+            ratio, sigma = monitor[Monitor.UNCERTAINTY_RATIO], monitor[Monitor.SIGMA_E_NORM]
         signals = sample
         if sampling is not None:  # the true errors for the log and the metrics
             signals = sample.copy()
