@@ -132,7 +132,9 @@ class MujocoVehicle:
         self._qpos_view, self._qvel_view, self._ctrl = data.qpos, data.qvel, data.ctrl
         self._xmat = data.xmat[self._body]  # the body frame's rotation, row-major
         self._warnings = data.warning.number
-        self._mj_step = _mujoco().mj_step
+        self._mj_step, self._fullM = _mujoco().mj_step, _mujoco().mj_fullM
+        self._full_mass = np.zeros((self.model.nv, self.model.nv))
+        self._columns: dict[int, np.ndarray] = {}
         self.q_full = np.zeros(len(self.names))
         self.q_full_dot = np.zeros(len(self.names))
         self._joint_at = _contiguous(self._joints)
@@ -248,13 +250,12 @@ class MujocoVehicle:
             (b, b) mass matrix of the engine's bodies along the columns (payload, unbalance
             and every body included), in the model's units.
         """
-        mujoco = _mujoco()
-        full = np.zeros((self.model.nv, self.model.nv))
-        mujoco.mj_fullM(self.model, self.data, full)
-        G = np.zeros((self.model.nv, columns.shape[1]))
-        rotation = self.data.xmat[self._body].reshape(3, 3)
+        full, G = self._full_mass, self._columns.get(columns.shape[1])
+        if G is None:  # rows of G that no column reaches stay zero
+            G = self._columns[columns.shape[1]] = np.zeros((self.model.nv, columns.shape[1]))
+        self._fullM(self.model, self.data, full)
         G[0] = columns[self._pose[0]]
         G[1] = columns[self._pose[1]]
-        G[3:6] = np.outer(rotation.T[:, 2], columns[self._pose[2]])
-        G[self._qvel] = columns[self._joints]
+        np.outer(self._xmat[6:9], columns[self._pose[2]], out=G[3:6])  # ω in the body frame
+        G[self._qvel_at] = columns[self._joint_at]
         return G.T @ full @ G
