@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from pfaffian.experiments.case import build_case, run_case
-from pfaffian.experiments.mujoco_case import run_mujoco_case, scenario_description
+from pfaffian.experiments.mujoco_case import run_mujoco_case
 from pfaffian.experiments.scenario import load_scenario
 from pfaffian.plotting.animation import write_animation
 from pfaffian.plotting.diagnostics import path_figure
@@ -86,12 +86,14 @@ def main() -> None:
             if written.suffix == ".svg":
                 written.unlink()  # the docs show the PNG
         if name == "rover-eight" and "ORS MuJoCo" in results:
+            vehicle = scenario.vehicle
             write_animation(
                 ROOT / "docs/figures/mujoco_rover_eight.gif",
-                results["ORS MuJoCo"],
-                scenario_description(scenario),
-                frame_every_s=1.0,
+                {"ORS MuJoCo": results["ORS MuJoCo"]},
+                vehicle.outline(scenario.values["vehicle"]),
+                vehicle.position,
                 title="ORS on MuJoCo",
+                frames=120,
             )
 
 

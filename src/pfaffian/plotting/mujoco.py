@@ -10,8 +10,11 @@ from pfaffian.experiments.mujoco_case import scenario_description, scenario_mjcf
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.files import dumps_json
 from pfaffian.plants.mujoco.loop import LoopTiming
-from pfaffian.plotting.animation import write_animation
+from pfaffian.plotting.animation import FRAMES, write_animation
 from pfaffian.sim.result import SimulationResult
+
+#: Simulated time between the frames of a run's film (at most FRAMES frames), s.
+FRAME_EVERY_S = 0.5
 
 
 def mujoco_record(timing: LoopTiming) -> dict[str, Any]:
@@ -63,10 +66,15 @@ def write_mujoco_files(
         "not_reproduced": list(description.not_reproduced),
     }
     (directory / "mujoco.json").write_text(dumps_json(record, indent=2) + "\n")
+    vehicle = scenario.vehicle
+    outline = vehicle.outline(scenario.values["vehicle"]) if vehicle.outline else None
     for label, result in results.items():
+        frames = min(FRAMES, max(2, round(float(result.time[-1]) / FRAME_EVERY_S) + 1))
         write_animation(
             directory / f"animation_{label.lower()}.gif",
-            result,
-            description,
+            {label: result},
+            outline,
+            vehicle.position,
             title=f"{scenario.name} {label} on MuJoCo",
+            frames=frames,
         )

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from pfaffian.models.outline import Outline, wheel_rectangle
+from pfaffian.plotting.animation import close_up_half_width, payload_square
 from pfaffian.plotting.style import controller_style, equal_aspect_fits
 
 #: Places every vehicle at the slider's time, moves the close-up and the cursors.
@@ -105,29 +106,6 @@ def outline_data(outline: Outline | None) -> dict[str, Any] | None:
         "payload": outline.payload_size_m,
         "heading": outline.heading,
     }
-
-
-def close_up_half_width(outline: Outline | None, path_span_m: float) -> float:
-    """Half the close-up's side, m: about twice the vehicle, at most half the path.
-
-    Parameters
-    ----------
-    outline : Outline or None
-        The vehicle's top view.
-    path_span_m : float
-        Larger side of the desired path's bounding box, m.
-
-    Returns
-    -------
-    float
-        Half-width, m.
-    """
-    if outline is None:
-        return max(0.05 * path_span_m, 1.0)
-    reach = float(np.max(np.abs(np.asarray(outline.body))))
-    for wheel in outline.wheels:
-        reach = max(reach, abs(wheel.x_m) + wheel.radius_m, abs(wheel.y_m) + wheel.width_m)
-    return min(2.2 * reach, max(path_span_m / 2, reach))
 
 
 def top_views(
@@ -315,22 +293,3 @@ def _first_pose(run: dict[str, Any], outline: Outline | None) -> tuple[dict, dic
         load,
         point,
     )
-
-
-def payload_square(outline: Outline, x_m: float, y_m: float) -> np.ndarray:
-    """The payload's square in the body frame, m (shape ``(4, 2)``).
-
-    Parameters
-    ----------
-    outline : Outline
-        Gives the square's size.
-    x_m, y_m : float
-        The payload's position in the body frame, m.
-
-    Returns
-    -------
-    numpy.ndarray
-        Corners.
-    """
-    h = outline.payload_size_m / 2
-    return np.array([(h, h), (-h, h), (-h, -h), (h, -h)]) + np.array([x_m, y_m])
