@@ -10,7 +10,10 @@ on this machine:
     same case on pfaffian's plant in the plain-Python reference path (the same tracker code
     per step) as a baseline;
 (c) with ``--agreement``: the open-loop agreement of docs/mujoco.md (same torque sequence on
-    both plants, figure-eights of increasing speed), rover and car.
+    both plants, figure-eights of increasing speed), rover and car;
+(d) with ``--side-by-side``: OPID and ORS on MuJoCo in ``scenarios/realistic/rover.toml``
+    (μ = 0.6, lunar g, 60 s), the scenario whose rolling and slip-plant runs are in
+    docs/realism.md (``benchmarks/results_slip_rover_0.6.json``).
 
 Results go to ``benchmarks/results_mujoco.json`` (a run without ``--agreement`` keeps the
 stored agreement table). Timings are medians on a shared machine.
@@ -97,11 +100,50 @@ def agreement_table() -> list[dict[str, float]]:
     return rows
 
 
+def side_by_side() -> dict[str, dict[str, float | None]]:
+    """(d): the realistic rover on MuJoCo, the same controllers and scenario as the slip plant."""
+    from pfaffian.sim.simulate import SimulationDivergedError
+
+    scenario = load_scenario(ROOT / "scenarios/realistic/rover.toml")
+    scenario = scenario.with_changes({"contact": {"model": "rolling"}})  # MuJoCo is the contact
+    rows: dict[str, dict[str, float | None]] = {}
+    for controller in ("opid", "ors"):
+        case = build_case(scenario, controller)
+        try:
+            result, metrics, timing = run_mujoco_case(case)
+        except SimulationDivergedError as error:  # where it ended, then the run up to there
+            ended = error.time_s
+            short = shortened(scenario, max(round(ended - 0.5, 1), 0.1))
+            result, metrics, timing = run_mujoco_case(build_case(short, controller))
+        else:
+            ended = None
+        x, y = scenario.vehicle.position
+        error_m = np.hypot(
+            result.component("q_full", x) - result.component("q_full_desired", x),
+            result.component("q_full", y) - result.component("q_full_desired", y),
+        )
+        beyond = np.flatnonzero(error_m > 1.0)
+        rows[controller] = {
+            "diverged_at_s": ended,
+            "error_above_1m_from_s": float(result.time[beyond[0]]) if beyond.size else None,
+            "max_position_error_m": float(error_m.max()),
+            "position_error_at_end_m": float(error_m[-1]),
+            "end_s": float(result.time[-1]),
+            "max_output_error_m": metrics.max_output_error_m,
+            "real_time_factor": timing.real_time_factor,
+        }
+        print(controller, json.dumps(rows[controller]), file=sys.stderr)
+    return rows
+
+
 def main() -> None:
     path = ROOT / "benchmarks/results_mujoco.json"
     summary: dict[str, object] = json.loads(path.read_text()) if path.exists() else {}
-    summary["mj_steps_per_second_rover_1ms"] = engine_steps_per_second()
-    summary.update(closed_loop_costs())
+    if "--side-by-side" in sys.argv:  # only this part (the others are kept)
+        summary["realistic_rover_mu_0.6"] = side_by_side()
+    else:
+        summary["mj_steps_per_second_rover_1ms"] = engine_steps_per_second()
+        summary.update(closed_loop_costs())
     if "--agreement" in sys.argv:  # otherwise the stored table is kept
         summary["agreement"] = agreement_table()
     text = json.dumps(summary, indent=2)
