@@ -69,3 +69,11 @@ def test_weighted_least_squares_against_lstsq_and_its_singular_case():
     np.testing.assert_allclose(weighted_least_squares(A, b, w), expected, rtol=1e-10)
     with pytest.raises(SingularityError):
         weighted_least_squares(np.ones((4, 2)), b[:4], w[:4])
+
+
+def test_weights_of_the_wrong_length_are_refused(setup):
+    from pfaffian.sim.rolling_map import RollingMap
+
+    _, model, _, _ = setup
+    with pytest.raises(ValidationError, match="weights"):
+        RollingMap(model, [1.0, 1.0])

@@ -13,7 +13,8 @@ Each least-squares problem argmin ‖W (A x − b)‖ is solved by the normal eq
 linear solver and its singularity rule). The scalar code is the template
 ``rolling_map.py.tmpl``: :func:`rolling_state_kernel` loads it on a model's kernels,
 :func:`least_squares_kernel` without them; numba compiles both once and caches their machine
-code on disk.
+code on disk. :class:`RollingMap` holds the buffers and calls the kernel once per
+measurement (the MuJoCo coordinate map is one, with the wheel spins weighted 10⁻³).
 """
 
 from __future__ import annotations
@@ -23,7 +24,14 @@ from functools import cache
 from pathlib import Path
 from types import ModuleType
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.mechanics.codegen import load_module, read_template
+from pfaffian.mechanics.numeric import NumericModel
+
+FloatArray = NDArray[np.float64]
 
 #: The template's source, without its stub header.
 SOURCE = read_template(Path(__file__).with_name("rolling_map.py.tmpl"))
@@ -75,3 +83,136 @@ def least_squares_kernel() -> Callable[..., bool]:
     module = load_module(_ALONE + SOURCE, "numba")
     kernel: Callable[..., bool] = module.weighted_least_squares_in_place
     return kernel
+
+
+class RollingMap:
+    """The rolling state nearest a measured full state (module docstring), in buffers.
+
+    Parameters
+    ----------
+    model : NumericModel
+        The rolling model (``full_coordinates_into`` and ``full_velocities_into`` kernels).
+    weights : array_like
+        W: one weight per full coordinate, in ``model.full_coordinate_names`` order.
+    step : float, optional
+        Forward-difference step h of the Jacobian of ι_Q.
+    iterations : int, optional
+        Gauss–Newton iterations.
+
+    Attributes
+    ----------
+    q, eta : numpy.ndarray
+        The last :meth:`update`'s restricted coordinates and quasi-velocities (overwritten by
+        the next one: copy them to keep them).
+    columns : numpy.ndarray
+        The velocity columns J N at :attr:`q`, shape (n̂, b) (:meth:`velocity_columns`).
+    """
+
+    def __init__(
+        self, model: NumericModel, weights: ArrayLike, step: float = 1e-7, iterations: int = 1
+    ) -> None:
+        self.model = model
+        full = model.full_coordinate_names
+        m, n, b = len(full), model.n, model.n_eta
+        self.weights = np.array(weights, dtype=np.float64)
+        if self.weights.shape != (m,):
+            raise ValidationError("weights", f"has shape {self.weights.shape}", f"({m},)")
+        self.step, self.iterations = float(step), int(iterations)
+        self._restricted = np.array([full.index(name) for name in model.coordinate_names], np.int64)
+        self.q, self.eta, self.columns = np.zeros(n), np.zeros(b), np.zeros((m, b))
+        k = max(n, b)
+        self._scratch = (
+            np.zeros((m, n)), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(n), np.zeros(b),
+            np.zeros((k, k)), np.zeros((k, k)),
+        )  # fmt: skip
+        self._map = rolling_state_kernel(model.module)
+
+    def update(self, q_full: FloatArray, q_full_dot: FloatArray) -> bool:
+        """Map a measured full state into :attr:`q`, :attr:`eta` and :attr:`columns`.
+
+        Parameters
+        ----------
+        q_full : numpy.ndarray
+            Measured full coordinates (float64).
+        q_full_dot : numpy.ndarray
+            Measured full velocities (float64).
+
+        Returns
+        -------
+        bool
+            ``False`` if the measurement is not finite (nothing is mapped).
+
+        Raises
+        ------
+        SingularityError
+            If a normal matrix of the least squares is singular (rule of
+            :mod:`pfaffian.mechanics.solver`).
+        """
+        outcome = self._map(
+            q_full, q_full_dot, self.weights, self._restricted, self.step,
+            self.iterations, self.q, self.eta, self.columns, *self._scratch,
+        )  # fmt: skip
+        if outcome == SINGULAR:
+            raise SingularityError(
+                "coordinate map", f"normal equations singular at q̂ = {q_full.tolist()}"
+            )
+        return bool(outcome == OK)
+
+    def reduce(self, q_full: FloatArray, q_full_dot: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(q, η) of a measured full state (new arrays).
+
+        Parameters
+        ----------
+        q_full : numpy.ndarray
+            Measured full coordinates.
+        q_full_dot : numpy.ndarray
+            Measured full velocities.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (q, η).
+
+        Raises
+        ------
+        ValidationError
+            If the measurement is not finite.
+        """
+        self._checked(q_full, q_full_dot)
+        return self.q.copy(), self.eta.copy()
+
+    def configuration(self, q_full: FloatArray) -> FloatArray:
+        """q with ι_Q(q) nearest to a measured q̂.
+
+        Parameters
+        ----------
+        q_full : numpy.ndarray
+            Measured full coordinates.
+
+        Returns
+        -------
+        numpy.ndarray
+            Restricted coordinates.
+        """
+        self._checked(q_full, np.zeros(len(q_full)))
+        return self.q.copy()
+
+    def velocity_columns(self, q: FloatArray) -> FloatArray:
+        """q̂̇ per unit of each quasi-velocity at q: the columns of J N.
+
+        Parameters
+        ----------
+        q : numpy.ndarray
+            Restricted coordinates.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n̂, b).
+        """
+        units = np.eye(self.model.n_eta)
+        return np.array([self.model.full_velocities(q, e) for e in units]).T
+
+    def _checked(self, q_full: ArrayLike, q_full_dot: ArrayLike) -> None:
+        if not self.update(np.asarray(q_full, dtype=float), np.asarray(q_full_dot, dtype=float)):
+            raise ValidationError("q_full", "is not finite", "finite numbers")
