@@ -6,7 +6,8 @@ x = [q, η]. This module holds the numeric half of that job:
 
 * :func:`state_samples` draws sample states ("moving": random η; "at rest": η = 0);
 * :class:`CompiledColumns` evaluates a list of sympy expressions at many states at once, with
-  real or complex arguments;
+  real or complex arguments (compiled by :func:`pfaffian.mechanics.codegen.array_function`,
+  the generator of the compiled kernels with a numpy printer);
 * :meth:`CompiledColumns.jacobian` and :meth:`CompiledColumns.derivative` differentiate
   them by the **complex step**: for an analytic φ, ∂φ/∂x · v = Im φ(x + i h v) / h + O(h²)
   with no subtractive cancellation, so with h = 1e-20 the derivative is exact to rounding.
@@ -21,17 +22,16 @@ x = [q, η]. This module holds the numeric half of that job:
 
 from __future__ import annotations
 
-import keyword
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
 import sympy as sp
-from sympy.printing.numpy import NumPyPrinter
 
 import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
+from pfaffian.mechanics.codegen import array_function
 from pfaffian.mechanics.reduction import ReducedSystem
 from pfaffian.mechanics.sampling import RANK_RTOL
 
@@ -155,33 +155,6 @@ def is_analytic(expressions: Sequence[sp.Expr]) -> bool:
     return not any(e.has(*NON_ANALYTIC) for e in expressions)
 
 
-def _compile(
-    expressions: list[sp.Expr], symbols: tuple[sp.Symbol, ...]
-) -> Callable[..., Sequence[object]]:
-    """Compile expressions to a numpy function of the symbols (positional arguments).
-
-    Common subexpressions are eliminated and the code printed with sympy's ``NumPyPrinter``
-    directly, which is several times faster than ``sympy.lambdify`` on expressions with
-    ~10⁴–10⁵ operations. Symbols whose names are not plain identifiers fall back to
-    ``lambdify``.
-    """
-    names = [str(s) for s in symbols]
-    plain = all(
-        n.isidentifier() and not keyword.iskeyword(n) and n != "numpy" and not n.startswith("_")
-        for n in names
-    ) and len(set(names)) == len(names)
-    if not plain:
-        return sp.lambdify(symbols, expressions, modules="numpy", cse=True)
-    replacements, reduced = sp.cse(expressions, symbols=sp.numbered_symbols("_cse"), order="none")
-    printer = NumPyPrinter({"fully_qualified_modules": True, "allow_unknown_functions": False})
-    body = [f"    {s} = {printer.doprint(e)}" for s, e in replacements]
-    body.append("    return [" + ", ".join(printer.doprint(e) for e in reduced) + "]")
-    source = f"def _compiled({', '.join(names)}):\n" + "\n".join(body) + "\n"
-    namespace: dict[str, object] = {"numpy": np}
-    exec(compile(source, "<pfaffian.analysis>", "exec"), namespace)
-    return namespace["_compiled"]  # type: ignore[return-value]
-
-
 class CompiledColumns:
     """A list of sympy expressions compiled for evaluation at many states.
 
@@ -204,7 +177,9 @@ class CompiledColumns:
                 "substitute the parameters first",
             )
         self.analytic = is_analytic(self.expressions)
-        self._function: Callable[..., Sequence[object]] = _compile(self.expressions, self.symbols)
+        self._function: Callable[..., Sequence[object]] = array_function(
+            self.expressions, self.symbols
+        )
         self._symbolic_jacobian: CompiledColumns | None = None
 
     def __len__(self) -> int:

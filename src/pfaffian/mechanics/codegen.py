@@ -33,12 +33,15 @@ import pickletools
 import re
 import sys
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
+import numpy as np
 import sympy as sp
+from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.precedence import precedence
 from sympy.printing.pycode import PythonCodePrinter
 
@@ -187,6 +190,64 @@ def _angle_sums(entries: list[sp.Expr]) -> list[sp.Expr]:
     return rewritten
 
 
+def _real(real: bool) -> dict[str, bool]:
+    """The assumptions of a local symbol: real, or none at all (not ``real=False``)."""
+    return {"real": True} if real else {}
+
+
+def _symbol(name: str, real: bool) -> sp.Symbol:
+    return sp.Symbol(name, **_real(real))
+
+
+def _locals(
+    arguments: Sequence[tuple[str, tuple[sp.Symbol, ...] | sp.Symbol]],
+    taken: set[str],
+    real: bool = True,
+) -> tuple[list[str], list[str], dict[sp.Symbol, sp.Symbol]]:
+    """Argument names, the lines unpacking vector arguments, and symbol → local symbol.
+
+    The local symbols are real (kernels) or carry no assumption (``real=False``: values
+    may be complex, and no simplification such as √(x²) → |x| may happen on the way).
+    """
+    lines: list[str] = []
+    replacements: dict[sp.Symbol, sp.Symbol] = {}
+    arg_names = []
+    for arg_name, symbols in arguments:
+        arg_id = _identifier(arg_name, taken)
+        arg_names.append(arg_id)
+        if isinstance(symbols, sp.Symbol):  # a scalar argument such as the time t
+            replacements[symbols] = _symbol(arg_id, real)
+            continue
+        for k, symbol in enumerate(symbols):
+            local = _identifier(symbol.name, taken)
+            replacements[symbol] = _symbol(local, real)
+            lines.append(f"    {local} = {arg_id}[{k}]")
+    return arg_names, lines, replacements
+
+
+def _shared_lines(
+    entries: list[sp.Expr],
+    printer: PythonCodePrinter,
+    locals_: Sequence[sp.Symbol],
+    temporaries: str = "x_",
+    optimizations: str | None = "basic",
+    real: bool = True,
+) -> tuple[list[str], list[str]]:
+    """Common subexpressions of all entries as body lines, and one final expression each.
+
+    The temporaries are named ``temporaries`` + a number, skipping the names in ``locals_``,
+    and are real or (``real=False``) carry no assumption, as for :func:`_locals`.
+    """
+    subexpressions, reduced = sp.cse(
+        entries,
+        symbols=sp.numbered_symbols(temporaries, exclude=locals_, **_real(real)),
+        order="none",
+        optimizations=optimizations,
+    )
+    lines = [f"    {symbol} = {printer.doprint(value)}" for symbol, value in subexpressions]
+    return lines, [printer.doprint(value) for value in reduced]
+
+
 def _body(
     name: str,
     arguments: Sequence[tuple[str, tuple[sp.Symbol, ...] | sp.Symbol]],
@@ -197,20 +258,7 @@ def _body(
     if not name.isidentifier():
         raise ValidationError("kernel.name", f"{name!r} is not a Python identifier")
     printer = _Printer({"fully_qualified_modules": True, "standard": "python3"})
-    taken: set[str] = {out for out, _ in outputs}
-    lines: list[str] = []
-    replacements: dict[sp.Symbol, sp.Symbol] = {}
-    arg_names = []
-    for arg_name, symbols in arguments:
-        arg_id = _identifier(arg_name, taken)
-        arg_names.append(arg_id)
-        if isinstance(symbols, sp.Symbol):  # a scalar argument such as the time t
-            replacements[symbols] = sp.Symbol(arg_id, real=True)
-            continue
-        for k, symbol in enumerate(symbols):
-            local = _identifier(symbol.name, taken)
-            replacements[symbol] = sp.Symbol(local, real=True)
-            lines.append(f"    {local} = {arg_id}[{k}]")
+    arg_names, lines, replacements = _locals(arguments, {out for out, _ in outputs})
     numbers = {k: sp.Float(v) for k, v in constants.items()}
     entries: list[sp.Expr] = []
     targets: list[str] = []
@@ -232,15 +280,64 @@ def _body(
             targets.append(
                 f"{out}[{index}]" if cols == 1 else f"{out}[{index // cols}, {index % cols}]"
             )
-    temporaries = sp.numbered_symbols("x_", real=True)
-    subexpressions, reduced = sp.cse(
-        _angle_sums(entries), symbols=temporaries, order="none", optimizations="basic"
-    )
-    for symbol, value in subexpressions:
-        lines.append(f"    {symbol} = {printer.doprint(value)}")
-    finals = [printer.doprint(value) for value in reduced]
+    shared, finals = _shared_lines(_angle_sums(entries), printer, list(replacements.values()))
+    lines += shared
     lines += [f"    {target} = {value}" for target, value in zip(targets, finals, strict=True)]
     return arg_names, lines, finals
+
+
+class _ArrayPrinter(NumPyPrinter):  # type: ignore[misc]  # sympy has no type information
+    """numpy printer of :func:`array_function`: ``numpy.*`` calls, elementwise on arrays."""
+
+
+def array_function(
+    expressions: Sequence[sp.Expr], symbols: Sequence[sp.Symbol]
+) -> Callable[..., list[Any]]:
+    """Compile expressions to one numpy function of the symbols, evaluated on whole arrays.
+
+    The same generator as the compiled kernels (:func:`generate_source`): the symbols
+    become local names (any symbol name, made an identifier), common subexpressions are
+    shared across all expressions, and each is printed once – here with sympy's
+    ``NumPyPrinter``, so that the arguments may be arrays of states, real or complex (the
+    complex-step derivatives of :mod:`pfaffian.analysis.evaluation`).
+
+    Parameters
+    ----------
+    expressions : sequence of sympy.Expr
+        The values, in no symbols other than ``symbols`` (parameters already substituted).
+    symbols : sequence of sympy.Symbol
+        The positional arguments, in order.
+
+    Returns
+    -------
+    callable
+        ``f(*values) -> list`` with one entry per expression (arrays broadcast from the
+        arguments; a constant expression is a number).
+
+    Raises
+    ------
+    ValidationError
+        If an expression uses a symbol that is not an argument.
+    """
+    arguments = [(str(symbol), symbol) for symbol in symbols]
+    arg_names, _, replacements = _locals(arguments, {"numpy"}, real=False)
+    entries = [sp.sympify(e).xreplace(replacements) for e in expressions]
+    unknown = set().union(*(e.free_symbols for e in entries)) - set(replacements.values())
+    if unknown:
+        names = ", ".join(sorted(str(s) for s in unknown))
+        raise ValidationError(
+            "expressions", f"use symbols that are not arguments: {names}", "substitute them first"
+        )
+    printer = _ArrayPrinter({"fully_qualified_modules": True, "allow_unknown_functions": False})
+    lines, finals = _shared_lines(
+        entries, printer, list(replacements.values()), "_cse", optimizations=None, real=False
+    )
+    lines.append("    return [" + ", ".join(finals) + "]")
+    source = f"def array_function({', '.join(arg_names)}):\n" + "\n".join(lines) + "\n"
+    namespace: dict[str, Any] = {"numpy": np}
+    exec(compile(source, "<pfaffian.mechanics.codegen>", "exec"), namespace)
+    function: Callable[..., list[Any]] = namespace["array_function"]
+    return function
 
 
 def _kernel_source(kernel: Kernel, constants: Mapping[sp.Symbol, float]) -> str:

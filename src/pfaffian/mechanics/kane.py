@@ -33,9 +33,11 @@ import sympy as sp
 
 import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
+from pfaffian.mechanics.codegen import array_function
 from pfaffian.mechanics.sampling import SamplePoints
 from pfaffian.mechanics.system import (
     ConstrainedSystem,
+    SystemSizes,
     as_matrix,
     check_rows_and_inputs,
     checked_input_names,
@@ -48,7 +50,7 @@ from pfaffian.mechanics.system import (
 CHECK_RTOL = 1e-9
 
 
-class KaneSystem:
+class KaneSystem(SystemSizes):
     """A constrained system described in Kane form (eq. K1 of :mod:`pfaffian.mechanics.kane`).
 
     Parameters
@@ -136,31 +138,16 @@ class KaneSystem:
         self._check_free_symbols()
         self._validate_numerically()
 
-    # ------------------------------------------------------------------ sizes and names
+    # ------------------------------------------------------------------ sizes (and SystemSizes)
     @property
     def velocities(self) -> tuple[sp.Symbol, ...]:
         """The generalized speeds u (the velocities of the reduction, eq. 6)."""
         return self.speeds
 
     @property
-    def n_coordinates(self) -> int:
-        """n̂, the number of coordinates."""
-        return len(self.coordinates)
-
-    @property
     def n_speeds(self) -> int:
         """o, the number of generalized speeds."""
         return len(self.speeds)
-
-    @property
-    def n_constraints(self) -> int:
-        """r, the number of velocity constraints."""
-        return int(self.constraints.rows)
-
-    @property
-    def n_inputs(self) -> int:
-        """s, the number of inputs."""
-        return int(self.inputs.cols)
 
     def sample_points(self, count: int | None = None, seed: int = 0) -> SamplePoints:
         """Random points over the coordinates (see :meth:`ConstrainedSystem.sample_points`).
@@ -224,9 +211,9 @@ class KaneSystem:
         values = {k: sp.Float(v) for k, v in self.parameters.items()}
         expressions = sp.Matrix(matrix).xreplace(values)
         arguments = [*self.coordinates, *(self.speeds if speeds else ())]
-        function = sp.lambdify([arguments], list(expressions), modules="numpy", cse=True)
+        function = array_function(list(expressions), arguments)
         shape = expressions.shape
-        return lambda point: np.array(function(point), dtype=float).reshape(shape)
+        return lambda point: np.array(function(*point), dtype=float).reshape(shape)
 
     def _validate_numerically(self) -> None:
         points = self.sample_points()

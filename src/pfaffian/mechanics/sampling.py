@@ -14,6 +14,8 @@ from fractions import Fraction
 import numpy as np
 import sympy as sp
 
+from pfaffian.mechanics.codegen import array_function
+
 #: Relative tolerance (against the largest singular value) below which a singular value
 #: counts as zero when a numeric rank is decided.
 RANK_RTOL = 1e-9
@@ -78,6 +80,9 @@ class SamplePoints:
     def evaluator(self, matrix: sp.MatrixBase) -> Callable[[np.ndarray], np.ndarray]:
         """Compile ``matrix`` to a function of one point (a row of :attr:`values`).
 
+        The code comes from :func:`pfaffian.mechanics.codegen.array_function` (the one
+        expression-to-code generator of the package).
+
         Parameters
         ----------
         matrix : sympy.MatrixBase
@@ -91,11 +96,11 @@ class SamplePoints:
         substituted = sp.Matrix(matrix).xreplace(
             {k: sp.Float(v) for k, v in self.parameters.items()}
         )
-        fn = sp.lambdify([self.symbols], substituted, modules="numpy")
+        fn = array_function(list(substituted), self.symbols)
         shape = substituted.shape
 
         def evaluate(point: np.ndarray) -> np.ndarray:
-            return np.asarray(fn(point), dtype=float).reshape(shape)
+            return np.asarray(fn(*point), dtype=float).reshape(shape)
 
         return evaluate
 

@@ -246,7 +246,34 @@ def check_rows_and_inputs(A: np.ndarray, B: np.ndarray, where: str) -> None:
             )
 
 
-class ConstrainedSystem:
+class SystemSizes:
+    """The sizes of a description, read from its coordinates, constraint rows and inputs.
+
+    Shared by :class:`ConstrainedSystem` (rows Â over q̂̇) and
+    :class:`~pfaffian.mechanics.kane.KaneSystem` (rows Â_u over the speeds u).
+    """
+
+    coordinates: tuple[sp.Symbol, ...]
+    constraints: sp.Matrix
+    inputs: sp.Matrix
+
+    @property
+    def n_coordinates(self) -> int:
+        """n̂, the number of generalized coordinates."""
+        return len(self.coordinates)
+
+    @property
+    def n_constraints(self) -> int:
+        """r, the number of velocity constraint rows."""
+        return int(self.constraints.rows)
+
+    @property
+    def n_inputs(self) -> int:
+        """s, the number of inputs."""
+        return int(self.inputs.cols)
+
+
+class ConstrainedSystem(SystemSizes):
     """A mechanical system with Pfaffian constraints, eq. (2) of the paper.
 
     A subclass with ``plant_only = True`` describes a system that is only simulated, never
@@ -370,22 +397,6 @@ class ConstrainedSystem:
         self._samples = samples
         self._check_free_symbols()
         self._validate_numerically()
-
-    # ------------------------------------------------------------------ sizes
-    @property
-    def n_coordinates(self) -> int:
-        """n̂, the number of generalized coordinates."""
-        return len(self.coordinates)
-
-    @property
-    def n_constraints(self) -> int:
-        """r, the number of Pfaffian constraint rows."""
-        return int(self.constraints.rows)
-
-    @property
-    def n_inputs(self) -> int:
-        """s, the number of inputs."""
-        return int(self.inputs.cols)
 
     # ------------------------------------------------------------------ derived terms
     @cached_property
