@@ -50,7 +50,7 @@ def row(case, settings) -> dict:
     return {
         "max_position_error_m": m.max_position_error_m,
         "rms_position_error_m": m.rms_position_error_m,
-        "chattering_Nm": m.chattering_Nm,
+        "chattering_rms": m.chattering_rms,
         "boundary_layer_fraction": m.boundary_layer_fraction,
     }
 
@@ -78,7 +78,7 @@ def _cell(run: dict) -> str:
     if "diverged" in run:
         return "diverged"
     rms, peak = run["rms_position_error_m"], run["max_position_error_m"]
-    return f"{1000 * peak:.1f} / {1000 * rms:.1f} / {run['chattering_Nm']:.2f}"
+    return f"{1000 * peak:.1f} / {1000 * rms:.1f} / {run['chattering_rms']:.2f}"
 
 
 def table(results: dict) -> str:

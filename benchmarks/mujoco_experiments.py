@@ -35,8 +35,8 @@ SCENARIOS = {
     "car-lane-change-mu0.6": ("scenarios/vehicles/car-lane-change.toml", None, 0.6),
 }
 KEYS = (
-    "max_position_error_m", "rms_position_error_m", "max_output_error_m", "chattering_Nm",
-    "peak_wheel_torque_Nm", "peak_steering_torque_Nm", "assumption9_fraction",
+    "max_position_error_m", "rms_position_error_m", "max_output_error_m", "chattering_rms",
+    "peak_wheel_input", "peak_steering_input", "assumption9_fraction",
     "assumption11_fraction",
 )  # fmt: skip
 

@@ -12,7 +12,7 @@ import pytest
 import pfaffian
 
 ROOT = Path(pfaffian.__file__).parent
-BASE = {"errors", "checks", "schema", "files", "folders", "_lazy"}
+BASE = {"errors", "checks", "schema", "files", "folders", "_lazy", "metric_names"}
 CORE = BASE | {"mechanics", "analysis", "control", "sim"}
 #: Layer → the pfaffian layers it may import (besides itself).
 ALLOWED = {
@@ -22,6 +22,7 @@ ALLOWED = {
     "files": {"errors"},
     "folders": {"errors", "files"},
     "_lazy": set(),
+    "metric_names": set(),
     "mechanics": BASE,
     "analysis": BASE | {"mechanics"},
     "control": BASE | {"mechanics"},

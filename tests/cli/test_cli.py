@@ -48,12 +48,12 @@ def test_simulate_json_keys_and_files(tmp_path, short):
     record = json.loads(done.stdout)
     for key in (
         "max_position_error_m", "rms_position_error_m", "max_output_error_m",
-        "rms_output_error_m", "peak_wheel_torque_Nm", "peak_steering_torque_Nm",
-        "chattering_Nm", "wall_s", "steps",
+        "rms_output_error_m", "peak_wheel_input", "peak_steering_input",
+        "chattering_rms", "wall_s", "steps",
     ):  # fmt: skip
         assert key in record
     assert record["steps"] == 3000
-    for key in ("max_position_error_m", "rms_output_error_m", "chattering_Nm"):
+    for key in ("max_position_error_m", "rms_output_error_m", "chattering_rms"):
         assert 0 < record[key] < 1, key
     assert {p.name for p in out.iterdir()} == {
         "ors.nc", "ors.csv", "ors_metrics.json", "COMPLETE", folders.MANIFEST

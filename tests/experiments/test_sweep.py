@@ -223,7 +223,7 @@ def test_demo_spec_runs(cluster, tmp_path):
     table = load_cases(tmp_path / "demo")
     ors = table[table["controller"] == "ors"].groupby("kappa")
     error = ors["max_position_error_m"].median()
-    chattering = ors["chattering_Nm"].median()
+    chattering = ors["chattering_rms"].median()
     # Sec. V: a smaller kappa gives a smaller error and more chattering
     assert error.is_monotonic_increasing and chattering.is_monotonic_decreasing
     opid = table.loc[table["controller"] == "opid", "max_position_error_m"].median()

@@ -76,7 +76,7 @@ def synthetic_cases() -> pd.DataFrame:
             "error": None,
             "max_position_error_m": (0.03 * kappa if ors else 0.3) * scale * noise,
             "rms_position_error_m": (0.01 * kappa if ors else 0.1) * scale * noise,
-            "chattering_Nm": (0.3 / kappa if ors else 0.07) * noise,
+            "chattering_rms": (0.3 / kappa if ors else 0.07) * noise,
             "assumption9_fraction": 1.0 if scale <= 1 else 0.8,
             "assumption11_fraction": 1.0 if scale < 1 else 0.9,
             "wall_s": 0.1,
@@ -85,7 +85,7 @@ def synthetic_cases() -> pd.DataFrame:
         rows.append(row)
     table = pd.DataFrame(rows)
     failed = table.index[(table["controller"] == "ors") & (table["kappa"] == 0.1)][0]
-    metrics = ["max_position_error_m", "rms_position_error_m", "chattering_Nm"]
+    metrics = ["max_position_error_m", "rms_position_error_m", "chattering_rms"]
     metrics += ["assumption9_fraction", "assumption11_fraction"]
     table.loc[failed, metrics] = math.nan
     table.loc[failed, ["status", "error"]] = ["diverged", "simulation diverged at t = 1 s"]

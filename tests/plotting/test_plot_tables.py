@@ -14,11 +14,11 @@ def metrics(scale, **changes):
         max_output_error_m=0.306 * scale,
         rms_output_error_m=0.142 * scale,
         max_angle_error_rad={"theta": 0.00783 * scale, "delta_p": 0.000725, "delta_s": None},
-        peak_torque_Nm={"front": 26.63, "center": 26.59, "rear": 26.59, "steering": 0.725},
-        peak_wheel_torque_Nm=26.63,
-        peak_steering_torque_Nm=0.725,
-        chattering_Nm=0.0732,
-        chattering_peak_Nm=7.48,
+        peak_input={"front": 26.63, "center": 26.59, "rear": 26.59, "steering": 0.725},
+        peak_wheel_input=26.63,
+        peak_steering_input=0.725,
+        chattering_rms=0.0732,
+        chattering_peak=7.48,
         convergence_time_s=2.756,
         settling_time_s=None,
         circling_speed_mps=17.507,
@@ -58,10 +58,10 @@ def test_rows_units_and_formatting():
         "max θ error",
         "max δ_p error",
         "max δ_s error",
-        "peak torque, front",
-        "peak torque, center",
-        "peak torque, rear",
-        "peak torque, steering",
+        "peak input, front",
+        "peak input, center",
+        "peak input, rear",
+        "peak input, steering",
         "chattering RMS",
         "chattering peak",
         "convergence time",
@@ -97,7 +97,7 @@ def test_paper_column():
         "OPID": {"max_position_error_m": 0.2},
         "ORS": {
             "max_position_error_m": 0.02,
-            "peak_torque_Nm": {"front": 30.0},
+            "peak_input": {"front": 30.0},
             "max_angle_error_rad.delta_p": 0.001,
         },
     }
@@ -107,7 +107,7 @@ def test_paper_column():
     by_name = rows(table)
     position = cells(next(v for k, v in by_name.items() if k.startswith("max position")))
     assert position[2:] == ["0.315", "0.200", "0.0315", "0.0200"]
-    front = cells(next(v for k, v in by_name.items() if k.startswith("peak torque, front")))
+    front = cells(next(v for k, v in by_name.items() if k.startswith("peak input, front")))
     assert front[3] == "—" and front[5] == "30.0"
     delta = cells(next(v for k, v in by_name.items() if k.startswith("max δ_p")))
     assert delta[5] == format_value(0.001, 57.29577951308232)

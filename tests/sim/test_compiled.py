@@ -45,7 +45,7 @@ def test_compiled_matches_reference_path(short_scenario, integrator, controller)
     for key in SIGNALS:
         assert relative_gap(compiled[key], reference[key]) < 1e-9, key
     a, b = m_compiled.to_dict(), m_reference.to_dict()
-    for key in ("max_output_error_m", "chattering_Nm", "chattering_peak_Nm", "min_eps1_margin"):
+    for key in ("max_output_error_m", "chattering_rms", "chattering_peak", "min_eps1_margin"):
         if b[key] is not None:
             assert a[key] == pytest.approx(b[key], rel=1e-9), key
     assert a["convergence_time_s"] == b["convergence_time_s"]
@@ -80,7 +80,7 @@ def test_decimated_log_and_metrics_from_every_step(short_scenario):
     assert sparse_result.time.size == 5000 // 50 + 1
     np.testing.assert_allclose(sparse_result["q"], dense_result["q"][::50], rtol=1e-12, atol=1e-15)
     # metrics that need every step do not depend on the log decimation
-    assert sparse_metrics.chattering_Nm == pytest.approx(dense_metrics.chattering_Nm, rel=1e-12)
+    assert sparse_metrics.chattering_rms == pytest.approx(dense_metrics.chattering_rms, rel=1e-12)
     assert sparse_metrics.convergence_time_s == dense_metrics.convergence_time_s
 
 

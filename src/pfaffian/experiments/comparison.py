@@ -25,7 +25,7 @@ PAPER_VALUES = {
     "OPID": {"max_position_error_m": 0.2, "circling_speed_mps": 17.5, "convergence_time_s": 10.0},
     "ORS": {
         "max_position_error_m": 0.02,
-        "chattering_peak_Nm": 5.0,
+        "chattering_peak": 5.0,
         "circling_speed_mps": 17.5,
         "convergence_time_s": 10.0,
     },

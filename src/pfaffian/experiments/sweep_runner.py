@@ -14,7 +14,7 @@ A row holds ``case``, ``point``, ``sample``, ``controller``, ``key``; the settin
 ``friction``, …); ``status`` (:data:`~pfaffian.experiments.sweep_tasks.STATUSES`),
 ``error``, ``warning``; the metrics of :class:`~pfaffian.sim.metrics.Metrics` flattened
 (``max_angle_error_rad_theta``,
-``peak_torque_Nm_front``, …; NaN where undefined or the case failed); ``wall_s`` (the
+``peak_input_front``, …; NaN where undefined or the case failed); ``wall_s`` (the
 integration loop) and ``case_wall_s`` (the whole case), wall times, s; ``case_cpu_s``, the
 CPU time of the whole case, s (below ``case_wall_s`` when the case waited for a core).
 """
@@ -46,7 +46,7 @@ _TEXT_LIMIT = 1000
 
 
 def flatten_metrics(metrics: Metrics) -> dict[str, Any]:
-    """The metrics as flat columns (``max_angle_error_rad_theta``, ``peak_torque_Nm_front``).
+    """The metrics as flat columns (``max_angle_error_rad_theta``, ``peak_input_front``).
 
     Parameters
     ----------

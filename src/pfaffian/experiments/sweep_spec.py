@@ -68,6 +68,7 @@ from pfaffian import schema
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import CONTROLLERS
 from pfaffian.experiments.scenario import Scenario, load_scenario, read_toml
+from pfaffian.metric_names import current_name
 from pfaffian.models.vehicle import Vehicle
 
 #: Controller settings that a grid may vary (keys of the scenario's ``[controller]``).
@@ -148,7 +149,7 @@ ERROR_METRICS = (
     "max_output_error_m",
     "rms_output_error_m",
 )
-CHATTERING_METRICS = ("chattering_Nm", "chattering_peak_Nm")
+CHATTERING_METRICS = ("chattering_rms", "chattering_peak")
 #: The top-level keys of a specification (the tables are read by their own parsers).
 TOP_LEVEL = {
     "name": schema.text(None),
@@ -291,7 +292,11 @@ class ReportOptions:
 
     tracking_tolerance_m: float = 0.05
     error_metric: str = "max_position_error_m"
-    chattering_metric: str = "chattering_Nm"
+    chattering_metric: str = "chattering_rms"
+
+    def __post_init__(self) -> None:
+        # a sweep.json an earlier version wrote names the metric by its old name
+        object.__setattr__(self, "chattering_metric", current_name(self.chattering_metric))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-compatible form.
@@ -334,6 +339,8 @@ def parse_report_options(raw: Any) -> ReportOptions:
     ValidationError
         For an unknown key or a bad value.
     """
+    if isinstance(raw, Mapping) and isinstance(raw.get("chattering_metric"), str):
+        raw = {**raw, "chattering_metric": current_name(raw["chattering_metric"])}
     return ReportOptions(**schema.parse_table(raw, "report", REPORT_FIELDS))
 
 

@@ -37,6 +37,7 @@ import pyarrow.parquet as pq
 from pfaffian.errors import ValidationError
 from pfaffian.files import atomic_write
 from pfaffian.folders import MANIFEST
+from pfaffian.metric_names import current_name
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -405,8 +406,14 @@ def _row_groups(source: pq.ParquetFile) -> list[tuple[int, float, float]]:
     return groups
 
 
+def _current(table: pa.Table) -> pa.Table:
+    """A stored table with the current metric names (an earlier version's renamed)."""
+    return table.rename_columns([current_name(name) for name in table.column_names])
+
+
 def _conform(table: pa.Table, schema: pa.Schema) -> pa.Table:
     """A stored table's columns in the schema's order and types (missing ones null)."""
+    table = _current(table)
     columns = []
     for field in schema:
         if field.name in table.column_names:
@@ -445,7 +452,7 @@ def consolidate(
     sources = _sources(folder)
     names: dict[str, None] = {}
     for source in sources:
-        names.update(dict.fromkeys(source.schema_arrow.names))
+        names.update(dict.fromkeys(current_name(name) for name in source.schema_arrow.names))
     schema = pa.schema([(name, column_type(name)) for name in names])
     groups = [(s, *g) for s, source in enumerate(sources) for g in _row_groups(source)]
     counts: dict[str, int] = {}
@@ -502,7 +509,9 @@ def load_cases(
     Returns
     -------
     pandas.DataFrame
-        One row per case, sorted by case index; text columns as the ``string`` dtype.
+        One row per case, sorted by case index; text columns as the ``string`` dtype;
+        metric columns under their current names (:mod:`pfaffian.metric_names`: a table an
+        earlier version wrote reads the same).
 
     Raises
     ------
@@ -513,6 +522,7 @@ def load_cases(
     if not path.exists():
         raise ValidationError("out", f"{path} does not exist", "a folder written by run_sweep")
     source = pq.ParquetFile(path)
-    names = source.schema_arrow.names if columns is None else columns
-    chosen = [c for c in names if c in source.schema_arrow.names and c not in exclude]
-    return _as_frame(source.read(columns=chosen))
+    stored = {current_name(name): name for name in source.schema_arrow.names}
+    names = list(stored) if columns is None else columns
+    chosen = [stored[c] for c in names if c in stored and c not in exclude]
+    return _as_frame(_current(source.read(columns=chosen)))

@@ -21,6 +21,7 @@ from pfaffian.plotting.style import (
     equal_aspect_fits,
     first_result,
     forward_speed,
+    input_axis_label,
     input_colors,
     input_label,
     new_figure,
@@ -317,6 +318,8 @@ def torque_figure(
 ) -> Figure:
     """Paper Fig. 5: control torques per group (rows) and controller (columns).
 
+    Each row's axis is labeled in the unit of its inputs (N·m for torques, N for forces).
+
     Rows follow ``groups`` (for the rover: front, center, rear wheels, steering); columns are
     the controllers in the order of ``results`` (OPID left, ORS right); each row shares its
     y-axis so the columns compare directly, and each input of a group is its own line (port
@@ -371,7 +374,8 @@ def torque_figure(
                     style = controller_style(label, c)
                     ax.set_title(label, color=style["color"], fontweight="bold")
                 if c == 0:
-                    ax.set_ylabel(f"{group}\ntorque (N·m)")
+                    units = [result.input_unit(m) for m in members]
+                    ax.set_ylabel(f"{group}\n{input_axis_label(units)}")
                 if r == len(groups) - 1:
                     ax.set_xlabel(TIME_LABEL)
                 ax.set_xlim(result.time[0], result.time[-1])

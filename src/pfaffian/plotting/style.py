@@ -9,7 +9,7 @@ matplotlib state is changed.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from typing import Any, cast
 
@@ -194,6 +194,27 @@ def input_label(name: str) -> str:
         A readable label (side and symbol where known).
     """
     return INPUT_LABELS.get(name, symbol(name))
+
+
+def input_axis_label(units: Iterable[str]) -> str:
+    """Axis label of a group of inputs in their units (the vehicle's ``input_units``).
+
+    Parameters
+    ----------
+    units : iterable of str
+        The unit of each input of the group.
+
+    Returns
+    -------
+    str
+        ``"torque (N·m)"``, ``"force (N)"``, or ``"input (N, N·m)"`` for a mix.
+    """
+    found = sorted(set(units))
+    if found == ["N·m"]:
+        return "torque (N·m)"
+    if found == ["N"]:
+        return "force (N)"
+    return f"input ({', '.join(found)})"
 
 
 def input_colors(names: list[str] | tuple[str, ...]) -> list[str]:

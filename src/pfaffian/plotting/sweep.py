@@ -43,8 +43,8 @@ METRIC_LABELS = {
     "rms_position_error_m": "RMS position error (m)",
     "max_output_error_m": "max output error (m)",
     "rms_output_error_m": "RMS output error (m)",
-    "chattering_Nm": "chattering, RMS (N·m)",
-    "chattering_peak_Nm": "chattering, peak (N·m)",
+    "chattering_rms": "chattering, RMS (N·m)",
+    "chattering_peak": "chattering, peak (N·m)",
 }
 _OPID = controller_style("OPID")["color"]
 _ORS = controller_style("ORS")["color"]

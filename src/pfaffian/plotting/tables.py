@@ -12,15 +12,16 @@ from pfaffian.sim.metrics import Metrics
 _ANGLE_NAMES = {"theta": "θ", "delta_p": "δ_p", "delta_s": "δ_s"}
 
 #: Scalar rows: key, description, display unit, factor from the metric's unit.
-_SCALAR_ROWS: tuple[tuple[str, str, str, float], ...] = (
+_SCALAR_ROWS: tuple[tuple[str, str, str | None, float], ...] = (
     ("max_position_error_m", "max position error (steady state)", "m", 1.0),
     ("rms_position_error_m", "RMS position error (steady state)", "m", 1.0),
     ("max_output_error_m", "max output error ‖e‖ (steady state)", "m", 1.0),
     ("rms_output_error_m", "RMS output error ‖e‖ (steady state)", "m", 1.0),
 )
-_AFTER_TORQUES: tuple[tuple[str, str, str, float], ...] = (
-    ("chattering_Nm", "chattering RMS (high-pass, worst channel)", "N·m", 1.0),
-    ("chattering_peak_Nm", "chattering peak (high-pass, worst channel)", "N·m", 1.0),
+#: Rows after the peak inputs; a unit ``None`` is the metrics' own (that of the inputs).
+_AFTER_INPUTS: tuple[tuple[str, str, str | None, float], ...] = (
+    ("chattering_rms", "chattering RMS (high-pass, worst channel)", None, 1.0),
+    ("chattering_peak", "chattering peak (high-pass, worst channel)", None, 1.0),
     ("convergence_time_s", "convergence time (‖e‖ within tolerance)", "s", 1.0),
     ("settling_time_s", "settling time (stays within tolerance)", "s", 1.0),
     ("circling_speed_mps", "mean speed in the speed window (circling)", "m/s", 1.0),
@@ -71,16 +72,27 @@ def format_value(value: Any, factor: float = 1.0) -> str:
     return f"{mantissa}e{int(exponent)}"
 
 
+def _unit(metrics: list[Metrics], path: tuple[str, ...]) -> str:
+    """The unit of a metric (or of one group of ``peak_input``) in the records' ``units``."""
+    found: list[str] = []
+    for m in metrics:
+        unit = m.units.get(path[0], "N·m")
+        if isinstance(unit, Mapping):
+            unit = unit.get(path[1], "N·m") if len(path) > 1 else " or ".join(unit.values())
+        found += [str(unit)] if str(unit) not in found else []
+    return " or ".join(found) or "N·m"
+
+
 def _rows(metrics: list[Metrics]) -> list[tuple[str, str, str, float, tuple[str, ...]]]:
     """Rows: (dotted key, description, unit, factor, key path), angles and groups included."""
     rows: list[tuple[str, str, str, float, tuple[str, ...]]] = []
     for key, text, unit, factor in _SCALAR_ROWS:
-        rows.append((key, text, unit, factor, (key,)))
+        rows.append((key, text, unit or _unit(metrics, (key,)), factor, (key,)))
     angles: list[str] = []
     groups: list[str] = []
     for m in metrics:
         angles += [a for a in m.max_angle_error_rad if a not in angles]
-        groups += [g for g in m.peak_torque_Nm if g not in groups]
+        groups += [g for g in m.peak_input if g not in groups]
     for angle in angles:
         name = _ANGLE_NAMES.get(angle, angle)
         rows.append(
@@ -95,15 +107,15 @@ def _rows(metrics: list[Metrics]) -> list[tuple[str, str, str, float, tuple[str,
     for group in groups:
         rows.append(
             (
-                f"peak_torque_Nm.{group}",
-                f"peak torque, {group} (steady state)",
-                "N·m",
+                f"peak_input.{group}",
+                f"peak input, {group} (steady state)",
+                _unit(metrics, ("peak_input", group)),
                 1.0,
-                ("peak_torque_Nm", group),
+                ("peak_input", group),
             )
         )
-    for key, text, unit, factor in _AFTER_TORQUES:
-        rows.append((key, text, unit, factor, (key,)))
+    for key, text, unit, factor in _AFTER_INPUTS:
+        rows.append((key, text, unit or _unit(metrics, (key,)), factor, (key,)))
     return rows
 
 
@@ -127,7 +139,8 @@ def metrics_table(
     """Markdown table comparing controllers' metrics, with the paper's values where given.
 
     Rows: steady-state max and RMS position and output errors, max angle errors (degrees),
-    peak torques per group, chattering RMS and peak, convergence and settling times, circling
+    peak inputs per group, chattering RMS and peak (in the units of the inputs, from the
+    records' ``units``), convergence and settling times, circling
     speed, boundary-layer and assumption fractions (%), worst assumption margins, wall time
     and steps. Numbers have 3 significant digits; missing values (``None``) print as ``—``.
 
@@ -139,8 +152,8 @@ def metrics_table(
         Controller label → the paper's values, keyed like :class:`Metrics` fields in their
         units (radians for angles, fractions for fractions): e.g.
         ``{"OPID": {"max_position_error_m": 0.2}, "ORS": {"max_position_error_m": 0.02}}``.
-        Nested entries may be given nested (``{"peak_torque_Nm": {"front": 30}}``) or dotted
-        (``{"peak_torque_Nm.front": 30}``). A controller with paper values gets a
+        Nested entries may be given nested (``{"peak_input": {"front": 30}}``) or dotted
+        (``{"peak_input.front": 30}``). A controller with paper values gets a
         "label (paper)" column next to its own.
 
     Returns

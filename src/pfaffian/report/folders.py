@@ -166,7 +166,11 @@ def read_result(path: Path) -> SimulationResult:
             data.load()
     except (OSError, ValueError) as error:
         raise ValidationError("directory", f"cannot read {path} ({error})") from None
-    dims = {str(name) for name in data.coords if name != "time"}
+    dims = {str(name) for name in data.coords if name not in ("time", "input_unit")}
     names = {dim: [str(v) for v in data[dim].values] for dim in dims}
     series = {str(key): np.asarray(data[key].values) for key in data.data_vars}
-    return SimulationResult(np.asarray(data["time"].values), series, names, dict(data.attrs))
+    units = None  # the files spell N·m as "N m" (as SimulationResult.to_netcdf writes it)
+    if "input_unit" in data.coords:
+        units = [str(v).replace(" ", "·") for v in data["input_unit"].values]
+    time = np.asarray(data["time"].values)
+    return SimulationResult(time, series, names, dict(data.attrs), input_units=units)

@@ -16,7 +16,7 @@ import numpy as np
 
 from pfaffian.experiments.comparison import PAPER_VALUES
 from pfaffian.models.vehicle import vehicle_by_name
-from pfaffian.plotting.style import controller_style
+from pfaffian.plotting.style import controller_style, input_axis_label
 from pfaffian.plotting.tables import format_value, metrics_table
 from pfaffian.report import html
 from pfaffian.report.folders import RunFolder
@@ -176,7 +176,11 @@ def _time_plots(
     groups = dict(torque_groups) or {
         "inputs": tuple(next(iter(run.results.values())).names["input"])
     }
-    torques = {g: _figure(f"Torques, {g}", "torque (N·m)", shared) for g in groups}
+    result = next(iter(run.results.values()))
+    torques = {
+        g: _figure(f"Inputs, {g}", input_axis_label(result.input_unit(m) for m in members), shared)
+        for g, members in groups.items()
+    }
     for i, (label, source) in enumerate(sources.items()):
         color = controller_style(label, i)["color"]
         err.line("t", "err", source=source, color=color, legend_label=label)

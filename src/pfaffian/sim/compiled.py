@@ -485,11 +485,11 @@ def _metrics(
             name: (float(acc[blocks.angles + i]) if count else None)
             for i, name in enumerate(spec.angles)
         },
-        peak_torque_Nm=groups,
-        peak_wheel_torque_Nm=max(wheel) if wheel else None,
-        peak_steering_torque_Nm=groups.get("steering"),
-        chattering_Nm=float(np.max(hp_rms)) if hp_rms is not None else None,
-        chattering_peak_Nm=float(np.max(hp_peak)) if chatter_count else None,
+        peak_input=groups,
+        peak_wheel_input=max(wheel) if wheel else None,
+        peak_steering_input=groups.get("steering"),
+        chattering_rms=float(np.max(hp_rms)) if hp_rms is not None else None,
+        chattering_peak=float(np.max(hp_peak)) if chatter_count else None,
         convergence_time_s=float(converged_at) if converged_at >= 0 else None,
         settling_time_s=settling,
         circling_speed_mps=(float(acc[Slot.SPEED_SUM] / speed_count) if speed_count else None),

@@ -6,11 +6,12 @@ Definitions (steady state means t ≥ ``steady_state_start_s``, default 15 s):
   (the ``position`` coordinates of the full configuration, e.g. x_b, y_b), m: max and RMS;
 * output error – ‖y − y_d‖, m: max and RMS;
 * angle errors – max |e| of chosen full coordinates (θ, δ_p, δ_s for the rover), rad;
-* peak torques – max |τ| per named group of inputs (front, center, rear, steering), N·m;
-* chattering – each torque minus its first-order low-pass (corner ``chattering_corner_hz``,
+* peak inputs – max |τ| per named group of inputs (front, center, rear, steering), in the
+  group's unit (N·m for a torque, N for a force: the vehicle's ``input_units``);
+* chattering – each input minus its first-order low-pass (corner ``chattering_corner_hz``,
   default 1 Hz: above the payload's 0.05 Hz motion and the speed ramp, below the wheel-rate
   oscillations of 3–10 Hz that the switching law amplifies): RMS of that high-pass part
-  (``chattering_Nm``) and its peak amplitude (``chattering_peak_Nm``), worst channel, over
+  (``chattering_rms``) and its peak amplitude (``chattering_peak``), worst channel, over
   the steady state minus the ``chattering_exclusions`` windows (intervals after a change of
   the commands – a steering maneuver, the end of the acceleration – whose torque transient
   is not chattering);
@@ -41,20 +42,22 @@ import numpy as np
 
 import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
+from pfaffian.metric_names import current_names
 from pfaffian.sim.result import SimulationResult
 
-#: Units of the scalar metrics.
+#: Units of the scalar metrics; those of the inputs (``peak_*_input``, ``chattering_*``) are
+#: N·m here and adapted to the vehicle's inputs by :meth:`MetricSpec.metric_units`.
 UNITS: dict[str, str] = {
     "max_position_error_m": "m",
     "rms_position_error_m": "m",
     "max_output_error_m": "m",
     "rms_output_error_m": "m",
     "max_angle_error_rad": "rad",
-    "peak_torque_Nm": "N·m",
-    "peak_wheel_torque_Nm": "N·m",
-    "peak_steering_torque_Nm": "N·m",
-    "chattering_Nm": "N·m",
-    "chattering_peak_Nm": "N·m",
+    "peak_input": "N·m",
+    "peak_wheel_input": "N·m",
+    "peak_steering_input": "N·m",
+    "chattering_rms": "N·m",
+    "chattering_peak": "N·m",
     "convergence_time_s": "s",
     "settling_time_s": "s",
     "circling_speed_mps": "m/s",
@@ -141,8 +144,11 @@ class MetricSpec:
     def metric_units(self, inputs: Sequence[str]) -> dict[str, Any]:
         """Units of the metrics for these inputs: :data:`UNITS` with the torque units adapted.
 
-        A torque group whose inputs are not torques gets its own unit (``peak_torque_Nm``
-        then maps group → unit); the chattering metrics (worst input) name every unit.
+        Every input has the unit the vehicle gives it (N·m unless ``input_units`` says
+        otherwise). With an input that is not a torque, ``peak_input`` maps group → unit,
+        ``peak_wheel_input`` names the units of the groups other than ``"steering"``,
+        ``peak_steering_input`` that of the steering group, and the chattering metrics
+        (worst input) name every unit.
 
         Parameters
         ----------
@@ -171,8 +177,11 @@ class MetricSpec:
                     f"metrics.torque_groups.{group}", f"mixes units {sorted(unit)}", "one unit"
                 )
             groups[group] = unit.pop()
-        units["peak_torque_Nm"] = groups
-        units["chattering_Nm"] = units["chattering_peak_Nm"] = " or ".join(used)
+        units["peak_input"] = groups
+        wheels = sorted({unit for group, unit in groups.items() if group != "steering"})
+        units["peak_wheel_input"] = " or ".join(wheels) or "N·m"
+        units["peak_steering_input"] = groups.get("steering", "N·m")
+        units["chattering_rms"] = units["chattering_peak"] = " or ".join(used)
         return units
 
     def __post_init__(self) -> None:
@@ -216,12 +225,12 @@ class Metrics:
         Steady-state output error.
     max_angle_error_rad : dict of str to float
         Steady-state max |error| per angle.
-    peak_torque_Nm : dict of str to float
-        Steady-state peak |τ| per torque group.
-    peak_wheel_torque_Nm, peak_steering_torque_Nm : float
-        Largest peak over the wheel groups and the steering group.
-    chattering_Nm, chattering_peak_Nm : float
-        RMS and peak of the high-pass part of the torques (worst channel), steady state.
+    peak_input : dict of str to float
+        Steady-state peak |τ| per input group (``torque_groups``), in the group's unit.
+    peak_wheel_input, peak_steering_input : float
+        Largest peak over the groups other than ``"steering"``, and that of the steering group.
+    chattering_rms, chattering_peak : float
+        RMS and peak of the high-pass part of the inputs (worst channel), steady state.
     convergence_time_s : float or None
         First time the output error is within tolerance.
     settling_time_s : float or None
@@ -264,11 +273,11 @@ class Metrics:
     max_output_error_m: float | None
     rms_output_error_m: float | None
     max_angle_error_rad: dict[str, float | None]
-    peak_torque_Nm: dict[str, float | None]
-    peak_wheel_torque_Nm: float | None
-    peak_steering_torque_Nm: float | None
-    chattering_Nm: float | None
-    chattering_peak_Nm: float | None
+    peak_input: dict[str, float | None]
+    peak_wheel_input: float | None
+    peak_steering_input: float | None
+    chattering_rms: float | None
+    chattering_peak: float | None
     convergence_time_s: float | None
     settling_time_s: float | None
     circling_speed_mps: float | None
@@ -341,7 +350,9 @@ class Metrics:
         Parameters
         ----------
         record : mapping
-            The record; its derived entries (``units``, ``assumption_warnings``) are dropped.
+            The record; ``assumption_warnings`` is derived and dropped, ``units`` kept over
+            :data:`UNITS`, and names of earlier versions
+            (:data:`pfaffian.metric_names.RENAMED`) read as their names now.
 
         Returns
         -------
@@ -354,7 +365,10 @@ class Metrics:
             If an entry is missing or unknown.
         """
         derived = {"units", "assumption_warnings"}
-        return cls(**{key: value for key, value in record.items() if key not in derived})
+        current = current_names(record)
+        values = {key: value for key, value in current.items() if key not in derived}
+        units = current.get("units")
+        return cls(**values, units={**UNITS, **(units if isinstance(units, Mapping) else {})})
 
     def to_json(self) -> str:
         """JSON text of :meth:`report`.
@@ -492,11 +506,11 @@ def compute_metrics(
         max_output_error_m=_max(output_error[steady]),
         rms_output_error_m=_rms(output_error[steady]),
         max_angle_error_rad=angles,
-        peak_torque_Nm=peaks,
-        peak_wheel_torque_Nm=max(wheel) if wheel else None,
-        peak_steering_torque_Nm=peaks.get("steering"),
-        chattering_Nm=chatter_rms,
-        chattering_peak_Nm=_max(np.abs(hp)),
+        peak_input=peaks,
+        peak_wheel_input=max(wheel) if wheel else None,
+        peak_steering_input=peaks.get("steering"),
+        chattering_rms=chatter_rms,
+        chattering_peak=_max(np.abs(hp)),
         convergence_time_s=convergence,
         settling_time_s=settling,
         circling_speed_mps=speed,

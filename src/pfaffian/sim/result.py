@@ -105,6 +105,23 @@ class SimulationResult:
         dimension = SIGNALS[signal][0]
         return self.series[signal][:, self.names[dimension].index(name)]
 
+    def input_unit(self, name: str) -> str:
+        """Unit of one input (from :attr:`input_units`; N·m when the run gave none).
+
+        Parameters
+        ----------
+        name : str
+            Input name (an entry of ``names["input"]``).
+
+        Returns
+        -------
+        str
+            E.g. ``"N·m"`` for a torque, ``"N"`` for a force.
+        """
+        if self.input_units is None:
+            return "N·m"
+        return self.input_units[self.names["input"].index(name)]
+
     def to_dataset(self) -> Any:
         """The result as an :class:`xarray.Dataset`.
 
