@@ -12,6 +12,7 @@ from pfaffian.mechanics.codegen import STUB_HEADER, read_template
 from pfaffian.sim.loop_layout import (
     INITIAL_SLOTS,
     LOOP_TERMS,
+    ControlTerms,
     LoopSizes,
     Slot,
     Workspace,
@@ -31,7 +32,10 @@ def test_loop_terms_declaration_matches_the_table():
     declaration = functions["loop_terms"]
     parameters = [a.arg for a in declaration.args.args]
     assert parameters == ["q", "eta", "t", "theta", *LOOP_TERMS]
-    assert set(LOOP_TERMS) <= set(Workspace._fields)  # each output is the work array it fills
+    # each output is the work array it fills: the controller's terms, then the workspace's
+    controller = len(ControlTerms._fields)
+    assert LOOP_TERMS[:controller] == ControlTerms._fields
+    assert set(LOOP_TERMS[controller:]) <= set(Workspace._fields)
 
 
 def test_metric_blocks_follow_the_fixed_slots_without_overlap():
@@ -49,10 +53,12 @@ def test_work_arrays_and_logs_take_their_annotated_shapes():
     sizes = LoopSizes(n=7, b=2, s=8, nfull=9)
     ws = make_workspace(sizes)
     assert ws.z.shape == (sizes.nz,) and ws.kd.shape == (4, sizes.nz)
-    assert ws.B.shape == (2, 8) and ws.N.shape == (7, 2)
+    assert ws.terms.B.shape == ws.measured.B.shape == (2, 8) and ws.N.shape == (7, 2)
+    assert ws.scratch.G.shape == (2, 2) and ws.terms.B is not ws.measured.B
     logs = make_logs(sizes, 11)
     assert logs.z.shape == (11, 9) and logs.sample.shape == (11, 5, 2)
-    assert all(isinstance(a, np.ndarray) and a.dtype == np.float64 for a in (*ws, *logs))
+    arrays = [a for field in ws for a in (field if isinstance(field, tuple) else (field,))]
+    assert all(isinstance(a, np.ndarray) and a.dtype == np.float64 for a in (*arrays, *logs))
 
 
 @pytest.mark.parametrize("path", TEMPLATES, ids=lambda p: p.name)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from enum import IntEnum
 from functools import cache
-from typing import Annotated, NamedTuple, get_type_hints
+from typing import Annotated, Any, NamedTuple, get_type_hints
 
 import numpy as np
 from numpy.typing import NDArray
@@ -442,10 +442,15 @@ class Workspace(NamedTuple):
         Derivative of z at each Runge–Kutta stage (row 0: at the step itself).
     q, eta, q_d : numpy.ndarray
         The stage's q and η, the desired q.
-    y, F, w, M, bias, B, dM, dbias, N : numpy.ndarray
-        The model terms at the stage (:data:`LOOP_TERMS`).
-    mu, force, G, work, eta_dot, Mt : numpy.ndarray
-        μ, the required force, B_r B_rᵀ, the solver's scratch, η̇, the true mass matrix.
+    terms : ControlTerms
+        The controller's model terms at the stage (y, F, w, M, bias, B: the first of
+        :data:`LOOP_TERMS`).
+    dM, dbias, N : numpy.ndarray
+        The other model terms at the stage (the rest of :data:`LOOP_TERMS`).
+    scratch : ControlScratch
+        The controller's scratch: μ, the required force, B_r B_rᵀ, the solver's scratch.
+    eta_dot, Mt : numpy.ndarray
+        η̇ and the true mass matrix.
     col, X, Finv, Lam : numpy.ndarray
         Scratch of the assumption monitors (M_r⁻¹ΔM_r, F⁻¹, Λ).
     full, full_d, velocity : numpy.ndarray
@@ -461,8 +466,8 @@ class Workspace(NamedTuple):
         True [q, η] of the last ``delay_steps + 1`` steps (row: step mod rows).
     q_m, eta_m : numpy.ndarray
         The measured q and η of a sampled update.
-    m_y, m_F, m_w, m_M, m_bias, m_B : numpy.ndarray
-        The controller's terms (:class:`ControlTerms`) at the measured state.
+    measured : ControlTerms
+        The controller's terms at the measured state.
     """
 
     z: Annotated[FloatArray, ("nz",)]
@@ -470,16 +475,8 @@ class Workspace(NamedTuple):
     kd: Annotated[FloatArray, (4, "nz")]
     q: Annotated[FloatArray, ("n",)]
     eta: Annotated[FloatArray, ("b",)]
-    y: Annotated[FloatArray, ("b",)]
-    F: Annotated[FloatArray, ("b", "b")]
-    w: Annotated[FloatArray, ("b",)]
-    M: Annotated[FloatArray, ("b", "b")]
-    bias: Annotated[FloatArray, ("b",)]
-    B: Annotated[FloatArray, ("b", "s")]
-    mu: Annotated[FloatArray, ("b",)]
-    force: Annotated[FloatArray, ("b",)]
-    G: Annotated[FloatArray, ("b", "b")]
-    work: Annotated[FloatArray, ("b", "b")]
+    terms: ControlTerms
+    scratch: ControlScratch
     dM: Annotated[FloatArray, ("b", "b")]
     dbias: Annotated[FloatArray, ("b",)]
     eta_dot: Annotated[FloatArray, ("b",)]
@@ -501,12 +498,7 @@ class Workspace(NamedTuple):
     history: Annotated[FloatArray, ("history", "n + b")]
     q_m: Annotated[FloatArray, ("n",)]
     eta_m: Annotated[FloatArray, ("b",)]
-    m_y: Annotated[FloatArray, ("b",)]
-    m_F: Annotated[FloatArray, ("b", "b")]
-    m_w: Annotated[FloatArray, ("b",)]
-    m_M: Annotated[FloatArray, ("b", "b")]
-    m_bias: Annotated[FloatArray, ("b",)]
-    m_B: Annotated[FloatArray, ("b", "s")]
+    measured: ControlTerms
 
 
 class LoopLogs(NamedTuple):
@@ -543,8 +535,9 @@ class LoopLogs(NamedTuple):
 
 
 #: Outputs of the ``loop_terms`` kernel in the order of its trailing parameters – each the
-#: :class:`Workspace` array it writes: y = h(q), F (23), w (21), M_r, C_r η + g_r, B_r (8),
-#: ΔM_r, ΔC_r η + Δg_r − ϖ_r (35) and N (6), at one state with shared subexpressions.
+#: :class:`Workspace` array it writes (the first six those of ``Workspace.terms``): y = h(q),
+#: F (23), w (21), M_r, C_r η + g_r, B_r (8), ΔM_r, ΔC_r η + Δg_r − ϖ_r (35) and N (6), at
+#: one state with shared subexpressions.
 LOOP_TERMS = ("y", "F", "w", "M", "bias", "B", "dM", "dbias", "N")
 
 #: Outputs of the ``control_terms`` kernel (the nominal terms only, for a controller evaluated
@@ -553,22 +546,22 @@ CONTROL_TERMS = ControlTerms._fields
 
 
 @cache
-def _shapes(record: type) -> dict[str, Shape]:
-    """Each field's annotated shape (read once per record)."""
+def _shapes(record: type) -> dict[str, Shape | type]:
+    """Each field's annotated shape, or the record a field holds (read once per record)."""
     hints = get_type_hints(record, include_extras=True)
-    return {name: hint.__metadata__[0] for name, hint in hints.items()}
+    return {name: getattr(hint, "__metadata__", (hint,))[0] for name, hint in hints.items()}
 
 
-def _allocate(
-    record: type, sizes: LoopSizes, rows: int = 0, history: int = 1
-) -> dict[str, FloatArray]:
-    """Zeroed arrays of a record's fields, shaped by their annotations."""
+def _allocate(record: type, sizes: LoopSizes, rows: int = 0, history: int = 1) -> dict[str, Any]:
+    """Zeroed arrays of a record's fields, shaped by their annotations (records nested)."""
     values = {"n": sizes.n, "b": sizes.b, "s": sizes.s, "nfull": sizes.nfull, "nz": sizes.nz}
     values["rows"] = rows
     values["history"] = history
     values["n + b"] = sizes.n + sizes.b
     return {
-        name: np.zeros(tuple(d if isinstance(d, int) else values[d] for d in shape))
+        name: shape(**_allocate(shape, sizes, rows, history))
+        if isinstance(shape, type)
+        else np.zeros(tuple(d if isinstance(d, int) else values[d] for d in shape))
         for name, shape in _shapes(record).items()
     }
 
