@@ -27,6 +27,10 @@ from pfaffian.files import atomic_write
 if TYPE_CHECKING:
     import control
 
+    from pfaffian.control.tracker import ControlSample
+    from pfaffian.mechanics.numeric import NumericModel
+    from pfaffian.sim.reference import ReferenceTable
+
 #: Signal families: array name → (component-dimension name, unit).
 SIGNALS: dict[str, tuple[str, str]] = {
     "q": ("coordinate", "m or rad"),
@@ -393,6 +397,59 @@ class ResultWriter:
         if self._csv is not None:
             self._csv.close()
             self._csv = None
+
+
+def tracking_row(
+    model: NumericModel,
+    reference: ReferenceTable,
+    index: int,
+    state: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    sample: ControlSample,
+) -> dict[str, np.ndarray]:
+    """The tracking part of one log row, as every engine logs it (see :data:`SIGNALS`).
+
+    The state, the desired state of the reference at ``index``, the output and the
+    controller's signals; an engine adds what it alone knows (the monitors of Assumptions 9
+    and 11, the contact of the slip plant).
+
+    Parameters
+    ----------
+    model : NumericModel
+        The controller's model (full coordinates of the desired state, the output).
+    reference : ReferenceTable
+        The reference (``q`` and ``y`` at row ``index``).
+    index : int
+        The reference row of the step.
+    state : tuple of numpy.ndarray
+        q, η, the full coordinates q̂ and their rates q̂̇ of the plant.
+    sample : ControlSample
+        The control update of the step.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``q``, ``eta``, ``q_full``, ``q_desired``, ``q_full_desired``, ``q_full_dot``, ``y``,
+        ``y_desired``, ``e``, ``e_dot``, ``s``, ``v_eq``, ``v_s``, ``tau`` and ``beta``.
+    """
+    q, eta, q_full, q_full_dot = state
+    q_d = reference.q[index]
+    return {
+        "q": q,
+        "eta": eta,
+        "q_full": q_full,
+        "q_desired": q_d,
+        "q_full_desired": model.full_coordinates(q_d),
+        "q_full_dot": q_full_dot,
+        "y": model.output(q),
+        "y_desired": reference.y[index],
+        "e": sample.e,
+        "e_dot": sample.e_dot,
+        "s": sample.s,
+        "v_eq": sample.v_eq,
+        "v_s": sample.v_s,
+        "tau": sample.tau,
+        "beta": np.asarray(sample.beta, dtype=float),
+    }
 
 
 def stack_logs(rows: Sequence[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:

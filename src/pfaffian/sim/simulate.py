@@ -36,7 +36,7 @@ from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
 from pfaffian.sim.plant import NominalPlant
 from pfaffian.sim.reference import ReferenceTable
-from pfaffian.sim.result import SimulationResult, stack_logs
+from pfaffian.sim.result import SimulationResult, stack_logs, tracking_row
 from pfaffian.sim.slip_loop import run_slip
 from pfaffian.sim.slip_plant import SlipPlant
 
@@ -417,23 +417,9 @@ def _log_row(
     y_ddot = model.w(q, eta) + F @ eta_dot
     _, _, y_ddot_d = reference.at(index)
     sigma = sigma_e(Lambda, y_ddot, sample.u, y_ddot_d)
-    q_d = reference.q[index]
+    state = (q, eta, model.full_coordinates(q), model.full_velocities(q, eta))
     return {
-        "q": q,
-        "eta": eta,
-        "q_full": model.full_coordinates(q),
-        "q_desired": q_d,
-        "q_full_desired": model.full_coordinates(q_d),
-        "q_full_dot": model.full_velocities(q, eta),
-        "y": model.output(q),
-        "y_desired": reference.y[index],
-        "e": sample.e,
-        "e_dot": sample.e_dot,
-        "s": sample.s,
-        "v_eq": sample.v_eq,
-        "v_s": sample.v_s,
-        "tau": sample.tau,
-        "beta": np.asarray(sample.beta, dtype=float),
+        **tracking_row(model, reference, index, state, sample),
         "uncertainty_ratio": np.asarray(np.linalg.norm(Lambda - np.eye(b))),
         "sigma_e_norm": np.asarray(np.linalg.norm(sigma)),
     }
