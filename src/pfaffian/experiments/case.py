@@ -41,6 +41,7 @@ from pfaffian.sim.reference import (
 )
 from pfaffian.sim.result import SimulationResult
 from pfaffian.sim.simulate import Settings, component_names, simulate
+from pfaffian.sim.slip_compiled import run_slip_compiled
 from pfaffian.sim.slip_plant import SlipPlant
 from pfaffian.sim.streaming import LogSink
 
@@ -378,8 +379,8 @@ def run_case(
     case : Case
         The assembled case.
     engine : {"compiled", "reference"}
-        The compiled loop (:mod:`pfaffian.sim.compiled`, metrics accumulated inside the loop)
-        or the plain-Python reference path (:func:`pfaffian.sim.simulate.simulate`, which logs
+        The compiled loop (:mod:`pfaffian.sim.compiled`, metrics accumulated inside the loop;
+        on the slip plant :mod:`pfaffian.sim.slip_compiled`) or the plain-Python reference path (:func:`pfaffian.sim.simulate.simulate`, which logs
         every step for the metrics and is decimated to ``log_every`` afterwards).
     progress : callable, optional
         ``progress(step, steps)`` (reference engine only; the compiled loop runs in one call).
@@ -394,7 +395,9 @@ def run_case(
     if engine not in ENGINES:
         raise ValidationError("engine", f"is {engine!r}", " or ".join(ENGINES))
     parts = (case.tracker, case.reference, case.q0, case.eta0, case.settings)
-    if engine == "compiled":
+    if engine == "compiled" and isinstance(case.plant, SlipPlant):
+        result, metrics = run_slip_compiled(case.plant, *parts, case.spec)
+    elif engine == "compiled":
         result, metrics = run_compiled(_rolling_plant(case), *parts, case.spec)
     else:
         result, metrics = simulate(case.plant, *parts, case.spec, progress)
@@ -410,12 +413,12 @@ def run_case(
 
 
 def _rolling_plant(case: Case) -> UncertainPlant:
-    """The case's plant for the compiled loop, which runs the rolling plant only."""
+    """The case's plant for the streamed compiled loop, which runs the rolling plant only."""
     if not isinstance(case.plant, UncertainPlant):
         raise ValidationError(
             "contact.model",
-            "is 'slip': the compiled loop runs the rolling plant only",
-            "rolling, or the reference engine (--engine reference)",
+            "is 'slip': the streamed compiled loop runs the rolling plant only",
+            "rolling, or run_case (the compiled slip loop, in memory)",
         )
     return case.plant
 

@@ -8,11 +8,16 @@ the nominal model only (Assumption 8, perfect sensing of the state).
 
 from __future__ import annotations
 
+import types
+from collections.abc import Callable
+from functools import cache
+from typing import Any
+
 import numpy as np
 
-from pfaffian.errors import ValidationError
+from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.mechanics.numeric import NumericModel
-from pfaffian.mechanics.solver import solve
+from pfaffian.mechanics.solver import solve, solve_in_place
 
 
 class NominalPlant:
@@ -147,6 +152,91 @@ class UncertainPlant(NominalPlant):
         )
 
 
+def weighted_least_squares_into(
+    A: np.ndarray,
+    b: np.ndarray,
+    w: np.ndarray,
+    G: np.ndarray,
+    x: np.ndarray,
+    work: np.ndarray,
+    m: int,
+    k: int,
+) -> bool:
+    """argmin ‖W (A x − b)‖ by the normal equations, in scalar code (numba compiles it).
+
+    The one implementation of the coordinate map of a measurement (the slip plant's, the
+    MuJoCo plant's): (Aᵀ W² A) x = Aᵀ W² b, solved by
+    :func:`pfaffian.mechanics.solver.solve_in_place`. The compiled slip loop inlines it;
+    :func:`weighted_least_squares` calls it compiled. It allocates nothing.
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        Columns, at least m×k (the first m rows and k columns are read).
+    b : numpy.ndarray
+        Target, length ≥ m.
+    w : numpy.ndarray
+        Weight per row (W = diag(w)), length ≥ m.
+    G : numpy.ndarray
+        Scratch for the normal matrix, at least k×k.
+    x : numpy.ndarray
+        The solution on return, length ≥ k.
+    work : numpy.ndarray
+        Scratch of the solver, at least k×k.
+    m, k : int
+        Rows and columns.
+
+    Returns
+    -------
+    bool
+        ``False`` if the normal matrix is singular (rule of :mod:`pfaffian.mechanics.solver`).
+    """
+    for i in range(k):
+        acc = 0.0
+        for r in range(m):
+            acc += A[r, i] * (w[r] * w[r]) * b[r]
+        x[i] = acc
+        for j in range(k):
+            acc = 0.0
+            for r in range(m):
+                acc += A[r, i] * (w[r] * w[r]) * A[r, j]
+            G[i, j] = acc
+    return solve_in_place(G, x, work, k)
+
+
+def least_squares_kernel(jit: Callable[[Any], Any], solver: Callable[..., bool]) -> Any:
+    """:func:`weighted_least_squares_into` compiled by a numba decorator with a given solver.
+
+    Numba resolves a function's globals when it compiles it; this compiles a copy of
+    :func:`weighted_least_squares_into` whose ``solve_in_place`` is ``solver`` (a compiled
+    :func:`pfaffian.mechanics.solver.solve_in_place`).
+
+    Parameters
+    ----------
+    jit : callable
+        The decorator (``numba.njit(...)``; the identity runs it as Python).
+    solver : callable
+        ``solve_in_place`` as the compiled code calls it.
+
+    Returns
+    -------
+    callable
+        The compiled function.
+    """
+    source = weighted_least_squares_into
+    scope = {**source.__globals__, "solve_in_place": solver}
+    return jit(types.FunctionType(source.__code__, scope, source.__name__))
+
+
+@cache
+def _compiled_least_squares() -> Any:
+    """:func:`weighted_least_squares_into` compiled (once per process, machine code cached)."""
+    import numba
+
+    solver = numba.njit(cache=True, error_model="numpy", inline="always")(solve_in_place)
+    return least_squares_kernel(numba.njit(cache=True, error_model="numpy"), solver)
+
+
 def weighted_least_squares(A: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
     """argmin ‖W (A x − b)‖ by the normal equations: the rolling state nearest a measurement.
 
@@ -162,8 +252,20 @@ def weighted_least_squares(A: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.nd
     Returns
     -------
     numpy.ndarray
-        x, length k.
+        x, length k (:func:`weighted_least_squares_into`).
+
+    Raises
+    ------
+    SingularityError
+        If the normal matrix is singular.
     """
-    weighted = A.T * (w * w)
-    result: np.ndarray = np.linalg.solve(weighted @ A, weighted @ b)
-    return result
+    m, k = A.shape
+    x = np.empty(k)
+    columns = np.ascontiguousarray(A, dtype=np.float64)
+    target = np.ascontiguousarray(b, dtype=np.float64)
+    weights = np.ascontiguousarray(w, dtype=np.float64)
+    if not _compiled_least_squares()(
+        columns, target, weights, np.empty((k, k)), x, np.empty((k, k)), m, k
+    ):
+        raise SingularityError("weighted least-squares matrix", f"of {m}×{k} columns")
+    return x

@@ -181,6 +181,27 @@ def simulate(
         plant, tracker, reference, q0, eta0, every_step, progress, integral_states,
         settings.log_every,
     )  # fmt: skip
+    return finish_run(full, spec, settings)
+
+
+def finish_run(full: SimulationResult, spec: MetricSpec, settings: Settings) -> SimulationRun:
+    """The metrics of a run logged at every step, and the run decimated to ``log_every``.
+
+    Parameters
+    ----------
+    full : SimulationResult
+        Every step's row (attributes ``wall_s``; ``control_updates`` and ``saturated``
+        with motor limits), monitors evaluated every ``settings.log_every``-th step.
+    spec : MetricSpec
+        Metric definitions.
+    settings : Settings
+        The run's settings.
+
+    Returns
+    -------
+    SimulationRun
+        The decimated run and its metrics.
+    """
     wall = float(full.attributes["wall_s"])
     metrics = compute_metrics(full, spec, wall, settings.steps, settings.log_every)
     updates = full.attributes.pop("control_updates", None)

@@ -134,7 +134,7 @@ def run_slip(
             eta_dot = np.zeros(b) if eta_previous is None else (eta - eta_previous) / dt
             state = (q_s, eta_s, q, eta, eta_dot)
             if k % monitor_every == 0:
-                monitors = _monitors(plant, tracker, reference, t, 2 * k, state, sample)
+                monitors = slip_monitors(plant, tracker, reference, t, 2 * k, state, sample.u)
             times.append(t)
             logs.append(_log_row(plant, tracker, reference, 2 * k, state, sample, contact))
             logs[-1]["uncertainty_ratio"], logs[-1]["sigma_e_norm"] = monitors
@@ -153,16 +153,40 @@ def run_slip(
     return SimulationResult(np.array(times), stack_logs(logs), {}, attributes), wall
 
 
-def _monitors(
+def slip_monitors(
     plant: SlipPlant,
     tracker: OutputTracker,
     reference: ReferenceTable,
     t: float,
     index: int,
     state: tuple[np.ndarray, ...],
-    sample: ControlSample,
+    u: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """‖Λ − I‖ (Assumption 9) and ‖σ_e‖ (Assumption 11) seen through the rolling model."""
+    """‖Λ − I‖ (Assumption 9) and ‖σ_e‖ (Assumption 11) seen through the rolling model.
+
+    Parameters
+    ----------
+    plant : SlipPlant
+        The true plant.
+    tracker : OutputTracker
+        The controller (its rolling model).
+    reference : ReferenceTable
+        The reference.
+    t : float
+        Time, s.
+    index : int
+        Reference row.
+    state : tuple of numpy.ndarray
+        (q_s, η_s, q, η, η̇): the slip state, the measured rolling state and the backward
+        difference of the measured η.
+    u : numpy.ndarray
+        The controller's outer input u at the step.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        The two norms (0-d arrays).
+    """
     model = tracker.model
     q_s, eta_s, q, eta, eta_dot = state
     F, M_r = model.F(q), model.M_r(q)
@@ -171,7 +195,7 @@ def _monitors(
     Lambda = lambda_matrix(F, M_r, columns.T @ mass @ columns - M_r)
     y_ddot = model.w(q, eta) + F @ eta_dot
     _, _, y_ddot_d = reference.at(index)
-    sigma = sigma_e(Lambda, y_ddot, sample.u, y_ddot_d)
+    sigma = sigma_e(Lambda, y_ddot, u, y_ddot_d)
     return (
         np.asarray(np.linalg.norm(Lambda - np.eye(tracker.b))),
         np.asarray(np.linalg.norm(sigma)),

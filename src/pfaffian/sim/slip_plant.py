@@ -65,6 +65,8 @@ from pfaffian.sim.tyre import (
 PASSES = 3
 #: Weight of the wheel spin angles and rates in the measurement (per rad, against m and rad).
 SPIN_WEIGHT = 1e-3
+#: Step of the forward differences of ι_Q in the measurement.
+DIFFERENCE_STEP = 1e-7
 
 
 @dataclass(frozen=True)
@@ -192,6 +194,11 @@ class SlipPlant:
 
     # ------------------------------------------------------------------ states
     @property
+    def weights(self) -> np.ndarray:
+        """Weight of each full coordinate in :meth:`measure` (wheel spins :data:`SPIN_WEIGHT`)."""
+        return self._weights
+
+    @property
     def n(self) -> int:
         """Number of slip coordinates."""
         return self.model.n
@@ -252,7 +259,7 @@ class SlipPlant:
         q_full, q_dot = self.full_state(q_s, eta_s)
         q = np.array(q_full[self._restricted], dtype=float)
         base = rolling.full_coordinates(q)
-        step = 1e-7
+        step = DIFFERENCE_STEP
         jacobian = np.array(
             [(rolling.full_coordinates(q + step * e) - base) / step for e in np.eye(rolling.n)]
         ).T

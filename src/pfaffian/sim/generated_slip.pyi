@@ -1,0 +1,50 @@
+"""Typed declarations of what :func:`pfaffian.sim.slip_compiled.slip_loop_module` binds.
+
+The compiled slip loop's template (``slip_compiled.py.tmpl``) imports these names in its
+stub header, stripped at generation: the sizes, the slip model's kernels (prefix ``slip_``),
+the rolling model's coordinate kernels (prefix ``rolling_``) and its compiled controller.
+"""
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pfaffian.sim.loop_layout import ControlLaw, ControlScratch, ControlTerms, ReferenceTables
+
+FloatArray = NDArray[np.float64]
+
+N_SLIP: int
+N_WHEELS: int
+N_ROLLING: int
+B_ROLLING: int
+N_FULL: int
+N_INPUTS: int
+PASSES: int
+DIFFERENCE_STEP: float
+
+def slip_M_r_into(q: FloatArray, out: FloatArray) -> None: ...
+def slip_bias_into(q: FloatArray, eta: FloatArray, out: FloatArray) -> None: ...
+def slip_B_r_into(q: FloatArray, out: FloatArray) -> None: ...
+def slip_N_into(q: FloatArray, out: FloatArray) -> None: ...
+def slip_delta_M_r_into(q: FloatArray, t: float, theta: FloatArray, out: FloatArray) -> None: ...
+def slip_delta_bias_into(
+    q: FloatArray, eta: FloatArray, t: float, theta: FloatArray, out: FloatArray
+) -> None: ...
+def slip_full_coordinates_into(q: FloatArray, out: FloatArray) -> None: ...
+def slip_full_velocities_into(q: FloatArray, eta: FloatArray, out: FloatArray) -> None: ...
+def slip_contact_jacobian_into(q: FloatArray, out: FloatArray) -> None: ...
+def slip_rolling_rows_into(q: FloatArray, out: FloatArray) -> None: ...
+def slip_wheel_steer_into(q: FloatArray, out: FloatArray) -> None: ...
+def rolling_full_coordinates_into(q: FloatArray, out: FloatArray) -> None: ...
+def rolling_full_velocities_into(q: FloatArray, eta: FloatArray, out: FloatArray) -> None: ...
+def control_step(
+    law: ControlLaw,
+    reference: ReferenceTables,
+    index: int,
+    q: FloatArray,
+    eta: FloatArray,
+    integrals: FloatArray,
+    terms: ControlTerms,
+    scratch: ControlScratch,
+    sample: FloatArray,
+    tau: FloatArray,
+) -> bool: ...
