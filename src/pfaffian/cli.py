@@ -196,7 +196,8 @@ def _simulate(args: argparse.Namespace) -> int:
     )
     progress = _progress_bar(case.settings.steps)
     options = {"overwrite": args.overwrite, "arguments": args.arguments, "field": "--out"}
-    if args.engine == "compiled":  # streamed: memory independent of the horizon
+    slip = scenario.values["contact"]["model"] == "slip"  # the slip loop runs in memory
+    if args.engine == "compiled" and not slip:  # streamed: memory independent of the horizon
         metrics = _simulate_streamed(args, case, out, options, progress)
     else:
         result, metrics = run_case(case, args.engine, progress)

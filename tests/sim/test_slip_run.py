@@ -31,12 +31,6 @@ def test_the_reference_engine_runs_the_slip_plant_and_reports_the_contact(slip_c
     assert np.all(result["contact_dissipation"] >= -1e-9)
 
 
-def test_the_compiled_loop_names_the_contact_model_it_does_not_cover(slip_case):
-    with pytest.raises(ValidationError) as info:
-        run_case(slip_case, "compiled")
-    assert info.value.field == "contact.model"
-
-
 def test_a_circle_beyond_mu_g_is_infeasible_and_the_warning_names_the_worst_point():
     t = np.linspace(0, 20, 4001)
     radius, speed = 10.0, 3.0  # a_n = v²/R = 0.9 m/s²

@@ -192,15 +192,18 @@ def weighted_least_squares_into(
         ``False`` if the normal matrix is singular (rule of :mod:`pfaffian.mechanics.solver`).
     """
     for i in range(k):
-        acc = 0.0
-        for r in range(m):
-            acc += A[r, i] * (w[r] * w[r]) * b[r]
-        x[i] = acc
+        x[i] = 0.0
         for j in range(k):
-            acc = 0.0
-            for r in range(m):
-                acc += A[r, i] * (w[r] * w[r]) * A[r, j]
-            G[i, j] = acc
+            G[i, j] = 0.0
+    for r in range(m):  # row by row, skipping zeros: each entry summed over r in order
+        for i in range(k):
+            if A[r, i] != 0.0:
+                x[i] += A[r, i] * (w[r] * w[r]) * b[r]
+                for j in range(i, k):
+                    G[i, j] += A[r, i] * (w[r] * w[r]) * A[r, j]
+    for i in range(k):
+        for j in range(i):
+            G[i, j] = G[j, i]
     return solve_in_place(G, x, work, k)
 
 

@@ -131,6 +131,8 @@ class SlipWork(NamedTuple):
     B_s: FloatArray
     N_s: FloatArray
     W: FloatArray
+    pattern: IndexArray
+    counts: IndexArray
     R: FloatArray
     slip: FloatArray
     point: FloatArray
@@ -242,7 +244,8 @@ def make_slip_work(sizes: SlipSizes) -> SlipWork:
     return SlipWork(
         q_s=z(ns), eta_s=z(ns), q_next=z(ns), eta_next=z(ns), integrals=z(2 * b),
         mass=z(ns, ns), dmass=z(ns, ns), bias=z(ns), dbias=z(ns), B_s=z(ns, s), N_s=z(ns, ns),
-        W=z(2 * nw, ns), R=z(nw, ns), slip=z(2 * nw), point=z(2 * nw), v_r=z(nw), K=z(2 * nw),
+        W=z(2 * nw, ns), pattern=np.zeros((2 * nw, ns), dtype=np.int64),
+        counts=np.zeros(2 * nw, dtype=np.int64), R=z(nw, ns), slip=z(2 * nw), point=z(2 * nw), v_r=z(nw), K=z(2 * nw),
         loads=z(nw), used=z(nw), steer=z(nw), drive=z(ns), matrix=z(ns, ns), delta=z(ns),
         applied=z(2 * nw), solve_work=z(ns, ns), q=z(n), eta=z(b), q_full=z(nf), q_dot=z(nf),
         base=z(nf), probe=z(n), shifted=z(nf), unit=z(b), jacobian=z(nf, big),
