@@ -31,6 +31,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import bench_horizon  # noqa: E402
+import bench_slip_loop  # noqa: E402
 from baseline_numpy import NumpyRoverLoop  # noqa: E402
 from pfaffian.experiments.case import build_case, run_case  # noqa: E402
 from pfaffian.experiments.scenario import load_scenario  # noqa: E402
@@ -173,6 +174,8 @@ def main() -> None:
     # issue 16: memory and time against the horizon, first run, warm and cold processes,
     # each beside the code before it (benchmarks/bench_horizon.py)
     results["horizon"] = bench_horizon.main()
+    # issue 13: the compiled slip loop per step against the ideal loop (bench_slip_loop.py)
+    results["slip_loop"] = bench_slip_loop.main()
     out = ROOT / "benchmarks" / "results.json"
     out.write_text(json.dumps(results, indent=2) + "\n")
     print(json.dumps(results, indent=2))

@@ -35,7 +35,9 @@ def _slip(path, mu, duration, log_every, stiffness=1.0):
     [
         ("scenarios/paper.toml", 0.6, 0.3, 1, "ors"),
         ("scenarios/paper.toml", 0.05, 0.25, 5, "opid"),  # traction-limited: Dugoff saturated
-        ("scenarios/vehicles/car.toml", 0.6, 0.3, 3, "ors"),
+        pytest.param(  # the car's slip model and loop compile cold in a test session: minutes
+            "scenarios/vehicles/car.toml", 0.6, 0.3, 3, "ors", marks=pytest.mark.slow
+        ),
     ],
 )
 def test_the_compiled_slip_loop_agrees_with_the_reference_engine(

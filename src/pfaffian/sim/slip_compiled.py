@@ -31,6 +31,7 @@ from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.mechanics.codegen import load_module, read_template
 from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.mechanics.system import fingerprint
 from pfaffian.sim.compiled import CompiledController
 from pfaffian.sim.loop_layout import ReferenceTables, Signal
 from pfaffian.sim.metrics import MetricSpec
@@ -56,7 +57,15 @@ from pfaffian.sim.slip_layout import (
 from pfaffian.sim.slip_loop import slip_monitors
 from pfaffian.sim.slip_plant import DIFFERENCE_STEP, PASSES, SlipPlant
 
-LOOP_SOURCE = read_template(Path(__file__).parent / "slip_compiled.py.tmpl")
+_HERE = Path(__file__).parent
+LOOP_SOURCE = read_template(_HERE / "slip_compiled.py.tmpl")
+#: The sources the loop's machine code depends on besides its own text (numba's cache does
+#: not follow calls into other files): part of the generated text, so editing one recompiles.
+_LOOP_FINGERPRINT = fingerprint(
+    LOOP_SOURCE,
+    *((_HERE / name).read_text() for name in ("slip_layout.py", "plant.py", "slip_compiled.py")),
+    (_HERE.parent / "mechanics" / "solver.py").read_text(),
+)
 
 #: Kernels of the slip model the loop calls (``slip_NAME`` in the template).
 SLIP_KERNELS = (
@@ -99,6 +108,7 @@ def slip_loop_module(plant: SlipPlant, rolling: NumericModel) -> ModuleType:
         raise ValidationError("backend", f"{slip.backend} and {rolling.backend}", "one backend")
     lines = [
         '"""Compiled slip loop (pfaffian.sim.slip_compiled; do not edit)."""',
+        f"# sources {_LOOP_FINGERPRINT}",
         "import sys",
         "",
         "if BACKEND == 'numba':",
