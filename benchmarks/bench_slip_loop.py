@@ -46,7 +46,10 @@ def _per_step(case, engine: str, repeats: int) -> dict[str, float]:
         _, metrics = run_case(case, engine)
         whole.append((time.perf_counter() - started) / metrics.steps * 1e6)
         loop.append(metrics.wall_s / metrics.steps * 1e6)
-    return {"loop_us_per_step": statistics.median(loop), "run_us_per_step": statistics.median(whole)}
+    return {
+        "loop_us_per_step": statistics.median(loop),
+        "run_us_per_step": statistics.median(whole),
+    }
 
 
 def measure(vehicle: str) -> dict[str, object]:
@@ -70,8 +73,7 @@ def measure(vehicle: str) -> dict[str, object]:
         "slip_first_run_s": first,
         "loop_ratio_slip_over_ideal": compiled["loop_us_per_step"] / ideal["loop_us_per_step"],
         "run_ratio_slip_over_ideal": compiled["run_us_per_step"] / ideal["run_us_per_step"],
-        "reference_over_compiled_slip": reference["run_us_per_step"]
-        / compiled["run_us_per_step"],
+        "reference_over_compiled_slip": reference["run_us_per_step"] / compiled["run_us_per_step"],
     }
 
 

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import build_case, run_case
 from pfaffian.mechanics.contact import ContactDescription, ContactWheel
 from pfaffian.sim.feasibility import check_reference, reference_accelerations

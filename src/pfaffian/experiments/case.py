@@ -379,8 +379,9 @@ def run_case(
     case : Case
         The assembled case.
     engine : {"compiled", "reference"}
-        The compiled loop (:mod:`pfaffian.sim.compiled`, metrics accumulated inside the loop;
-        on the slip plant :mod:`pfaffian.sim.slip_compiled`) or the plain-Python reference path (:func:`pfaffian.sim.simulate.simulate`, which logs
+        The compiled loop (:mod:`pfaffian.sim.compiled`, metrics accumulated inside the
+        loop; on the slip plant :mod:`pfaffian.sim.slip_compiled`) or the plain-Python
+        reference path (:func:`pfaffian.sim.simulate.simulate`, which logs
         every step for the metrics and is decimated to ``log_every`` afterwards).
     progress : callable, optional
         ``progress(step, steps)`` (reference engine only; the compiled loop runs in one call).
