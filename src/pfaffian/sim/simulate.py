@@ -37,7 +37,7 @@ from pfaffian.sim.metrics import Metrics, MetricSpec, compute_metrics
 from pfaffian.sim.plant import NominalPlant
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult, stack_logs
-from pfaffian.sim.slip_loop import run_slip
+from pfaffian.sim.slip_loop import check_slip_settings, run_slip
 from pfaffian.sim.slip_plant import SlipPlant
 
 INTEGRATORS = ("euler", "rk4")
@@ -234,15 +234,7 @@ def _run(
     ``monitor_every``-th step, the ones the metrics read)."""
     model = tracker.model
     if isinstance(plant, SlipPlant):
-        for section in ("actuators", "sampling"):
-            if getattr(settings, section) is not None:
-                raise ValidationError(
-                    section, "is not yet supported on the slip plant", "the rolling contact"
-                )
-        if settings.integrator != "euler":
-            raise ValidationError(
-                "simulation.integrator", f"is {settings.integrator!r} on the slip plant", "euler"
-            )
+        check_slip_settings(settings)
         run, wall = run_slip(
             plant, tracker, reference, q0, eta0, settings.dt_s, settings.steps,
             settings.log_every, progress, integral_states, monitor_every,

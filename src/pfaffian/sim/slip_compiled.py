@@ -19,7 +19,6 @@ the reference engine (``tests/sim/test_slip_compiled.py`` holds them to 1e-9).
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -29,7 +28,7 @@ import numpy as np
 
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import SingularityError, ValidationError
-from pfaffian.mechanics.codegen import load_module, read_template
+from pfaffian.mechanics.codegen import generate_source, load_module, read_template
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.mechanics.system import fingerprint
 from pfaffian.sim.compiled import CompiledController
@@ -54,7 +53,7 @@ from pfaffian.sim.slip_layout import (
     make_slip_logs,
     make_slip_work,
 )
-from pfaffian.sim.slip_loop import slip_monitors
+from pfaffian.sim.slip_loop import check_reference_table, check_slip_settings, slip_monitors
 from pfaffian.sim.slip_plant import DIFFERENCE_STEP, PASSES, SlipPlant
 
 _HERE = Path(__file__).parent
@@ -83,9 +82,6 @@ _STOP_TEXT = {
     SlipStatus.STEP: "singular slip step matrix",
 }
 
-#: Which parts of a scenario the compiled slip engine runs: everything else is refused.
-UNSUPPORTED_SECTIONS = ("actuators", "sampling")
-
 
 def slip_loop_module(plant: SlipPlant, rolling: NumericModel) -> ModuleType:
     """The compiled slip loop of a slip plant and the controller's rolling model.
@@ -107,19 +103,8 @@ def slip_loop_module(plant: SlipPlant, rolling: NumericModel) -> ModuleType:
     if slip.backend != rolling.backend:
         raise ValidationError("backend", f"{slip.backend} and {rolling.backend}", "one backend")
     lines = [
-        '"""Compiled slip loop (pfaffian.sim.slip_compiled; do not edit)."""',
         f"# sources {_LOOP_FINGERPRINT}",
         "import sys",
-        "",
-        "if BACKEND == 'numba':",
-        "    import numba",
-        "    jit = numba.njit(cache=True, error_model='numpy')",
-        "    jit_inline = numba.njit(cache=True, error_model='numpy', inline='always')",
-        "else:",
-        "    def jit(function):",
-        "        return function",
-        "    jit_inline = jit",
-        "",
         f"_slip = sys.modules[{slip.module.__name__!r}]",
         f"_rolling = sys.modules[{rolling.module.__name__!r}]",
         *(f"slip_{name} = _slip.{name}" for name in SLIP_KERNELS),
@@ -134,31 +119,11 @@ def slip_loop_module(plant: SlipPlant, rolling: NumericModel) -> ModuleType:
         f"PASSES = {PASSES}",
         f"DIFFERENCE_STEP = {DIFFERENCE_STEP!r}",
     ]
-    return load_module("\n".join(lines) + "\n" + LOOP_SOURCE, slip.backend)
-
-
-def check_slip_settings(settings: Settings) -> None:
-    """Refuse what the slip engines do not run (one line, naming the field).
-
-    Parameters
-    ----------
-    settings : Settings
-        The run's settings.
-
-    Raises
-    ------
-    ValidationError
-        For RK4, ``[actuators]`` or ``[sampling]``.
-    """
-    for section in UNSUPPORTED_SECTIONS:
-        if getattr(settings, section) is not None:
-            raise ValidationError(
-                section, "is not yet supported with contact.model = 'slip'", "the rolling contact"
-            )
-    if settings.integrator != "euler":
-        raise ValidationError(
-            "simulation.integrator", f"is {settings.integrator!r} on the slip plant", "euler"
-        )
+    extra = "\n".join(lines) + "\n" + LOOP_SOURCE
+    source = generate_source(
+        [], None, extra, title="compiled slip loop (pfaffian.sim.slip_compiled)"
+    )
+    return load_module(source, slip.backend)
 
 
 def tyre_law(plant: SlipPlant) -> TyreLaw:
@@ -227,12 +192,7 @@ def run_slip_compiled(
     check_slip_settings(settings)
     model = tracker.model
     dt, steps = settings.dt_s, settings.steps
-    if not math.isclose(reference.spacing_s, dt / 2, rel_tol=1e-12):
-        raise ValidationError("reference", f"spacing {reference.spacing_s} s", f"dt/2 = {dt / 2} s")
-    if reference.samples < 2 * steps + 1:
-        raise ValidationError(
-            "reference", f"has {reference.samples} samples", f"≥ 2·steps + 1 = {2 * steps + 1}"
-        )
+    check_reference_table(reference, dt, steps)
     if not plant.model.has_uncertainty:
         raise ValidationError("plant", "the compiled slip loop needs a true plant", "uncertain")
     controller = CompiledController(tracker, reference)

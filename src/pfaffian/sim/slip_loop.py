@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,6 +26,9 @@ from pfaffian.errors import PfaffianError, ValidationError
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult, stack_logs
 from pfaffian.sim.slip_plant import ContactSample, SlipPlant
+
+if TYPE_CHECKING:  # simulate imports this module
+    from pfaffian.sim.simulate import Settings
 
 
 class SlipDivergedError(PfaffianError):
@@ -41,6 +45,59 @@ class SlipDivergedError(PfaffianError):
     def __init__(self, time_s: float, detail: str) -> None:
         self.time_s = time_s
         super().__init__(f"simulation diverged at t = {time_s:.4f} s: {detail}")
+
+
+#: Sections of the real controller that neither slip engine runs yet.
+UNSUPPORTED_SECTIONS = ("actuators", "sampling")
+
+
+def check_slip_settings(settings: Settings) -> None:
+    """Refuse what the slip engines do not run (one line, naming the field).
+
+    Parameters
+    ----------
+    settings : Settings
+        The run's settings.
+
+    Raises
+    ------
+    ValidationError
+        For RK4, ``[actuators]`` or ``[sampling]``.
+    """
+    for section in UNSUPPORTED_SECTIONS:
+        if getattr(settings, section) is not None:
+            raise ValidationError(
+                section, "is not yet supported with contact.model = 'slip'", "the rolling contact"
+            )
+    if settings.integrator != "euler":
+        raise ValidationError(
+            "simulation.integrator", f"is {settings.integrator!r} on the slip plant", "euler"
+        )
+
+
+def check_reference_table(reference: ReferenceTable, dt: float, steps: int) -> None:
+    """Refuse a reference whose spacing is not dt/2 or that is shorter than the run.
+
+    Parameters
+    ----------
+    reference : ReferenceTable
+        The reference.
+    dt : float
+        Step, s.
+    steps : int
+        Steps of the run.
+
+    Raises
+    ------
+    ValidationError
+        Naming ``reference``.
+    """
+    if not math.isclose(reference.spacing_s, dt / 2, rel_tol=1e-12):
+        raise ValidationError("reference", f"spacing {reference.spacing_s} s", f"dt/2 = {dt / 2} s")
+    if reference.samples < 2 * steps + 1:
+        raise ValidationError(
+            "reference", f"has {reference.samples} samples", f"≥ 2·steps + 1 = {2 * steps + 1}"
+        )
 
 
 def run_slip(
@@ -92,12 +149,7 @@ def run_slip(
     """
     model = tracker.model
     b = tracker.b
-    if not math.isclose(reference.spacing_s, dt / 2, rel_tol=1e-12):
-        raise ValidationError("reference", f"spacing {reference.spacing_s} s", f"dt/2 = {dt / 2} s")
-    if reference.samples < 2 * steps + 1:
-        raise ValidationError(
-            "reference", f"has {reference.samples} samples", f"≥ 2·steps + 1 = {2 * steps + 1}"
-        )
+    check_reference_table(reference, dt, steps)
     y_d0, y_dot_d0, _ = reference.at(0)
     if integral_states is None:
         integral_states = tracker.initial_integral_states(q0, eta0, y_d0, y_dot_d0)
