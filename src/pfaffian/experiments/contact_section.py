@@ -38,6 +38,7 @@ from pfaffian.sim.slip_plant import SlipPlant, TyreParameters
 #: Contact models.
 CONTACT_MODELS = ("rolling", "slip")
 
+
 def contact_fields(vehicle: Vehicle, _kind: str = "") -> dict[str, schema.Field]:
     """The schema of ``[contact]`` for a vehicle.
 
