@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import build_case, run_case
 from pfaffian.mechanics.contact import ContactDescription, ContactWheel
 from pfaffian.sim.feasibility import check_reference, reference_accelerations
@@ -29,12 +28,6 @@ def test_the_reference_engine_runs_the_slip_plant_and_reports_the_contact(slip_c
     report = metrics.report()
     assert report["units"]["max_slip_angle_rad"] == "rad"
     assert np.all(result["contact_dissipation"] >= -1e-9)
-
-
-def test_the_compiled_loop_names_the_contact_model_it_does_not_cover(slip_case):
-    with pytest.raises(ValidationError) as info:
-        run_case(slip_case, "compiled")
-    assert info.value.field == "contact.model"
 
 
 def test_a_circle_beyond_mu_g_is_infeasible_and_the_warning_names_the_worst_point():

@@ -10,17 +10,17 @@ shows the controller the nearest rolling state (q, η) of its full state (q̂, q
 
 Each least-squares problem argmin ‖W (A x − b)‖ is solved by the normal equations
 (Aᵀ W² A) x = Aᵀ W² b with :func:`~pfaffian.mechanics.solver.solve_in_place` (the project's one
-linear solver and its singularity rule). The scalar code is the template
-``rolling_map.py.tmpl``: :func:`rolling_state_kernel` loads it on a model's kernels,
-:func:`least_squares_kernel` without them; numba compiles both once and caches their machine
-code on disk. :class:`RollingMap` holds the buffers and calls the kernel once per
-measurement (the MuJoCo coordinate map is one, with the wheel spins weighted 10⁻³).
+linear solver and its singularity rule), in the one implementation
+:func:`pfaffian.sim.plant.weighted_least_squares_into`. The scalar code is the template
+``rolling_map.py.tmpl``: :func:`rolling_state_kernel` loads it on a model's kernels; numba
+compiles it once and caches its machine code on disk. :class:`RollingMap` holds the buffers
+and calls the kernel once per measurement (the MuJoCo coordinate map is one, with the wheel
+spins weighted 10⁻³).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from functools import cache
 from pathlib import Path
 from types import ModuleType
 
@@ -30,6 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.mechanics.codegen import load_module, read_template
 from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.mechanics.system import fingerprint
 
 FloatArray = NDArray[np.float64]
 
@@ -40,10 +41,13 @@ SOURCE = read_template(Path(__file__).with_name("rolling_map.py.tmpl"))
 OK, NOT_FINITE, SINGULAR = 0, 1, 2
 
 _ON_MODEL = "from {module} import full_coordinates_into, full_velocities_into, jit, jit_inline\n"
-_ALONE = (
-    "import numba\n\njit = numba.njit(cache=True, error_model='numpy')\n"
-    "jit_inline = numba.njit(cache=True, error_model='numpy', inline='always')\n"
-)
+#: The sources the machine code depends on besides the template (numba's cache does not follow
+#: calls into other files): part of the generated text, so editing one recompiles.
+_FINGERPRINT = "# sources: " + fingerprint(
+    SOURCE,
+    Path(__file__).with_name("plant.py").read_text(),
+    (Path(__file__).parents[1] / "mechanics" / "solver.py").read_text(),
+) + "\n"
 
 
 def rolling_state_kernel(module: ModuleType) -> Callable[..., int]:
@@ -64,24 +68,8 @@ def rolling_state_kernel(module: ModuleType) -> Callable[..., int]:
         ``unit`` b, ``normal`` and ``work`` at least max(n, b) square). Returns :data:`OK`,
         :data:`NOT_FINITE` (a non-finite measurement; nothing computed) or :data:`SINGULAR`.
     """
-    source = _ON_MODEL.format(module=module.__name__) + SOURCE
+    source = _ON_MODEL.format(module=module.__name__) + _FINGERPRINT + SOURCE
     kernel: Callable[..., int] = load_module(source, module.BACKEND).rolling_state
-    return kernel
-
-
-@cache
-def least_squares_kernel() -> Callable[..., bool]:
-    """The template's ``weighted_least_squares_in_place``, compiled (once per process).
-
-    Returns
-    -------
-    callable
-        ``weighted_least_squares_in_place(A, b, w, x, normal, work) -> bool``: x =
-        argmin ‖diag(w) (A x − b)‖ into ``x``; ``normal`` and ``work`` are k×k scratch;
-        ``False`` if Aᵀ W² A is singular.
-    """
-    module = load_module(_ALONE + SOURCE, "numba")
-    kernel: Callable[..., bool] = module.weighted_least_squares_in_place
     return kernel
 
 
