@@ -67,6 +67,28 @@ class Allocator(ABC):
         """
 
 
+    def allocate_checked(self, B_r: object, b: object) -> tuple[np.ndarray, bool]:
+        """Torques and whether the demand was met within the allocator's bounds.
+
+        An allocator without bounds always meets it (``True``); a traction-aware one
+        (:mod:`pfaffian.control.traction`) says when the demand exceeds what traction and
+        motors allow.
+
+        Parameters
+        ----------
+        B_r : array_like, shape (k, s)
+            Reduced input matrix of eq. (8).
+        b : array_like, shape (k,)
+            Required reduced generalized force (eq. 11).
+
+        Returns
+        -------
+        tuple
+            (τ, met).
+        """
+        return self.allocate(B_r, b), True
+
+
 class PseudoInverseAllocator(Allocator):
     """Minimum-norm allocation :math:`\\tau = B_r^T(B_r B_r^T)^{-1} b` (Remark 8).
 

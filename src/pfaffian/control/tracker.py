@@ -58,6 +58,9 @@ class ControlSample:
         Switching gain of eq. (102), output unit/s² (0 for OPID).
     u : numpy.ndarray
         Linearized input u = ÿ_d + v (b), output unit/s².
+    allocation_met : bool, optional
+        Whether the allocator met B_r τ = b within its traction/torque bounds
+        (:meth:`~pfaffian.control.allocation.Allocator.allocate_checked`).
     """
 
     tau: np.ndarray
@@ -68,6 +71,7 @@ class ControlSample:
     v_s: np.ndarray
     beta: float
     u: np.ndarray
+    allocation_met: bool = True
 
 
 class OutputTracker:
@@ -210,5 +214,5 @@ class OutputTracker:
         u = y_ddot_d + v_eq + v_s
         mu = solve(F, u - m.w(q, eta), "decoupling matrix F", f"at q = {q.tolist()}")
         generalized_force = m.bias(q, eta) + m.M_r(q) @ mu
-        tau = self.allocator.allocate(m.B_r(q), generalized_force)
-        return ControlSample(tau, e, e_dot, s, v_eq, v_s, beta, u)
+        tau, met = self.allocator.allocate_checked(m.B_r(q), generalized_force)
+        return ControlSample(tau, e, e_dot, s, v_eq, v_s, beta, u, met)

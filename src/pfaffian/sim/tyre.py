@@ -34,6 +34,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from pfaffian.control.loads import plane_loads
+
+__all__ = ["dugoff", "plane_loads", "reference_speed"]
+
 #: A number or an array over wheels.
 Values = float | np.ndarray
 
@@ -100,32 +104,3 @@ def dugoff(
         saturated = cap / S - cap * cap / (4.0 * S * S)
     g = np.where(cap <= 0.0, 0.0, np.where(2.0 * S <= cap, 1.0, saturated))
     return u_x * g, u_y * g, g
-
-
-def plane_loads(positions: np.ndarray, weight: float, centre: tuple[float, float]) -> np.ndarray:
-    """Loads of eq. (T5) for an effective centre (x_e, y_e), with lift-off.
-
-    Parameters
-    ----------
-    positions : numpy.ndarray
-        (n_w, 2) wheel contact positions in the body frame, m.
-    weight : float
-        mg, N.
-    centre : tuple of float
-        (x_e, y_e), m.
-
-    Returns
-    -------
-    numpy.ndarray
-        N_i ≥ 0 with ΣN_i = mg, N.
-    """
-    n = positions.shape[0]
-    mean = positions.mean(axis=0)
-    d = positions - mean
-    moments = weight * (np.asarray(centre) - mean)
-    slopes = np.linalg.pinv(d.T @ d) @ moments
-    loads = weight / n + d @ slopes
-    loads = np.maximum(loads, 0.0)
-    total = float(loads.sum())
-    result: np.ndarray = loads * (weight / total) if total > 0 else np.full(n, weight / n)
-    return result

@@ -1,0 +1,421 @@
+"""Traction-aware torque allocation (``[allocation] method = "load_weighted" | "traction"``).
+
+The paper's allocation (Remark 8) takes the minimum-norm solution of B_r τ = b and lets a
+lightly loaded wheel ask for as much torque as a heavily loaded one. A wheel i can transmit a
+longitudinal force |F_i| ≤ μ N_i (its friction circle, :mod:`pfaffian.sim.tyre`); an input j
+that drives wheels with F_i = D_ij τ_j (D_ij = B̂[ψ_i, j]/R_i, the input matrix row of the
+wheel's spin over its radius, 1/m) can therefore use at most the *traction torque*
+
+    c_j = min_i μ N_i / |D_ij|          (over the wheels i that input j drives)      (A1)
+
+and its motor at most the limit τ̄_j (``[actuators] torque_limit_Nm``), so the box is
+|τ_j| ≤ u_j = min(τ̄_j, c_j) (u_j = τ̄_j for an input that drives no wheel, e.g. steering).
+
+* **Load-weighted minimum norm** (:class:`LoadWeightedAllocator`): minimise τᵀWτ subject to
+  B_r τ = b with W_jj = (ĉ_j / c_j)², ĉ_j the traction torque at the mean load mg/n_w
+  (W_jj = 1 for an input that drives no wheel): with equal loads W = I and the allocation
+  is the paper's pseudo-inverse; a wheel carrying half the load costs four times as much.
+* **Constrained** (:class:`TractionAllocator`): the same objective subject to B_r τ = b and
+  the box (eq. A2), solved exactly by a primal active-set method (:func:`box_qp`; Nocedal &
+  Wright, *Numerical Optimization*, 2nd ed., Alg. 16.3) in two phases: (1) the best fit
+  min ‖B_r τ − b‖² + δ τᵀWτ over the box (δ = 10⁻¹² relative: strictly convex, so the fit is
+  unique); (2) if the fit's residual is below 10⁻⁸ relative the demand is feasible and
+  phase 2 minimises τᵀWτ subject to B_r τ = b and the box; otherwise the update is counted
+  *infeasible* and phase 2 minimises τᵀWτ among the boxed torques that deliver the best fit
+  B_r τ₁ (the best least-squares fit, with the least weighted effort).
+
+The loads are the plant's law (:func:`pfaffian.control.loads.plane_loads`, eq. T5–T6) with the
+acceleration the allocated forces cause: the first pass takes the static loads, the second the
+loads transferred by a_x = Σ_i F_i / m of the first pass's wheel forces (a Picard pass, as the
+slip plant's step does). Only the longitudinal transfer is estimated: the lateral forces are
+constraint forces that the rolling model does not resolve, and the longitudinal budget is the
+whole friction circle (the lateral demand is not subtracted). Nothing here knows a vehicle: the
+wheel geometry comes in a :class:`WheelTraction` built from the vehicle's contact description.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+import pfaffian.checks as check
+from pfaffian.control.allocation import Allocator, WeightedPseudoInverseAllocator
+from pfaffian.control.loads import plane_loads, transferred_centre
+from pfaffian.errors import ValidationError
+
+__all__ = [
+    "ALLOCATION_METHODS",
+    "FEASIBLE_RTOL",
+    "LoadWeightedAllocator",
+    "TractionAllocator",
+    "WheelTraction",
+    "box_qp",
+]
+
+#: The ``[allocation] method`` values: the paper's pseudo-inverse (default), eq. (A1) weights,
+#: the constrained allocation (eq. A2).
+ALLOCATION_METHODS = ("pseudo_inverse", "load_weighted", "traction")
+#: A demand is feasible when the best boxed fit leaves ‖B_r τ − b‖ ≤ FEASIBLE_RTOL·scale.
+FEASIBLE_RTOL = 1e-8
+#: Relative weight δ of the effort term in phase 1 (makes the fit strictly convex).
+FIT_REGULARIZATION = 1e-12
+#: Largest weight, for a lifted wheel (no load: no traction).
+MAX_WEIGHT = 1e12
+#: Picard passes of the load estimate (static loads, then the transferred ones).
+LOAD_PASSES = 2
+
+
+@dataclass(frozen=True)
+class WheelTraction:
+    """What the allocation knows of the wheels (from a vehicle's contact description).
+
+    Parameters
+    ----------
+    drive : numpy.ndarray
+        (n_w, s) longitudinal force at wheel i per unit of input j, D_ij = B̂[ψ_i, j]/R_i, 1/m.
+    positions : numpy.ndarray
+        (n_w, 2) contact positions in the body frame, m.
+    mass : float
+        Mass carried by the wheels, kg.
+    centre : tuple of float
+        (forward, left, height) of the centre of mass in the body frame, m.
+    gravity_mps2 : float
+        g, m/s².
+    friction_coefficient : float
+        μ.
+    torque_limits : numpy.ndarray
+        (s,) motor limits τ̄_j (``inf``: unlimited), N·m.
+
+    Raises
+    ------
+    ValidationError
+        On a non-finite geometry, a non-positive mass, g or μ, or a limit ≤ 0.
+    """
+
+    drive: np.ndarray
+    positions: np.ndarray
+    mass: float
+    centre: tuple[float, float, float]
+    gravity_mps2: float
+    friction_coefficient: float
+    torque_limits: np.ndarray
+
+    def __post_init__(self) -> None:
+        drive = check.matrix(self.drive, "allocation.drive")
+        positions = check.matrix(self.positions, "allocation.positions")
+        if positions.shape != (drive.shape[0], 2):
+            raise ValidationError(
+                "allocation.positions", f"has shape {positions.shape}", f"({drive.shape[0]}, 2)"
+            )
+        for name in ("mass", "gravity_mps2", "friction_coefficient"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValidationError(f"allocation.{name}", f"is {value!r}", "a number > 0")
+        limits = np.asarray(self.torque_limits, dtype=float)
+        if limits.shape != (drive.shape[1],) or np.any(np.isnan(limits)) or np.any(limits <= 0):
+            raise ValidationError(
+                "actuators.torque_limit_Nm", f"is {limits.tolist()}", f"{drive.shape[1]} limits > 0"
+            )
+        object.__setattr__(self, "drive", drive)
+        object.__setattr__(self, "positions", positions)
+        object.__setattr__(self, "torque_limits", limits)
+
+    @property
+    def weight(self) -> float:
+        """mg, N."""
+        return self.mass * self.gravity_mps2
+
+    @property
+    def n_inputs(self) -> int:
+        """Number of inputs s."""
+        return int(self.drive.shape[1])
+
+    def loads(self, tau: np.ndarray | None = None) -> np.ndarray:
+        """Normal loads (eqs T5–T6) under the acceleration that the torques' wheel forces cause.
+
+        Parameters
+        ----------
+        tau : numpy.ndarray, optional
+            Inputs (``None``: the static loads).
+
+        Returns
+        -------
+        numpy.ndarray
+            N_i, N.
+        """
+        a_x = 0.0 if tau is None else float(np.sum(self.drive @ tau)) / self.mass
+        centre = transferred_centre(self.centre, a_x, 0.0, self.gravity_mps2)
+        return plane_loads(self.positions, self.weight, centre)
+
+    def traction_torques(self, loads: np.ndarray) -> np.ndarray:
+        """c_j of eq. (A1) (``inf`` for an input that drives no wheel), N·m."""
+        magnitude = np.abs(self.drive)
+        capacity = self.friction_coefficient * loads[:, None] / np.where(magnitude > 0, magnitude, 1)
+        result: np.ndarray = np.min(np.where(magnitude > 0, capacity, np.inf), axis=0)
+        return result
+
+    def weights(self, loads: np.ndarray) -> np.ndarray:
+        """W_jj of the load-weighted norm (module docstring), 1 at equal loads."""
+        mean = np.full(len(loads), self.weight / len(loads))
+        nominal, actual = self.traction_torques(mean), self.traction_torques(loads)
+        driven = np.isfinite(nominal)
+        ratio = np.full(len(nominal), math.inf)
+        np.divide(nominal, actual, out=ratio, where=driven & (actual > 0))
+        result: np.ndarray = np.where(driven, np.minimum(ratio**2, MAX_WEIGHT), 1.0)
+        return result
+
+    def bounds(self, loads: np.ndarray) -> np.ndarray:
+        """u_j = min(τ̄_j, c_j) (eq. A2), N·m."""
+        result: np.ndarray = np.minimum(self.torque_limits, self.traction_torques(loads))
+        return result
+
+
+def _subproblem(
+    H: np.ndarray, g: np.ndarray, E: np.ndarray, d: np.ndarray, fixed: np.ndarray, v: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Minimiser of ½xᵀHx − gᵀx s.t. Ex = d, x_j = v_j (j fixed); returns (x, multipliers λ)."""
+    free = ~fixed
+    x = np.where(fixed, v, 0.0)
+    nf, rows = int(free.sum()), E.shape[0]
+    kkt = np.zeros((nf + rows, nf + rows))
+    kkt[:nf, :nf] = H[np.ix_(free, free)]
+    kkt[:nf, nf:] = -E[:, free].T
+    kkt[nf:, :nf] = E[:, free]
+    rhs = np.concatenate([g[free] - H[np.ix_(free, fixed)] @ v[fixed], d - E[:, fixed] @ v[fixed]])
+    solution = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+    x[free] = solution[:nf]
+    return x, solution[nf:]
+
+
+def box_qp(
+    H: np.ndarray,
+    g: np.ndarray,
+    E: np.ndarray,
+    d: np.ndarray,
+    upper: np.ndarray,
+    x0: np.ndarray,
+    max_iterations: int = 200,
+) -> np.ndarray:
+    """Exact primal active-set solution of a small strictly convex QP with a symmetric box.
+
+    Minimise ½ xᵀHx − gᵀx subject to E x = d and −u ≤ x ≤ u (Nocedal & Wright Alg. 16.3,
+    with the working set's subproblem solved for its minimiser through its KKT system).
+
+    Parameters
+    ----------
+    H : numpy.ndarray
+        (s, s) symmetric positive definite Hessian.
+    g : numpy.ndarray
+        (s,) linear term.
+    E : numpy.ndarray
+        (k, s) equality rows (k may be 0).
+    d : numpy.ndarray
+        (k,) right-hand side; ``x0`` must satisfy E x0 = d up to rounding.
+    upper : numpy.ndarray
+        (s,) bounds u ≥ 0 (``inf``: unbounded).
+    x0 : numpy.ndarray
+        A feasible start (inside the box).
+    max_iterations : int, optional
+        Safeguard; an optimal set is found in far fewer steps for these sizes.
+
+    Returns
+    -------
+    numpy.ndarray
+        The minimiser x: KKT holds (stationarity, E x = d, the box, multipliers of the active
+        bounds of the right sign).
+    """
+    x = np.clip(x0, -upper, upper)
+    tol = 1e-12 * (1.0 + np.where(np.isfinite(upper), upper, 0.0))
+    at_upper = np.isfinite(upper) & (x >= upper - tol)
+    at_lower = np.isfinite(upper) & (x <= -upper + tol) & ~at_upper
+    for _ in range(max_iterations):
+        fixed = at_upper | at_lower
+        v = np.where(at_upper, upper, np.where(at_lower, -upper, 0.0))
+        target, lam = _subproblem(H, g, E, d, fixed, v)
+        step = target - x
+        alpha, blocking = 1.0, -1
+        for j in np.flatnonzero(~fixed & (np.abs(step) > 0)):
+            bound = upper[j] if step[j] > 0 else -upper[j]
+            if not math.isfinite(bound):
+                continue
+            ratio = (bound - x[j]) / step[j]
+            if ratio < alpha:
+                alpha, blocking = max(ratio, 0.0), int(j)
+        if blocking >= 0:
+            x = x + alpha * step
+            if step[blocking] > 0:
+                at_upper[blocking] = True
+                x[blocking] = upper[blocking]
+            else:
+                at_lower[blocking] = True
+                x[blocking] = -upper[blocking]
+            continue
+        x = target
+        gradient = H @ x - g - E.T @ lam  # the multipliers of the fixed bounds
+        wrong = np.where(at_upper, gradient, np.where(at_lower, -gradient, -np.inf))
+        worst = int(np.argmax(wrong))
+        size = 1.0 + float(np.max(np.abs(g))) + float(np.max(np.abs(H @ x)))
+        if not (fixed[worst] and wrong[worst] > 1e-10 * size):
+            return x
+        at_upper[worst] = at_lower[worst] = False
+    return x
+
+
+def _scale(B: np.ndarray, b: np.ndarray, upper: np.ndarray) -> float:
+    """The size against which a residual of B τ = b is judged."""
+    finite = np.where(np.isfinite(upper), upper, 0.0)
+    return float(max(np.linalg.norm(b), np.linalg.norm(np.abs(B) @ finite), 1e-300))
+
+
+class LoadWeightedAllocator(Allocator):
+    """Minimum of τᵀWτ subject to B_r τ = b, W from the normal loads (module docstring).
+
+    Parameters
+    ----------
+    traction : WheelTraction
+        The wheels (drive matrix, geometry, μ, g, limits).
+    """
+
+    def __init__(self, traction: WheelTraction) -> None:
+        self.traction = traction
+
+    def allocate_checked(self, B_r: object, b: object) -> tuple[np.ndarray, bool]:
+        """Torques and whether they stay within the traction/torque box (eq. A2).
+
+        Parameters
+        ----------
+        B_r : array_like, shape (k, s)
+            Reduced input matrix (eq. 8).
+        b : array_like, shape (k,)
+            Required reduced generalized force (eq. 11), N·m.
+
+        Returns
+        -------
+        tuple
+            τ (N·m) and ``True`` when |τ_j| ≤ u_j for every input.
+        """
+        tau = np.zeros(self.traction.n_inputs)
+        loads = self.traction.loads(None)
+        for _ in range(LOAD_PASSES):
+            weights = self.traction.weights(loads)
+            tau = WeightedPseudoInverseAllocator(np.diag(weights)).allocate(B_r, b)
+            loads = self.traction.loads(tau)
+        upper = self.traction.bounds(loads)
+        return tau, bool(np.all(np.abs(tau) <= upper * (1 + 1e-12)))
+
+    def allocate(self, B_r: object, b: object) -> np.ndarray:
+        """The load-weighted minimum-norm torques (see :meth:`allocate_checked`).
+
+        Parameters
+        ----------
+        B_r : array_like, shape (k, s)
+            Reduced input matrix (eq. 8).
+        b : array_like, shape (k,)
+            Required reduced generalized force (eq. 11), N·m.
+
+        Returns
+        -------
+        numpy.ndarray
+            τ, N·m.
+        """
+        return self.allocate_checked(B_r, b)[0]
+
+
+class TractionAllocator(Allocator):
+    """Minimum of τᵀWτ subject to B_r τ = b and |τ_j| ≤ u_j (eq. A2; module docstring).
+
+    Parameters
+    ----------
+    traction : WheelTraction
+        The wheels (drive matrix, geometry, μ, g, limits).
+    """
+
+    def __init__(self, traction: WheelTraction) -> None:
+        self.traction = traction
+
+    def solve(
+        self, B: np.ndarray, b: np.ndarray, weights: np.ndarray, upper: np.ndarray
+    ) -> tuple[np.ndarray, bool]:
+        """The two phases of the constrained allocation for fixed weights and bounds.
+
+        Parameters
+        ----------
+        B : numpy.ndarray
+            (k, s) B_r.
+        b : numpy.ndarray
+            (k,) demand.
+        weights : numpy.ndarray
+            (s,) diagonal of W.
+        upper : numpy.ndarray
+            (s,) bounds u.
+
+        Returns
+        -------
+        tuple
+            τ and whether B τ = b was met within the box.
+        """
+        W = np.diag(weights)
+        BtB = B.T @ B
+        delta = FIT_REGULARIZATION * max(float(np.trace(BtB)), 1e-300) / float(np.trace(W))
+        empty = np.zeros((0, B.shape[1]))
+        start = np.zeros(B.shape[1])
+        fit = box_qp(BtB + delta * W, B.T @ b, empty, np.zeros(0), upper, start)
+        residual = float(np.linalg.norm(B @ fit - b))
+        feasible = residual <= FEASIBLE_RTOL * _scale(B, b, upper)
+        target = b if feasible else B @ fit
+        return box_qp(W, np.zeros(B.shape[1]), B, target, upper, fit), feasible
+
+    def allocate_checked(self, B_r: object, b: object) -> tuple[np.ndarray, bool]:
+        """Torques and whether the demand was met within the box (eq. A2).
+
+        Parameters
+        ----------
+        B_r : array_like, shape (k, s)
+            Reduced input matrix (eq. 8).
+        b : array_like, shape (k,)
+            Required reduced generalized force (eq. 11), N·m.
+
+        Returns
+        -------
+        tuple
+            τ (N·m; the best boxed least-squares fit when infeasible) and ``True`` when
+            B_r τ = b holds within the box.
+
+        Raises
+        ------
+        ValidationError
+            If the shapes do not match the wheels' inputs or an entry is not finite.
+        """
+        B = check.matrix(B_r, "B_r")
+        rhs = check.vector(b, "b", B.shape[0])
+        if B.shape[1] != self.traction.n_inputs:
+            raise ValidationError(
+                "B_r", f"has {B.shape[1]} columns", f"{self.traction.n_inputs} inputs"
+            )
+        loads = self.traction.loads(None)
+        tau, feasible = np.zeros(B.shape[1]), True
+        for _ in range(LOAD_PASSES):
+            tau, feasible = self.solve(
+                B, rhs, self.traction.weights(loads), self.traction.bounds(loads)
+            )
+            loads = self.traction.loads(tau)
+        return tau, feasible
+
+    def allocate(self, B_r: object, b: object) -> np.ndarray:
+        """The constrained torques (see :meth:`allocate_checked`).
+
+        Parameters
+        ----------
+        B_r : array_like, shape (k, s)
+            Reduced input matrix (eq. 8).
+        b : array_like, shape (k,)
+            Required reduced generalized force (eq. 11), N·m.
+
+        Returns
+        -------
+        numpy.ndarray
+            τ, N·m.
+        """
+        return self.allocate_checked(B_r, b)[0]
