@@ -7,8 +7,13 @@ metrics and the break point (first time a wheel uses ≥ 99 % of its friction ci
 reference speed there, and when the position error first exceeds 1 m) to
 ``benchmarks/results_slip.json``.
 
+With ``--allocation=traction`` (or ``load_weighted``; a comma-separated list) the slip runs
+use that ``[allocation] method`` as well (keys gain the method's name), the realism page's
+OPID vs ORS vs ORS-with-traction-allocation comparison; ``--controllers=ors`` restricts the
+controllers.
+
 Usage: ``python benchmarks/slip_experiments.py [duration_s] [scenario] [mu ...]
-[--no-rolling]``.
+[--no-rolling] [--allocation=METHODS] [--controllers=opid,ors]``.
 """
 
 from __future__ import annotations
@@ -36,6 +41,9 @@ def main() -> None:
     duration = float(sys.argv[1]) if len(sys.argv) > 1 else 40.0
     path = Path(sys.argv[2]) if len(sys.argv) > 2 else ROOT / "scenarios" / "paper.toml"
     mus = [float(v) for v in sys.argv[3:] if not v.startswith("--")] or [1.0, 0.6, 0.3]
+    options = dict(a[2:].split("=", 1) for a in sys.argv if a.startswith("--") and "=" in a)
+    methods = options.get("allocation", "pseudo_inverse").split(",")
+    controllers = options.get("controllers", "ors,opid").split(",")
     label = "-".join(f"{mu:g}" for mu in mus)
     out = ROOT / "benchmarks" / f"results_slip_{path.stem}_{label}.json"
     records = json.loads(out.read_text()) if out.exists() else {}
@@ -44,13 +52,16 @@ def main() -> None:
          "metrics": {"steady_state_start_s": 0.0, "speed_window_start_s": 0.0}}
     )  # fmt: skip
     rolling = "--no-rolling" not in sys.argv
-    runs = [("rolling", None, c) for c in ("opid", "ors")] if rolling else []
-    runs += [("slip", mu, c) for mu in mus for c in ("ors", "opid")]
-    for model, mu, controller in runs:
+    runs = [("rolling", None, c, "pseudo_inverse") for c in ("opid", "ors")] if rolling else []
+    runs += [("slip", mu, c, m) for mu in mus for m in methods for c in controllers]
+    for model, mu, controller, method in runs:
         key = f"{model} mu={mu} {controller}"
+        key += "" if method == "pseudo_inverse" else f" {method}"
         if key in records:
             continue
-        changes: dict[str, dict[str, object]] = {"contact": {"model": model}}
+        changes: dict[str, dict[str, object]] = {
+            "contact": {"model": model}, "allocation": {"method": method}
+        }
         if mu is not None:
             changes["contact"]["friction_coefficient"] = mu
         scenario = base.with_changes(changes)
@@ -77,6 +88,7 @@ def main() -> None:
             "reference_peak_lateral_mps2": float(lateral.max()),
             "reference_peak_longitudinal_mps2": float(np.abs(longitudinal).max()),
         }
+        record["allocation_infeasible_fraction"] = metrics.allocation_infeasible_fraction
         if "traction_utilisation" in result.series:
             limited = np.any(result["traction_utilisation"] >= 0.99, axis=1)
             at = first_time(t, limited)

@@ -48,6 +48,10 @@ def _min_norm_solution(B: np.ndarray, rhs: np.ndarray, what: str) -> np.ndarray:
 class Allocator(ABC):
     """Strategy that turns a required generalized force into actuator torques."""
 
+    #: Whether the allocator has bounds it can fail to meet (``allocate_checked`` may say
+    #: ``False``); the engines report ``allocation_infeasible_fraction`` only then.
+    bounded = False
+
     @abstractmethod
     def allocate(self, B_r: object, b: object) -> np.ndarray:
         """Return torques :math:`\\tau` with :math:`B_r \\tau = b`.

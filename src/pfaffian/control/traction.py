@@ -230,35 +230,45 @@ def box_qp(
     tol = 1e-12 * (1.0 + np.where(np.isfinite(upper), upper, 0.0))
     at_upper = np.isfinite(upper) & (x >= upper - tol)
     at_lower = np.isfinite(upper) & (x <= -upper + tol) & ~at_upper
+    stuck = np.zeros(len(x), dtype=bool)  # releases that gave no step from this point
+    released, was = -1, (False, False)
     for _ in range(max_iterations):
         fixed = at_upper | at_lower
         v = np.where(at_upper, upper, np.where(at_lower, -upper, 0.0))
         target, lam = _subproblem(H, g, E, d, fixed, v)
         step = target - x
+        moved = np.max(np.abs(step), initial=0.0) > 1e-13 * (1.0 + np.max(np.abs(x)))
+        if released >= 0 and not moved:
+            # a degenerate release: the equality rows pin the released input; undo it
+            at_upper[released], at_lower[released] = was
+            stuck[released] = True
+            fixed = at_upper | at_lower
+            v = np.where(at_upper, upper, np.where(at_lower, -upper, 0.0))
+            target, lam = _subproblem(H, g, E, d, fixed, v)
+            step = target - x
+        released = -1
         alpha, blocking = 1.0, -1
         for j in np.flatnonzero(~fixed & (np.abs(step) > 0)):
             bound = upper[j] if step[j] > 0 else -upper[j]
-            if not math.isfinite(bound):
-                continue
-            ratio = (bound - x[j]) / step[j]
-            if ratio < alpha:
-                alpha, blocking = max(ratio, 0.0), int(j)
-        if blocking >= 0:
+            if math.isfinite(bound) and (bound - x[j]) / step[j] < alpha:
+                alpha, blocking = max((bound - x[j]) / step[j], 0.0), int(j)
+        if moved:
+            stuck[:] = False
+        if blocking >= 0:  # step to the first bound on the way and hold it
             x = x + alpha * step
-            if step[blocking] > 0:
-                at_upper[blocking] = True
-                x[blocking] = upper[blocking]
-            else:
-                at_lower[blocking] = True
-                x[blocking] = -upper[blocking]
+            up = bool(step[blocking] > 0)
+            at_upper[blocking], at_lower[blocking] = up, not up
+            x[blocking] = upper[blocking] if up else -upper[blocking]
             continue
         x = target
         gradient = H @ x - g - E.T @ lam  # the multipliers of the fixed bounds
         wrong = np.where(at_upper, gradient, np.where(at_lower, -gradient, -np.inf))
+        wrong[stuck] = -np.inf
         worst = int(np.argmax(wrong))
         size = 1.0 + float(np.max(np.abs(g))) + float(np.max(np.abs(H @ x)))
         if not (fixed[worst] and wrong[worst] > 1e-10 * size):
             return x
+        released, was = worst, (bool(at_upper[worst]), bool(at_lower[worst]))
         at_upper[worst] = at_lower[worst] = False
     return x
 
@@ -277,6 +287,8 @@ class LoadWeightedAllocator(Allocator):
     traction : WheelTraction
         The wheels (drive matrix, geometry, μ, g, limits).
     """
+
+    bounded = True
 
     def __init__(self, traction: WheelTraction) -> None:
         self.traction = traction
@@ -331,6 +343,8 @@ class TractionAllocator(Allocator):
     traction : WheelTraction
         The wheels (drive matrix, geometry, μ, g, limits).
     """
+
+    bounded = True
 
     def __init__(self, traction: WheelTraction) -> None:
         self.traction = traction

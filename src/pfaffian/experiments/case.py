@@ -23,7 +23,7 @@ from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.contact_section import reference_feasibility, slip_plant
-from pfaffian.experiments.control_sections import actuator_limits, sampling_of
+from pfaffian.experiments.control_sections import actuator_limits, allocator_of, sampling_of
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.files import dumps_json
 from pfaffian.mechanics.numeric import NumericModel, cached_model, store_alias
@@ -356,7 +356,10 @@ def controlled_parts(
     ctl = scenario.section("controller")
     ors = controller == "ors"
     switching = SwitchingLaw(ctl["eps1"], ctl["eps2"], ctl["beta0"], ctl["kappa"]) if ors else None
-    tracker = OutputTracker(model, manifold, switching, initial_integral=ctl["initial_integral"])
+    allocator = allocator_of(scenario.vehicle, scenario.values, model, {**defaults, **unc})
+    tracker = OutputTracker(
+        model, manifold, switching, allocator, initial_integral=ctl["initial_integral"]
+    )
     spec = dataclasses.replace(
         spec, kappa=ctl["kappa"] if ors else None, eps1=ctl["eps1"], eps2=ctl["eps2"]
     )
@@ -364,6 +367,25 @@ def controlled_parts(
 
 
 ENGINES = ("compiled", "reference")
+
+
+def case_engine(case: Case) -> str:
+    """The fastest engine that runs a case: the compiled loop, or the reference engine for
+    what the loop does not cover (the slip plant, a traction-aware allocation).
+
+    Parameters
+    ----------
+    case : Case
+        The assembled case.
+
+    Returns
+    -------
+    str
+        ``"compiled"`` or ``"reference"``.
+    """
+    compiled = isinstance(case.plant, UncertainPlant)
+    compiled = compiled and case.scenario.values["allocation"]["method"] == "pseudo_inverse"
+    return "compiled" if compiled else "reference"
 
 
 def run_case(
@@ -410,7 +432,15 @@ def run_case(
 
 
 def _rolling_plant(case: Case) -> UncertainPlant:
-    """The case's plant for the compiled loop, which runs the rolling plant only."""
+    """The case's plant for the compiled loop, which runs the rolling plant and the
+    pseudo-inverse allocation only."""
+    method = case.scenario.values["allocation"]["method"]
+    if method != "pseudo_inverse":
+        raise ValidationError(
+            "allocation.method",
+            f"is {method!r}: the compiled loop implements the pseudo-inverse allocation only",
+            "pseudo_inverse, or the reference engine (--engine reference)",
+        )
     if not isinstance(case.plant, UncertainPlant):
         raise ValidationError(
             "contact.model",

@@ -18,6 +18,14 @@
   its own unit);
 * ``seed`` – the noise stream, 0 ≤ seed < 2³².
 
+``[allocation]`` (:mod:`pfaffian.control.traction`):
+
+* ``method`` – ``"pseudo_inverse"`` (default: the paper's minimum-norm allocation, Remark 8),
+  ``"load_weighted"`` (minimum of a norm weighted by the wheels' normal loads) or
+  ``"traction"`` (the same norm subject to each wheel's friction circle μN and the motor
+  limits, an exact small QP per control update). The last two need a vehicle with a wheel
+  contact description; μ and g come from ``[contact]``, the limits from ``[actuators]``.
+
 With any ``[sampling]`` key the controller is a sampled-data one (its integral states
 advance by Euler at its own period); without, the continuous law runs at every integrator
 stage on the true state, as in the paper. Missing keys keep the ideal world (``None``: no
@@ -28,13 +36,25 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from functools import lru_cache
 from typing import Any
 
+import numpy as np
+import sympy as sp
+
+import pfaffian.schema as schema
 from pfaffian.control.actuators import ActuatorLimits
+from pfaffian.control.allocation import Allocator, PseudoInverseAllocator
 from pfaffian.control.sampling import Sampling
+from pfaffian.control.traction import (
+    ALLOCATION_METHODS,
+    LoadWeightedAllocator,
+    TractionAllocator,
+    WheelTraction,
+)
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
-from pfaffian.models.vehicle import Vehicle
+from pfaffian.models.vehicle import Vehicle, vehicle_by_name
 
 #: The sections this module parses, in scenario order.
 CONTROL_SECTIONS = ("actuators", "sampling")
@@ -211,3 +231,129 @@ def sampling_of(
     q_sigma = tuple(position if c in vehicle.position else angle for c in model.coordinate_names)
     eta_sigma = tuple(values["velocity_noise"] or 0.0 for _ in model.quasi_velocity_names)
     return Sampling(hold, delay, q_sigma, eta_sigma, values["seed"] or 0)
+
+
+def allocation_fields(_vehicle: Vehicle, _kind: str = "") -> dict[str, schema.Field]:
+    """The schema of ``[allocation]`` (the same for every vehicle and reference).
+
+    Parameters
+    ----------
+    _vehicle : Vehicle
+        The scenario's vehicle (unused: checked across sections by :func:`check_allocation`).
+    _kind : str, optional
+        The reference kind (unused).
+
+    Returns
+    -------
+    dict
+        Key → :class:`~pfaffian.schema.Field`.
+    """
+    return {"method": schema.choice("pseudo_inverse", ALLOCATION_METHODS)}
+
+
+def check_allocation(values: Mapping[str, Mapping[str, Any]], vehicle: Vehicle) -> None:
+    """A traction-aware allocation needs the vehicle's wheels.
+
+    Parameters
+    ----------
+    values : Mapping
+        Validated section → key → value.
+    vehicle : Vehicle
+        The vehicle.
+
+    Raises
+    ------
+    ValidationError
+        Naming ``allocation.method`` for a vehicle without a contact description.
+    """
+    method = values["allocation"]["method"]
+    if method != "pseudo_inverse" and vehicle.contact is None:
+        raise ValidationError(
+            "allocation.method",
+            f"is {method!r}, but vehicle {vehicle.name!r} has no wheel contact description",
+            "pseudo_inverse",
+        )
+
+
+@lru_cache(maxsize=8)
+def _input_matrix(name: str, parameters: tuple[tuple[str, float], ...]) -> tuple[Any, ...]:
+    """B̂ of a vehicle as numbers (full coordinates × inputs) and its coordinate names."""
+    system = vehicle_by_name(name).reduce(dict(parameters)).system
+    matrix = system.inputs.subs(system.parameters)
+    if matrix.free_symbols:
+        raise ValidationError(
+            "allocation.method",
+            f"needs a constant input matrix, but B̂ depends on {sorted(map(str, matrix.free_symbols))}",
+            "pseudo_inverse",
+        )
+    names = tuple(str(c) for c in system.coordinates)
+    return np.array(sp.matrix2numpy(matrix, dtype=float)), names
+
+
+def wheel_traction(
+    vehicle: Vehicle,
+    values: Mapping[str, Mapping[str, Any]],
+    model: NumericModel,
+    uncertainty: Mapping[str, float],
+) -> WheelTraction:
+    """What the allocation knows of a scenario's wheels (:class:`WheelTraction`).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (with a contact description).
+    values : Mapping
+        Validated sections (``vehicle``, ``contact``, ``actuators``).
+    model : NumericModel
+        The rolling model (its input names).
+    uncertainty : Mapping[str, float]
+        Every runtime uncertainty value (the payload's mass and position).
+
+    Returns
+    -------
+    WheelTraction
+        Drive matrix D_ij = B̂[ψ_i, j]/R_i, wheel positions, mass, centre, μ, g, motor limits.
+    """
+    if vehicle.contact is None:
+        raise ValidationError("allocation.method", "needs a wheel contact description", "pseudo_inverse")
+    contact = vehicle.contact(dict(values["vehicle"]), uncertainty)
+    B_hat, names = _input_matrix(vehicle.name, tuple(sorted(values["vehicle"].items())))
+    drive = np.array([B_hat[names.index(w.spin.name)] / w.radius for w in contact.wheels])
+    limits = actuator_limits(values["actuators"], vehicle, model)
+    torque = np.array(limits.torque_limit) if limits is not None else np.full(model.n_inputs, np.inf)
+    section = values["contact"]
+    return WheelTraction(
+        drive, np.array([w.position for w in contact.wheels]), contact.mass, contact.centre,
+        section["gravity_mps2"], section["friction_coefficient"], torque,
+    )  # fmt: skip
+
+
+def allocator_of(
+    vehicle: Vehicle,
+    values: Mapping[str, Mapping[str, Any]],
+    model: NumericModel,
+    uncertainty: Mapping[str, float],
+) -> Allocator:
+    """The allocator that ``[allocation] method`` selects.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    values : Mapping
+        Validated sections.
+    model : NumericModel
+        The rolling model.
+    uncertainty : Mapping[str, float]
+        Every runtime uncertainty value.
+
+    Returns
+    -------
+    Allocator
+        Pseudo-inverse, load-weighted or constrained traction allocation.
+    """
+    method = values["allocation"]["method"]
+    if method == "pseudo_inverse":
+        return PseudoInverseAllocator()
+    traction = wheel_traction(vehicle, values, model, uncertainty)
+    return LoadWeightedAllocator(traction) if method == "load_weighted" else TractionAllocator(traction)

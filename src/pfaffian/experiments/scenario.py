@@ -55,7 +55,12 @@ from pfaffian import schema
 from pfaffian.control.switching import EPS1_MAX
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.contact_section import check_contact, contact_fields
-from pfaffian.experiments.control_sections import CONTROL_SECTIONS, parse_control_sections
+from pfaffian.experiments.control_sections import (
+    CONTROL_SECTIONS,
+    allocation_fields,
+    check_allocation,
+    parse_control_sections,
+)
 from pfaffian.models.rover import RoverParameters
 from pfaffian.models.vehicle import Vehicle, module_search_path, vehicle_by_name
 from pfaffian.schema import Field
@@ -170,6 +175,7 @@ SECTION_FIELDS: dict[str, Callable[[Vehicle, str], dict[str, Field]]] = {
     "simulation": lambda _vehicle, _kind: _SIMULATION_FIELDS,
     "metrics": lambda _vehicle, _kind: _METRICS_FIELDS,
     "contact": contact_fields,
+    "allocation": allocation_fields,
 }
 #: Section names of every scenario.
 SECTIONS = (*SECTION_FIELDS, *CONTROL_SECTIONS)
@@ -405,6 +411,7 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
     values.update(parse_control_sections(raw, vehicle, values["simulation"]))
     check_consistency(values, vehicle)
     check_contact(values, vehicle)
+    check_allocation(values, vehicle)
     return Scenario(
         str(raw.get("name", Path(source).stem)),
         str(raw.get("description", "")),

@@ -18,7 +18,7 @@ from typing import Any
 
 import pandas as pd
 
-from pfaffian.experiments.sweep_spec import GRID_AXES, ReportOptions
+from pfaffian.experiments.sweep_spec import GRID_AXES, SCENARIO_AXES, ReportOptions
 from pfaffian.experiments.sweep_store import write_parquet, write_text
 
 #: Metrics summarized per grid point.
@@ -47,6 +47,7 @@ AXIS_LABELS = {
     "Kv": "K_v",
     "Ke": "K_e",
     "uncertainty_scale": "uncertainty ×",
+    **{axis: axis for axis in SCENARIO_AXES},  # section.key names the scenario key
 }
 #: Table columns of each axis (pairs are two columns).
 AXIS_COLUMNS = {

@@ -36,9 +36,16 @@ import numpy as np
 
 from pfaffian.control import OptimalSlidingManifold
 from pfaffian.errors import SingularityError, ValidationError
-from pfaffian.experiments.case import Case, build_case, controlled_parts, run_case
+from pfaffian.experiments.case import Case, build_case, case_engine, controlled_parts, run_case
 from pfaffian.experiments.scenario import Scenario
-from pfaffian.experiments.sweep_spec import CONTROLLER_AXES, CaseSpec, SweepSpec, physical_check
+from pfaffian.experiments.sweep_spec import (
+    CONTROLLER_AXES,
+    SCENARIO_AXES,
+    CaseSpec,
+    SweepSpec,
+    physical_check,
+    scenario_ranges,
+)
 from pfaffian.sim.metrics import Metrics
 from pfaffian.sim.simulate import SimulationDivergedError
 
@@ -98,6 +105,9 @@ def case_identity(case: CaseSpec) -> dict[str, Any]:
         else:
             row[axis] = math.nan if value is None else float(value)
     row["uncertainty_scale"] = float(case.settings["uncertainty_scale"])
+    for axis in SCENARIO_AXES:
+        value = case.settings.get(axis)
+        row[axis] = value if isinstance(value, str) else math.nan if value is None else float(value)
     row.update({name: float(value) for name, value in case.uncertainty.items()})
     return row
 
@@ -205,7 +215,8 @@ def worker_template(base: Scenario, fingerprint: str) -> tuple[Case, tuple[str, 
         )
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            _, metrics = run_case(build_case(tiny, "ors"))
+            warm = build_case(tiny, "ors")
+            _, metrics = run_case(warm, case_engine(warm))
         entry = (template, tuple(flatten_metrics(metrics)))
         if len(_TEMPLATES) >= 2:
             _TEMPLATES.clear()
@@ -252,12 +263,12 @@ def run_one(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            ranges = base.vehicle.uncertainty_ranges
+            ranges = {**base.vehicle.uncertainty_ranges, **scenario_ranges()}
             for name in case.drawn:
                 physical_check(name, case.uncertainty[name], ranges)
             scenario = base.with_changes(case.changes)
             built, notes = derive_case(template, scenario, case.controller)
-            _, metrics = run_case(built)
+            _, metrics = run_case(built, case_engine(built))
             row.update(flatten_metrics(metrics))
         except Exception as error:  # a failing case must not stop the sweep
             row["status"] = _status(error)

@@ -8,13 +8,18 @@ a scenario, and ``duration_s`` for shortened runs), and then varies:
   ``"ors"``), the controller settings κ, ε₁, ε₂, β₀, t_f, K_v, K_e (keys ``kappa``, ``eps1``,
   ``eps2``, ``beta0``, ``tf_s``, ``Kv``, ``Ke``), and ``uncertainty_scale``, a factor on every
   uncertainty magnitude (the vehicle's
-  :attr:`~pfaffian.models.vehicle.Vehicle.scaled_uncertainties`);
+  :attr:`~pfaffian.models.vehicle.Vehicle.scaled_uncertainties`), and the keys of the
+  real-world sections (:data:`SCENARIO_AXES`, named ``section.key``: the contact's μ and
+  slip stiffness, the motors' torque and rate limits, the controller rate, delay and noise
+  levels, the allocation method), each value validated by the scenario's own check;
 * **distributions** (``[distributions]``) – each uncertain parameter of the scenario's
   vehicle (:func:`drawable`: payload mass, its path amplitudes and frequencies, inertia
   law, the rover's unbalanced mass and radius, friction, drag; not the vehicle's
   ``fixed_uncertainties`` and ``derived_rates``) drawn from ``uniform``,
   ``normal`` or ``truncated_normal``, ``samples`` times, within the vehicle's physical
-  ranges. Any vehicle's scenario can be swept.
+  ranges; and the numeric keys of :data:`SCENARIO_AXES` within their ranges (a drawn
+  controller rate is rounded to a whole number of plant steps per update). Any vehicle's
+  scenario can be swept.
 
 Example::
 
@@ -33,6 +38,17 @@ Example::
     [distributions]
     m_l = { kind = "truncated_normal", mean = 250.0, std = 25.0, low = 200.0, high = 300.0 }
     friction = { kind = "uniform", low = 120.0, high = 160.0 }
+
+A real-world sweep (TOML's dotted keys are the ``section.key`` axes)::
+
+    [grid]
+    controller = ["opid", "ors"]
+    contact.friction_coefficient = [0.3, 0.6, 1.0]
+    sampling.controller_rate_hz = [1000.0, 100.0, 20.0]
+    allocation.method = ["pseudo_inverse", "load_weighted"]
+
+    [distributions]
+    actuators.torque_limit_Nm = { kind = "uniform", low = 20.0, high = 60.0 }
 
 Cases are the grid points (the Cartesian product, in the order of :data:`GRID_AXES`) times the
 samples. OPID has no switching law, so κ and β₀ do not apply to it: its points ignore those
@@ -72,8 +88,23 @@ from pfaffian.models.vehicle import Vehicle
 
 #: Controller settings that a grid may vary (keys of the scenario's ``[controller]``).
 CONTROLLER_AXES = ("kappa", "eps1", "eps2", "beta0", "tf_s", "Kv", "Ke")
+#: Keys of the real-world scenario sections that a grid may vary (``section.key``), and
+#: the physical ranges of those a distribution may draw (low, high, unit; ``None``: grid
+#: only). A drawn controller rate is rounded to the nearest whole number of plant steps.
+SCENARIO_AXES: dict[str, tuple[float, float, str] | None] = {
+    "contact.friction_coefficient": (1e-3, 10.0, "(μ)"),
+    "contact.slip_stiffness_scale": (1e-3, 1e6, "(scale)"),
+    "actuators.torque_limit_Nm": (1e-6, 1e6, "N·m"),
+    "actuators.rate_limit_Nm_per_s": (1e-6, 1e6, "N·m/s"),
+    "sampling.controller_rate_hz": (1e-3, 1e6, "Hz"),
+    "sampling.delay_s": (0.0, 10.0, "s"),
+    "sampling.position_noise_m": (0.0, 10.0, "m"),
+    "sampling.angle_noise_rad": (0.0, float(np.pi), "rad"),
+    "sampling.velocity_noise": (0.0, 100.0, "(the quasi-velocity's unit)"),
+    "allocation.method": None,
+}
 #: Every grid axis, in the order of the Cartesian product (the first varies slowest).
-GRID_AXES = ("controller", *CONTROLLER_AXES, "uncertainty_scale")
+GRID_AXES = ("controller", *CONTROLLER_AXES, "uncertainty_scale", *SCENARIO_AXES)
 #: Settings without effect on OPID (no switching law): OPID points ignore these axes.
 SWITCHING_ONLY = ("kappa", "beta0")
 #: Largest uncertainty scale.
@@ -107,6 +138,17 @@ def drawable(vehicle: Vehicle) -> dict[str, tuple[float, float, str]]:
         and name not in vehicle.fixed_uncertainties
         and name not in vehicle.derived_rates
     }
+
+
+def scenario_ranges() -> dict[str, tuple[float, float, str]]:
+    """The scenario keys that a sweep may draw (``section.key``), with their ranges.
+
+    Returns
+    -------
+    dict
+        Name → (low, high, unit) (:data:`SCENARIO_AXES` without the grid-only keys).
+    """
+    return {name: limits for name, limits in SCENARIO_AXES.items() if limits is not None}
 
 
 #: Distribution kinds and their keys.
@@ -344,7 +386,9 @@ def _grid_values(base: Scenario, axis: str, raw: Any) -> tuple[Any, ...]:
     values: list[Any] = []
     for position, value in enumerate(raw):
         item = f"{where}[{position}]"
-        if axis == "controller":
+        if axis in SCENARIO_AXES:
+            value = _scenario_value(base, axis, value, item)
+        elif axis == "controller":
             if value not in CONTROLLERS:
                 raise ValidationError(item, f"is {value!r}", " | ".join(CONTROLLERS))
         elif axis == "uncertainty_scale":
@@ -363,6 +407,61 @@ def _grid_values(base: Scenario, axis: str, raw: Any) -> tuple[Any, ...]:
             raise ValidationError(item, f"repeats {value!r}", "distinct values")
         values.append(value)
     return tuple(values)
+
+
+def _scenario_value(base: Scenario, axis: str, value: Any, item: str) -> Any:
+    """A grid value of a scenario key, validated by the scenario's own section check."""
+    section, key = axis.split(".")
+    if section == "actuators" and not checks.is_real(value):
+        raise ValidationError(item, f"is {value!r}", "a number (one limit for every motor)")
+    try:
+        return base.with_changes({section: {key: value}}).values[section][key]
+    except ValidationError as error:
+        raise ValidationError(item, error.message, error.allowed) from None
+
+
+def whole_step_rate(rate_hz: float, dt_s: float) -> float:
+    """The controller rate nearest to ``rate_hz`` with a whole number of plant steps per update.
+
+    Parameters
+    ----------
+    rate_hz : float
+        A drawn rate, Hz.
+    dt_s : float
+        Plant step, s.
+
+    Returns
+    -------
+    float
+        1/(dt·n) with n = max(1, round(1/(rate·dt))), Hz.
+    """
+    return 1.0 / (dt_s * max(1, round(1.0 / (rate_hz * dt_s))))
+
+
+def flatten_sections(raw: Mapping[str, Any]) -> dict[str, Any]:
+    """``[grid]`` or ``[distributions]`` with scenario keys as ``section.key``.
+
+    TOML reads a dotted key ``contact.friction_coefficient = [...]`` as a nested table; both
+    that and the quoted key ``"contact.friction_coefficient"`` name the same axis.
+
+    Parameters
+    ----------
+    raw : Mapping
+        The table as read.
+
+    Returns
+    -------
+    dict
+        The table with nested scenario sections flattened.
+    """
+    sections = {axis.split(".")[0] for axis in SCENARIO_AXES}
+    flat: dict[str, Any] = {}
+    for key, value in raw.items():
+        if key in sections and isinstance(value, Mapping) and "kind" not in value:
+            flat.update({f"{key}.{inner}": item for inner, item in value.items()})
+        else:
+            flat[key] = value
+    return flat
 
 
 def _fingerprint(obj: Any) -> str:
@@ -412,27 +511,33 @@ class CaseSpec:
 
 
 def case_changes(settings: Mapping[str, Any], uncertainty: Mapping[str, float]) -> dict[str, Any]:
-    """The scenario changes of a case: its controller settings and uncertainty parameters.
+    """The scenario changes of a case: its controller settings, scenario keys and uncertainty.
 
     Parameters
     ----------
     settings : Mapping
-        Grid-point settings (``None`` values – κ and β₀ of OPID – and the uncertainty scale
-        are left out).
+        Grid-point settings and drawn scenario keys (``section.key``; ``None`` values – κ
+        and β₀ of OPID, a scenario key the grid leaves at the base value – and the
+        uncertainty scale are left out).
     uncertainty : Mapping
         Runtime uncertainty parameters.
 
     Returns
     -------
     dict
-        ``{"controller": {...}, "uncertainty": {...}}``.
+        ``{"controller": {...}, "uncertainty": {...}}`` and a table per changed section.
     """
     controller = {
         axis: list(value) if isinstance(value, tuple) else value
         for axis, value in settings.items()
         if axis in CONTROLLER_AXES and value is not None
     }
-    return {"controller": controller, "uncertainty": dict(uncertainty)}
+    changes: dict[str, Any] = {"controller": controller, "uncertainty": dict(uncertainty)}
+    for axis, value in settings.items():
+        if axis in SCENARIO_AXES and value is not None:
+            section, key = axis.split(".")
+            changes.setdefault(section, {})[key] = value
+    return changes
 
 
 @dataclass(frozen=True)
@@ -567,7 +672,7 @@ class SweepSpec:
         vehicle = self.base.vehicle
         base = self.base.section("uncertainty")
         base.pop("variant")
-        values = {**base, **draws}
+        values = {**base, **{k: v for k, v in draws.items() if k not in SCENARIO_AXES}}
         for name in vehicle.scaled_uncertainties:
             values[name] = values[name] * scale
         for rate, (amplitude, frequency) in vehicle.derived_rates.items():
@@ -613,7 +718,13 @@ class SweepSpec:
         point_index, sample = divmod(index, self.samples)
         point = self.points[point_index]
         settings = {axis: point[axis] for axis in GRID_AXES if axis != "controller"}
-        uncertainty = self.uncertainty(self.draws(sample), point["uncertainty_scale"])
+        draws = self.draws(sample)
+        dt = float(self.base.values["simulation"]["dt_s"])
+        for name, value in draws.items():
+            if name in SCENARIO_AXES:
+                rate = name == "sampling.controller_rate_hz"
+                settings[name] = whole_step_rate(value, dt) if rate else value
+        uncertainty = self.uncertainty(draws, point["uncertainty_scale"])
         changes = case_changes(settings, uncertainty)
         key = _fingerprint(
             {"base": self.base_fingerprint, "controller": point["controller"], "changes": changes}
@@ -719,7 +830,7 @@ def parse_sweep_spec(
             f"> {start:g} s, or set [overrides.metrics] steady_state_start_s",
         )
 
-    grid_raw = top["grid"]
+    grid_raw = flatten_sections(top["grid"])
     checks.reject_unknown(grid_raw, GRID_AXES, "grid")
     controller = base.values["controller"]
     grid: dict[str, tuple[Any, ...]] = {}
@@ -730,15 +841,22 @@ def parse_sweep_spec(
             grid[axis] = CONTROLLERS
         elif axis == "uncertainty_scale":
             grid[axis] = (1.0,)
+        elif axis in SCENARIO_AXES:
+            grid[axis] = (None,)  # the base scenario's value
         else:
             value = controller[axis]
             grid[axis] = (tuple(value) if isinstance(value, list) else value,)
 
-    ranges = drawable(base.vehicle)
+    ranges = {**drawable(base.vehicle), **scenario_ranges()}
     distributions = {
         name: parse_distribution(name, value, ranges)
-        for name, value in top["distributions"].items()
+        for name, value in flatten_sections(top["distributions"]).items()
     }
+    for name in distributions:
+        if name in SCENARIO_AXES and name in grid_raw:
+            raise ValidationError(
+                f"distributions.{name}", "is also a grid axis", "a grid axis or a distribution"
+            )
     samples = top["samples"]
     if samples > 1 and not distributions:
         raise ValidationError(

@@ -72,6 +72,7 @@ UNITS: dict[str, str] = {
     "traction_limited_fraction": "1",
     "stopped_at_s": "s",
     "reference_feasible": "1",
+    "allocation_infeasible_fraction": "1",
     "reference_peak_lateral_acceleration_mps2": "m/s²",
     "reference_peak_longitudinal_acceleration_mps2": "m/s²",
 }
@@ -245,6 +246,12 @@ class Metrics:
         Contact extremes over wheels and time (slip plant only).
     traction_limited_fraction : float or None
         Fraction of steps with a wheel at ≥ 99 % of μN (slip plant only).
+    allocation_infeasible_fraction : float or None
+        Share of the control updates whose demand B_r τ = b the traction-aware allocation
+        could not meet within the wheels' friction circles and the motor limits
+        (``[allocation] method`` ``"traction"``: no boxed τ meets it, the best fit was
+        applied; ``"load_weighted"``: its torques left the box); ``None`` for the
+        pseudo-inverse.
     stopped_at_s : float or None
         When a slip run ended early because the vehicle left the region the models cover
         (slid away), s; ``None`` for a complete run.
@@ -288,6 +295,7 @@ class Metrics:
     reference_feasible: bool | None = None
     reference_peak_lateral_acceleration_mps2: float | None = None
     reference_peak_longitudinal_acceleration_mps2: float | None = None
+    allocation_infeasible_fraction: float | None = None
     units: dict[str, Any] = field(default_factory=lambda: dict(UNITS))
 
     def to_dict(self) -> dict[str, Any]:

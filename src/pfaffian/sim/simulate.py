@@ -123,6 +123,10 @@ class SimulationRun(NamedTuple):
     metrics: Metrics | None
 
 
+#: The counters of a run's attributes that become metrics (removed from the result).
+_COUNTS = ("control_updates", "saturated", "allocation_infeasible")
+
+
 def simulate(
     plant: NominalPlant | SlipPlant,
     tracker: OutputTracker,
@@ -174,7 +178,8 @@ def simulate(
     """
     if spec is None:
         run = _run(plant, tracker, reference, q0, eta0, settings, progress, integral_states)
-        run.attributes.pop("control_updates", None), run.attributes.pop("saturated", None)
+        for count in _COUNTS:
+            run.attributes.pop(count, None)
         return SimulationRun(run, None)
     every_step = replace(settings, log_every=1)
     full = _run(
@@ -185,8 +190,12 @@ def simulate(
     metrics = compute_metrics(full, spec, wall, settings.steps, settings.log_every)
     updates = full.attributes.pop("control_updates", None)
     saturated = full.attributes.pop("saturated", None)
-    if settings.actuators is not None:
+    infeasible = full.attributes.pop("allocation_infeasible", None)
+    if settings.actuators is not None and saturated is not None:
         metrics = replace(metrics, saturated_fraction=float(saturated) / float(updates))
+    if tracker.allocator.bounded:
+        fraction = float(infeasible) / float(updates)
+        metrics = replace(metrics, allocation_infeasible_fraction=fraction)
     every = settings.log_every
     decimated = SimulationResult(
         full.time[::every],
@@ -255,7 +264,7 @@ def _run(
     limits = actuators.arrays() if actuators is not None else None
     held = np.zeros(model.n_inputs)  # the torques of the last control update
     held_sample: list[ControlSample] = []
-    counts = {"control_updates": 0, "saturated": 0}
+    counts = {"control_updates": 0, "saturated": 0, "allocation_infeasible": 0}
 
     def actuate(sample: ControlSample, elapsed: float, first: bool, update: bool) -> None:
         """Limit the update's torques (in place); count the update's saturation."""
@@ -265,6 +274,7 @@ def _run(
                 counts["saturated"] += int(saturated)
         if update:
             counts["control_updates"] += 1
+            counts["allocation_infeasible"] += int(not sample.allocation_met)
             held[:] = sample.tau
 
     def derivative(

@@ -110,6 +110,7 @@ def run_slip(
     every = max(steps // 100, 1)
     start = time.perf_counter()
     stopped: tuple[float, str] | None = None
+    updates = infeasible = 0
     for k in range(steps + 1):
         t = k * dt
         try:
@@ -121,6 +122,7 @@ def run_slip(
                 sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
             except ValidationError as error:
                 raise SlipDivergedError(t, f"controller failed: {error}") from None
+            updates, infeasible = updates + 1, infeasible + int(not sample.allocation_met)
             if k < steps:
                 q_next, eta_next, contact = plant.step(t, q_s, eta_s, sample.tau, dt)
             else:
@@ -147,7 +149,7 @@ def run_slip(
             progress(k, steps)
     wall = time.perf_counter() - start
     del model
-    attributes: dict[str, object] = {}
+    attributes: dict[str, object] = {"control_updates": updates, "allocation_infeasible": infeasible}
     if stopped is not None:
         attributes = {"stopped_at_s": stopped[0], "stop_reason": stopped[1]}
     return SimulationResult(np.array(times), stack_logs(logs), {}, attributes), wall
