@@ -13,7 +13,8 @@ OPID vs ORS vs ORS-with-traction-allocation comparison; ``--controllers=ors`` re
 controllers.
 
 Usage: ``python benchmarks/slip_experiments.py [duration_s] [scenario] [mu ...]
-[--no-rolling] [--allocation=METHODS] [--controllers=opid,ors]``.
+[--no-rolling] [--allocation=METHODS] [--controllers=opid,ors] [--out=FILE]`` (``FILE``
+under ``benchmarks/``).
 """
 
 from __future__ import annotations
@@ -45,7 +46,8 @@ def main() -> None:
     methods = options.get("allocation", "pseudo_inverse").split(",")
     controllers = options.get("controllers", "ors,opid").split(",")
     label = "-".join(f"{mu:g}" for mu in mus)
-    out = ROOT / "benchmarks" / f"results_slip_{path.stem}_{label}.json"
+    name = options.get("out", f"results_slip_{path.stem}_{label}.json")
+    out = ROOT / "benchmarks" / name
     records = json.loads(out.read_text()) if out.exists() else {}
     base = load_scenario(path).with_changes(
         {"simulation": {"duration_s": duration, "log_every": 10},

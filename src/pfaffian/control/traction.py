@@ -184,7 +184,12 @@ def _subproblem(
     kkt[:nf, nf:] = -E[:, free].T
     kkt[nf:, :nf] = E[:, free]
     rhs = np.concatenate([g[free] - H[np.ix_(free, fixed)] @ v[fixed], d - E[:, fixed] @ v[fixed]])
-    solution = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+    try:  # regular unless the fixed inputs pin an equality row (then least squares)
+        solution = np.linalg.solve(kkt, rhs)
+        if not np.all(np.isfinite(solution)):
+            raise np.linalg.LinAlgError
+    except np.linalg.LinAlgError:
+        solution = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
     x[free] = solution[:nf]
     return x, solution[nf:]
 
