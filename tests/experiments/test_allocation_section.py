@@ -87,7 +87,9 @@ def test_compiled_engine_refuses_a_traction_allocation_in_one_line(tmp_path, cap
             for line in text.splitlines()
         )
     scenario.write_text(text + '\n[allocation]\nmethod = "traction"\n')
-    status = cli.main(["simulate", str(scenario), "--controller", "ors", "--out", str(tmp_path / "o")])
+    status = cli.main(
+        ["simulate", str(scenario), "--controller", "ors", "--out", str(tmp_path / "o")]
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2
     assert err[-1].startswith("pfaffian: error: allocation.method") and "reference" in err[-1]

@@ -6,11 +6,11 @@ import copy
 
 import pandas as pd
 import pytest
+from tests.experiments.test_sweep_spec import SCENARIOS
 
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.sweep_runner import run_in_process
 from pfaffian.experiments.sweep_spec import parse_sweep_spec, whole_step_rate
-from tests.experiments.test_sweep_spec import SCENARIOS
 
 BASE = {
     "name": "real",
@@ -51,12 +51,18 @@ def test_scenario_axes_parse_and_reach_the_cases():
 @pytest.mark.parametrize(
     ("axis", "field"),
     [
-        ({"contact": {"friction_coefficient": [0.5, 20.0]}}, "grid.contact.friction_coefficient[1]"),
+        (
+            {"contact": {"friction_coefficient": [0.5, 20.0]}},
+            "grid.contact.friction_coefficient[1]",
+        ),
         ({"allocation": {"method": ["magic"]}}, "grid.allocation.method[0]"),
         ({"sampling": {"controller_rate_hz": [300.0]}}, "grid.sampling.controller_rate_hz[0]"),
         ({"actuators": {"torque_limit_Nm": [-1.0]}}, "grid.actuators.torque_limit_Nm[0]"),
-        ({"actuators": {"torque_limit_Nm": [{"wheels": 3.0}]}}, "grid.actuators.torque_limit_Nm[0]"),
-        ({"sampling": {"seed": [1, 2]}}, "grid.sampling.seed")  # not an axis,
+        (
+            {"actuators": {"torque_limit_Nm": [{"wheels": 3.0}]}},
+            "grid.actuators.torque_limit_Nm[0]",
+        ),
+        ({"sampling": {"seed": [1, 2]}}, "grid.sampling.seed"),  # not an axis
     ],
 )
 def test_bad_axis_values_name_the_axis(axis, field):
@@ -84,7 +90,11 @@ def test_scenario_keys_as_distributions():
         assert abs(steps - round(steps)) < 1e-9  # a whole number of plant steps per update
         assert "actuators.torque_limit_Nm" not in case.uncertainty
     with pytest.raises(ValidationError) as caught:
-        spec_of(distributions={"sampling": {"angle_noise_rad": {"kind": "uniform", "low": 0.0, "high": 9.0}}})
+        spec_of(
+            distributions={
+                "sampling": {"angle_noise_rad": {"kind": "uniform", "low": 0.0, "high": 9.0}}
+            }
+        )
     assert caught.value.field == "distributions.sampling.angle_noise_rad.high"
     assert whole_step_rate(333.0, 0.001) == pytest.approx(1000 / 3)
 

@@ -152,7 +152,9 @@ class WheelTraction:
     def traction_torques(self, loads: np.ndarray) -> np.ndarray:
         """c_j of eq. (A1) (``inf`` for an input that drives no wheel), N·m."""
         magnitude = np.abs(self.drive)
-        capacity = self.friction_coefficient * loads[:, None] / np.where(magnitude > 0, magnitude, 1)
+        capacity = (
+            self.friction_coefficient * loads[:, None] / np.where(magnitude > 0, magnitude, 1)
+        )
         result: np.ndarray = np.min(np.where(magnitude > 0, capacity, np.inf), axis=0)
         return result
 
@@ -275,13 +277,14 @@ def box_qp(
             return x
         released, was = worst, (bool(at_upper[worst]), bool(at_lower[worst]))
         at_upper[worst] = at_lower[worst] = False
-    return x
+    result: np.ndarray = x
+    return result
 
 
 def _scale(B: np.ndarray, b: np.ndarray, upper: np.ndarray) -> float:
     """The size against which a residual of B τ = b is judged."""
     finite = np.where(np.isfinite(upper), upper, 0.0)
-    return float(max(np.linalg.norm(b), np.linalg.norm(np.abs(B) @ finite), 1e-300))
+    return max(float(np.linalg.norm(b)), float(np.linalg.norm(np.abs(B) @ finite)), 1e-300)
 
 
 class LoadWeightedAllocator(Allocator):

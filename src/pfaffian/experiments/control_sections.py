@@ -283,7 +283,7 @@ def _input_matrix(name: str, parameters: tuple[tuple[str, float], ...]) -> tuple
     if matrix.free_symbols:
         raise ValidationError(
             "allocation.method",
-            f"needs a constant input matrix, but B̂ depends on {sorted(map(str, matrix.free_symbols))}",
+            f"needs a constant input matrix; B̂ depends on {sorted(map(str, matrix.free_symbols))}",
             "pseudo_inverse",
         )
     names = tuple(str(c) for c in system.coordinates)
@@ -315,12 +315,15 @@ def wheel_traction(
         Drive matrix D_ij = B̂[ψ_i, j]/R_i, wheel positions, mass, centre, μ, g, motor limits.
     """
     if vehicle.contact is None:
-        raise ValidationError("allocation.method", "needs a wheel contact description", "pseudo_inverse")
+        raise ValidationError(
+            "allocation.method", "needs a wheel contact description", "pseudo_inverse"
+        )
     contact = vehicle.contact(dict(values["vehicle"]), uncertainty)
     B_hat, names = _input_matrix(vehicle.name, tuple(sorted(values["vehicle"].items())))
     drive = np.array([B_hat[names.index(w.spin.name)] / w.radius for w in contact.wheels])
     limits = actuator_limits(values["actuators"], vehicle, model)
-    torque = np.array(limits.torque_limit) if limits is not None else np.full(model.n_inputs, np.inf)
+    unlimited = np.full(model.n_inputs, np.inf)
+    torque = np.array(limits.torque_limit) if limits is not None else unlimited
     section = values["contact"]
     return WheelTraction(
         drive, np.array([w.position for w in contact.wheels]), contact.mass, contact.centre,
@@ -356,4 +359,6 @@ def allocator_of(
     if method == "pseudo_inverse":
         return PseudoInverseAllocator()
     traction = wheel_traction(vehicle, values, model, uncertainty)
-    return LoadWeightedAllocator(traction) if method == "load_weighted" else TractionAllocator(traction)
+    if method == "load_weighted":
+        return LoadWeightedAllocator(traction)
+    return TractionAllocator(traction)

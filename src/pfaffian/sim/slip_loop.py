@@ -149,7 +149,9 @@ def run_slip(
             progress(k, steps)
     wall = time.perf_counter() - start
     del model
-    attributes: dict[str, object] = {"control_updates": updates, "allocation_infeasible": infeasible}
+    attributes: dict[str, object] = {
+        "control_updates": updates, "allocation_infeasible": infeasible
+    }  # fmt: skip
     if stopped is not None:
         attributes = {"stopped_at_s": stopped[0], "stop_reason": stopped[1]}
     return SimulationResult(np.array(times), stack_logs(logs), {}, attributes), wall
