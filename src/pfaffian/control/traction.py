@@ -36,6 +36,7 @@ wheel geometry comes in a :class:`WheelTraction` built from the vehicle's contac
 from __future__ import annotations
 
 import math
+from abc import abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
@@ -287,8 +288,8 @@ def _scale(B: np.ndarray, b: np.ndarray, upper: np.ndarray) -> float:
     return max(float(np.linalg.norm(b)), float(np.linalg.norm(np.abs(B) @ finite)), 1e-300)
 
 
-class LoadWeightedAllocator(Allocator):
-    """Minimum of τᵀWτ subject to B_r τ = b, W from the normal loads (module docstring).
+class _WheelAllocator(Allocator):
+    """An allocator that knows the wheels (:class:`WheelTraction`) and has bounds.
 
     Parameters
     ----------
@@ -300,6 +301,38 @@ class LoadWeightedAllocator(Allocator):
 
     def __init__(self, traction: WheelTraction) -> None:
         self.traction = traction
+
+    @abstractmethod
+    def allocate_checked(self, B_r: object, b: object) -> tuple[np.ndarray, bool]:
+        """Torques (N·m) and whether they meet the demand within the box (eq. A2)."""
+
+    def allocate(self, B_r: object, b: object) -> np.ndarray:
+        """The torques of :meth:`allocate_checked`.
+
+        Parameters
+        ----------
+        B_r : array_like, shape (k, s)
+            Reduced input matrix (eq. 8).
+        b : array_like, shape (k,)
+            Required reduced generalized force (eq. 11), N·m.
+
+        Returns
+        -------
+        numpy.ndarray
+            τ, N·m.
+        """
+        return self.allocate_checked(B_r, b)[0]
+
+
+class LoadWeightedAllocator(_WheelAllocator):
+    """Minimum of τᵀWτ subject to B_r τ = b, W from the normal loads (module docstring).
+
+    Parameters
+    ----------
+    traction : WheelTraction
+        The wheels (drive matrix, geometry, μ, g, limits).
+    """
+
 
     def allocate_checked(self, B_r: object, b: object) -> tuple[np.ndarray, bool]:
         """Torques and whether they stay within the traction/torque box (eq. A2).
@@ -325,25 +358,8 @@ class LoadWeightedAllocator(Allocator):
         upper = self.traction.bounds(loads)
         return tau, bool(np.all(np.abs(tau) <= upper * (1 + 1e-12)))
 
-    def allocate(self, B_r: object, b: object) -> np.ndarray:
-        """The load-weighted minimum-norm torques (see :meth:`allocate_checked`).
 
-        Parameters
-        ----------
-        B_r : array_like, shape (k, s)
-            Reduced input matrix (eq. 8).
-        b : array_like, shape (k,)
-            Required reduced generalized force (eq. 11), N·m.
-
-        Returns
-        -------
-        numpy.ndarray
-            τ, N·m.
-        """
-        return self.allocate_checked(B_r, b)[0]
-
-
-class TractionAllocator(Allocator):
+class TractionAllocator(_WheelAllocator):
     """Minimum of τᵀWτ subject to B_r τ = b and |τ_j| ≤ u_j (eq. A2; module docstring).
 
     Parameters
@@ -352,10 +368,6 @@ class TractionAllocator(Allocator):
         The wheels (drive matrix, geometry, μ, g, limits).
     """
 
-    bounded = True
-
-    def __init__(self, traction: WheelTraction) -> None:
-        self.traction = traction
 
     def solve(
         self, B: np.ndarray, b: np.ndarray, weights: np.ndarray, upper: np.ndarray
@@ -424,20 +436,3 @@ class TractionAllocator(Allocator):
             )
             loads = self.traction.loads(tau)
         return tau, feasible
-
-    def allocate(self, B_r: object, b: object) -> np.ndarray:
-        """The constrained torques (see :meth:`allocate_checked`).
-
-        Parameters
-        ----------
-        B_r : array_like, shape (k, s)
-            Reduced input matrix (eq. 8).
-        b : array_like, shape (k,)
-            Required reduced generalized force (eq. 11), N·m.
-
-        Returns
-        -------
-        numpy.ndarray
-            τ, N·m.
-        """
-        return self.allocate_checked(B_r, b)[0]
