@@ -122,6 +122,10 @@ class WheelTraction:
         object.__setattr__(self, "drive", drive)
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "torque_limits", limits)
+        static = plane_loads(positions, self.weight, self.centre[:2])
+        mean = np.full(len(static), self.weight / len(static))
+        object.__setattr__(self, "_static", static)  # cached: the same every update
+        object.__setattr__(self, "_nominal", self.traction_torques(mean))
 
     @property
     def weight(self) -> float:
@@ -146,7 +150,10 @@ class WheelTraction:
         numpy.ndarray
             N_i, N.
         """
-        a_x = 0.0 if tau is None else float(np.sum(self.drive @ tau)) / self.mass
+        if tau is None:
+            result: np.ndarray = self._static  # type: ignore[attr-defined]
+            return result
+        a_x = float(np.sum(self.drive @ tau)) / self.mass
         centre = transferred_centre(self.centre, a_x, 0.0, self.gravity_mps2)
         return plane_loads(self.positions, self.weight, centre)
 
@@ -161,8 +168,8 @@ class WheelTraction:
 
     def weights(self, loads: np.ndarray) -> np.ndarray:
         """W_jj of the load-weighted norm (module docstring), 1 at equal loads."""
-        mean = np.full(len(loads), self.weight / len(loads))
-        nominal, actual = self.traction_torques(mean), self.traction_torques(loads)
+        nominal = self._nominal  # type: ignore[attr-defined]
+        actual = self.traction_torques(loads)
         driven = np.isfinite(nominal)
         ratio = np.full(len(nominal), math.inf)
         np.divide(nominal, actual, out=ratio, where=driven & (actual > 0))
