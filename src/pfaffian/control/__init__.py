@@ -5,7 +5,10 @@
 - :class:`SwitchingLaw`: switching control of Theorem 1 with optional boundary layer
   (eqs. 59–62, 72, 102).
 - :class:`PseudoInverseAllocator`, :class:`WeightedPseudoInverseAllocator`: torque
-  allocation for :math:`B_r\\tau = b` (Remark 8).
+  allocation for :math:`B_r\\tau = b` (Remark 8); :class:`LoadWeightedAllocator`,
+  :class:`TractionAllocator` (with :class:`WheelTraction`, :func:`box_qp`): the
+  traction-aware allocations that respect the wheels' friction circles, from the normal
+  loads of :func:`plane_loads`.
 - :func:`uncertainty_ratio`, :func:`lambda_matrix`, :func:`sigma_e`,
   :func:`sigma_from_uncertainty`, :func:`assumption_margins`: monitors of Assumptions 9
   and 11.
@@ -26,6 +29,7 @@ from pfaffian.control.allocation import (
     PseudoInverseAllocator,
     WeightedPseudoInverseAllocator,
 )
+from pfaffian.control.loads import plane_loads, transferred_centre
 from pfaffian.control.monitors import (
     AssumptionMargins,
     assumption_margins,
@@ -43,6 +47,12 @@ from pfaffian.control.sliding_manifold import (
 )
 from pfaffian.control.switching import EPS1_MAX, SwitchingLaw, sat
 from pfaffian.control.tracker import ControlSample, OutputTracker
+from pfaffian.control.traction import (
+    LoadWeightedAllocator,
+    TractionAllocator,
+    WheelTraction,
+    box_qp,
+)
 
 __all__ = [
     "EPS1_MAX",
@@ -51,20 +61,26 @@ __all__ = [
     "AssumptionMargins",
     "ControlSample",
     "IllConditionedWarning",
+    "LoadWeightedAllocator",
     "OptimalSlidingManifold",
     "OutputTracker",
     "PseudoInverseAllocator",
     "Sampling",
     "SwitchingLaw",
     "TPBVPSolution",
+    "TractionAllocator",
     "WeightedPseudoInverseAllocator",
+    "WheelTraction",
     "assumption_margins",
+    "box_qp",
     "gaussian",
     "lambda_matrix",
     "limit_in_place",
+    "plane_loads",
     "sat",
     "sigma_e",
     "sigma_from_uncertainty",
     "solve_tpbvp",
+    "transferred_centre",
     "uncertainty_ratio",
 ]
