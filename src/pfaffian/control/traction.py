@@ -158,7 +158,18 @@ class WheelTraction:
         return plane_loads(self.positions, self.weight, centre)
 
     def traction_torques(self, loads: np.ndarray) -> np.ndarray:
-        """c_j of eq. (A1) (``inf`` for an input that drives no wheel), N·m."""
+        """c_j of eq. (A1) per input.
+
+        Parameters
+        ----------
+        loads : numpy.ndarray
+            Normal loads N_i, N.
+
+        Returns
+        -------
+        numpy.ndarray
+            c_j (``inf`` for an input that drives no wheel), N·m.
+        """
         magnitude = np.abs(self.drive)
         capacity = (
             self.friction_coefficient * loads[:, None] / np.where(magnitude > 0, magnitude, 1)
@@ -167,7 +178,18 @@ class WheelTraction:
         return result
 
     def weights(self, loads: np.ndarray) -> np.ndarray:
-        """W_jj of the load-weighted norm (module docstring), 1 at equal loads."""
+        """W_jj of the load-weighted norm (module docstring).
+
+        Parameters
+        ----------
+        loads : numpy.ndarray
+            Normal loads N_i, N.
+
+        Returns
+        -------
+        numpy.ndarray
+            The diagonal of W (1 at equal loads, 1 for an input that drives no wheel).
+        """
         nominal = self._nominal  # type: ignore[attr-defined]
         actual = self.traction_torques(loads)
         driven = np.isfinite(nominal)
@@ -177,7 +199,18 @@ class WheelTraction:
         return result
 
     def bounds(self, loads: np.ndarray) -> np.ndarray:
-        """u_j = min(τ̄_j, c_j) (eq. A2), N·m."""
+        """The box of eq. (A2), u_j = min(τ̄_j, c_j).
+
+        Parameters
+        ----------
+        loads : numpy.ndarray
+            Normal loads N_i, N.
+
+        Returns
+        -------
+        numpy.ndarray
+            u_j, N·m.
+        """
         result: np.ndarray = np.minimum(self.torque_limits, self.traction_torques(loads))
         return result
 
@@ -311,7 +344,20 @@ class _WheelAllocator(Allocator):
 
     @abstractmethod
     def allocate_checked(self, B_r: object, b: object) -> tuple[np.ndarray, bool]:
-        """Torques (N·m) and whether they meet the demand within the box (eq. A2)."""
+        """Torques and whether they meet the demand within the box (eq. A2).
+
+        Parameters
+        ----------
+        B_r : array_like, shape (k, s)
+            Reduced input matrix (eq. 8).
+        b : array_like, shape (k,)
+            Required reduced generalized force (eq. 11), N·m.
+
+        Returns
+        -------
+        tuple
+            τ (N·m) and whether the demand was met within the box.
+        """
 
     def allocate(self, B_r: object, b: object) -> np.ndarray:
         """The torques of :meth:`allocate_checked`.
