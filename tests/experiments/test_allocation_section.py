@@ -114,3 +114,12 @@ def test_without_active_bounds_traction_equals_load_weighted_in_a_run():
     weighted, _ = run_case(build_case(paper("load_weighted", **wide), "ors"), "reference")
     traction, _ = run_case(build_case(paper("traction", **wide), "ors"), "reference")
     np.testing.assert_allclose(traction["tau"], weighted["tau"], rtol=1e-8, atol=1e-9)
+
+
+def test_slip_plant_runs_the_traction_allocation():
+    scenario = paper("traction", contact={"model": "slip", "friction_coefficient": 0.05})
+    scenario = scenario.with_changes({"simulation": {"duration_s": 0.03}})
+    result, metrics = run_case(build_case(scenario, "ors"), "reference")
+    assert 0.5 < metrics.allocation_infeasible_fraction <= 1.0
+    assert metrics.max_traction_utilisation is not None
+    assert "allocation_infeasible" not in result.attributes  # a count, turned into the metric

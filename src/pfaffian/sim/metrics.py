@@ -22,6 +22,10 @@ Definitions (steady state means t ≥ ``steady_state_start_s``, default 15 s):
   run of |κ| (slip ratio), |α| (slip angle, rad) and |F|/(μN) (traction utilisation), and
   the fraction of steps in which some wheel used ≥ 99 % of its friction circle
   (``traction_limited_fraction``);
+* allocation (``[allocation] method`` other than the pseudo-inverse) – the share of the
+  control updates whose demand B_r τ = b could not be met within the wheels' friction
+  circles and the motor limits (``allocation_infeasible_fraction``,
+  :mod:`pfaffian.control.traction`);
 * reference feasibility (:mod:`pfaffian.sim.feasibility`) – whether the reference's peak
   lateral and longitudinal accelerations stay within μg, and those peaks, m/s²;
 * assumptions – fraction of the monitored samples (every ``log_every``-th step) where
