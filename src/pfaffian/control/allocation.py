@@ -15,7 +15,13 @@ import numpy as np
 import pfaffian.checks as check
 from pfaffian.errors import SingularityError, ValidationError
 
-__all__ = ["RANK_RTOL", "Allocator", "PseudoInverseAllocator", "WeightedPseudoInverseAllocator"]
+__all__ = [
+    "RANK_RTOL",
+    "Allocator",
+    "PseudoInverseAllocator",
+    "WeightedPseudoInverseAllocator",
+    "min_norm_solution",
+]
 
 #: :math:`B_r` is treated as rank deficient (:math:`B_r B_r^T` singular) when its smallest
 #: singular value is below ``RANK_RTOL`` times its largest, i.e. when
@@ -29,8 +35,28 @@ def _validated_system(B_r: object, b: object) -> tuple[np.ndarray, np.ndarray]:
     return B, rhs
 
 
-def _min_norm_solution(B: np.ndarray, rhs: np.ndarray, what: str) -> np.ndarray:
-    """Minimum-Euclidean-norm solution of ``B x = rhs`` for full-row-rank ``B`` (via SVD)."""
+def min_norm_solution(B: np.ndarray, rhs: np.ndarray, what: str) -> np.ndarray:
+    """Minimum-Euclidean-norm solution of ``B x = rhs`` for full-row-rank ``B`` (via SVD).
+
+    Parameters
+    ----------
+    B : numpy.ndarray
+        (k, s) matrix, k ≤ s.
+    rhs : numpy.ndarray
+        (k,) right-hand side.
+    what : str
+        The matrix's name in a :class:`~pfaffian.errors.SingularityError`.
+
+    Returns
+    -------
+    numpy.ndarray
+        x = Bᵀ(BBᵀ)⁻¹ rhs.
+
+    Raises
+    ------
+    SingularityError
+        If ``B`` is rank deficient (:data:`RANK_RTOL`).
+    """
     U, sv, Vt = np.linalg.svd(B, full_matrices=False)
     rows = B.shape[0]
     if sv.size < rows or sv[-1] <= RANK_RTOL * sv[0]:
@@ -132,7 +158,7 @@ class PseudoInverseAllocator(Allocator):
             :data:`RANK_RTOL`).
         """
         B, rhs = _validated_system(B_r, b)
-        return _min_norm_solution(B, rhs, "B_r B_r^T")
+        return min_norm_solution(B, rhs, "B_r B_r^T")
 
 
 class WeightedPseudoInverseAllocator(Allocator):
@@ -196,5 +222,5 @@ class WeightedPseudoInverseAllocator(Allocator):
             )
         # tau = L^-T z with z the minimum-norm solution of (B L^-T) z = b.
         B_scaled = np.linalg.solve(self._L, B.T).T
-        z = _min_norm_solution(B_scaled, rhs, "B_r W^-1 B_r^T")
+        z = min_norm_solution(B_scaled, rhs, "B_r W^-1 B_r^T")
         return np.linalg.solve(self._L.T, z)

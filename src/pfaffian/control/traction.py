@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import pfaffian.checks as check
-from pfaffian.control.allocation import Allocator, WeightedPseudoInverseAllocator
+from pfaffian.control.allocation import Allocator, min_norm_solution
 from pfaffian.control.loads import plane_loads, transferred_centre
 from pfaffian.errors import ValidationError
 
@@ -402,11 +402,14 @@ class LoadWeightedAllocator(_WheelAllocator):
         tuple
             τ (N·m) and ``True`` when |τ_j| ≤ u_j for every input.
         """
+        B = check.matrix(B_r, "B_r")
+        rhs = check.vector(b, "b", B.shape[0])
         tau = np.zeros(self.traction.n_inputs)
         loads = self.traction.loads(None)
         for _ in range(LOAD_PASSES):
             weights = self.traction.weights(loads)
-            tau = WeightedPseudoInverseAllocator(np.diag(weights)).allocate(B_r, b)
+            root = np.sqrt(weights)  # W diagonal: τ = W^-1/2 (B W^-1/2)⁺ b
+            tau = min_norm_solution(B / root, rhs, "B_r W^-1 B_r^T") / root
             loads = self.traction.loads(tau)
         upper = self.traction.bounds(loads)
         return tau, bool(np.all(np.abs(tau) <= upper * (1 + 1e-12)))
