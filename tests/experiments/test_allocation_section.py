@@ -123,3 +123,14 @@ def test_slip_plant_runs_the_traction_allocation():
     assert 0.5 < metrics.allocation_infeasible_fraction <= 1.0
     assert metrics.max_traction_utilisation is not None
     assert "allocation_infeasible" not in result.attributes  # a count, turned into the metric
+
+
+def test_cli_exits_2_on_an_unknown_method(tmp_path, capsys):
+    scenario = tmp_path / "magic.toml"
+    text = (ROOT / "scenarios" / "paper.toml").read_text()
+    scenario.write_text(text + '\n[allocation]\nmethod = "magic"\n')
+    status = cli.main(["simulate", str(scenario), "--controller", "ors"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1
+    assert err[0].startswith("pfaffian: error: allocation.method")
+    assert "pseudo_inverse | load_weighted | traction" in err[0]
