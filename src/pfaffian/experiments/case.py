@@ -23,7 +23,7 @@ from pfaffian.control import OptimalSlidingManifold, SwitchingLaw
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.contact_section import reference_feasibility, slip_plant
-from pfaffian.experiments.control_sections import actuator_limits, sampling_of
+from pfaffian.experiments.control_sections import actuator_limits, allocator_of, sampling_of
 from pfaffian.experiments.scenario import Scenario
 from pfaffian.experiments.shipped_kernels import shipped_model
 from pfaffian.files import dumps_json
@@ -384,7 +384,10 @@ def controlled_parts(
     ctl = scenario.section("controller")
     ors = controller == "ors"
     switching = SwitchingLaw(ctl["eps1"], ctl["eps2"], ctl["beta0"], ctl["kappa"]) if ors else None
-    tracker = OutputTracker(model, manifold, switching, initial_integral=ctl["initial_integral"])
+    allocator = allocator_of(scenario.vehicle, scenario.values, model, {**defaults, **unc})
+    tracker = OutputTracker(
+        model, manifold, switching, allocator, initial_integral=ctl["initial_integral"]
+    )
     spec = dataclasses.replace(
         spec, kappa=ctl["kappa"] if ors else None, eps1=ctl["eps1"], eps2=ctl["eps2"]
     )
@@ -392,6 +395,24 @@ def controlled_parts(
 
 
 ENGINES = ("compiled", "reference")
+
+
+def case_engine(case: Case) -> str:
+    """The fastest engine that runs a case: a compiled loop (rolling or slip plant), or the
+    reference engine for what they do not cover (a load-weighted or traction allocation).
+
+    Parameters
+    ----------
+    case : Case
+        The assembled case.
+
+    Returns
+    -------
+    str
+        ``"compiled"`` or ``"reference"``.
+    """
+    compiled = case.scenario.values["allocation"]["method"] == "pseudo_inverse"
+    return "compiled" if compiled else "reference"
 
 
 def run_case(
@@ -423,6 +444,8 @@ def run_case(
     if engine not in ENGINES:
         raise ValidationError("engine", f"is {engine!r}", " or ".join(ENGINES))
     parts = (case.tracker, case.reference, case.q0, case.eta0, case.settings)
+    if engine == "compiled":
+        _check_compiled_allocation(case)
     if engine == "compiled" and isinstance(case.plant, SlipPlant):
         result, metrics = run_slip_compiled(case.plant, *parts, case.spec)
     elif engine == "compiled":
@@ -442,6 +465,7 @@ def run_case(
 
 def _rolling_plant(case: Case) -> UncertainPlant:
     """The case's plant for the streamed compiled loop, which runs the rolling plant only."""
+    _check_compiled_allocation(case)
     if not isinstance(case.plant, UncertainPlant):
         raise ValidationError(
             "contact.model",
@@ -449,6 +473,17 @@ def _rolling_plant(case: Case) -> UncertainPlant:
             "rolling, or run_case (the compiled slip loop, in memory)",
         )
     return case.plant
+
+
+def _check_compiled_allocation(case: Case) -> None:
+    """Refuse an allocation the compiled loops do not implement (they run the pseudo-inverse)."""
+    method = case.scenario.values["allocation"]["method"]
+    if method != "pseudo_inverse":
+        raise ValidationError(
+            "allocation.method",
+            f"is {method!r}: the compiled loop implements the pseudo-inverse allocation only",
+            "pseudo_inverse, or the reference engine (--engine reference)",
+        )
 
 
 def stream_case(

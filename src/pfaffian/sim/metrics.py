@@ -23,6 +23,10 @@ Definitions (steady state means t ≥ ``steady_state_start_s``, default 15 s):
   run of |κ| (slip ratio), |α| (slip angle, rad) and |F|/(μN) (traction utilisation), and
   the fraction of steps in which some wheel used ≥ 99 % of its friction circle
   (``traction_limited_fraction``);
+* allocation (``[allocation] method`` other than the pseudo-inverse) – the share of the
+  control updates whose demand B_r τ = b could not be met within the wheels' friction
+  circles and the motor limits (``allocation_infeasible_fraction``,
+  :mod:`pfaffian.control.traction`);
 * reference feasibility (:mod:`pfaffian.sim.feasibility`) – whether the reference's peak
   lateral and longitudinal accelerations stay within μg, and those peaks, m/s²;
 * assumptions – fraction of the monitored samples (every ``log_every``-th step) where
@@ -75,6 +79,7 @@ UNITS: dict[str, str] = {
     "traction_limited_fraction": "1",
     "stopped_at_s": "s",
     "reference_feasible": "1",
+    "allocation_infeasible_fraction": "1",
     "reference_peak_lateral_acceleration_mps2": "m/s²",
     "reference_peak_longitudinal_acceleration_mps2": "m/s²",
 }
@@ -254,6 +259,12 @@ class Metrics:
         Contact extremes over wheels and time (slip plant only).
     traction_limited_fraction : float or None
         Fraction of steps with a wheel at ≥ 99 % of μN (slip plant only).
+    allocation_infeasible_fraction : float or None
+        Share of the control updates whose demand B_r τ = b the traction-aware allocation
+        could not meet within the wheels' friction circles and the motor limits
+        (``[allocation] method`` ``"traction"``: no boxed τ meets it, the best fit was
+        applied; ``"load_weighted"``: its torques left the box); ``None`` for the
+        pseudo-inverse.
     stopped_at_s : float or None
         When a slip run ended early because the vehicle left the region the models cover
         (slid away), s; ``None`` for a complete run.
@@ -297,6 +308,7 @@ class Metrics:
     reference_feasible: bool | None = None
     reference_peak_lateral_acceleration_mps2: float | None = None
     reference_peak_longitudinal_acceleration_mps2: float | None = None
+    allocation_infeasible_fraction: float | None = None
     units: dict[str, Any] = field(default_factory=lambda: dict(UNITS))
 
     def to_dict(self) -> dict[str, Any]:
