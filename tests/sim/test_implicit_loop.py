@@ -18,7 +18,7 @@ from pfaffian.models.implicit_drive import NAME
 ROOT = Path(__file__).resolve().parents[2]
 SIGNALS = ("q", "eta", "tau", "s", "e", "e_dot", "v_eq", "v_s", "uncertainty_ratio")
 FULL = ("q_full", "q_full_desired", "q_full_dot")
-METRICS = ("max_output_error_m", "rms_position_error_m", "chattering_Nm")
+METRICS = ("max_output_error_m", "rms_position_error_m", "chattering_rms")
 
 
 def relative_gap(a, b):

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 METRICS = (
     "max_slip_ratio", "max_slip_angle_rad", "max_traction_utilisation",
     "traction_limited_fraction", "max_position_error_m", "rms_position_error_m",
-    "max_output_error_m", "chattering_Nm", "peak_wheel_torque_Nm", "assumption9_fraction",
+    "max_output_error_m", "chattering_rms", "peak_wheel_input", "assumption9_fraction",
     "assumption11_fraction", "min_eps1_margin", "min_eps2_margin", "boundary_layer_fraction",
 )  # fmt: skip
 

@@ -117,7 +117,48 @@ class SlipInputs(NamedTuple):
 
 
 class SlipWork(NamedTuple):
-    """The work arrays of a compiled slip run (allocated once, :func:`make_slip_work`)."""
+    """The work arrays of a compiled slip run (allocated once, :func:`make_slip_work`).
+
+    Sizes: n_s slip coordinates (= velocities), n_w wheels, n and b the rolling model's
+    coordinates and quasi-velocities, s inputs, n̂ full coordinates.
+
+    Parameters
+    ----------
+    q_s, eta_s, q_next, eta_next : numpy.ndarray
+        The slip state (n_s each) at the step and after it.
+    integrals : numpy.ndarray
+        The controller's ∫e and ∫∫e (2b).
+    mass, dmass, bias, dbias : numpy.ndarray
+        The slip model's M_r and its uncertainty ΔM_r (n_s×n_s), the bias and Δbias (n_s).
+    B_s, N_s : numpy.ndarray
+        Its input matrix (n_s×s) and velocity map N (n_s×n_s).
+    W, pattern, counts : numpy.ndarray
+        The slip Jacobian (2n_w×n_s), the columns of each row's nonzero entries and their
+        number (the row-sparse W^T K W).
+    R : numpy.ndarray
+        The rolling rows (n_w×n_s): the spin part of each wheel's longitudinal slip.
+    slip, point, v_r, K : numpy.ndarray
+        The slip velocities s = W η (2n_w), the Picard pass's evaluation point, the
+        reference speeds v_r (n_w) and the secant stiffnesses (2n_w).
+    loads, used, steer : numpy.ndarray
+        Normal loads, friction used |F|/(μN) and steering angles, per wheel (n_w).
+    drive, matrix, delta, applied, solve_work : numpy.ndarray
+        The step's right-hand side, matrix M + dt WᵀKW, velocity change (n_s), contact forces
+        (2n_w) and the solver's scratch.
+    q, eta, q_full, q_dot : numpy.ndarray
+        The measured rolling state (n, b) and the slip state's full coordinates and
+        velocities (n̂).
+    base, probe, shifted, unit, jacobian, target, normal, solution, ls_work : numpy.ndarray
+        Scratch of the measurement map (forward differences of ι_Q, weighted least squares).
+    terms : ControlTerms
+        The controller's terms at the measured state.
+    scratch : ControlScratch
+        The controller's scratch.
+    sample : numpy.ndarray
+        The controller's signals (signals×b).
+    tau : numpy.ndarray
+        The input torques (s).
+    """
 
     q_s: FloatArray
     eta_s: FloatArray
@@ -168,7 +209,32 @@ class SlipWork(NamedTuple):
 class SlipLogs(NamedTuple):
     """Every step's row of a compiled slip run (the series of the reference engine's log).
 
-    ``status`` holds (:class:`SlipStatus`, rows written, the stopping step).
+    Parameters
+    ----------
+    status : numpy.ndarray
+        (:class:`SlipStatus`, rows written, the stopping step).
+    q_s, eta_s : numpy.ndarray
+        The slip state per row.
+    q, eta : numpy.ndarray
+        The measured rolling state per row.
+    q_full, q_full_dot, q_full_desired : numpy.ndarray
+        Full coordinates and velocities of the slip state, and the desired full coordinates.
+    y : numpy.ndarray
+        The output per row.
+    sample : numpy.ndarray
+        The controller's signals per row.
+    tau : numpy.ndarray
+        The inputs per row.
+    force : numpy.ndarray
+        Contact forces (longitudinal, lateral) per wheel, N.
+    load : numpy.ndarray
+        Normal loads per wheel, N.
+    slip_ratio, slip_angle : numpy.ndarray
+        Slip ratio (1) and slip angle (rad) per wheel.
+    utilisation : numpy.ndarray
+        |F|/(μN) per wheel.
+    dissipation : numpy.ndarray
+        The contact power −fᵀs (W, ≥ 0).
     """
 
     status: IndexArray
