@@ -42,6 +42,7 @@ __all__ = [
     "Field",
     "bounded",
     "choice",
+    "custom",
     "integer",
     "pair",
     "parse_table",
@@ -86,20 +87,25 @@ class Field:
     ----------
     kind : str
         ``"float"`` (a finite real number), ``"int"`` (an integer, not a float), ``"str"``,
-        ``"pair"`` (a list of two finite numbers, e.g. a diagonal) or ``"table"`` (a
-        mapping, left as given).
+        ``"pair"`` (a list of two finite numbers, e.g. a diagonal), ``"table"`` (a
+        mapping, left as given) or ``"custom"`` (read by ``read``).
     default : object
-        Value when the key is missing (:data:`REQUIRED`: the key must be given).
+        Value when the key is missing (:data:`REQUIRED`: the key must be given). A key
+        whose default is ``None`` (optional, "not set") also reads ``None`` as not given.
     allowed : str
         Human-readable allowed range or form, used in every error of this key.
     check : callable, optional
         Predicate on the converted value (default: any value of the kind).
+    read : callable, optional
+        ``read(value, where) -> value`` of a ``"custom"`` field: converts and checks a
+        value of its own form, raising :class:`~pfaffian.errors.ValidationError`.
     """
 
     kind: str
     default: Any
     allowed: str
     check: Callable[[Any], bool] = _anything
+    read: Callable[[Any, str], Any] | None = None
 
     def convert(self, value: Any, where: str) -> Any:
         """Convert and check one given value.
@@ -127,6 +133,8 @@ class Field:
             return checks.whole(value, where, self.allowed, self.check)
         if self.kind == "table":
             return checks.table(value, where)
+        if self.kind == "custom" and self.read is not None:
+            return self.read(value, where)
         if self.kind == "pair":
             valid = isinstance(value, list) and len(value) == 2 and all(map(checks.is_real, value))
             converted: Any = [float(v) for v in value] if valid else None
@@ -276,6 +284,27 @@ def pair(default: list[float], allowed: str, check: Callable[[list[float]], bool
     return Field("pair", default, allowed, check)
 
 
+def custom(default: Any, allowed: str, read: Callable[[Any, str], Any]) -> Field:
+    """A value of its own form (e.g. a number or a table of numbers), read by ``read``.
+
+    Parameters
+    ----------
+    default : object
+        Default value.
+    allowed : str
+        The allowed text.
+    read : callable
+        ``read(value, where)``: the converted value, or a
+        :class:`~pfaffian.errors.ValidationError` naming ``where`` (or a key below it).
+
+    Returns
+    -------
+    Field
+        The field.
+    """
+    return Field("custom", default, allowed, read=read)
+
+
 def subtable() -> Field:
     """A table (``[section]``), validated by its reader; default empty.
 
@@ -317,7 +346,9 @@ def parse_table(raw: object, where: str, fields: Mapping[str, Field]) -> dict[st
         if field.default is REQUIRED and key not in given:
             raise ValidationError(f"{prefix}{key}", "is missing", field.allowed)
     return {
-        key: field.convert(given[key], f"{prefix}{key}") if key in given else field.default
+        key: field.default
+        if key not in given or (given[key] is None and field.default is None)
+        else field.convert(given[key], f"{prefix}{key}")
         for key, field in fields.items()
     }
 

@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
+import pfaffian.checks as checks
 import pfaffian.schema as schema
 from pfaffian.control.actuators import ActuatorLimits
 from pfaffian.control.allocation import Allocator, PseudoInverseAllocator
@@ -56,41 +57,79 @@ from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.models.vehicle import Vehicle, vehicle_by_name
 
-#: The sections this module parses, in scenario order.
+#: The sections this module declares, in scenario order.
 CONTROL_SECTIONS = ("actuators", "sampling")
 
 _LIMITS = {"torque_limit_Nm": "N·m", "rate_limit_Nm_per_s": "N·m/s"}
 _NOISE = {"position_noise_m": ("m", 10.0), "angle_noise_rad": ("rad", math.pi),
           "velocity_noise": ("the quasi-velocity's unit", 100.0)}  # fmt: skip
 _SAMPLING_KEYS = ("controller_rate_hz", "delay_s", *_NOISE, "seed")
+_RATE = "0 < rate ≤ 1/dt_s{}, a whole number of plant steps per update"
 
 
-def _number(where: str, value: object, allowed: str, low: float, high: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ValidationError(where, f"is {value!r}, not a number", allowed)
-    number = float(value)
-    if not (math.isfinite(number) and low <= number <= high):
-        raise ValidationError(where, f"is {value!r}", allowed)
-    return number
-
-
-def _limit(where: str, value: object, unit: str, groups: Mapping[str, Any]) -> Any:
+def _limit(unit: str, groups: Mapping[str, Any]) -> schema.Field:
+    """A motor limit: one number for every input, or a table keyed by the torque groups."""
     allowed = f"a number 0 < value ≤ 1e6 {unit}, or a table of them keyed by {sorted(groups)}"
-    if isinstance(value, Mapping):
+
+    def within(value: float) -> bool:
+        return 0 < value <= 1e6
+
+    def read(value: object, where: str) -> Any:
+        if not isinstance(value, Mapping):
+            return checks.number(value, where, allowed, within)
         unknown = sorted(set(value) - set(groups))
         if unknown:
             raise ValidationError(
                 f"{where}.{unknown[0]}", "is not a torque group", ", ".join(groups)
             )
-        return {g: _positive(f"{where}.{g}", v, allowed) for g, v in value.items()}
-    return _positive(where, value, allowed)
+        return {g: checks.number(v, f"{where}.{g}", allowed, within) for g, v in value.items()}
+
+    return schema.custom(None, allowed, read)
 
 
-def _positive(where: str, value: object, allowed: str) -> float:
-    number = _number(where, value, allowed, 0.0, 1e6)
-    if number <= 0:
-        raise ValidationError(where, f"is {value!r}", allowed)
-    return number
+def actuator_fields(vehicle: Vehicle, _kind: str = "") -> dict[str, schema.Field]:
+    """The schema of ``[actuators]`` for a vehicle (its ``torque_groups``).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The scenario's vehicle.
+    _kind : str, optional
+        The reference kind (unused).
+
+    Returns
+    -------
+    dict
+        Key → :class:`~pfaffian.schema.Field` (every default ``None``: no limit).
+    """
+    return {key: _limit(unit, vehicle.torque_groups) for key, unit in _LIMITS.items()}
+
+
+def sampling_fields(_vehicle: Vehicle, _kind: str = "") -> dict[str, schema.Field]:
+    """The schema of ``[sampling]`` (the multiples of dt_s: :func:`check_sampling`).
+
+    Parameters
+    ----------
+    _vehicle : Vehicle
+        The scenario's vehicle (unused).
+    _kind : str, optional
+        The reference kind (unused).
+
+    Returns
+    -------
+    dict
+        Key → :class:`~pfaffian.schema.Field` (every default ``None``: not sampled).
+    """
+    noise = {
+        key: schema.real(None, f"0 ≤ {key} ≤ {high:g} ({unit})", lambda v, h=high: 0 <= v <= h)
+        for key, (unit, high) in _NOISE.items()
+    }
+    return {
+        "controller_rate_hz": schema.real(None, _RATE.format(""), lambda v: 0 < v <= 1e6),
+        "delay_s": schema.real(None, "0 ≤ delay_s ≤ 10 s", lambda v: 0 <= v <= 10),
+        **noise,
+        "seed": schema.integer(None, 0, 2**32 - 1, "an integer 0 ≤ seed < 2³²"),
+    }
 
 
 def _whole_steps(where: str, period_s: float, dt: float) -> int:
@@ -102,66 +141,32 @@ def _whole_steps(where: str, period_s: float, dt: float) -> int:
     return steps
 
 
-def parse_control_sections(
-    raw: Mapping[str, Any], vehicle: Vehicle, simulation: Mapping[str, Any]
-) -> dict[str, dict[str, Any]]:
-    """Validate ``[actuators]`` and ``[sampling]`` of a raw scenario.
+def check_sampling(values: Mapping[str, Mapping[str, Any]], _vehicle: Vehicle) -> None:
+    """The sampling period and the delay are whole numbers of plant steps dt_s.
 
     Parameters
     ----------
-    raw : Mapping
-        The scenario as read (sections absent or tables; a value ``None`` is absent).
-    vehicle : Vehicle
-        The scenario's vehicle (its ``torque_groups``).
-    simulation : Mapping
-        The validated ``[simulation]`` section (``dt_s``).
-
-    Returns
-    -------
-    dict
-        ``{"actuators": {...}, "sampling": {...}}`` with every key (``None`` where not set).
+    values : Mapping
+        Validated section → key → value (``simulation``, ``sampling``).
+    _vehicle : Vehicle
+        The vehicle (unused).
 
     Raises
     ------
     ValidationError
-        On an unknown key or group, a wrong type or a value out of range.
+        Naming ``sampling.controller_rate_hz`` (above 1/dt_s, or not a whole number of
+        steps per update) or ``sampling.delay_s``.
     """
-    dt = float(simulation["dt_s"])
-    sections: dict[str, dict[str, Any]] = {}
-    for section, keys in (("actuators", tuple(_LIMITS)), ("sampling", _SAMPLING_KEYS)):
-        given = {k: v for k, v in dict(raw.get(section) or {}).items() if v is not None}
-        unknown = sorted(set(given) - set(keys))
-        if unknown:
-            raise ValidationError(f"{section}.{unknown[0]}", "is not a known key", ", ".join(keys))
-        sections[section] = {key: given.get(key) for key in keys}
-    actuators = sections["actuators"]
-    for key, unit in _LIMITS.items():
-        if actuators[key] is not None:
-            actuators[key] = _limit(f"actuators.{key}", actuators[key], unit, vehicle.torque_groups)
-    sampling = sections["sampling"]
+    dt = float(values["simulation"]["dt_s"])
+    sampling = values["sampling"]
     rate = sampling["controller_rate_hz"]
     if rate is not None:
-        allowed = f"0 < rate ≤ 1/dt_s = {1 / dt:g} Hz, a whole number of plant steps per update"
-        rate = sampling["controller_rate_hz"] = _positive(
-            "sampling.controller_rate_hz", rate, allowed
-        )
         if rate > 1 / dt * (1 + 1e-12):
+            allowed = _RATE.format(f" = {1 / dt:g} Hz")
             raise ValidationError("sampling.controller_rate_hz", f"is {rate}", allowed)
         _whole_steps("sampling.controller_rate_hz", 1 / rate, dt)
     if sampling["delay_s"] is not None:
-        delay = _number("sampling.delay_s", sampling["delay_s"], "0 ≤ delay_s ≤ 10 s", 0.0, 10.0)
-        sampling["delay_s"] = delay
-        _whole_steps("sampling.delay_s", delay, dt)
-    for key, (unit, high) in _NOISE.items():
-        if sampling[key] is not None:
-            allowed = f"0 ≤ {key} ≤ {high:g} ({unit})"
-            sampling[key] = _number(f"sampling.{key}", sampling[key], allowed, 0.0, high)
-    seed = sampling["seed"]
-    if seed is not None and (
-        isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32
-    ):
-        raise ValidationError("sampling.seed", f"is {seed!r}", "an integer 0 ≤ seed < 2³²")
-    return sections
+        _whole_steps("sampling.delay_s", sampling["delay_s"], dt)
 
 
 def _per_input(value: Any, vehicle: Vehicle, inputs: list[str]) -> tuple[float, ...]:
@@ -181,7 +186,7 @@ def actuator_limits(
     Parameters
     ----------
     values : Mapping
-        The section (from :func:`parse_control_sections`).
+        The validated section (:func:`actuator_fields`).
     vehicle : Vehicle
         Its torque groups.
     model : NumericModel
@@ -209,7 +214,7 @@ def sampling_of(
     Parameters
     ----------
     values : Mapping
-        The section (from :func:`parse_control_sections`).
+        The validated section (:func:`sampling_fields`).
     vehicle : Vehicle
         Its ``position`` coordinates (the others of q are angles).
     model : NumericModel

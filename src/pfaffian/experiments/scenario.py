@@ -28,17 +28,20 @@ reference kind that returns the section's table of :class:`~pfaffian.schema.Fiel
 records (:mod:`pfaffian.schema`: ``real``, ``positive``, ``bounded``, ``integer``,
 ``choice``, ``pair``). Its values are then read, defaulted, range-checked and reported like
 every other section's, and ``Scenario.section("name")`` returns them. A check across keys
-or sections goes into :func:`check_consistency`. For example, a ``[sampling]`` section::
+or sections goes into :func:`check_consistency`. For example, a ``[wind]`` section::
 
     from pfaffian import schema
 
-    def sampling_fields(vehicle, kind):
+    def wind_fields(vehicle, kind):
         return {
-            "period_s": schema.real(1e-3, "0 < period_s ≤ 0.1 s", lambda v: 0 < v <= 0.1),
-            "hold": schema.choice("zero-order", ("zero-order", "first-order")),
+            "speed_mps": schema.real(0.0, "0 ≤ speed_mps ≤ 50 m/s", lambda v: 0 <= v <= 50),
+            "profile": schema.choice("steady", ("steady", "gusts")),
         }
 
-    SECTION_FIELDS["sampling"] = sampling_fields   # or an entry in the literal below
+    SECTION_FIELDS["wind"] = wind_fields   # or an entry in the literal below
+
+(``[actuators]`` and ``[sampling]``, :mod:`pfaffian.experiments.control_sections`, are
+such entries; their checks against ``dt_s`` are :func:`check_sampling`.)
 """
 
 from __future__ import annotations
@@ -56,10 +59,11 @@ from pfaffian.control.switching import EPS1_MAX
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.contact_section import check_contact, contact_fields
 from pfaffian.experiments.control_sections import (
-    CONTROL_SECTIONS,
+    actuator_fields,
     allocation_fields,
     check_allocation,
-    parse_control_sections,
+    check_sampling,
+    sampling_fields,
 )
 from pfaffian.models.rover import RoverParameters
 from pfaffian.models.vehicle import Vehicle, module_search_path, vehicle_by_name
@@ -176,9 +180,11 @@ SECTION_FIELDS: dict[str, Callable[[Vehicle, str], dict[str, Field]]] = {
     "metrics": lambda _vehicle, _kind: _METRICS_FIELDS,
     "contact": contact_fields,
     "allocation": allocation_fields,
+    "actuators": actuator_fields,
+    "sampling": sampling_fields,
 }
 #: Section names of every scenario.
-SECTIONS = (*SECTION_FIELDS, *CONTROL_SECTIONS)
+SECTIONS = tuple(SECTION_FIELDS)
 #: The top-level keys (not sections).
 TOP_LEVEL = {"name": schema.text(None), "description": schema.text(""), "model": schema.text()}
 
@@ -408,7 +414,7 @@ def parse_scenario(raw: Mapping[str, Any], source: str = "scenario") -> Scenario
         section: schema.parse_table(given.get(section, {}), section, fields)
         for section, fields in scenario_schema(vehicle, kind).items()
     }
-    values.update(parse_control_sections(raw, vehicle, values["simulation"]))
+    check_sampling(values, vehicle)
     check_consistency(values, vehicle)
     check_contact(values, vehicle)
     check_allocation(values, vehicle)
