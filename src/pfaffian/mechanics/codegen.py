@@ -325,19 +325,20 @@ class _ArrayPrinter(NumPyPrinter):  # type: ignore[misc]  # sympy has no type in
     """numpy printer of :func:`array_function`: ``numpy.*`` calls, elementwise on arrays."""
 
 
-def array_function(
-    expressions: Sequence[sp.Expr], symbols: Sequence[sp.Symbol]
-) -> Callable[..., list[Any]]:
-    """Compile expressions to one numpy function of the symbols, evaluated on whole arrays.
+def array_source(name: str, expressions: Sequence[sp.Expr], symbols: Sequence[sp.Symbol]) -> str:
+    """Source of one numpy function of the symbols, evaluated on whole arrays.
 
     The same generator as the compiled kernels (:func:`generate_source`): the symbols
     become local names (any symbol name, made an identifier), common subexpressions are
     shared across all expressions, and each is printed once – here with sympy's
     ``NumPyPrinter``, so that the arguments may be arrays of states, real or complex (the
-    complex-step derivatives of :mod:`pfaffian.analysis.evaluation`).
+    complex-step derivatives of :mod:`pfaffian.analysis.evaluation`). The source uses only
+    the name ``numpy`` (fully qualified calls), so it may be stored and executed later.
 
     Parameters
     ----------
+    name : str
+        Python identifier of the function.
     expressions : sequence of sympy.Expr
         The values, in no symbols other than ``symbols`` (parameters already substituted).
     symbols : sequence of sympy.Symbol
@@ -345,9 +346,8 @@ def array_function(
 
     Returns
     -------
-    callable
-        ``f(*values) -> list`` with one entry per expression (arrays broadcast from the
-        arguments; a constant expression is a number).
+    str
+        ``def name(*symbols): ... return [...]``, one entry per expression.
 
     Raises
     ------
@@ -368,7 +368,33 @@ def array_function(
         entries, printer, list(replacements.values()), "_cse", optimizations=None, real=False
     )
     lines.append("    return [" + ", ".join(finals) + "]")
-    source = f"def array_function({', '.join(arg_names)}):\n" + "\n".join(lines) + "\n"
+    return f"def {name}({', '.join(arg_names)}):\n" + "\n".join(lines) + "\n"
+
+
+def array_function(
+    expressions: Sequence[sp.Expr], symbols: Sequence[sp.Symbol]
+) -> Callable[..., list[Any]]:
+    """Compile expressions to one numpy function of the symbols (:func:`array_source`).
+
+    Parameters
+    ----------
+    expressions : sequence of sympy.Expr
+        The values, in no symbols other than ``symbols`` (parameters already substituted).
+    symbols : sequence of sympy.Symbol
+        The positional arguments, in order.
+
+    Returns
+    -------
+    callable
+        ``f(*values) -> list`` with one entry per expression (arrays broadcast from the
+        arguments; a constant expression is a number).
+
+    Raises
+    ------
+    ValidationError
+        If an expression uses a symbol that is not an argument.
+    """
+    source = array_source("array_function", expressions, symbols)
     namespace: dict[str, Any] = {"numpy": np}
     exec(compile(source, "<pfaffian.mechanics.codegen>", "exec"), namespace)
     function: Callable[..., list[Any]] = namespace["array_function"]

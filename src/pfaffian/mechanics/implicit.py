@@ -32,6 +32,7 @@ import numpy as np
 import sympy as sp
 
 from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
+from pfaffian.mechanics.codegen import array_function
 from pfaffian.mechanics.holonomic import closed_combinations
 from pfaffian.mechanics.implicit_kernels import Kernels, Piece, kernel_key, load_kernels
 from pfaffian.mechanics.kane import KaneSystem
@@ -69,10 +70,10 @@ def compile_matrix(
     values = {k: sp.Float(v) for k, v in parameters.items()}
     expressions = sp.Matrix(matrix).xreplace(values)
     shape = expressions.shape
-    function = sp.lambdify([list(arguments)], list(expressions), modules="numpy", cse=True)
+    function = array_function(list(expressions), list(arguments))
 
     def evaluate(point: np.ndarray) -> np.ndarray:
-        entries = function(point)
+        entries = function(*point)
         dtype = complex if np.iscomplexobj(point) else float
         return np.array(entries, dtype=dtype).reshape(shape)
 

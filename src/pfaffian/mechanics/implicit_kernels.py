@@ -8,14 +8,13 @@ points. On a bicycle, differentiating and printing these costs most of a process
 ``pfaffian.mechanics``, with a SHA-256 of its text, a damaged entry being removed and rebuilt
 (:func:`~pfaffian.mechanics.codegen.cached_source`).
 
-The kernels are numpy code from ``sympy.lambdify`` (not the scalar ``math`` code of the
-compiled models): every function accepts complex arguments, which the complex-step
-derivatives of :mod:`pfaffian.analysis.linearization` need.
+The kernels are numpy code from :func:`~pfaffian.mechanics.codegen.array_source` (not the
+scalar ``math`` code of the compiled models): every function accepts complex arguments,
+which the complex-step derivatives of :mod:`pfaffian.analysis.linearization` need.
 """
 
 from __future__ import annotations
 
-import inspect
 import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -24,13 +23,13 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from pfaffian.mechanics.codegen import cached_source, store_source
+from pfaffian.mechanics.codegen import array_source, cached_source, store_source
 from pfaffian.mechanics.system import fingerprint
 
 LOG = logging.getLogger(__name__)
 
 #: Bump when the generated source changes shape, so that old cache entries are not reused.
-KERNEL_VERSION = "1"
+KERNEL_VERSION = "2"
 
 
 @dataclass(frozen=True)
@@ -58,9 +57,7 @@ class Piece:
 
 
 def _function_source(name: str, expressions: sp.Matrix, arguments: Sequence[sp.Symbol]) -> str:
-    function = sp.lambdify([list(arguments)], list(expressions), modules="numpy", cse=True)
-    source = inspect.getsource(function)
-    return source.replace("def _lambdifygenerated(", f"def {name}(", 1)
+    return array_source(name, list(expressions), list(arguments))
 
 
 def piece_source(piece: Piece, parameters: dict[sp.Symbol, float]) -> str:
@@ -126,7 +123,7 @@ class Kernels:
             Of the piece's shape; complex for a complex point.
         """
         dtype = complex if np.iscomplexobj(point) else float
-        entries = self._namespace[name](point)
+        entries = self._namespace[name](*point)
         return np.array(entries, dtype=dtype).reshape(self.shapes[name])
 
     def derivatives(self, name: str, point: np.ndarray) -> np.ndarray:
@@ -149,7 +146,7 @@ class Kernels:
         dtype = complex if np.iscomplexobj(point) else float
         out = np.zeros((len(point), rows, cols), dtype=dtype)
         if present:
-            values = np.array(self._namespace[name](point), dtype=dtype)
+            values = np.array(self._namespace[name](*point), dtype=dtype)
             values = values.reshape(len(present), len(entries))
             row_index = np.array([i for i, _ in entries], dtype=int)
             col_index = np.array([j for _, j in entries], dtype=int)
@@ -237,7 +234,6 @@ def load_kernels(
         source = "\n\n".join(parts) + "\n"
         if cache:
             store_source(key, source)
-    # the names lambdify's numpy printer uses (sin, sqrt, pi, …), as in lambdify itself
-    namespace: dict[str, Any] = dict(sp.lambdify([], 0, modules="numpy").__globals__)
+    namespace: dict[str, Any] = {"numpy": np}  # array_source calls numpy.sin, numpy.pi, …
     exec(compile(source, f"<pfaffian implicit kernels {key[:12]}>", "exec"), namespace)
     return Kernels(namespace)

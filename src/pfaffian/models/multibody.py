@@ -26,6 +26,7 @@ import numpy as np
 import sympy as sp
 
 from pfaffian.errors import ValidationError
+from pfaffian.mechanics.codegen import array_function
 
 
 @dataclass(frozen=True)
@@ -452,7 +453,7 @@ def wheeled_vehicle(
     follower, expression, steer_range = steering
     leaders = {s for *_, s in wheels if s is not None and s != follower}
     (leader,) = leaders
-    expression = sp.sympify(expression).xreplace(dict(values))
+    steer = array_function([sp.sympify(expression).xreplace(dict(values))], [leader])
     return MultibodyDescription(
         pose=pose,
         body_mass=mass,
@@ -463,7 +464,7 @@ def wheeled_vehicle(
         wheels=bodies,
         steering_leader=leader.name,
         steering_follower=follower.name,
-        steering_map=sp.lambdify(leader, expression, "numpy"),
+        steering_map=lambda angle: steer(angle)[0],
         steering_range=steer_range,
         inputs=tuple(q.name for q in inputs),
         input_names=tuple(input_names),
