@@ -105,6 +105,11 @@ def actuator_fields(vehicle: Vehicle, _kind: str = "") -> dict[str, schema.Field
     return {key: _limit(unit, vehicle.torque_groups) for key, unit in _LIMITS.items()}
 
 
+def _noise(key: str, unit: str, high: float) -> schema.Field:
+    """A standard deviation of measurement noise, 0 ≤ σ ≤ high."""
+    return schema.real(None, f"0 ≤ {key} ≤ {high:g} ({unit})", lambda v: 0 <= v <= high)
+
+
 def sampling_fields(_vehicle: Vehicle, _kind: str = "") -> dict[str, schema.Field]:
     """The schema of ``[sampling]`` (the multiples of dt_s: :func:`check_sampling`).
 
@@ -120,10 +125,7 @@ def sampling_fields(_vehicle: Vehicle, _kind: str = "") -> dict[str, schema.Fiel
     dict
         Key → :class:`~pfaffian.schema.Field` (every default ``None``: not sampled).
     """
-    noise = {
-        key: schema.real(None, f"0 ≤ {key} ≤ {high:g} ({unit})", lambda v, h=high: 0 <= v <= h)
-        for key, (unit, high) in _NOISE.items()
-    }
+    noise = {key: _noise(key, unit, high) for key, (unit, high) in _NOISE.items()}
     return {
         "controller_rate_hz": schema.real(None, _RATE.format(""), lambda v: 0 < v <= 1e6),
         "delay_s": schema.real(None, "0 ≤ delay_s ≤ 10 s", lambda v: 0 <= v <= 10),
