@@ -26,23 +26,17 @@ coordinates of configuration constraints.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from functools import cached_property
 
 import numpy as np
 import sympy as sp
 
-import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.codegen import array_function
-from pfaffian.mechanics.sampling import SamplePoints
 from pfaffian.mechanics.system import (
     ConstrainedSystem,
     SystemSizes,
     as_matrix,
     check_rows_and_inputs,
-    checked_input_names,
-    checked_ranges,
-    fingerprint,
     parameter_values,
 )
 
@@ -131,12 +125,7 @@ class KaneSystem(SystemSizes):
             else as_matrix(potential_forces, "potential_forces", (o, 1))
         )
         self.parameters = parameter_values(parameters)
-        self.input_names = checked_input_names(input_names, self.inputs.cols)
-        self.coordinate_ranges = checked_ranges(self.coordinates, coordinate_ranges)
-        checks.whole(samples, "samples", "an integer, 1 ≤ samples ≤ 1000", lambda v: 1 <= v <= 1000)
-        self._samples = samples
-        self._check_free_symbols()
-        self._validate_numerically()
+        self._check_description(input_names, coordinate_ranges, samples)
 
     # ------------------------------------------------------------------ sizes (and SystemSizes)
     @property
@@ -149,29 +138,9 @@ class KaneSystem(SystemSizes):
         """o, the number of generalized speeds."""
         return len(self.speeds)
 
-    def sample_points(self, count: int | None = None, seed: int = 0) -> SamplePoints:
-        """Random points over the coordinates (see :meth:`ConstrainedSystem.sample_points`).
-
-        Parameters
-        ----------
-        count : int, optional
-            Number of points (default: the ``samples`` given at construction).
-        seed : int, optional
-            Random seed.
-
-        Returns
-        -------
-        SamplePoints
-            Points over the coordinates, with the parameter values.
-        """
-        return SamplePoints.draw(
-            self.coordinates, self.parameters, count or self._samples, seed, self.coordinate_ranges
-        )
-
-    @cached_property
-    def fingerprint(self) -> str:
-        """Hash of the description (a cache key)."""
-        return fingerprint(
+    def _described_terms(self) -> tuple[object, ...]:
+        """q̂, u, W, Â_u, M_u, h, ĝ_u, B_u (hashed by :attr:`fingerprint`)."""
+        return (
             self.coordinates,
             self.speeds,
             self.kinematics,
@@ -180,32 +149,25 @@ class KaneSystem(SystemSizes):
             self.velocity_forces,
             self.potential_forces,
             self.inputs,
-            self.input_names,
-            sorted((str(k), v) for k, v in self.parameters.items()),
         )
 
     # ------------------------------------------------------------------ validation
-    def _check_free_symbols(self) -> None:
-        known = set(self.coordinates) | set(self.parameters)
-        fields = {
-            "kinematics": (self.kinematics, known),
-            "constraints": (self.constraints, known),
-            "mass_matrix": (self.mass_matrix, known),
-            "velocity_forces": (self.velocity_forces, known | set(self.speeds)),
-            "potential_forces": (self.potential_forces, known),
-            "inputs": (self.inputs, known),
+    def _symbol_fields(self) -> dict[str, tuple[sp.MatrixBase, frozenset[sp.Symbol], str]]:
+        """h may use the speeds too; every other matrix only coordinates and parameters."""
+        allowed = "coordinates and parameters listed in `parameters`"
+        fields: dict[str, tuple[sp.MatrixBase, frozenset[sp.Symbol], str]] = {
+            "kinematics": (self.kinematics, frozenset(), allowed),
+            "constraints": (self.constraints, frozenset(), allowed),
+            "mass_matrix": (self.mass_matrix, frozenset(), allowed),
+            "velocity_forces": (
+                self.velocity_forces,
+                frozenset(self.speeds),
+                "coordinates, speeds and parameters listed in `parameters`",
+            ),
+            "potential_forces": (self.potential_forces, frozenset(), allowed),
+            "inputs": (self.inputs, frozenset(), allowed),
         }
-        for field, (matrix, allowed) in fields.items():
-            unknown = matrix.free_symbols - allowed
-            if unknown:
-                names = ", ".join(sorted(str(s) for s in unknown))
-                raise ValidationError(
-                    field,
-                    f"uses symbols without a value: {names}",
-                    "coordinates"
-                    + (", speeds" if field == "velocity_forces" else "")
-                    + " and parameters listed in `parameters`",
-                )
+        return fields
 
     def _compile(self, matrix: sp.MatrixBase, speeds: bool = False) -> Callable[..., np.ndarray]:
         values = {k: sp.Float(v) for k, v in self.parameters.items()}

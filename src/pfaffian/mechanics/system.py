@@ -247,15 +247,98 @@ def check_rows_and_inputs(A: np.ndarray, B: np.ndarray, where: str) -> None:
 
 
 class SystemSizes:
-    """The sizes of a description, read from its coordinates, constraint rows and inputs.
+    """What every description shares: its sizes, sample points, fingerprint, symbol check.
 
     Shared by :class:`ConstrainedSystem` (rows Â over q̂̇) and
-    :class:`~pfaffian.mechanics.kane.KaneSystem` (rows Â_u over the speeds u).
+    :class:`~pfaffian.mechanics.kane.KaneSystem` (rows Â_u over the speeds u). A subclass
+    lists the terms of its description in :meth:`_described_terms` (hashed by
+    :attr:`fingerprint`) and the matrices and their allowed symbols in
+    :meth:`_symbol_fields` (checked by :meth:`_check_free_symbols`).
     """
 
     coordinates: tuple[sp.Symbol, ...]
     constraints: sp.Matrix
     inputs: sp.Matrix
+    input_names: tuple[str, ...]
+    parameters: dict[sp.Symbol, float]
+    coordinate_ranges: dict[sp.Symbol, tuple[float, float]]
+    _samples: int
+
+    def _check_description(
+        self,
+        input_names: Sequence[str] | None,
+        coordinate_ranges: Mapping[sp.Symbol, tuple[float, float]] | None,
+        samples: int,
+    ) -> None:
+        """Keep the input names, sampling ranges and count; check the symbols and numbers.
+
+        Raises
+        ------
+        ValidationError
+            Naming the field (see the subclass).
+        """
+        self.input_names = checked_input_names(input_names, self.inputs.cols)
+        self.coordinate_ranges = checked_ranges(self.coordinates, coordinate_ranges)
+        checks.whole(samples, "samples", "an integer, 1 ≤ samples ≤ 1000", lambda v: 1 <= v <= 1000)
+        self._samples = samples
+        self._check_free_symbols()
+        self._validate_numerically()
+
+    def _validate_numerically(self) -> None:
+        """The checks of the description at its sample points (of each subclass)."""
+        raise NotImplementedError
+
+    def sample_points(self, count: int | None = None, seed: int = 0) -> SamplePoints:
+        """Random points in configuration space, with parameter values substituted.
+
+        Parameters
+        ----------
+        count : int, optional
+            Number of points (default: the ``samples`` given at construction).
+        seed : int, optional
+            Random seed.
+
+        Returns
+        -------
+        SamplePoints
+            Points over the coordinates.
+        """
+        return SamplePoints.draw(
+            self.coordinates, self.parameters, count or self._samples, seed, self.coordinate_ranges
+        )
+
+    def _described_terms(self) -> tuple[object, ...]:
+        """The terms that define the description (symbols and matrices), in a fixed order."""
+        raise NotImplementedError
+
+    @cached_property
+    def fingerprint(self) -> str:
+        """Hash of the description (used to key caches of derived and compiled objects)."""
+        return fingerprint(
+            *self._described_terms(),
+            self.input_names,
+            sorted((str(k), v) for k, v in self.parameters.items()),
+        )
+
+    def _symbol_fields(self) -> dict[str, tuple[sp.MatrixBase, frozenset[sp.Symbol], str]]:
+        """Field → (matrix, symbols it may use besides the coordinates and parameters,
+        the allowed text of the error)."""
+        raise NotImplementedError
+
+    def _check_free_symbols(self) -> None:
+        """Every symbol of every matrix is a coordinate, a parameter or allowed by its field.
+
+        Raises
+        ------
+        ValidationError
+            Naming the first field with a symbol without a value.
+        """
+        known = set(self.coordinates) | set(self.parameters)
+        for field, (matrix, extra, allowed) in self._symbol_fields().items():
+            unknown = matrix.free_symbols - known - extra
+            if unknown:
+                names = ", ".join(sorted(str(s) for s in unknown))
+                raise ValidationError(field, f"uses symbols without a value: {names}", allowed)
 
     @property
     def n_coordinates(self) -> int:
@@ -391,12 +474,7 @@ class ConstrainedSystem(SystemSizes):
             if disturbance_directions is None
             else as_matrix(disturbance_directions, "disturbance_directions", (n, None))
         )
-        self.input_names = checked_input_names(input_names, self.inputs.cols)
-        self.coordinate_ranges = checked_ranges(self.coordinates, coordinate_ranges)
-        checks.whole(samples, "samples", "an integer, 1 ≤ samples ≤ 1000", lambda v: 1 <= v <= 1000)
-        self._samples = samples
-        self._check_free_symbols()
-        self._validate_numerically()
+        self._check_description(input_names, coordinate_ranges, samples)
 
     # ------------------------------------------------------------------ derived terms
     @cached_property
@@ -410,33 +488,9 @@ class ConstrainedSystem(SystemSizes):
         qd = sp.Matrix(self.velocities)
         return (qd.T * self.mass_matrix * qd)[0, 0] / 2
 
-    def sample_points(self, count: int | None = None, seed: int = 0) -> SamplePoints:
-        """Random points in configuration space, with parameter values substituted.
-
-        Parameters
-        ----------
-        count : int, optional
-            Number of points (default: the ``samples`` given at construction).
-        seed : int, optional
-            Random seed.
-
-        Returns
-        -------
-        SamplePoints
-            Points over the coordinates.
-        """
-        return SamplePoints.draw(
-            self.coordinates,
-            self.parameters,
-            count or self._samples,
-            seed,
-            self.coordinate_ranges,
-        )
-
-    @cached_property
-    def fingerprint(self) -> str:
-        """Hash of the description (used to key caches of derived and compiled objects)."""
-        return fingerprint(
+    def _described_terms(self) -> tuple[object, ...]:
+        """q̂, q̂̇, M̂, V, ĝ, Â, B̂, Ĵ_d (hashed by :attr:`fingerprint`)."""
+        return (
             self.coordinates,
             self.velocities,
             self.mass_matrix,
@@ -445,8 +499,6 @@ class ConstrainedSystem(SystemSizes):
             self.constraints,
             self.inputs,
             self.disturbance_directions,
-            self.input_names,
-            sorted((str(k), v) for k, v in self.parameters.items()),
         )
 
     # ------------------------------------------------------------------ validation
@@ -474,24 +526,17 @@ class ConstrainedSystem(SystemSizes):
                 "T = ½ q̂̇ᵀ M̂(q̂) q̂̇",
             )
 
-    def _check_free_symbols(self) -> None:
-        known = set(self.coordinates) | set(self.parameters)
-        fields = {
+    def _symbol_fields(self) -> dict[str, tuple[sp.MatrixBase, frozenset[sp.Symbol], str]]:
+        """Every matrix in the coordinates and the parameters only."""
+        allowed = "coordinates, or parameters listed in `parameters`"
+        matrices = {
             "mass_matrix": self.mass_matrix,
             "potential_forces": self.potential_forces,
             "constraints": self.constraints,
             "inputs": self.inputs,
             "disturbance_directions": self.disturbance_directions,
         }
-        for field, matrix in fields.items():
-            unknown = matrix.free_symbols - known
-            if unknown:
-                names = ", ".join(sorted(str(s) for s in unknown))
-                raise ValidationError(
-                    field,
-                    f"uses symbols without a value: {names}",
-                    "coordinates, or parameters listed in `parameters`",
-                )
+        return {field: (matrix, frozenset(), allowed) for field, matrix in matrices.items()}
 
     def _validate_numerically(self) -> None:
         if sp.expand(self.mass_matrix - self.mass_matrix.T) != sp.zeros(*self.mass_matrix.shape):
