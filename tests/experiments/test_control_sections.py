@@ -95,3 +95,46 @@ def test_values_survive_a_round_trip_through_with_changes():
     again = s.with_changes({"simulation": {"duration_s": 0.8}})
     assert again.section("sampling") == s.section("sampling")
     assert again.section("actuators")["torque_limit_Nm"] is None
+
+
+@pytest.mark.parametrize(
+    ("sections", "message"),
+    [
+        (
+            {"sampling": {"controller_rate_hz": 300}},
+            "sampling.controller_rate_hz: gives 3.33333 plant steps "
+            "(allowed: a whole number of dt_s = 0.001 s)",
+        ),
+        (
+            {"sampling": {"controller_rate_hz": 2000}},
+            "sampling.controller_rate_hz: is 2000.0 (allowed: 0 < rate ≤ 1/dt_s = 1000 Hz, "
+            "a whole number of plant steps per update)",
+        ),
+        (
+            {"sampling": {"delay_s": 0.0015}},
+            "sampling.delay_s: gives 1.5 plant steps (allowed: a whole number of dt_s = 0.001 s)",
+        ),
+        (
+            {"actuators": {"torque_limit_Nm": {"wheels": 3}}},
+            "actuators.torque_limit_Nm.wheels: is not a torque group "
+            "(allowed: front, center, rear, steering)",
+        ),
+        (
+            {"sampling": {"seed": 2**32}},
+            "sampling.seed: is 4294967296 (allowed: an integer 0 ≤ seed < 2³²)",
+        ),
+    ],
+)
+def test_messages_of_the_schema_and_the_dt_checks(sections, message):
+    with pytest.raises(ValidationError) as info:
+        scenario(**sections)
+    assert str(info.value) == message
+
+
+def test_an_optional_key_reads_none_as_not_given_and_a_required_one_does_not():
+    from pfaffian import schema
+
+    fields = {"limit": schema.real(None, "> 0", lambda v: v > 0), "gain": schema.positive(1.0, "")}
+    assert schema.parse_table({"limit": None}, "t", fields) == {"limit": None, "gain": 1.0}
+    with pytest.raises(ValidationError, match=r"^t\.gain: is None, not a number"):
+        schema.parse_table({"gain": None}, "t", fields)
