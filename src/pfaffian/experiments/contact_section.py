@@ -27,7 +27,6 @@ import numpy as np
 
 import pfaffian.schema as schema
 from pfaffian.errors import ValidationError
-from pfaffian.experiments.control_sections import CONTROL_SECTIONS
 from pfaffian.mechanics.contact import contact_extension, slip_reduction
 from pfaffian.mechanics.numeric import NumericModel, compile_reduced_system
 from pfaffian.models.vehicle import Vehicle, vehicle_by_name
@@ -81,8 +80,8 @@ def check_contact(values: Mapping[str, Mapping[str, Any]], vehicle: Vehicle) -> 
     Raises
     ------
     ValidationError
-        ``contact.model = "slip"`` for a vehicle without a contact description, with
-        ``[actuators]`` or ``[sampling]``, or with the RK4 integrator.
+        ``contact.model = "slip"`` for a vehicle without a contact description, or with
+        the RK4 integrator.
     """
     if values["contact"]["model"] != "slip":
         return
@@ -92,13 +91,6 @@ def check_contact(values: Mapping[str, Mapping[str, Any]], vehicle: Vehicle) -> 
             f"is 'slip', but vehicle {vehicle.name!r} has no wheel contact description",
             "rolling",
         )
-    for section in CONTROL_SECTIONS:  # checked here, before the slip model is built
-        if any(value is not None for value in values.get(section, {}).values()):
-            raise ValidationError(
-                section,
-                "is not yet supported with contact.model = 'slip' (neither engine runs it)",
-                f"no [{section}] section, or contact.model = 'rolling'",
-            )
     if values["simulation"]["integrator"] != "euler":
         raise ValidationError(
             "simulation.integrator",

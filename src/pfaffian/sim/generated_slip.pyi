@@ -2,13 +2,21 @@
 
 The compiled slip loop's template (``slip_compiled.py.tmpl``) imports these names in its
 stub header, stripped at generation: the sizes, the slip model's kernels (prefix ``slip_``),
-the rolling model's coordinate kernels (prefix ``rolling_``) and its compiled controller.
+the rolling model's coordinate kernels (prefix ``rolling_``) and its compiled controller
+(``control_step``, ``control_update``, ``control_terms``) and sampled measurement
+(``measure``, ``rolling_dependent_start``) of ``closed_loop.py.tmpl``.
 """
 
 import numpy as np
 from numpy.typing import NDArray
 
-from pfaffian.sim.loop_layout import ControlLaw, ControlScratch, ControlTerms, ReferenceTables
+from pfaffian.sim.loop_layout import (
+    ControlLaw,
+    ControlScratch,
+    ControlTerms,
+    ReferenceTables,
+    SamplingParameters,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -48,3 +56,34 @@ def control_step(
     sample: FloatArray,
     tau: FloatArray,
 ) -> bool: ...
+def control_update(
+    law: ControlLaw,
+    reference: ReferenceTables,
+    index: int,
+    eta: FloatArray,
+    integrals: FloatArray,
+    terms: ControlTerms,
+    scratch: ControlScratch,
+    sample: FloatArray,
+    tau: FloatArray,
+) -> bool: ...
+def control_terms(
+    q: FloatArray,
+    eta: FloatArray,
+    y: FloatArray,
+    F: FloatArray,
+    w: FloatArray,
+    M: FloatArray,
+    bias: FloatArray,
+    B: FloatArray,
+) -> None: ...
+def measure(
+    sampling: SamplingParameters,
+    history: FloatArray,
+    step: int,
+    q_m: FloatArray,
+    eta_m: FloatArray,
+    terms: ControlTerms,
+    q_dep_m: FloatArray,
+) -> bool: ...
+def rolling_dependent_start(q_dep: FloatArray) -> None: ...

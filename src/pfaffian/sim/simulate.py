@@ -252,6 +252,7 @@ def _run(
         run, wall = run_slip(
             plant, tracker, reference, q0, eta0, settings.dt_s, settings.steps,
             settings.log_every, progress, integral_states, monitor_every,
+            settings.actuators, settings.sampling,
         )  # fmt: skip
         names = {**component_names(model), "wheel": [w.name for w in plant.contact.wheels]}
         attributes = {

@@ -31,7 +31,11 @@ from pfaffian.errors import SingularityError, ValidationError
 from pfaffian.mechanics.codegen import generate_source, load_module, read_template
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.mechanics.system import fingerprint
-from pfaffian.sim.compiled import CompiledController
+from pfaffian.sim.compiled import (
+    CompiledController,
+    _actuator_parameters,
+    _sampling_parameters,
+)
 from pfaffian.sim.loop_layout import ReferenceTables, Signal
 from pfaffian.sim.metrics import MetricSpec
 from pfaffian.sim.reference import ReferenceTable
@@ -64,6 +68,7 @@ _LOOP_FINGERPRINT = fingerprint(
     LOOP_SOURCE,
     *((_HERE / name).read_text() for name in ("slip_layout.py", "plant.py", "slip_compiled.py")),
     (_HERE.parent / "mechanics" / "solver.py").read_text(),
+    (_HERE.parent / "control" / "actuators.py").read_text(),
 )
 
 #: Kernels of the slip model the loop calls (``slip_NAME`` in the template).
@@ -74,6 +79,9 @@ SLIP_KERNELS = (
 )  # fmt: skip
 #: Kernels of the rolling model the loop calls (``rolling_NAME`` in the template).
 ROLLING_KERNELS = ("full_coordinates_into", "full_velocities_into")
+#: The rolling model's compiled controller and sampled measurement (``closed_loop.py.tmpl``),
+#: called by the slip loop under their own names.
+ROLLING_CONTROL = ("control_step", "control_update", "control_terms", "measure")
 
 _STOP_TEXT = {
     SlipStatus.DIVERGED: "non-finite state",
@@ -109,7 +117,8 @@ def slip_loop_module(plant: SlipPlant, rolling: NumericModel) -> ModuleType:
         f"_rolling = sys.modules[{rolling.module.__name__!r}]",
         *(f"slip_{name} = _slip.{name}" for name in SLIP_KERNELS),
         *(f"rolling_{name} = _rolling.{name}" for name in ROLLING_KERNELS),
-        "control_step = _rolling.control_step",
+        *(f"{name} = _rolling.{name}" for name in ROLLING_CONTROL),
+        "rolling_dependent_start = _rolling.dependent_start",
         f"N_SLIP = {slip.n}",
         f"N_WHEELS = {plant.n_wheels}",
         f"N_ROLLING = {rolling.n}",
@@ -178,7 +187,8 @@ def run_slip_compiled(
     q0, eta0 : numpy.ndarray
         Initial rolling state (the slip plant starts on it, without slip).
     settings : Settings
-        Euler only, without ``[actuators]`` and ``[sampling]``.
+        Euler only; motor limits and a sampled-data controller (delay, seeded noise) as on
+        the reference engine.
     spec : MetricSpec, optional
         Metric definitions (without: no metrics).
 
@@ -216,8 +226,11 @@ def run_slip_compiled(
         weights=np.ascontiguousarray(plant.weights, dtype=float),
         dt_s=float(dt),
         steps=int(steps),
+        actuators=_actuator_parameters(settings, model.n_inputs),
+        sampling=_sampling_parameters(settings, model.n, model.n_eta),
     )
-    work, logs = make_slip_work(sizes), make_slip_logs(sizes, steps + 1)
+    history = settings.sampling.delay_steps + 1 if settings.sampling is not None else 1
+    work, logs = make_slip_work(sizes, history), make_slip_logs(sizes, steps + 1)
     start = time.perf_counter()
     module.slip_loop(inputs, work, logs)
     wall = time.perf_counter() - start
@@ -228,9 +241,10 @@ def run_slip_compiled(
         raise SingularityError(_STOP_TEXT[status], "at t = 0")
     every_step = replace(settings, log_every=1)
     full = _result(plant, tracker, reference, logs, rows, dt, settings.log_every)
+    updates, saturated = (int(v) for v in logs.counts)
     full.attributes.update(
         {**run_attributes(tracker, every_step), "engine": "compiled", "wall_s": wall,
-         "contact": "slip"}
+         "contact": "slip", "control_updates": updates, "saturated": saturated}
     )  # fmt: skip
     if status != SlipStatus.FINISHED:
         full.attributes.update(
@@ -239,6 +253,8 @@ def run_slip_compiled(
         )  # fmt: skip
     if spec is not None:
         return finish_run(full, spec, settings)
+    for count in ("control_updates", "saturated"):
+        full.attributes.pop(count)
     every = settings.log_every
     decimated = SimulationResult(
         full.time[::every], {k: v[::every] for k, v in full.series.items()}, full.names,

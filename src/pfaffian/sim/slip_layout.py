@@ -14,7 +14,14 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from pfaffian.sim.loop_layout import ControlLaw, ControlScratch, ControlTerms, ReferenceTables
+from pfaffian.sim.loop_layout import (
+    ActuatorParameters,
+    ControlLaw,
+    ControlScratch,
+    ControlTerms,
+    ReferenceTables,
+    SamplingParameters,
+)
 
 FloatArray = NDArray[np.float64]
 IndexArray = NDArray[np.int64]
@@ -102,6 +109,10 @@ class SlipInputs(NamedTuple):
         Step, s.
     steps : int
         Steps (rows logged: steps + 1).
+    actuators : ActuatorParameters
+        Motor limits (disabled: none).
+    sampling : SamplingParameters
+        The sampled-data controller (disabled: an update at every step on the measurement).
     """
 
     z0: FloatArray
@@ -114,6 +125,8 @@ class SlipInputs(NamedTuple):
     weights: FloatArray
     dt_s: float
     steps: int
+    actuators: ActuatorParameters
+    sampling: SamplingParameters
 
 
 class SlipWork(NamedTuple):
@@ -163,15 +176,23 @@ class SlipWork(NamedTuple):
     scratch: ControlScratch
     sample: FloatArray
     tau: FloatArray
+    held: FloatArray
+    history: FloatArray
+    q_m: FloatArray
+    eta_m: FloatArray
+    q_dep_m: FloatArray
+    measured: ControlTerms
 
 
 class SlipLogs(NamedTuple):
     """Every step's row of a compiled slip run (the series of the reference engine's log).
 
-    ``status`` holds (:class:`SlipStatus`, rows written, the stopping step).
+    ``status`` holds (:class:`SlipStatus`, rows written, the stopping step), ``counts``
+    (control updates, updates with a limited motor).
     """
 
     status: IndexArray
+    counts: IndexArray
     q_s: FloatArray
     eta_s: FloatArray
     q: FloatArray
@@ -220,13 +241,15 @@ class SlipSizes(NamedTuple):
     signals: int
 
 
-def make_slip_work(sizes: SlipSizes) -> SlipWork:
+def make_slip_work(sizes: SlipSizes, history: int = 1) -> SlipWork:
     """Allocate the work arrays of a compiled slip run.
 
     Parameters
     ----------
     sizes : SlipSizes
         The run's sizes.
+    history : int, optional
+        Rows of the measurement history (delay in steps + 1).
 
     Returns
     -------
@@ -240,6 +263,7 @@ def make_slip_work(sizes: SlipSizes) -> SlipWork:
         return np.zeros(shape)
 
     terms = ControlTerms(z(b), z(b, b), z(b), z(b, b), z(b), z(b, s))
+    measured = ControlTerms(z(b), z(b, b), z(b), z(b, b), z(b), z(b, s))
     scratch = ControlScratch(z(b), z(b), z(b, b), z(b, b))
     return SlipWork(
         q_s=z(ns), eta_s=z(ns), q_next=z(ns), eta_next=z(ns), integrals=z(2 * b),
@@ -251,7 +275,8 @@ def make_slip_work(sizes: SlipSizes) -> SlipWork:
         applied=z(2 * nw), solve_work=z(ns, ns), q=z(n), eta=z(b), q_full=z(nf), q_dot=z(nf),
         base=z(nf), probe=z(n), shifted=z(nf), unit=z(b), jacobian=z(nf, big),
         target=z(nf), normal=z(big, big), solution=z(big), ls_work=z(big, big),
-        terms=terms, scratch=scratch, sample=z(sizes.signals, b), tau=z(s),
+        terms=terms, scratch=scratch, sample=z(sizes.signals, b), tau=z(s), held=z(s),
+        history=z(history, n + b), q_m=z(n), eta_m=z(b), q_dep_m=z(nf - n), measured=measured,
     )  # fmt: skip
 
 
@@ -272,7 +297,7 @@ def make_slip_logs(sizes: SlipSizes, rows: int) -> SlipLogs:
     """
     ns, nw, n, b, s, nf = sizes.n_s, sizes.n_w, sizes.n, sizes.b, sizes.s, sizes.nfull
     return SlipLogs(
-        status=np.zeros(3, dtype=np.int64), q_s=np.zeros((rows, ns)), eta_s=np.zeros((rows, ns)),
+        status=np.zeros(3, dtype=np.int64), counts=np.zeros(2, dtype=np.int64), q_s=np.zeros((rows, ns)), eta_s=np.zeros((rows, ns)),
         q=np.zeros((rows, n)), eta=np.zeros((rows, b)), q_full=np.zeros((rows, nf)),
         q_full_dot=np.zeros((rows, nf)), q_full_desired=np.zeros((rows, nf)),
         y=np.zeros((rows, b)), sample=np.zeros((rows, sizes.signals, b)),

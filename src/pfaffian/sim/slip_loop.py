@@ -16,11 +16,14 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from pfaffian.control.actuators import ActuatorLimits, limit_in_place
 from pfaffian.control.monitors import lambda_matrix, sigma_e
+from pfaffian.control.sampling import Sampling
 from pfaffian.control.tracker import ControlSample, OutputTracker
 from pfaffian.errors import PfaffianError, ValidationError
 from pfaffian.sim.reference import ReferenceTable
@@ -47,10 +50,6 @@ class SlipDivergedError(PfaffianError):
         super().__init__(f"simulation diverged at t = {time_s:.4f} s: {detail}")
 
 
-#: Sections of the real controller that neither slip engine runs yet.
-UNSUPPORTED_SECTIONS = ("actuators", "sampling")
-
-
 def check_slip_settings(settings: Settings) -> None:
     """Refuse what the slip engines do not run (one line, naming the field).
 
@@ -62,13 +61,8 @@ def check_slip_settings(settings: Settings) -> None:
     Raises
     ------
     ValidationError
-        For RK4, ``[actuators]`` or ``[sampling]``.
+        For RK4 (the slip plant's step is a linearly implicit Euler step).
     """
-    for section in UNSUPPORTED_SECTIONS:
-        if getattr(settings, section) is not None:
-            raise ValidationError(
-                section, "is not yet supported with contact.model = 'slip'", "the rolling contact"
-            )
     if settings.integrator != "euler":
         raise ValidationError(
             "simulation.integrator", f"is {settings.integrator!r} on the slip plant", "euler"
@@ -112,6 +106,8 @@ def run_slip(
     progress: Callable[[int, int], None] | None = None,
     integral_states: tuple[np.ndarray, np.ndarray] | None = None,
     monitor_every: int = 1,
+    actuators: ActuatorLimits | None = None,
+    sampling: Sampling | None = None,
 ) -> tuple[SimulationResult, float]:
     """Run the closed loop on a slip plant.
 
@@ -138,6 +134,15 @@ def run_slip(
     monitor_every : int, optional
         Evaluate the assumption monitors every ``monitor_every``-th step (the metrics read
         those steps only); other rows repeat the last values.
+    actuators : ActuatorLimits, optional
+        Motor limits, applied at every control update (:func:`~pfaffian.control.actuators.
+        limit_in_place`, the rolling engines' rule).
+    sampling : Sampling, optional
+        A sampled-data controller: it updates every ``hold_steps`` steps on the measured
+        rolling state of ``delay_steps`` steps earlier plus the seeded noise of
+        :meth:`~pfaffian.control.sampling.Sampling.measure` (added after the measurement
+        map, as the rolling engines add it to their state), holds its torques in between and
+        advances its integrals by Euler at its period; the logged e, ė are the true errors.
 
     Returns
     -------
@@ -145,7 +150,8 @@ def run_slip(
         (result, wall time of the loop in s). A run whose state leaves the region the models
         cover (a singular matrix, a non-finite state: the rover slid away and spun its
         steering past the linkage's singularity) ends there, a valid result: its attributes
-        hold ``stopped_at_s`` and ``stop_reason``.
+        hold ``stopped_at_s`` and ``stop_reason``. The attributes count the control updates,
+        those with a limited motor (``saturated``) and those whose allocation was infeasible.
     """
     model = tracker.model
     b = tracker.b
@@ -162,7 +168,14 @@ def run_slip(
     every = max(steps // 100, 1)
     start = time.perf_counter()
     stopped: tuple[float, str] | None = None
-    updates = infeasible = 0
+    counts = {"control_updates": 0, "saturated": 0, "allocation_infeasible": 0}
+    limits = actuators.arrays() if actuators is not None else None
+    held = np.zeros(model.n_inputs)  # the torques of the last control update
+    hold = sampling.hold_steps if sampling is not None else 1
+    history: list[tuple[np.ndarray, np.ndarray]] = []
+    if sampling is not None:
+        history = [(q0, eta0)] * (sampling.delay_steps + 1)
+    update_sample: ControlSample | None = None
     for k in range(steps + 1):
         t = k * dt
         try:
@@ -170,11 +183,36 @@ def run_slip(
                 raise SlipDivergedError(t, "non-finite state")
             q, eta = plant.measure(q_s, eta_s)
             y_d, y_dot_d, y_ddot_d = reference.at(2 * k)
-            try:
-                sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
-            except ValidationError as error:
-                raise SlipDivergedError(t, f"controller failed: {error}") from None
-            updates, infeasible = updates + 1, infeasible + int(not sample.allocation_met)
+            if sampling is not None:
+                history[k % len(history)] = (q, eta)
+            if k % hold == 0:
+                q_c, eta_c = q, eta
+                if sampling is not None:  # the delayed measurement plus its seeded noise
+                    j = max(k - sampling.delay_steps, 0)
+                    q_j, eta_j = history[j % len(history)]
+                    q_list, eta_list = sampling.measure(j, q_j.tolist(), eta_j.tolist())
+                    q_c, eta_c = np.array(q_list), np.array(eta_list)
+                try:
+                    update_sample = tracker.evaluate(
+                        q_c, eta_c, int_e, int2_e, y_d, y_dot_d, y_ddot_d
+                    )
+                except ValidationError as error:
+                    raise SlipDivergedError(t, f"controller failed: {error}") from None
+                if limits is not None:
+                    elapsed = hold * dt
+                    saturated = limit_in_place(update_sample.tau, held, elapsed, *limits, k == 0)
+                    counts["saturated"] += int(saturated)
+                counts["control_updates"] += 1
+                counts["allocation_infeasible"] += int(not update_sample.allocation_met)
+                held[:] = update_sample.tau
+                if sampling is not None:  # the controller's integrals, Euler at its period
+                    period = hold * dt
+                    int_e, int2_e = int_e + period * update_sample.e, int2_e + period * int_e
+            assert update_sample is not None  # step 0 is an update
+            sample = update_sample
+            if sampling is not None:  # the held update; the true errors for the log
+                e = model.output(q) - y_d
+                sample = replace(sample, e=e, e_dot=model.F(q) @ eta - y_dot_d, tau=held.copy())
             if k < steps:
                 q_next, eta_next, contact = plant.step(t, q_s, eta_s, sample.tau, dt)
             else:
@@ -196,16 +234,14 @@ def run_slip(
         if k == steps:
             break
         q_s, eta_s = q_next, eta_next
-        int_e, int2_e = int_e + dt * sample.e, int2_e + dt * int_e
+        if sampling is None:
+            int_e, int2_e = int_e + dt * sample.e, int2_e + dt * int_e
         if progress is not None and k % every == 0:
             progress(k, steps)
     wall = time.perf_counter() - start
-    del model
-    attributes: dict[str, object] = {
-        "control_updates": updates, "allocation_infeasible": infeasible
-    }  # fmt: skip
+    attributes: dict[str, object] = dict(counts)
     if stopped is not None:
-        attributes = {"stopped_at_s": stopped[0], "stop_reason": stopped[1]}
+        attributes.update({"stopped_at_s": stopped[0], "stop_reason": stopped[1]})
     return SimulationResult(np.array(times), stack_logs(logs), {}, attributes), wall
 
 
