@@ -1,4 +1,7 @@
-"""The compiled slip loop against the reference engine (the oracle), and what it refuses."""
+"""The compiled slip loop against the reference engine (the oracle), and what it refuses.
+
+Motor limits and sampled control on the slip plant: ``test_slip_real_controller.py``.
+"""
 
 from pathlib import Path
 
@@ -16,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[2]
 METRICS = (
     "max_slip_ratio", "max_slip_angle_rad", "max_traction_utilisation",
     "traction_limited_fraction", "max_position_error_m", "rms_position_error_m",
-    "max_output_error_m", "chattering_Nm", "peak_wheel_torque_Nm", "assumption9_fraction",
+    "max_output_error_m", "chattering_rms", "peak_wheel_input", "assumption9_fraction",
     "assumption11_fraction", "min_eps1_margin", "min_eps2_margin", "boundary_layer_fraction",
 )  # fmt: skip
 
@@ -72,15 +75,6 @@ def test_the_compiled_slip_loop_tends_to_the_rolling_loop_with_a_stiff_contact()
     rolling_result, _ = run_case(build_case(rolling, "ors"), "compiled")
     distance = np.abs(rolling_result["q_full"][:, :2] - slip_result["q_full"][:, :2])
     assert distance.max() < 1e-6
-
-
-@pytest.mark.parametrize("section", ["actuators", "sampling"])
-def test_a_slip_scenario_with_a_real_controller_section_is_refused_at_load(section):
-    table = {"actuators": {"torque_limit_Nm": 30.0}, "sampling": {"controller_rate_hz": 100.0}}
-    with pytest.raises(ValidationError) as info:
-        _slip("scenarios/paper.toml", 0.6, 0.3, 1).with_changes({section: table[section]})
-    assert info.value.field == section
-    assert "\n" not in str(info.value)
 
 
 def test_the_streamed_loop_names_the_contact_model_it_does_not_cover():
