@@ -49,7 +49,7 @@ def real_runs():
 
 
 def test_limits_delay_and_noise_give_the_same_run_on_both_slip_engines(real_runs):
-    case, (compiled, metrics), (reference, expected) = real_runs
+    _, (compiled, metrics), (reference, expected) = real_runs
     assert compiled.attributes["engine"] == "compiled"
     assert reference.attributes["engine"] == "reference"
     assert set(compiled.series) == set(reference.series)
@@ -105,8 +105,8 @@ def test_the_limits_of_the_sections_give_the_plain_run(engine, limit):
             case.settings, actuators=ActuatorLimits((math.inf,) * s, (math.inf,) * s)
         )
     else:
-        settings = replace(case.settings, sampling=Sampling(1, 0, (0.0,) * case.model.n,
-                                                            (0.0,) * case.model.n_eta, 3))  # fmt: skip
+        every_step = Sampling(1, 0, (0.0,) * case.model.n, (0.0,) * case.model.n_eta, 3)
+        settings = replace(case.settings, sampling=every_step)
     run, metrics = run_case(replace(case, settings=settings), engine)
     for name, values in plain.series.items():
         scale = max(1.0, float(np.max(np.abs(values))))

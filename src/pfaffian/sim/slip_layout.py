@@ -297,7 +297,8 @@ def make_slip_logs(sizes: SlipSizes, rows: int) -> SlipLogs:
     """
     ns, nw, n, b, s, nf = sizes.n_s, sizes.n_w, sizes.n, sizes.b, sizes.s, sizes.nfull
     return SlipLogs(
-        status=np.zeros(3, dtype=np.int64), counts=np.zeros(2, dtype=np.int64), q_s=np.zeros((rows, ns)), eta_s=np.zeros((rows, ns)),
+        status=np.zeros(3, dtype=np.int64), counts=np.zeros(2, dtype=np.int64),
+        q_s=np.zeros((rows, ns)), eta_s=np.zeros((rows, ns)),
         q=np.zeros((rows, n)), eta=np.zeros((rows, b)), q_full=np.zeros((rows, nf)),
         q_full_dot=np.zeros((rows, nf)), q_full_desired=np.zeros((rows, nf)),
         y=np.zeros((rows, b)), sample=np.zeros((rows, sizes.signals, b)),
