@@ -108,9 +108,8 @@ def test_the_limits_of_the_sections_give_the_plain_run(engine, limit):
         every_step = Sampling(1, 0, (0.0,) * case.model.n, (0.0,) * case.model.n_eta, 3)
         settings = replace(case.settings, sampling=every_step)
     run, metrics = run_case(replace(case, settings=settings), engine)
-    for name, values in plain.series.items():
-        scale = max(1.0, float(np.max(np.abs(values))))
-        np.testing.assert_allclose(run[name], values, rtol=0, atol=1e-12 * scale, err_msg=name)
+    for name, values in plain.series.items():  # measured: bit-equal on both engines
+        np.testing.assert_array_equal(run[name], values, err_msg=name)
     assert metrics.max_position_error_m == pytest.approx(plain_metrics.max_position_error_m,
                                                          rel=1e-12)  # fmt: skip
     if limit == "unlimited actuators":

@@ -4,6 +4,10 @@ The same algorithm as :func:`pfaffian.sim.simulate.simulate` with Euler: at ever
 controller sees the measured rolling state (:meth:`SlipPlant.measure`), evaluates the tracker
 (nominal rolling model only), holds the torques over the step; the plant advances by its
 linearly implicit step (:meth:`SlipPlant.step`) and the tracker's error integrals by Euler.
+Motor limits and a sampled-data controller work as on the rolling plant: the limits at every
+control update, and the sampled controller at every ``hold_steps``-th step on the measured
+rolling state of ``delay_steps`` steps earlier plus the seeded noise (the noise is added
+after the measurement map, as the rolling engines add it to their state).
 The log has the signals of a rolling run – the full coordinates are the slip plant's true
 ones – plus, per wheel, the slip ratio, slip angle, traction utilisation |F|/(μN) and
 normal load, and the contact dissipation. The assumption monitors see the slip plant's mass
