@@ -3,13 +3,14 @@
 The compiled slip loop's template (``slip_compiled.py.tmpl``) imports these names in its
 stub header, stripped at generation: the sizes, the slip model's kernels (prefix ``slip_``),
 the rolling model's coordinate kernels (prefix ``rolling_``) and its compiled controller
-(``control_step``, ``control_update``, ``control_terms``) and sampled measurement
+(``control_terms``, ``control_update``) and sampled measurement
 (``measure``, ``rolling_dependent_start``) of ``closed_loop.py.tmpl``.
 """
 
 import numpy as np
 from numpy.typing import NDArray
 
+from pfaffian.sim.generated_loop import control_terms as control_terms
 from pfaffian.sim.loop_layout import (
     ControlLaw,
     ControlScratch,
@@ -44,18 +45,7 @@ def slip_rolling_rows_into(q: FloatArray, out: FloatArray) -> None: ...
 def slip_wheel_steer_into(q: FloatArray, out: FloatArray) -> None: ...
 def rolling_full_coordinates_into(q: FloatArray, out: FloatArray) -> None: ...
 def rolling_full_velocities_into(q: FloatArray, eta: FloatArray, out: FloatArray) -> None: ...
-def control_step(
-    law: ControlLaw,
-    reference: ReferenceTables,
-    index: int,
-    q: FloatArray,
-    eta: FloatArray,
-    integrals: FloatArray,
-    terms: ControlTerms,
-    scratch: ControlScratch,
-    sample: FloatArray,
-    tau: FloatArray,
-) -> bool: ...
+# control_terms is the rolling module's kernel, declared with the closed loop's
 def control_update(
     law: ControlLaw,
     reference: ReferenceTables,
@@ -67,16 +57,6 @@ def control_update(
     sample: FloatArray,
     tau: FloatArray,
 ) -> bool: ...
-def control_terms(
-    q: FloatArray,
-    eta: FloatArray,
-    y: FloatArray,
-    F: FloatArray,
-    w: FloatArray,
-    M: FloatArray,
-    bias: FloatArray,
-    B: FloatArray,
-) -> None: ...
 def measure(
     sampling: SamplingParameters,
     history: FloatArray,

@@ -3,8 +3,9 @@
 :func:`slip_loop_module` generates one module per pair (slip model, rolling model): a header
 that binds the slip model's kernels (its standard, uncertain and contact kernels,
 :func:`pfaffian.mechanics.contact.contact_extension`) and the rolling model's coordinate
-kernels and compiled controller (``control_step`` of ``closed_loop.py.tmpl``, the one
-controller of the compiled engine) from the two loaded kernel modules, followed by the
+kernels and compiled controller (``control_terms`` and ``control_update`` of
+``closed_loop.py.tmpl``, the one controller of the compiled engine, and its sampled
+``measure``) from the two loaded kernel modules, followed by the
 template ``slip_compiled.py.tmpl``. Its name is the digest of its source, which names both
 kernel modules by theirs, so numba's disk cache of the loop is that of this exact pair.
 
@@ -81,7 +82,7 @@ SLIP_KERNELS = (
 ROLLING_KERNELS = ("full_coordinates_into", "full_velocities_into")
 #: The rolling model's compiled controller and sampled measurement (``closed_loop.py.tmpl``),
 #: called by the slip loop under their own names.
-ROLLING_CONTROL = ("control_step", "control_update", "control_terms", "measure")
+ROLLING_CONTROL = ("control_update", "control_terms", "measure")
 
 _STOP_TEXT = {
     SlipStatus.DIVERGED: "non-finite state",
