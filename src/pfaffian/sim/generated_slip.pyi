@@ -2,13 +2,22 @@
 
 The compiled slip loop's template (``slip_compiled.py.tmpl``) imports these names in its
 stub header, stripped at generation: the sizes, the slip model's kernels (prefix ``slip_``),
-the rolling model's coordinate kernels (prefix ``rolling_``) and its compiled controller.
+the rolling model's coordinate kernels (prefix ``rolling_``) and its compiled controller
+(``control_terms``, ``control_update``) and sampled measurement
+(``measure``, ``rolling_dependent_start``) of ``closed_loop.py.tmpl``.
 """
 
 import numpy as np
 from numpy.typing import NDArray
 
-from pfaffian.sim.loop_layout import ControlLaw, ControlScratch, ControlTerms, ReferenceTables
+from pfaffian.sim.generated_loop import control_terms as control_terms
+from pfaffian.sim.loop_layout import (
+    ControlLaw,
+    ControlScratch,
+    ControlTerms,
+    ReferenceTables,
+    SamplingParameters,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -36,11 +45,11 @@ def slip_rolling_rows_into(q: FloatArray, out: FloatArray) -> None: ...
 def slip_wheel_steer_into(q: FloatArray, out: FloatArray) -> None: ...
 def rolling_full_coordinates_into(q: FloatArray, out: FloatArray) -> None: ...
 def rolling_full_velocities_into(q: FloatArray, eta: FloatArray, out: FloatArray) -> None: ...
-def control_step(
+# control_terms is the rolling module's kernel, declared with the closed loop's
+def control_update(
     law: ControlLaw,
     reference: ReferenceTables,
     index: int,
-    q: FloatArray,
     eta: FloatArray,
     integrals: FloatArray,
     terms: ControlTerms,
@@ -48,3 +57,13 @@ def control_step(
     sample: FloatArray,
     tau: FloatArray,
 ) -> bool: ...
+def measure(
+    sampling: SamplingParameters,
+    history: FloatArray,
+    step: int,
+    q_m: FloatArray,
+    eta_m: FloatArray,
+    terms: ControlTerms,
+    q_dep_m: FloatArray,
+) -> bool: ...
+def rolling_dependent_start(q_dep: FloatArray) -> None: ...

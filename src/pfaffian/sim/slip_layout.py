@@ -14,7 +14,14 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from pfaffian.sim.loop_layout import ControlLaw, ControlScratch, ControlTerms, ReferenceTables
+from pfaffian.sim.loop_layout import (
+    ActuatorParameters,
+    ControlLaw,
+    ControlScratch,
+    ControlTerms,
+    ReferenceTables,
+    SamplingParameters,
+)
 
 FloatArray = NDArray[np.float64]
 IndexArray = NDArray[np.int64]
@@ -102,6 +109,10 @@ class SlipInputs(NamedTuple):
         Step, s.
     steps : int
         Steps (rows logged: steps + 1).
+    actuators : ActuatorParameters
+        Motor limits (disabled: none).
+    sampling : SamplingParameters
+        The sampled-data controller (disabled: an update at every step on the measurement).
     """
 
     z0: FloatArray
@@ -114,6 +125,8 @@ class SlipInputs(NamedTuple):
     weights: FloatArray
     dt_s: float
     steps: int
+    actuators: ActuatorParameters
+    sampling: SamplingParameters
 
 
 class SlipWork(NamedTuple):
@@ -158,6 +171,14 @@ class SlipWork(NamedTuple):
         The controller's signals (signals×b).
     tau : numpy.ndarray
         The input torques (s).
+    held : numpy.ndarray
+        The torques held between controller updates (zero-order hold, motor limits).
+    history : numpy.ndarray
+        Past outputs of the measurement map, read with the sampling delay.
+    q_m, eta_m, q_dep_m : numpy.ndarray
+        The measured (delayed, noisy) rolling state and its dependent coordinates.
+    measured : ControlTerms
+        The controller's terms at the measured state.
     """
 
     q_s: FloatArray
@@ -204,6 +225,12 @@ class SlipWork(NamedTuple):
     scratch: ControlScratch
     sample: FloatArray
     tau: FloatArray
+    held: FloatArray
+    history: FloatArray
+    q_m: FloatArray
+    eta_m: FloatArray
+    q_dep_m: FloatArray
+    measured: ControlTerms
 
 
 class SlipLogs(NamedTuple):
@@ -213,6 +240,8 @@ class SlipLogs(NamedTuple):
     ----------
     status : numpy.ndarray
         (:class:`SlipStatus`, rows written, the stopping step).
+    counts : numpy.ndarray
+        (control updates, updates with a limited motor).
     q_s, eta_s : numpy.ndarray
         The slip state per row.
     q, eta : numpy.ndarray
@@ -238,6 +267,7 @@ class SlipLogs(NamedTuple):
     """
 
     status: IndexArray
+    counts: IndexArray
     q_s: FloatArray
     eta_s: FloatArray
     q: FloatArray
@@ -286,13 +316,15 @@ class SlipSizes(NamedTuple):
     signals: int
 
 
-def make_slip_work(sizes: SlipSizes) -> SlipWork:
+def make_slip_work(sizes: SlipSizes, history: int = 1) -> SlipWork:
     """Allocate the work arrays of a compiled slip run.
 
     Parameters
     ----------
     sizes : SlipSizes
         The run's sizes.
+    history : int, optional
+        Rows of the measurement history (delay in steps + 1).
 
     Returns
     -------
@@ -306,6 +338,7 @@ def make_slip_work(sizes: SlipSizes) -> SlipWork:
         return np.zeros(shape)
 
     terms = ControlTerms(z(b), z(b, b), z(b), z(b, b), z(b), z(b, s))
+    measured = ControlTerms(z(b), z(b, b), z(b), z(b, b), z(b), z(b, s))
     scratch = ControlScratch(z(b), z(b), z(b, b), z(b, b))
     return SlipWork(
         q_s=z(ns), eta_s=z(ns), q_next=z(ns), eta_next=z(ns), integrals=z(2 * b),
@@ -317,7 +350,8 @@ def make_slip_work(sizes: SlipSizes) -> SlipWork:
         applied=z(2 * nw), solve_work=z(ns, ns), q=z(n), eta=z(b), q_full=z(nf), q_dot=z(nf),
         base=z(nf), probe=z(n), shifted=z(nf), unit=z(b), jacobian=z(nf, big),
         target=z(nf), normal=z(big, big), solution=z(big), ls_work=z(big, big),
-        terms=terms, scratch=scratch, sample=z(sizes.signals, b), tau=z(s),
+        terms=terms, scratch=scratch, sample=z(sizes.signals, b), tau=z(s), held=z(s),
+        history=z(history, n + b), q_m=z(n), eta_m=z(b), q_dep_m=z(nf - n), measured=measured,
     )  # fmt: skip
 
 
@@ -338,7 +372,8 @@ def make_slip_logs(sizes: SlipSizes, rows: int) -> SlipLogs:
     """
     ns, nw, n, b, s, nf = sizes.n_s, sizes.n_w, sizes.n, sizes.b, sizes.s, sizes.nfull
     return SlipLogs(
-        status=np.zeros(3, dtype=np.int64), q_s=np.zeros((rows, ns)), eta_s=np.zeros((rows, ns)),
+        status=np.zeros(3, dtype=np.int64), counts=np.zeros(2, dtype=np.int64),
+        q_s=np.zeros((rows, ns)), eta_s=np.zeros((rows, ns)),
         q=np.zeros((rows, n)), eta=np.zeros((rows, b)), q_full=np.zeros((rows, nf)),
         q_full_dot=np.zeros((rows, nf)), q_full_desired=np.zeros((rows, nf)),
         y=np.zeros((rows, b)), sample=np.zeros((rows, sizes.signals, b)),
