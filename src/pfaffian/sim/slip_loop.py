@@ -31,7 +31,7 @@ from pfaffian.control.sampling import Sampling
 from pfaffian.control.tracker import ControlSample, OutputTracker
 from pfaffian.errors import PfaffianError, ValidationError
 from pfaffian.sim.reference import ReferenceTable
-from pfaffian.sim.result import SimulationResult, stack_logs
+from pfaffian.sim.result import SimulationResult, stack_logs, tracking_row
 from pfaffian.sim.slip_plant import ContactSample, SlipPlant
 
 if TYPE_CHECKING:  # simulate imports this module
@@ -308,26 +308,10 @@ def _log_row(
     contact: ContactSample,
 ) -> dict[str, np.ndarray]:
     """One log row of a slip run (module docstring), without the monitors."""
-    model = tracker.model
     q_s, eta_s, q, eta, _ = state
     q_full, q_full_dot = plant.full_state(q_s, eta_s)
-    q_d = reference.q[index]
     return {
-        "q": q,
-        "eta": eta,
-        "q_full": q_full,
-        "q_desired": q_d,
-        "q_full_desired": model.full_coordinates(q_d),
-        "q_full_dot": q_full_dot,
-        "y": model.output(q),
-        "y_desired": reference.y[index],
-        "e": sample.e,
-        "e_dot": sample.e_dot,
-        "s": sample.s,
-        "v_eq": sample.v_eq,
-        "v_s": sample.v_s,
-        "tau": sample.tau,
-        "beta": np.asarray(sample.beta, dtype=float),
+        **tracking_row(tracker.model, reference, index, (q, eta, q_full, q_full_dot), sample),
         "slip_ratio": contact.slip_ratio,
         "slip_angle": contact.slip_angle,
         "traction_utilisation": contact.utilisation,
