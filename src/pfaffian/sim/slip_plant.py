@@ -47,11 +47,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pfaffian.control.loads import transferred_centre
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.contact import ContactDescription
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.mechanics.solver import solve
-from pfaffian.sim.plant import weighted_least_squares
+from pfaffian.sim.rolling_map import RollingMap
 from pfaffian.sim.tyre import (
     LATERAL_STIFFNESS,
     LONGITUDINAL_STIFFNESS,
@@ -184,8 +185,8 @@ class SlipPlant:
         self._slip_index = np.array([full.index(n) for n in model.coordinate_names])
         spins = {w.spin.name for w in contact.wheels}
         self._weights = np.array([SPIN_WEIGHT if n in spins else 1.0 for n in full])
-        self._restricted = np.array([full.index(n) for n in rolling.coordinate_names])
         self._unit_eta = np.eye(rolling.n_eta)
+        self._map = RollingMap(rolling, self._weights, DIFFERENCE_STEP, iterations=1)
         velocities = [f"{n}_dot" for n in model.coordinate_names]
         if model.quasi_velocity_names != velocities:
             raise ValidationError(
@@ -255,17 +256,10 @@ class SlipPlant:
         tuple of numpy.ndarray
             (q, η) of the rolling model.
         """
-        rolling, w = self.rolling, self._weights
         q_full, q_dot = self.full_state(q_s, eta_s)
-        q = np.array(q_full[self._restricted], dtype=float)
-        base = rolling.full_coordinates(q)
-        step = DIFFERENCE_STEP
-        jacobian = np.array(
-            [(rolling.full_coordinates(q + step * e) - base) / step for e in np.eye(rolling.n)]
-        ).T
-        q = q + weighted_least_squares(jacobian, q_full - base, w)
-        columns = np.array([rolling.full_velocities(q, e) for e in self._unit_eta]).T
-        return q, weighted_least_squares(columns, q_dot, w)
+        if not self._map.update(q_full, q_dot):  # a non-finite slip state: the run diverged
+            return np.full(self.rolling.n, math.nan), np.full(self.rolling.n_eta, math.nan)
+        return self._map.q.copy(), self._map.eta.copy()
 
     def rolling_columns(self, q: np.ndarray, q_s: np.ndarray) -> np.ndarray:
         """η_s per unit of each rolling quasi-velocity at a rolling q (for the monitors).
@@ -408,9 +402,8 @@ class SlipPlant:
         c, s = np.cos(steer), np.sin(steer)
         a_x = float(np.sum(f_x * c - f_y * s)) / self.contact.mass
         a_y = float(np.sum(f_x * s + f_y * c)) / self.contact.mass
-        x_c, y_c, h = self.contact.centre
-        g = self.tyre.gravity_mps2
-        return plane_loads(self.positions, self.weight, (x_c - a_x * h / g, y_c - a_y * h / g))
+        centre = transferred_centre(self.contact.centre, a_x, a_y, self.tyre.gravity_mps2)
+        return plane_loads(self.positions, self.weight, centre)
 
     def step(
         self, t: float, q_s: np.ndarray, eta_s: np.ndarray, tau: np.ndarray, dt: float
