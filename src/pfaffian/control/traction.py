@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 from abc import abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -102,6 +102,10 @@ class WheelTraction:
     gravity_mps2: float
     friction_coefficient: float
     torque_limits: np.ndarray
+    #: The static loads (:meth:`loads` without torques), set once.
+    _static: np.ndarray = field(init=False, repr=False, compare=False)
+    #: The traction torques at equal loads: the unit of :meth:`weights`, set once.
+    _nominal: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         drive = check.matrix(self.drive, "allocation.drive")
@@ -151,8 +155,7 @@ class WheelTraction:
             N_i, N.
         """
         if tau is None:
-            result: np.ndarray = self._static  # type: ignore[attr-defined]
-            return result
+            return self._static
         a_x = float(np.sum(self.drive @ tau)) / self.mass
         centre = transferred_centre(self.centre, a_x, 0.0, self.gravity_mps2)
         return plane_loads(self.positions, self.weight, centre)
@@ -190,7 +193,7 @@ class WheelTraction:
         numpy.ndarray
             The diagonal of W (1 at equal loads, 1 for an input that drives no wheel).
         """
-        nominal = self._nominal  # type: ignore[attr-defined]
+        nominal = self._nominal
         actual = self.traction_torques(loads)
         driven = np.isfinite(nominal)
         ratio = np.full(len(nominal), math.inf)
