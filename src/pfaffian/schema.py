@@ -42,6 +42,7 @@ __all__ = [
     "Field",
     "bounded",
     "choice",
+    "current_keys",
     "custom",
     "integer",
     "pair",
@@ -99,6 +100,9 @@ class Field:
     read : callable, optional
         ``read(value, where) -> value`` of a ``"custom"`` field: converts and checks a
         value of its own form, raising :class:`~pfaffian.errors.ValidationError`.
+    aliases : tuple of str, optional
+        Earlier names of the key, still read (:func:`current_keys`; both spellings in one
+        table are an error naming both).
     """
 
     kind: str
@@ -106,6 +110,7 @@ class Field:
     allowed: str
     check: Callable[[Any], bool] = _anything
     read: Callable[[Any, str], Any] | None = None
+    aliases: tuple[str, ...] = ()
 
     def convert(self, value: Any, where: str) -> Any:
         """Convert and check one given value.
@@ -284,7 +289,9 @@ def pair(default: list[float], allowed: str, check: Callable[[list[float]], bool
     return Field("pair", default, allowed, check)
 
 
-def custom(default: Any, allowed: str, read: Callable[[Any, str], Any]) -> Field:
+def custom(
+    default: Any, allowed: str, read: Callable[[Any, str], Any], aliases: tuple[str, ...] = ()
+) -> Field:
     """A value of its own form (e.g. a number or a table of numbers), read by ``read``.
 
     Parameters
@@ -296,13 +303,15 @@ def custom(default: Any, allowed: str, read: Callable[[Any, str], Any]) -> Field
     read : callable
         ``read(value, where)``: the converted value, or a
         :class:`~pfaffian.errors.ValidationError` naming ``where`` (or a key below it).
+    aliases : tuple of str, optional
+        Earlier names of the key (:attr:`Field.aliases`).
 
     Returns
     -------
     Field
         The field.
     """
-    return Field("custom", default, allowed, read=read)
+    return Field("custom", default, allowed, read=read, aliases=aliases)
 
 
 def subtable() -> Field:
@@ -314,6 +323,52 @@ def subtable() -> Field:
         The field.
     """
     return Field("table", {}, "a table")
+
+
+def current_keys(raw: object, where: str, fields: Mapping[str, Field]) -> dict[str, Any]:
+    """A table with every earlier name of a key (:attr:`Field.aliases`) replaced by its name.
+
+    Parameters
+    ----------
+    raw : Mapping
+        The table as read (or changes to one).
+    where : str
+        Dotted name of the table (``""`` for the top level of a file).
+    fields : Mapping
+        Key → :class:`Field`.
+
+    Returns
+    -------
+    dict
+        The same values, under the keys of ``fields`` where an alias was given.
+
+    Raises
+    ------
+    ValidationError
+        For a value that is not a table, or a key given under two of its names (naming both).
+
+    Examples
+    --------
+    >>> limit = Field("float", None, "> 0", aliases=("limit_Nm",))
+    >>> current_keys({"limit_Nm": 3.0}, "motor", {"limit": limit})
+    {'limit': 3.0}
+    >>> try:
+    ...     current_keys({"limit_Nm": 3.0, "limit": 4.0}, "motor", {"limit": limit})
+    ... except ValidationError as error:
+    ...     print(error)
+    motor.limit_Nm: is also given as motor.limit, its name now (allowed: one of the two)
+    """
+    given = dict(checks.table(raw, where))
+    prefix = f"{where}." if where else ""
+    for key, field in fields.items():
+        for old in field.aliases:
+            if old not in given:
+                continue
+            if key in given:
+                message = f"is also given as {prefix}{key}, its name now"
+                raise ValidationError(f"{prefix}{old}", message, "one of the two")
+            given[key] = given.pop(old)
+    return given
 
 
 def parse_table(raw: object, where: str, fields: Mapping[str, Field]) -> dict[str, Any]:
@@ -336,19 +391,22 @@ def parse_table(raw: object, where: str, fields: Mapping[str, Field]) -> dict[st
     Raises
     ------
     ValidationError
-        For a value that is not a table, an unknown key (the first alphabetically), a
-        missing required key (the first in ``fields`` order) or a bad value.
+        For a value that is not a table, an unknown key (the first alphabetically), a key
+        given under two names (:func:`current_keys`), a missing required key (the first in
+        ``fields`` order) or a bad value (named as given: an alias by its old name).
     """
-    given = checks.table(raw, where)
+    table = checks.table(raw, where)
+    given = current_keys(table, where, fields)
     checks.reject_unknown(given, fields, where)
     prefix = f"{where}." if where else ""
+    spelled = {key: old for key, f in fields.items() for old in f.aliases if old in table}
     for key, field in fields.items():
         if field.default is REQUIRED and key not in given:
             raise ValidationError(f"{prefix}{key}", "is missing", field.allowed)
     return {
         key: field.default
         if key not in given or (given[key] is None and field.default is None)
-        else field.convert(given[key], f"{prefix}{key}")
+        else field.convert(given[key], f"{prefix}{spelled.get(key, key)}")
         for key, field in fields.items()
     }
 

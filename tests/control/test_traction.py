@@ -157,5 +157,5 @@ def test_box_qp_fit_phase_matches_scipy_bvls():
 def test_wheel_traction_rejects_bad_numbers():
     with pytest.raises(ValidationError, match=r"allocation\.friction_coefficient"):
         WheelTraction(np.eye(4), SQUARE, 400.0, (0, 0, 0), 1.6, 0.0, np.full(4, np.inf))
-    with pytest.raises(ValidationError, match=r"actuators\.torque_limit_Nm"):
+    with pytest.raises(ValidationError, match=r"actuators\.input_limit"):
         WheelTraction(np.eye(4), SQUARE, 400.0, (0, 0, 0), 1.6, 0.5, np.full(3, np.inf))

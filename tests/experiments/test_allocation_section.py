@@ -62,7 +62,7 @@ def test_the_case_gets_the_allocator_of_its_method():
         "traction": TractionAllocator,
     }
     for method, kind in kinds.items():
-        case = build_case(paper(method, actuators={"torque_limit_Nm": 30.0}), "ors")
+        case = build_case(paper(method, actuators={"input_limit": 30.0}), "ors")
         assert type(case.tracker.allocator) is kind
         assert case_engine(case) == ("compiled" if method == "pseudo_inverse" else "reference")
     traction = case.tracker.allocator.traction

@@ -10,7 +10,7 @@ from pfaffian.experiments.control_sections import actuator_limits, sampling_of
 from pfaffian.experiments.scenario import parse_scenario
 
 BASE = {
-    "model": "rover",
+    "vehicle": {"name": "rover"},
     "simulation": {"duration_s": 1.0},
     "metrics": {"steady_state_start_s": 0.5},
 }
@@ -35,13 +35,16 @@ def scenario(**sections):
 @pytest.mark.parametrize(
     ("sections", "field"),
     [
-        ({"actuators": {"torque_limit_Nm": 0}}, "actuators.torque_limit_Nm"),
+        ({"actuators": {"input_limit": 0}}, "actuators.input_limit"),
+        ({"actuators": {"input_limit": -3.0}}, "actuators.input_limit"),
+        ({"actuators": {"input_limit": "big"}}, "actuators.input_limit"),
+        ({"actuators": {"input_limit": math.inf}}, "actuators.input_limit"),
+        ({"actuators": {"input_limit": {"wheels": 3}}}, "actuators.input_limit.wheels"),
+        ({"actuators": {"input_limit": {"front": True}}}, "actuators.input_limit.front"),
+        ({"actuators": {"input_rate_limit_per_s": 0.0}}, "actuators.input_rate_limit_per_s"),
+        # the names of earlier versions: an error names the key as it was given
         ({"actuators": {"torque_limit_Nm": -3.0}}, "actuators.torque_limit_Nm"),
-        ({"actuators": {"torque_limit_Nm": "big"}}, "actuators.torque_limit_Nm"),
-        ({"actuators": {"torque_limit_Nm": math.inf}}, "actuators.torque_limit_Nm"),
-        ({"actuators": {"torque_limit_Nm": {"wheels": 3}}}, "actuators.torque_limit_Nm.wheels"),
-        ({"actuators": {"torque_limit_Nm": {"front": True}}}, "actuators.torque_limit_Nm.front"),
-        ({"actuators": {"rate_limit_Nm_per_s": 0.0}}, "actuators.rate_limit_Nm_per_s"),
+        ({"actuators": {"rate_limit_Nm_per_s": {"x": 1}}}, "actuators.rate_limit_Nm_per_s.x"),
         ({"actuators": {"limit": 3}}, "actuators.limit"),
         ({"sampling": {"controller_rate_hz": 300}}, "sampling.controller_rate_hz"),
         ({"sampling": {"controller_rate_hz": 2000}}, "sampling.controller_rate_hz"),
@@ -66,7 +69,7 @@ def test_bad_values_name_their_field(sections, field):
 
 def test_group_table_reaches_every_motor_of_the_group(ors_model_rover):
     model = ors_model_rover
-    s = scenario(actuators={"torque_limit_Nm": {"front": 10.0, "steering": 1.5}})
+    s = scenario(actuators={"input_limit": {"front": 10.0, "steering": 1.5}})
     limits = actuator_limits(s.section("actuators"), s.vehicle, model)
     by_name = dict(zip(model.input_names, limits.torque_limit, strict=True))
     for group, members in s.vehicle.torque_groups.items():
@@ -94,7 +97,7 @@ def test_values_survive_a_round_trip_through_with_changes():
     s = scenario(sampling={"controller_rate_hz": 50})
     again = s.with_changes({"simulation": {"duration_s": 0.8}})
     assert again.section("sampling") == s.section("sampling")
-    assert again.section("actuators")["torque_limit_Nm"] is None
+    assert again.section("actuators")["input_limit"] is None
 
 
 @pytest.mark.parametrize(
@@ -115,8 +118,8 @@ def test_values_survive_a_round_trip_through_with_changes():
             "sampling.delay_s: gives 1.5 plant steps (allowed: a whole number of dt_s = 0.001 s)",
         ),
         (
-            {"actuators": {"torque_limit_Nm": {"wheels": 3}}},
-            "actuators.torque_limit_Nm.wheels: is not a torque group "
+            {"actuators": {"input_limit": {"wheels": 3}}},
+            "actuators.input_limit.wheels: is not an input group "
             "(allowed: front, center, rear, steering)",
         ),
         (

@@ -57,11 +57,10 @@ def test_scenario_axes_parse_and_reach_the_cases():
         ),
         ({"allocation": {"method": ["magic"]}}, "grid.allocation.method[0]"),
         ({"sampling": {"controller_rate_hz": [300.0]}}, "grid.sampling.controller_rate_hz[0]"),
-        ({"actuators": {"torque_limit_Nm": [-1.0]}}, "grid.actuators.torque_limit_Nm[0]"),
-        (
-            {"actuators": {"torque_limit_Nm": [{"wheels": 3.0}]}},
-            "grid.actuators.torque_limit_Nm[0]",
-        ),
+        ({"actuators": {"input_limit": [-1.0]}}, "grid.actuators.input_limit[0]"),
+        ({"actuators": {"input_limit": [{"wheels": 3.0}]}}, "grid.actuators.input_limit[0]"),
+        # an axis of an earlier version is read under its name now
+        ({"actuators": {"torque_limit_Nm": [-1.0]}}, "grid.actuators.input_limit[0]"),
         ({"sampling": {"seed": [1, 2]}}, "grid.sampling.seed"),  # not an axis
     ],
 )
@@ -77,18 +76,18 @@ def test_scenario_keys_as_distributions():
         grid={"controller": ["opid"]},
         samples=3,
         distributions={
-            "actuators": {"torque_limit_Nm": {"kind": "uniform", "low": 20.0, "high": 60.0}},
+            "actuators": {"input_limit": {"kind": "uniform", "low": 20.0, "high": 60.0}},
             "sampling": {"controller_rate_hz": {"kind": "uniform", "low": 40.0, "high": 400.0}},
         },
     )
     for index in range(3):
         case = spec.case(index)
-        limit = case.changes["actuators"]["torque_limit_Nm"]
+        limit = case.changes["actuators"]["input_limit"]
         rate = case.changes["sampling"]["controller_rate_hz"]
         assert 20.0 <= limit <= 60.0
         steps = 1 / (rate * 0.001)
         assert abs(steps - round(steps)) < 1e-9  # a whole number of plant steps per update
-        assert "actuators.torque_limit_Nm" not in case.uncertainty
+        assert "actuators.input_limit" not in case.uncertainty
     with pytest.raises(ValidationError) as caught:
         spec_of(
             distributions={
@@ -104,7 +103,7 @@ def test_cases_run_with_their_values():
         grid={
             "controller": ["ors"],
             "contact": {"friction_coefficient": [0.05]},
-            "actuators": {"torque_limit_Nm": [40.0]},
+            "actuators": {"input_limit": [40.0]},
             "allocation": {"method": ["pseudo_inverse", "traction"]},
         },
     )
@@ -112,7 +111,7 @@ def test_cases_run_with_their_values():
     assert len(rows) == 2 and (rows["status"] == "ok").all(), rows["error"].tolist()
     assert list(rows["allocation.method"]) == ["pseudo_inverse", "traction"]
     assert (rows["contact.friction_coefficient"] == 0.05).all()
-    assert (rows["actuators.torque_limit_Nm"] == 40.0).all()
+    assert (rows["actuators.input_limit"] == 40.0).all()
     traction = rows[rows["allocation.method"] == "traction"]
     pseudo = rows[rows["allocation.method"] == "pseudo_inverse"]
     assert pseudo["allocation_infeasible_fraction"].isna().all()

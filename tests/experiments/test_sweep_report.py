@@ -212,3 +212,45 @@ def test_assumption_figure_at_one_scale_draws_bars_per_group(cases):
     assert "one uncertainty scale" in ax.get_title(loc="left")
     heights = [p.get_height() for p in ax.patches]
     assert all(0.0 <= h <= 1.0 for h in heights)
+
+
+def _chattering_labels(figures):
+    """The axis labels that name a chattering metric, of every figure."""
+    texts = [
+        text
+        for figure in figures.values()
+        for ax in figure.axes
+        for text in (ax.get_xlabel(), ax.get_ylabel())
+    ]
+    return {text for text in texts if text.startswith("chattering")}
+
+
+def test_sweep_json_stores_the_input_units_and_the_labels_use_them(cases):
+    from pfaffian.experiments.sweep_report import input_unit_from
+    from pfaffian.plotting.sweep import metric_labels
+
+    meta = synthetic_spec().to_dict()
+    assert set(meta["input_units"].values()) == {"N·m"}  # the rover: torques only
+    assert input_unit_from(meta) == "N·m"
+    sleigh = {**meta, "input_units": {"F_thrust": "N", "M_yaw": "N·m"}}
+    assert input_unit_from(sleigh) == "N or N·m"
+    assert input_unit_from({**meta, "input_units": {"F_thrust": "N"}}) == "N"
+    figures = sweep_figures(cases, OPTIONS, input_unit_from({"input_units": {"F": "N"}}))
+    assert _chattering_labels(figures) == {"chattering, RMS (N)"}
+    assert metric_labels("N")["chattering_peak"] == "chattering, peak (N)"
+
+
+def test_a_sweep_json_without_units_reads_as_newton_metres(cases, tmp_path):
+    from pfaffian.experiments.sweep_report import input_unit_from
+
+    meta = synthetic_spec().to_dict()
+    del meta["input_units"]  # as an earlier version wrote it
+    assert input_unit_from(meta) == "N·m"
+    assert input_unit_from({**meta, "input_units": None}) == "N·m"
+    assert _chattering_labels(sweep_figures(cases, OPTIONS, input_unit_from(meta))) == {
+        "chattering, RMS (N·m)"
+    }
+    write_sweep_file(tmp_path, meta)
+    write_parquet(cases, tmp_path / CASES_FILE)
+    names = {p.name for p in sweep_report(tmp_path)}
+    assert {"sweep_errors.png", "summary.md"} <= names

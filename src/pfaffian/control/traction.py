@@ -8,7 +8,7 @@ wheel's spin over its radius, 1/m) can therefore use at most the *traction torqu
 
     c_j = min_i μ N_i / |D_ij|          (over the wheels i that input j drives)      (A1)
 
-and its motor at most the limit τ̄_j (``[actuators] torque_limit_Nm``), so the box is
+and its motor at most the limit τ̄_j (``[actuators] input_limit``), so the box is
 |τ_j| ≤ u_j = min(τ̄_j, c_j) (u_j = τ̄_j for an input that drives no wheel, e.g. steering).
 
 * **Load-weighted minimum norm** (:class:`LoadWeightedAllocator`): minimise τᵀWτ subject to
@@ -121,7 +121,7 @@ class WheelTraction:
         limits = np.asarray(self.torque_limits, dtype=float)
         if limits.shape != (drive.shape[1],) or np.any(np.isnan(limits)) or np.any(limits <= 0):
             raise ValidationError(
-                "actuators.torque_limit_Nm", f"is {limits.tolist()}", f"{drive.shape[1]} limits > 0"
+                "actuators.input_limit", f"is {limits.tolist()}", f"{drive.shape[1]} limits > 0"
             )
         object.__setattr__(self, "drive", drive)
         object.__setattr__(self, "positions", positions)

@@ -2,10 +2,15 @@
 
 ``[actuators]`` (motor limits, :mod:`pfaffian.control.actuators`):
 
-* ``torque_limit_Nm`` – symmetric saturation |τ| ≤ limit per motor: one number for every
-  input, or a table keyed by the vehicle's ``torque_groups`` (groups left out are
-  unlimited); in the input's own unit (N for a thrust);
-* ``rate_limit_Nm_per_s`` – optional slew-rate limit |dτ/dt|, the same two forms.
+* ``input_limit`` – symmetric saturation |τ| ≤ limit per motor: one number for every
+  input, or a table keyed by the vehicle's input groups (``torque_groups``; groups left out
+  are unlimited); in the input's own unit (the vehicle's ``input_units``: N·m for a torque,
+  N for a thrust);
+* ``input_rate_limit_per_s`` – optional slew-rate limit |dτ/dt|, the same two forms, in the
+  input's unit per second.
+
+The names of earlier versions, ``torque_limit_Nm`` and ``rate_limit_Nm_per_s``, still read
+(:data:`RENAMED`; both spellings in one section are an error naming both).
 
 ``[sampling]`` (sampled-data control and sensing, :mod:`pfaffian.control.sampling`):
 
@@ -60,16 +65,68 @@ from pfaffian.models.vehicle import Vehicle, vehicle_by_name
 #: The sections this module declares, in scenario order.
 CONTROL_SECTIONS = ("actuators", "sampling")
 
-_LIMITS = {"torque_limit_Nm": "N·m", "rate_limit_Nm_per_s": "N·m/s"}
+#: Keys of ``[actuators]`` that earlier versions read → their names now. The old names said
+#: N·m although an input may be a force (the sleigh's thrust, N); a limit is in its input's
+#: unit (the vehicle's ``input_units``). Sweep axes ``actuators.<old>`` are renamed alike.
+RENAMED = {"torque_limit_Nm": "input_limit", "rate_limit_Nm_per_s": "input_rate_limit_per_s"}
+#: The limits, key → the suffix of their unit after the input's unit.
+_LIMITS = {"input_limit": "", "input_rate_limit_per_s": "/s"}
+_OLD_NAME = {new: old for old, new in RENAMED.items()}
 _NOISE = {"position_noise_m": ("m", 10.0), "angle_noise_rad": ("rad", math.pi),
           "velocity_noise": ("the quasi-velocity's unit", 100.0)}  # fmt: skip
 _SAMPLING_KEYS = ("controller_rate_hz", "delay_s", *_NOISE, "seed")
 _RATE = "0 < rate ≤ 1/dt_s{}, a whole number of plant steps per update"
 
 
-def _limit(unit: str, groups: Mapping[str, Any]) -> schema.Field:
-    """A motor limit: one number for every input, or a table keyed by the torque groups."""
-    allowed = f"a number 0 < value ≤ 1e6 {unit}, or a table of them keyed by {sorted(groups)}"
+def group_units(vehicle: Vehicle) -> dict[str, str | None]:
+    """The unit of each input group of a vehicle (its ``torque_groups``).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (its ``input_units``, N·m unless given).
+
+    Returns
+    -------
+    dict
+        Group → the unit its inputs share (``"N"``, ``"N·m"``), or ``None`` for a group
+        mixing units.
+    """
+    units = {g: {vehicle.input_unit(name) for name in m} for g, m in vehicle.torque_groups.items()}
+    return {group: unit.pop() if len(unit) == 1 else None for group, unit in units.items()}
+
+
+def limit_unit(key: str, vehicle: Vehicle) -> str:
+    """The unit of one ``[actuators]`` limit given as one number for every input.
+
+    Parameters
+    ----------
+    key : str
+        ``"input_limit"`` or ``"input_rate_limit_per_s"``.
+    vehicle : Vehicle
+        The vehicle (:func:`group_units`).
+
+    Returns
+    -------
+    str
+        ``"N·m"`` (``"N·m/s"``) when every input group has that unit, otherwise the units
+        per group, e.g. ``"in each input's unit (thrust: N, yaw: N·m)"``.
+    """
+    units, per_second = group_units(vehicle), _LIMITS[key]
+    shared = set(units.values()) or {"N·m"}
+    if len(shared) == 1 and None not in shared:
+        return f"{shared.pop()}{per_second}"
+    listed = ", ".join(f"{g}: {u}{per_second}" for g, u in units.items() if u is not None)
+    return f"in each input's unit{f' ({listed})' if listed else ''}"
+
+
+def _limit(key: str, vehicle: Vehicle) -> schema.Field:
+    """A motor limit: one number for every input, or a table keyed by the input groups."""
+    units, per_second = group_units(vehicle), _LIMITS[key]
+    allowed = (
+        f"a number 0 < value ≤ 1e6 {limit_unit(key, vehicle)}, "
+        f"or a table of them keyed by {sorted(units)}"
+    )
 
     def within(value: float) -> bool:
         return 0 < value <= 1e6
@@ -77,18 +134,26 @@ def _limit(unit: str, groups: Mapping[str, Any]) -> schema.Field:
     def read(value: object, where: str) -> Any:
         if not isinstance(value, Mapping):
             return checks.number(value, where, allowed, within)
-        unknown = sorted(set(value) - set(groups))
+        unknown = sorted(set(value) - set(units))
         if unknown:
             raise ValidationError(
-                f"{where}.{unknown[0]}", "is not a torque group", ", ".join(groups)
+                f"{where}.{unknown[0]}", "is not an input group", ", ".join(units) or "none"
             )
-        return {g: checks.number(v, f"{where}.{g}", allowed, within) for g, v in value.items()}
+        return {
+            g: checks.number(v, f"{where}.{g}", _group_range(units[g], per_second), within)
+            for g, v in value.items()
+        }
 
-    return schema.custom(None, allowed, read)
+    return schema.custom(None, allowed, read, aliases=(_OLD_NAME[key],))
+
+
+def _group_range(unit: str | None, per_second: str) -> str:
+    """The allowed text of one group's limit, in the group's unit where it has one."""
+    return f"0 < value ≤ 1e6 {unit}{per_second}" if unit else "0 < value ≤ 1e6 (each input's unit)"
 
 
 def actuator_fields(vehicle: Vehicle, _kind: str = "") -> dict[str, schema.Field]:
-    """The schema of ``[actuators]`` for a vehicle (its ``torque_groups``).
+    """The schema of ``[actuators]`` for a vehicle (its input groups and units).
 
     Parameters
     ----------
@@ -102,7 +167,7 @@ def actuator_fields(vehicle: Vehicle, _kind: str = "") -> dict[str, schema.Field
     dict
         Key → :class:`~pfaffian.schema.Field` (every default ``None``: no limit).
     """
-    return {key: _limit(unit, vehicle.torque_groups) for key, unit in _LIMITS.items()}
+    return {key: _limit(key, vehicle) for key in _LIMITS}
 
 
 def _noise(key: str, unit: str, high: float) -> schema.Field:
@@ -190,7 +255,7 @@ def actuator_limits(
     values : Mapping
         The validated section (:func:`actuator_fields`).
     vehicle : Vehicle
-        Its torque groups.
+        Its input groups.
     model : NumericModel
         Its input names.
 
@@ -203,8 +268,8 @@ def actuator_limits(
         return None
     inputs = model.input_names
     return ActuatorLimits(
-        _per_input(values["torque_limit_Nm"], vehicle, inputs),
-        _per_input(values["rate_limit_Nm_per_s"], vehicle, inputs),
+        _per_input(values["input_limit"], vehicle, inputs),
+        _per_input(values["input_rate_limit_per_s"], vehicle, inputs),
     )
 
 

@@ -269,7 +269,8 @@ class Scenario:
         Parameters
         ----------
         changes : Mapping
-            Section → key → new value.
+            Section → key → new value (a key by its name now or an earlier one,
+            :attr:`~pfaffian.schema.Field.aliases`).
 
         Returns
         -------
@@ -282,8 +283,10 @@ class Scenario:
                 sorted(unknown)[0], "is not a scenario section", ", ".join(SECTIONS)
             )
         raw: dict[str, Any] = {"name": self.name, "description": self.description}
+        fields = scenario_schema(self.vehicle, self.values["reference"]["kind"])
         for section, values in self.values.items():
-            raw[section] = {**values, **dict(changes.get(section, {}))}
+            change = schema.current_keys(changes.get(section, {}), section, fields[section])
+            raw[section] = {**values, **change}
         raw["vehicle"].setdefault("name", self.model)
         return parse_scenario(raw)
 

@@ -73,6 +73,27 @@ def options_from(meta: dict[str, Any]) -> ReportOptions:
     return ReportOptions(**meta.get("report", {}))
 
 
+def input_unit_from(meta: dict[str, Any]) -> str:
+    """The unit of the chattering metrics of a sweep, from its ``sweep.json``.
+
+    Parameters
+    ----------
+    meta : dict
+        Content of ``sweep.json`` (its ``input_units``,
+        :func:`~pfaffian.experiments.sweep_spec.input_units`).
+
+    Returns
+    -------
+    str
+        ``"N·m"``, ``"N"``, or ``"N or N·m"`` for a vehicle with both (the worst channel's
+        unit, as :meth:`~pfaffian.sim.metrics.MetricSpec.metric_units`); ``"N·m"`` for a
+        ``sweep.json`` of an earlier version, which stored no units.
+    """
+    units = meta.get("input_units")
+    found = sorted(set(units.values())) if isinstance(units, dict) else []
+    return " or ".join(found) or "N·m"
+
+
 def with_outcomes(cases: pd.DataFrame, options: ReportOptions) -> pd.DataFrame:
     """The table with the boolean columns ``ok``, ``assumption9_held``, ``assumption11_held``
     and ``tracked``.

@@ -263,7 +263,7 @@ def run_one(
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            ranges = {**base.vehicle.uncertainty_ranges, **scenario_ranges()}
+            ranges = {**base.vehicle.uncertainty_ranges, **scenario_ranges(base.vehicle)}
             for name in case.drawn:
                 physical_check(name, case.uncertainty[name], ranges)
             scenario = base.with_changes(case.changes)

@@ -10,8 +10,10 @@ a scenario, and ``duration_s`` for shortened runs), and then varies:
   uncertainty magnitude (the vehicle's
   :attr:`~pfaffian.models.vehicle.Vehicle.scaled_uncertainties`), and the keys of the
   real-world sections (:data:`SCENARIO_AXES`, named ``section.key``: the contact's μ and
-  slip stiffness, the motors' torque and rate limits, the controller rate, delay and noise
-  levels, the allocation method), each value validated by the scenario's own check;
+  slip stiffness, the motors' input and rate limits, the controller rate, delay and noise
+  levels, the allocation method; the axes ``actuators.torque_limit_Nm`` and
+  ``actuators.rate_limit_Nm_per_s`` of earlier versions still read, :data:`RENAMED_AXES`),
+  each value validated by the scenario's own check;
 * **distributions** (``[distributions]``) – each uncertain parameter of the scenario's
   vehicle (:func:`drawable`: payload mass, its path amplitudes and frequencies, inertia
   law, the rover's unbalanced mass and radius, friction, drag; not the vehicle's
@@ -48,7 +50,7 @@ A real-world sweep (TOML's dotted keys are the ``section.key`` axes)::
     allocation.method = ["pseudo_inverse", "load_weighted"]
 
     [distributions]
-    actuators.torque_limit_Nm = { kind = "uniform", low = 20.0, high = 60.0 }
+    actuators.input_limit = { kind = "uniform", low = 20.0, high = 60.0 }
 
 Cases are the grid points (the Cartesian product, in the order of :data:`GRID_AXES`) times the
 samples. OPID has no switching law, so κ and β₀ do not apply to it: its points ignore those
@@ -83,6 +85,7 @@ import pfaffian.checks as checks
 from pfaffian import schema
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import CONTROLLERS
+from pfaffian.experiments.control_sections import RENAMED, limit_unit
 from pfaffian.experiments.scenario import Scenario, load_scenario, read_toml
 from pfaffian.metric_names import current_name
 from pfaffian.models.vehicle import Vehicle
@@ -95,8 +98,8 @@ CONTROLLER_AXES = ("kappa", "eps1", "eps2", "beta0", "tf_s", "Kv", "Ke")
 SCENARIO_AXES: dict[str, tuple[float, float, str] | None] = {
     "contact.friction_coefficient": (1e-3, 10.0, "(μ)"),
     "contact.slip_stiffness_scale": (1e-3, 1e6, "(scale)"),
-    "actuators.torque_limit_Nm": (1e-6, 1e6, "N·m"),
-    "actuators.rate_limit_Nm_per_s": (1e-6, 1e6, "N·m/s"),
+    "actuators.input_limit": (1e-6, 1e6, "(the input's unit)"),
+    "actuators.input_rate_limit_per_s": (1e-6, 1e6, "(the input's unit per s)"),
     "sampling.controller_rate_hz": (1e-3, 1e6, "Hz"),
     "sampling.delay_s": (0.0, 10.0, "s"),
     "sampling.position_noise_m": (0.0, 10.0, "m"),
@@ -141,15 +144,45 @@ def drawable(vehicle: Vehicle) -> dict[str, tuple[float, float, str]]:
     }
 
 
-def scenario_ranges() -> dict[str, tuple[float, float, str]]:
+def scenario_ranges(vehicle: Vehicle | None = None) -> dict[str, tuple[float, float, str]]:
     """The scenario keys that a sweep may draw (``section.key``), with their ranges.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        The base scenario's vehicle: the motor limits are in its inputs' units
+        (:func:`~pfaffian.experiments.control_sections.limit_unit`).
 
     Returns
     -------
     dict
         Name → (low, high, unit) (:data:`SCENARIO_AXES` without the grid-only keys).
     """
-    return {name: limits for name, limits in SCENARIO_AXES.items() if limits is not None}
+    ranges = {name: limits for name, limits in SCENARIO_AXES.items() if limits is not None}
+    for key in RENAMED.values() if vehicle is not None else ():
+        low, high, _ = ranges[f"actuators.{key}"]
+        ranges[f"actuators.{key}"] = (low, high, limit_unit(key, vehicle))
+    return ranges
+
+
+def input_units(vehicle: Vehicle) -> dict[str, str]:
+    """The unit of each input a vehicle names (its input groups and ``input_units``).
+
+    Stored in ``sweep.json``, so that the report labels the metrics of the inputs without
+    the model (the orchestrating process never builds it).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The base scenario's vehicle.
+
+    Returns
+    -------
+    dict
+        Input name → unit (``"N·m"``, ``"N"``).
+    """
+    named = [name for members in vehicle.torque_groups.values() for name in members]
+    return {name: vehicle.input_unit(name) for name in [*named, *vehicle.input_units]}
 
 
 #: Distribution kinds and their keys.
@@ -445,21 +478,34 @@ def whole_step_rate(rate_hz: float, dt_s: float) -> float:
     return 1.0 / (dt_s * max(1, round(1.0 / (rate_hz * dt_s))))
 
 
-def flatten_sections(raw: Mapping[str, Any]) -> dict[str, Any]:
+#: Axes of earlier versions → their names now (the motor limits, :data:`~pfaffian.
+#: experiments.control_sections.RENAMED`).
+RENAMED_AXES = {f"actuators.{old}": f"actuators.{new}" for old, new in RENAMED.items()}
+
+
+def flatten_sections(raw: Mapping[str, Any], where: str = "grid") -> dict[str, Any]:
     """``[grid]`` or ``[distributions]`` with scenario keys as ``section.key``.
 
     TOML reads a dotted key ``contact.friction_coefficient = [...]`` as a nested table; both
-    that and the quoted key ``"contact.friction_coefficient"`` name the same axis.
+    that and the quoted key ``"contact.friction_coefficient"`` name the same axis. An axis
+    of an earlier version (:data:`RENAMED_AXES`) is read under its name now.
 
     Parameters
     ----------
     raw : Mapping
         The table as read.
+    where : str, optional
+        The table's name (``"grid"``, ``"distributions"``), for the errors.
 
     Returns
     -------
     dict
         The table with nested scenario sections flattened.
+
+    Raises
+    ------
+    ValidationError
+        For an axis given under its earlier and its current name (naming both).
     """
     sections = {axis.split(".")[0] for axis in SCENARIO_AXES}
     flat: dict[str, Any] = {}
@@ -468,6 +514,13 @@ def flatten_sections(raw: Mapping[str, Any]) -> dict[str, Any]:
             flat.update({f"{key}.{inner}": item for inner, item in value.items()})
         else:
             flat[key] = value
+    for old, new in RENAMED_AXES.items():
+        if old in flat and new in flat:
+            raise ValidationError(
+                f"{where}.{old}", f"is also given as {where}.{new}, its name now", "one of the two"
+            )
+        if old in flat:
+            flat[new] = flat.pop(old)
     return flat
 
 
@@ -759,8 +812,9 @@ class SweepSpec:
         Returns
         -------
         dict
-            Name, scenario, grids, distributions, samples, seed, report options, the base
-            scenario's values and the fingerprint.
+            Name, scenario, grids, distributions, samples, seed, report options, the units
+            of the vehicle's inputs (:func:`input_units`), the base scenario's values and
+            the fingerprint.
         """
         return {
             "name": self.name,
@@ -779,6 +833,7 @@ class SweepSpec:
             "distributions": {name: d.to_dict() for name, d in self.distributions.items()},
             "report": self.report.to_dict(),
             "variant": self.base.values["uncertainty"]["variant"],
+            "input_units": input_units(self.base.vehicle),
             "base_scenario": self.base.values,
             "cases": self.case_count,
             "points": len(self.points),
@@ -854,10 +909,10 @@ def parse_sweep_spec(
             value = controller[axis]
             grid[axis] = (tuple(value) if isinstance(value, list) else value,)
 
-    ranges = {**drawable(base.vehicle), **scenario_ranges()}
+    ranges = {**drawable(base.vehicle), **scenario_ranges(base.vehicle)}
     distributions = {
         name: parse_distribution(name, value, ranges)
-        for name, value in flatten_sections(top["distributions"]).items()
+        for name, value in flatten_sections(top["distributions"], "distributions").items()
     }
     for name in distributions:
         if name in SCENARIO_AXES and name in grid_raw:

@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 
 from pfaffian.experiments.sweep_report import (
     assumption_table,
+    input_unit_from,
     kappa_tradeoff,
     nominal,
     options_from,
@@ -37,17 +38,39 @@ from pfaffian.plotting.style import BOUND_COLOR, controller_style, new_figure, s
 
 #: Stems of :func:`sweep_figures`, in order.
 SWEEP_STEMS = ("sweep_errors", "sweep_kappa_tradeoff", "sweep_assumptions")
-#: Axis labels of the metrics the report can use.
+#: Axis labels of the metrics the report can use; ``{input}``: the unit of the inputs.
 METRIC_LABELS = {
     "max_position_error_m": "max position error (m)",
     "rms_position_error_m": "RMS position error (m)",
     "max_output_error_m": "max output error (m)",
     "rms_output_error_m": "RMS output error (m)",
-    "chattering_rms": "chattering, RMS (N·m)",
-    "chattering_peak": "chattering, peak (N·m)",
+    "chattering_rms": "chattering, RMS ({input})",
+    "chattering_peak": "chattering, peak ({input})",
 }
 _OPID = controller_style("OPID")["color"]
 _ORS = controller_style("ORS")["color"]
+
+
+def metric_labels(input_unit: str = "N·m") -> dict[str, str]:
+    """Axis labels of the metrics, the chattering in the unit of the vehicle's inputs.
+
+    Parameters
+    ----------
+    input_unit : str, optional
+        The unit of the inputs (:func:`~pfaffian.experiments.sweep_report.input_unit_from`:
+        ``"N·m"``, ``"N"``, ``"N or N·m"``).
+
+    Returns
+    -------
+    dict
+        Metric name → label (:data:`METRIC_LABELS`).
+
+    Examples
+    --------
+    >>> metric_labels("N")["chattering_rms"]
+    'chattering, RMS (N)'
+    """
+    return {metric: label.format(input=input_unit) for metric, label in METRIC_LABELS.items()}
 
 
 def controller_groups(cases: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
@@ -105,7 +128,9 @@ def _set_log(ax, axis: str) -> None:
     target.set_minor_formatter(ticker.NullFormatter())
 
 
-def error_distribution_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure:
+def error_distribution_figure(
+    cases: pd.DataFrame, options: ReportOptions, input_unit: str = "N·m"
+) -> Figure:
     """Distributions of the steady-state error and the chattering, OPID against ORS.
 
     One box per group (OPID; ORS per κ), whiskers at the 5 and 95 % quantiles, every case as
@@ -119,6 +144,8 @@ def error_distribution_figure(cases: pd.DataFrame, options: ReportOptions) -> Fi
         The sweep's table.
     options : ReportOptions
         Error and chattering metrics.
+    input_unit : str, optional
+        The unit of the vehicle's inputs (the chattering's axis label).
 
     Returns
     -------
@@ -127,9 +154,10 @@ def error_distribution_figure(cases: pd.DataFrame, options: ReportOptions) -> Fi
     """
     table = with_outcomes(nominal(cases), options)
     groups = controller_groups(table)
+    names = metric_labels(input_unit)
     metrics = [
         (options.error_metric, "(a) steady-state tracking error"),
-        (options.chattering_metric, "(b) chattering: high-passed torque, worst channel"),
+        (options.chattering_metric, "(b) chattering: high-passed input, worst channel"),
     ]
     rng = np.random.default_rng(0)
     with style_context():
@@ -176,7 +204,7 @@ def error_distribution_figure(cases: pd.DataFrame, options: ReportOptions) -> Fi
             ax.set_xlim(0.4, len(groups) + 0.6)
             if wide_range(data):
                 _set_log(ax, "y")
-            ax.set_ylabel(METRIC_LABELS.get(metric, metric))
+            ax.set_ylabel(names.get(metric, metric))
             ax.set_title(title, loc="left")
         fig.suptitle(
             f"OPID vs ORS over {_count_text(table)} (uncertainty scale {_scale_text(table)};\n"
@@ -196,7 +224,9 @@ def _scale_text(table: pd.DataFrame) -> str:
     return ", ".join(f"{s:g}" for s in scales) or "1"
 
 
-def kappa_tradeoff_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure:
+def kappa_tradeoff_figure(
+    cases: pd.DataFrame, options: ReportOptions, input_unit: str = "N·m"
+) -> Figure:
     """The boundary-layer trade-off: error and chattering against κ, and against each other.
 
     Medians over the successful cases at the nominal uncertainty scale, bands and bars from
@@ -208,6 +238,8 @@ def kappa_tradeoff_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure
         The sweep's table.
     options : ReportOptions
         Error and chattering metrics.
+    input_unit : str, optional
+        The unit of the vehicle's inputs (the chattering's axis label).
 
     Returns
     -------
@@ -216,6 +248,7 @@ def kappa_tradeoff_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure
         chattering.
     """
     trade = kappa_tradeoff(cases, options)
+    names = metric_labels(input_unit)
     ors = trade[trade["controller"] == "ors"] if len(trade) else trade
     opid = trade[trade["controller"] == "opid"] if len(trade) else trade
     panels = [
@@ -250,7 +283,7 @@ def kappa_tradeoff_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure
             if len(trade) and wide_range([trade[c].to_numpy() for c in columns]):
                 _set_log(ax, "y")
             ax.set_xlabel("boundary layer κ (m/s)")
-            ax.set_ylabel(METRIC_LABELS.get(metric, metric))
+            ax.set_ylabel(names.get(metric, metric))
             ax.set_title(title, loc="left")
         axes[0].legend(loc="best")
         ax = axes[2]
@@ -285,8 +318,8 @@ def kappa_tradeoff_figure(cases: pd.DataFrame, options: ReportOptions) -> Figure
                 _set_log(ax, "y")
             if wide_range([trade["chattering_q50"].to_numpy()]):
                 _set_log(ax, "x")
-        ax.set_xlabel(METRIC_LABELS.get(options.chattering_metric, options.chattering_metric))
-        ax.set_ylabel(METRIC_LABELS.get(options.error_metric, options.error_metric))
+        ax.set_xlabel(names.get(options.chattering_metric, options.chattering_metric))
+        ax.set_ylabel(names.get(options.error_metric, options.error_metric))
         ax.set_title("(c) error against chattering", loc="left")
         ax.legend(loc="best")
         table = nominal(cases)
@@ -467,7 +500,9 @@ def _greens(count: int) -> list[str]:
     return [to_hex(dark + (light - dark) * i / (count - 1)) for i in range(count)]
 
 
-def sweep_figures(cases: pd.DataFrame, options: ReportOptions) -> dict[str, Figure]:
+def sweep_figures(
+    cases: pd.DataFrame, options: ReportOptions, input_unit: str = "N·m"
+) -> dict[str, Figure]:
     """The figures of a sweep, keyed by file stem (:data:`SWEEP_STEMS`).
 
     ``sweep_kappa_tradeoff`` is drawn only when the table has ORS cases.
@@ -478,15 +513,17 @@ def sweep_figures(cases: pd.DataFrame, options: ReportOptions) -> dict[str, Figu
         The sweep's table.
     options : ReportOptions
         How to read it.
+    input_unit : str, optional
+        The unit of the vehicle's inputs (the chattering's axis labels).
 
     Returns
     -------
     dict of str to matplotlib.figure.Figure
         The figures.
     """
-    figures = {"sweep_errors": error_distribution_figure(cases, options)}
+    figures = {"sweep_errors": error_distribution_figure(cases, options, input_unit)}
     if (cases["controller"] == "ors").any():
-        figures["sweep_kappa_tradeoff"] = kappa_tradeoff_figure(cases, options)
+        figures["sweep_kappa_tradeoff"] = kappa_tradeoff_figure(cases, options, input_unit)
     figures["sweep_assumptions"] = assumption_figure(cases, options)
     return figures
 
@@ -516,6 +553,7 @@ def sweep_report(out_dir: str | os.PathLike[str]) -> list[Path]:
     paths = write_summary(folder, cases, meta)
     if cases.empty:
         return paths
-    for stem, figure in sweep_figures(cases, options_from(meta)).items():
+    figures = sweep_figures(cases, options_from(meta), input_unit_from(meta))
+    for stem, figure in figures.items():
         paths.extend(save_figure(figure, folder / "figures", stem))
     return paths

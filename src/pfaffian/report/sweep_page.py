@@ -16,6 +16,7 @@ import pandas as pd
 
 from pfaffian.experiments.sweep_report import (
     assumption_table,
+    input_unit_from,
     kappa_tradeoff,
     nominal,
     options_from,
@@ -23,7 +24,7 @@ from pfaffian.experiments.sweep_report import (
 )
 from pfaffian.experiments.sweep_store import load_cases, read_sweep_file
 from pfaffian.plotting.style import controller_style
-from pfaffian.plotting.sweep import METRIC_LABELS, controller_groups, wide_range
+from pfaffian.plotting.sweep import controller_groups, metric_labels, wide_range
 from pfaffian.plotting.tables import format_value
 from pfaffian.report import html
 
@@ -49,13 +50,14 @@ def sweep_page(folder: Path) -> str:
 
     meta = read_sweep_file(folder)
     options = options_from(meta)
+    labels = metric_labels(input_unit_from(meta))
     cases = load_cases(folder)
     table = with_outcomes(cases, options)
     drawn = list(meta.get("distributions", {}))
     plots = [
-        _distribution(table, options.error_metric, "Steady-state error per case", drawn),
-        _distribution(table, options.chattering_metric, "Chattering per case", drawn),
-        *_tradeoff(cases, options),
+        _distribution(table, options.error_metric, "Steady-state error per case", drawn, labels),
+        _distribution(table, options.chattering_metric, "Chattering per case", drawn, labels),
+        *_tradeoff(cases, options, labels),
         _assumptions(cases, options),
     ]
     grid = gridplot(
@@ -79,7 +81,7 @@ def sweep_page(folder: Path) -> str:
     sections = [
         html.section(
             f"Worst {WORST_CASES} cases by {options.error_metric}",
-            _worst_cases(table, options, drawn),
+            _worst_cases(table, options, drawn, labels),
             "Failed cases come first; the drawn parameters are this case's draw.",
         ),
         html.section(
@@ -118,7 +120,9 @@ def _figure(title: str, **options: Any) -> Any:
     return fig
 
 
-def _distribution(table: pd.DataFrame, metric: str, title: str, drawn: list[str]) -> Any | None:
+def _distribution(
+    table: pd.DataFrame, metric: str, title: str, drawn: list[str], labels: dict[str, str]
+) -> Any | None:
     """Every successful case at the nominal scale as a dot, per group; bars 5–95 %, median."""
     from bokeh.models import ColumnDataSource, FactorRange
 
@@ -131,10 +135,10 @@ def _distribution(table: pd.DataFrame, metric: str, title: str, drawn: list[str]
         return None
     log = wide_range([g[metric].to_numpy() for _, _, g in groups])
     fig = _figure(
-        f"{title} ({METRIC_LABELS.get(metric, metric)})",
+        f"{title} ({labels.get(metric, metric)})",
         x_range=FactorRange(*[label for label, _, _ in groups]),
         y_axis_type="log" if log else "linear",
-        y_axis_label=METRIC_LABELS.get(metric, metric),
+        y_axis_label=labels.get(metric, metric),
     )
     rng = np.random.default_rng(0)
     for label, color, group in groups:
@@ -190,7 +194,7 @@ def _readable_log_axes(fig: Any, x: list[Any] | None = None, y: list[Any] | None
             axis.ticker = FixedTicker(ticks=_log_ticks(values))
 
 
-def _tradeoff(cases: pd.DataFrame, options: Any) -> list[Any]:
+def _tradeoff(cases: pd.DataFrame, options: Any, labels: dict[str, str]) -> list[Any]:
     """Error and chattering medians (bands 5–95 %) against κ; OPID as a dashed reference."""
     trade = kappa_tradeoff(cases, options)
     if trade.empty or not (trade["controller"] == "ors").any():
@@ -213,7 +217,7 @@ def _tradeoff(cases: pd.DataFrame, options: Any) -> list[Any]:
             x_axis_type="log" if wide else "linear",
             y_axis_type="log" if log else "linear",
             x_axis_label="boundary layer κ (m/s)",
-            y_axis_label=METRIC_LABELS.get(metric, metric),
+            y_axis_label=labels.get(metric, metric),
         )
         fig.varea(k, ors[f"{label}_q05"], ors[f"{label}_q95"], color=ors_color, alpha=0.2)
         fig.line(k, ors[f"{label}_q50"], color=ors_color, line_width=2, legend_label="ORS")
@@ -312,7 +316,9 @@ def _assumptions(cases: pd.DataFrame, options: Any) -> Any | None:
     return fig
 
 
-def _worst_cases(table: pd.DataFrame, options: Any, drawn: list[str]) -> str:
+def _worst_cases(
+    table: pd.DataFrame, options: Any, drawn: list[str], labels: dict[str, str]
+) -> str:
     metric, chatter = options.error_metric, options.chattering_metric
     ordered = table.assign(_failed=~table["ok"]).sort_values(
         ["_failed", metric], ascending=[False, False], na_position="first"
@@ -324,8 +330,8 @@ def _worst_cases(table: pd.DataFrame, options: Any, drawn: list[str]) -> str:
         "uncertainty ×",
         *drawn,
         "status",
-        METRIC_LABELS.get(metric, metric),
-        METRIC_LABELS.get(chatter, chatter),
+        labels.get(metric, metric),
+        labels.get(chatter, chatter),
     ]
     rows = []
     for _, row in ordered.head(WORST_CASES).iterrows():
