@@ -238,6 +238,8 @@ def test_sweep_json_stores_the_input_units_and_the_labels_use_them(cases):
     figures = sweep_figures(cases, OPTIONS, input_unit_from({"input_units": {"F": "N"}}))
     assert _chattering_labels(figures) == {"chattering, RMS (N)"}
     assert metric_labels("N")["chattering_peak"] == "chattering, peak (N)"
+    text = summary_markdown(sleigh, cases, summarize(cases, OPTIONS))
+    assert "chattering (N or N·m)" in text and "(N·m)" not in text
 
 
 def test_a_sweep_json_without_units_reads_as_newton_metres(cases, tmp_path):
@@ -250,6 +252,7 @@ def test_a_sweep_json_without_units_reads_as_newton_metres(cases, tmp_path):
     assert _chattering_labels(sweep_figures(cases, OPTIONS, input_unit_from(meta))) == {
         "chattering, RMS (N·m)"
     }
+    assert "chattering (N·m)" in summary_markdown(meta, cases, summarize(cases, OPTIONS))
     write_sweep_file(tmp_path, meta)
     write_parquet(cases, tmp_path / CASES_FILE)
     names = {p.name for p in sweep_report(tmp_path)}

@@ -320,7 +320,7 @@ def summary_markdown(meta: dict[str, Any], cases: pd.DataFrame, summary: pd.Data
     str
         Markdown text.
     """
-    options = options_from(meta)
+    options, unit = options_from(meta), input_unit_from(meta)
     base = meta.get("base_scenario", {})
     sim = base.get("simulation", {})
     lines = [f"# Sweep `{meta.get('name', '')}`", ""]
@@ -360,7 +360,7 @@ def summary_markdown(meta: dict[str, Any], cases: pd.DataFrame, summary: pd.Data
     err, chat = options.error_metric, options.chattering_metric
     lines += [
         "",
-        f"Steady-state error: `{err}` (m); chattering: `{chat}` (N·m); median [5 %, 95 %] "
+        f"Steady-state error: `{err}` (m); chattering: `{chat}` ({unit}); median [5 %, 95 %] "
         f"over the successful cases. A case *held* Assumption 9 (11) if its monitor held at "
         f"every monitored step; it *tracked* if it succeeded with error ≤ "
         f"{options.tracking_tolerance_m:g} m.",
@@ -374,7 +374,7 @@ def summary_markdown(meta: dict[str, Any], cases: pd.DataFrame, summary: pd.Data
             "cases",
             "failed",
             "error (m)",
-            "chattering (N·m)",
+            f"chattering ({unit})",
             "A9 held",
             "A11 held",
             "tracked",
@@ -419,7 +419,8 @@ def summary_markdown(meta: dict[str, Any], cases: pd.DataFrame, summary: pd.Data
                 ]
             )
         lines += _table(
-            ["κ (m/s)", "cases", "error q50 (m)", "× ref", "chattering q50 (N·m)", "× ref"], rows
+            ["κ (m/s)", "cases", "error q50 (m)", "× ref", f"chattering q50 ({unit})", "× ref"],
+            rows,
         )
     scales = assumption_table(cases, options) if len(cases) else pd.DataFrame()
     if len(scales) and scales["uncertainty_scale"].nunique() > 1:

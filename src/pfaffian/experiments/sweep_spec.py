@@ -159,9 +159,10 @@ def scenario_ranges(vehicle: Vehicle | None = None) -> dict[str, tuple[float, fl
         Name → (low, high, unit) (:data:`SCENARIO_AXES` without the grid-only keys).
     """
     ranges = {name: limits for name, limits in SCENARIO_AXES.items() if limits is not None}
-    for key in RENAMED.values() if vehicle is not None else ():
-        low, high, _ = ranges[f"actuators.{key}"]
-        ranges[f"actuators.{key}"] = (low, high, limit_unit(key, vehicle))
+    if vehicle is not None:
+        for key in RENAMED.values():
+            low, high, _ = ranges[f"actuators.{key}"]
+            ranges[f"actuators.{key}"] = (low, high, limit_unit(key, vehicle))
     return ranges
 
 
