@@ -13,7 +13,6 @@ from pathlib import Path
 import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 from pfaffian.folders import write_result_file
-from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.plotting.animation import FORMATS, FRAMES, film_renderer
 from pfaffian.report.folders import load_run_folder
 
@@ -47,8 +46,7 @@ def write_animation(folder: str | Path, fmt: str = "gif", frames: int = FRAMES) 
         raise ValidationError("animation", "mp4 needs ffmpeg on the PATH", "gif, or install ffmpeg")
     checks.whole(frames, "frames", "an integer ≥ 2", lambda v: v >= 2)
     run = load_run_folder(folder)
-    scenario = run.scenario
-    vehicle = vehicle_by_name(scenario["model"])
-    outline = vehicle.outline(scenario["vehicle"]) if vehicle.outline else None
-    render = film_renderer(run.results, outline, vehicle.position, scenario["name"], fmt, frames)
+    vehicle, outline = run.vehicle_and_outline()
+    name = run.scenario["name"]
+    render = film_renderer(run.results, outline, vehicle.position, name, fmt, frames)
     return write_result_file(folder, FORMATS[fmt], render)

@@ -12,13 +12,17 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from pfaffian.errors import ValidationError
 from pfaffian.sim.metrics import Metrics
 from pfaffian.sim.result import SimulationResult
+
+if TYPE_CHECKING:
+    from pfaffian.models.outline import Outline
+    from pfaffian.models.vehicle import Vehicle
 
 #: Folder kinds, in the order they are recognised.
 KINDS = ("sweep", "compare", "simulate")
@@ -51,6 +55,23 @@ class RunFolder:
     metrics: dict[str, Metrics]
     scenario: dict[str, Any]
     files: list[Path]
+
+    def vehicle_and_outline(self) -> tuple[Vehicle, Outline | None]:
+        """The vehicle the runs drove and its top view at the runs' parameters.
+
+        Returns
+        -------
+        vehicle : Vehicle
+            By the scenario's ``model`` name.
+        outline : Outline or None
+            ``vehicle.outline`` of the scenario's ``[vehicle]`` values; ``None`` for a
+            vehicle without one (drawn as a point).
+        """
+        from pfaffian.models.vehicle import vehicle_by_name
+
+        vehicle = vehicle_by_name(self.scenario["model"])
+        outline = vehicle.outline(self.scenario["vehicle"]) if vehicle.outline else None
+        return vehicle, outline
 
 
 def folder_kind(folder: str | Path) -> str:

@@ -15,7 +15,6 @@ from typing import Any
 import numpy as np
 
 from pfaffian.experiments.comparison import PAPER_VALUES
-from pfaffian.models.vehicle import vehicle_by_name
 from pfaffian.plotting.style import controller_style, input_axis_label
 from pfaffian.plotting.tables import format_value, metrics_table
 from pfaffian.report import html
@@ -44,8 +43,7 @@ def run_page(run: RunFolder) -> str:
     from bokeh.models import ColumnDataSource, Div, Select, Slider, Toggle
 
     scenario = run.scenario
-    vehicle = vehicle_by_name(scenario["model"])
-    outline = vehicle.outline(scenario["vehicle"]) if vehicle.outline else None
+    vehicle, outline = run.vehicle_and_outline()
     heading = outline.heading if outline else "theta"
     angles = tuple(dict.fromkeys([heading, *vehicle.steering]))
     first = next(iter(run.results.values()))
