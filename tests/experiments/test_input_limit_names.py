@@ -16,7 +16,8 @@ from pfaffian import cli, schema
 from pfaffian.errors import ValidationError
 from pfaffian.experiments.control_sections import RENAMED, group_units, limit_unit
 from pfaffian.experiments.scenario import parse_scenario
-from pfaffian.experiments.sweep_spec import RENAMED_AXES, input_units, parse_sweep_spec
+from pfaffian.experiments.sweep_spec import input_units, parse_sweep_spec
+from pfaffian.metric_names import RENAMED_AXES, current_name
 from pfaffian.models.vehicle import vehicle_by_name
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -148,6 +149,39 @@ def test_a_drawn_limit_out_of_range_states_the_unit():
         sweep_of(samples=2, distributions={"actuators.input_limit": drawn})
     assert info.value.field == "distributions.actuators.input_limit.high"
     assert info.value.allowed.endswith("N·m")
+
+
+def test_an_old_sweep_folder_reads_its_limit_axes_under_the_names_now(tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    from tests.experiments.test_sweep_report import OPTIONS, synthetic_cases
+
+    from pfaffian.experiments.sweep_report import summarize, summary_markdown
+    from pfaffian.experiments.sweep_store import (
+        CASES_FILE,
+        load_cases,
+        read_sweep_file,
+        write_sweep_file,
+    )
+
+    assert current_name("actuators.rate_limit_Nm_per_s") == "actuators.input_rate_limit_per_s"
+    spec = sweep_of(grid={"controller": ["opid", "ors"], "actuators.input_limit": [20.0, 40.0]})
+    meta = spec.to_dict()
+    old = {"actuators.input_limit": "actuators.torque_limit_Nm"}
+    meta["grid"] = {old.get(axis, axis): values for axis, values in meta["grid"].items()}
+    for key in ("given_axes", "varying_axes"):
+        meta[key] = [old.get(axis, axis) for axis in meta[key]]
+    del meta["input_units"]
+    write_sweep_file(tmp_path, meta)
+    cases = synthetic_cases().assign(**{"actuators.torque_limit_Nm": 20.0})
+    pq.write_table(pa.Table.from_pandas(cases, preserve_index=False), tmp_path / CASES_FILE)
+    read = read_sweep_file(tmp_path)
+    assert "actuators.input_limit" in read["grid"]
+    assert "actuators.input_limit" in read["varying_axes"]
+    table = load_cases(tmp_path)
+    assert "actuators.input_limit" in table and "actuators.torque_limit_Nm" not in table
+    text = summary_markdown(read, table, summarize(table, OPTIONS))
+    assert "actuators.input_limit" in text and "chattering (N·m)" in text
 
 
 def test_input_units_name_every_input_of_the_groups():

@@ -60,15 +60,15 @@ from pfaffian.control.traction import (
 )
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.numeric import NumericModel
+from pfaffian.metric_names import RENAMED_KEYS
 from pfaffian.models.vehicle import Vehicle, vehicle_by_name
 
 #: The sections this module declares, in scenario order.
 CONTROL_SECTIONS = ("actuators", "sampling")
 
-#: Keys of ``[actuators]`` that earlier versions read → their names now. The old names said
-#: N·m although an input may be a force (the sleigh's thrust, N); a limit is in its input's
-#: unit (the vehicle's ``input_units``). Sweep axes ``actuators.<old>`` are renamed alike.
-RENAMED = {"torque_limit_Nm": "input_limit", "rate_limit_Nm_per_s": "input_rate_limit_per_s"}
+#: Keys of ``[actuators]`` that earlier versions read → their names now
+#: (:data:`pfaffian.metric_names.RENAMED_KEYS`).
+RENAMED = RENAMED_KEYS["actuators"]
 #: The limits, key → the suffix of their unit after the input's unit.
 _LIMITS = {"input_limit": "", "input_rate_limit_per_s": "/s"}
 _OLD_NAME = {new: old for old, new in RENAMED.items()}

@@ -12,7 +12,8 @@ a scenario, and ``duration_s`` for shortened runs), and then varies:
   real-world sections (:data:`SCENARIO_AXES`, named ``section.key``: the contact's μ and
   slip stiffness, the motors' input and rate limits, the controller rate, delay and noise
   levels, the allocation method; the axes ``actuators.torque_limit_Nm`` and
-  ``actuators.rate_limit_Nm_per_s`` of earlier versions still read, :data:`RENAMED_AXES`),
+  ``actuators.rate_limit_Nm_per_s`` of earlier versions still read,
+  :data:`pfaffian.metric_names.RENAMED_AXES`),
   each value validated by the scenario's own check;
 * **distributions** (``[distributions]``) – each uncertain parameter of the scenario's
   vehicle (:func:`drawable`: payload mass, its path amplitudes and frequencies, inertia
@@ -87,7 +88,7 @@ from pfaffian.errors import ValidationError
 from pfaffian.experiments.case import CONTROLLERS
 from pfaffian.experiments.control_sections import RENAMED, limit_unit
 from pfaffian.experiments.scenario import Scenario, load_scenario, read_toml
-from pfaffian.metric_names import current_name
+from pfaffian.metric_names import RENAMED_AXES, current_name
 from pfaffian.models.vehicle import Vehicle
 
 #: Controller settings that a grid may vary (keys of the scenario's ``[controller]``).
@@ -479,17 +480,13 @@ def whole_step_rate(rate_hz: float, dt_s: float) -> float:
     return 1.0 / (dt_s * max(1, round(1.0 / (rate_hz * dt_s))))
 
 
-#: Axes of earlier versions → their names now (the motor limits, :data:`~pfaffian.
-#: experiments.control_sections.RENAMED`).
-RENAMED_AXES = {f"actuators.{old}": f"actuators.{new}" for old, new in RENAMED.items()}
-
-
 def flatten_sections(raw: Mapping[str, Any], where: str = "grid") -> dict[str, Any]:
     """``[grid]`` or ``[distributions]`` with scenario keys as ``section.key``.
 
     TOML reads a dotted key ``contact.friction_coefficient = [...]`` as a nested table; both
     that and the quoted key ``"contact.friction_coefficient"`` name the same axis. An axis
-    of an earlier version (:data:`RENAMED_AXES`) is read under its name now.
+    of an earlier version (:data:`pfaffian.metric_names.RENAMED_AXES`) is read under its
+    name now.
 
     Parameters
     ----------

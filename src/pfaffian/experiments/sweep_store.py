@@ -191,7 +191,9 @@ def read_sweep_file(out_dir: str | os.PathLike[str]) -> dict[str, Any]:
     Returns
     -------
     dict
-        Its content.
+        Its content; the axes of an earlier version (in ``grid``, ``distributions``,
+        ``given_axes``, ``varying_axes``) under their names now
+        (:func:`~pfaffian.metric_names.current_name`), as the columns of its table.
 
     Raises
     ------
@@ -200,11 +202,18 @@ def read_sweep_file(out_dir: str | os.PathLike[str]) -> dict[str, Any]:
     """
     path = Path(out_dir) / SWEEP_FILE
     try:
-        return json.loads(path.read_text())
+        meta: dict[str, Any] = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as error:
         raise ValidationError(
             "out", f"{path} is missing or unreadable ({error})", "a sweep folder"
         ) from None
+    for key in ("grid", "distributions"):
+        if isinstance(meta.get(key), dict):
+            meta[key] = {current_name(axis): value for axis, value in meta[key].items()}
+    for key in ("given_axes", "varying_axes"):
+        if isinstance(meta.get(key), list):
+            meta[key] = [current_name(axis) for axis in meta[key]]
+    return meta
 
 
 def write_sweep_file(out_dir: str | os.PathLike[str], content: dict[str, Any]) -> Path:
