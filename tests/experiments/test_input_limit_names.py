@@ -143,6 +143,17 @@ def test_both_spellings_of_an_axis_are_one_error_naming_both(table):
     )
 
 
+def test_overrides_by_the_old_name():
+    overrides = copy.deepcopy(SWEEP["overrides"])
+    spec = sweep_of(overrides={**overrides, "actuators": {"torque_limit_Nm": 30.0}})
+    assert spec.base.section("actuators")["input_limit"] == 30.0
+    both = {"torque_limit_Nm": 30.0, "input_limit": 30.0}
+    with pytest.raises(ValidationError) as info:
+        sweep_of(overrides={**overrides, "actuators": both})
+    assert info.value.field == "overrides.actuators.torque_limit_Nm"
+    assert "\n" not in str(info.value)
+
+
 def test_a_drawn_limit_out_of_range_states_the_unit():
     drawn = {"kind": "uniform", "low": 1.0, "high": 1e7}
     with pytest.raises(ValidationError) as info:
