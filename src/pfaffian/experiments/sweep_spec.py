@@ -176,7 +176,7 @@ def input_units(vehicle: Vehicle) -> dict[str, str]:
     Parameters
     ----------
     vehicle : Vehicle
-        The base scenario's vehicle.
+        Its groups (``torque_groups``) and its units (``input_units``, N·m unless given).
 
     Returns
     -------
