@@ -442,9 +442,10 @@ def parse_tagged(
     if not isinstance(kind, str) or kind not in variants:
         raise ValidationError(f"{where}.{tag}", f"is {kind!r}", " | ".join(variants))
     fields = {tag: choice(kind, tuple(variants)), **variants[kind]}
-    checks.reject_unknown(given, fields, where)
+    named = current_keys(given, where, fields)
+    checks.reject_unknown(named, fields, where)
     for key in variants[kind]:
-        if key not in given and variants[kind][key].default is REQUIRED:
+        if key not in named and variants[kind][key].default is REQUIRED:
             raise ValidationError(
                 f"{where}.{key}", f"is missing ({tag} {kind!r})", ", ".join(variants[kind])
             )

@@ -268,3 +268,14 @@ def test_cli_sweep_with_both_axis_spellings_exits_2(tmp_path, capsys):
         "grid.actuators.input_limit, its name now (allowed: one of the two)"
     )
     assert not (tmp_path / "out").exists()
+
+
+def test_a_tagged_table_reads_an_alias_too():
+    variants = {"box": {"side": schema.Field("float", schema.REQUIRED, "> 0", aliases=("a",))}}
+    assert schema.parse_tagged({"kind": "box", "a": 2.0}, "shape", variants) == (
+        "box",
+        {"side": 2.0},
+    )
+    with pytest.raises(ValidationError) as info:
+        schema.parse_tagged({"kind": "box", "a": 2.0, "side": 1.0}, "shape", variants)
+    assert info.value.field == "shape.a"
