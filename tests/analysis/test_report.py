@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from pfaffian.analysis import analysis_report, analyze
+from pfaffian.analysis import analysis_report
 from pfaffian.errors import ValidationError
 
 
@@ -101,10 +101,3 @@ def test_report_needs_a_reduced_system():
     with pytest.raises(ValidationError) as info:
         analysis_report("rover")
     assert info.value.field == "reduced"
-
-
-def test_an_implicit_reduction_is_refused_naming_the_argument():
-    from pfaffian.models.implicit_drive import implicit_differential_drive
-
-    with pytest.raises(ValidationError, match=r"^reduced: is an ImplicitReducedSystem"):
-        analyze(implicit_differential_drive())

@@ -15,6 +15,11 @@ x = [q, η]. This module holds the numeric half of that job:
   has ~10⁴ operations per entry; its symbolic Hessian-type derivatives would have ~10⁶).
   Expressions containing non-analytic functions (``Abs``, ``sign``, ``Piecewise``, ...) are
   differentiated symbolically instead;
+* every derivative along the coordinates is the total one of
+  :class:`~pfaffian.mechanics.lie.TotalDerivative` (:func:`total_derivative`): for an
+  implicit ι_Q the expressions hold the dependent coordinates q_d, which
+  :class:`CompiledColumns` solves at each state (Newton) and, under the complex step,
+  extends to first order, q_d(x + i h v) = q_d(x) + i h (∂q_d/∂x) v;
 * :func:`row_rank` decides the rank of a set of covectors (row-normalized, singular values),
   :func:`null_space_rref` gives the annihilator in reduced row-echelon form and
   :func:`direction_label` prints a constant direction as ``"psi_1 + psi_2"``.
@@ -32,6 +37,7 @@ import sympy as sp
 import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.codegen import array_function
+from pfaffian.mechanics.lie import Coordinates, TotalDerivative
 from pfaffian.mechanics.reduction import ReducedSystem
 from pfaffian.mechanics.sampling import RANK_RTOL
 
@@ -106,6 +112,25 @@ class StateSamples:
         return self.moving.shape[0]
 
 
+def total_derivative(reduced: ReducedSystem, coordinates: Sequence[sp.Symbol]) -> TotalDerivative:
+    """The one derivative along ``coordinates`` of the analyses, parameters substituted.
+
+    Parameters
+    ----------
+    reduced : ReducedSystem
+        The system (its :meth:`~pfaffian.mechanics.reduction.ReducedSystem.total_derivative`).
+    coordinates : sequence of sympy.Symbol
+        x: the state [q, η] or q.
+
+    Returns
+    -------
+    TotalDerivative
+        The plain partial derivative for an explicit ι_Q; the chain rule through q_d(q)
+        for an implicit one.
+    """
+    return reduced.total_derivative(coordinates).substituted(numeric_parameters(reduced))
+
+
 def state_samples(reduced: ReducedSystem, count: int = 8, seed: int = 0) -> StateSamples:
     """Draw random sample states of the reduced system.
 
@@ -166,10 +191,11 @@ class CompiledColumns:
         Their variables, in the order of the columns of the state arrays.
     """
 
-    def __init__(self, expressions: Sequence[sp.Expr], symbols: Sequence[sp.Symbol]) -> None:
+    def __init__(self, expressions: Sequence[sp.Expr], symbols: Coordinates) -> None:
         self.expressions = [sp.sympify(e) for e in expressions]
-        self.symbols = tuple(symbols)
-        stray = set().union(*(e.free_symbols for e in self.expressions)) - set(self.symbols)
+        self.chart = TotalDerivative.of(symbols)
+        self.symbols = self.chart.coordinates
+        stray = set().union(*(e.free_symbols for e in self.expressions)) - set(self.chart.symbols)
         if stray:
             raise ValidationError(
                 "expressions",
@@ -178,12 +204,21 @@ class CompiledColumns:
             )
         self.analytic = is_analytic(self.expressions)
         self._function: Callable[..., Sequence[object]] = array_function(
-            self.expressions, self.symbols
+            self.expressions, self.chart.symbols
         )
         self._symbolic_jacobian: CompiledColumns | None = None
 
     def __len__(self) -> int:
         return len(self.expressions)
+
+    def _arguments(self, states: np.ndarray) -> np.ndarray:
+        """States with the dependent coordinates appended, q_d(Re x) + i (∂q_d/∂x) Im x."""
+        if not self.chart.dependent or self.chart.solve is None:
+            return states
+        dependent, gradient = self.chart.solve(states.real)
+        if np.iscomplexobj(states):
+            dependent = dependent + 1j * np.einsum("kpn,kn->kp", gradient, states.imag)
+        return np.hstack([states, dependent])
 
     def __call__(self, states: np.ndarray) -> np.ndarray:
         """Evaluate at states.
@@ -191,7 +226,8 @@ class CompiledColumns:
         Parameters
         ----------
         states : numpy.ndarray
-            Shape ``(k, len(symbols))``, real or complex.
+            Shape ``(k, len(symbols))``, real or complex (a complex step: the dependent
+            coordinates of an implicit ι_Q follow to first order).
 
         Returns
         -------
@@ -199,7 +235,7 @@ class CompiledColumns:
             Shape ``(k, len(expressions))``.
         """
         states = np.atleast_2d(states)
-        values = self._function(*states.T)
+        values = self._function(*self._arguments(states).T)
         columns = [np.broadcast_to(np.asarray(v), (states.shape[0],)) for v in values]
         if not columns:
             return np.zeros((states.shape[0], 0), dtype=states.dtype)
@@ -245,9 +281,8 @@ class CompiledColumns:
         k, n = states.shape
         if not self.analytic:
             if self._symbolic_jacobian is None:
-                x = sp.Matrix(self.symbols)
-                entries = sp.Matrix(self.expressions).jacobian(x)
-                self._symbolic_jacobian = CompiledColumns(list(entries), self.symbols)
+                entries = self.chart.jacobian(sp.Matrix(self.expressions))
+                self._symbolic_jacobian = CompiledColumns(list(entries), self.chart)
             flat = self._symbolic_jacobian(states)
             return flat.reshape(k, len(self.expressions), n)
         perturbed = np.repeat(states[:, None, :], n, axis=1).astype(complex)

@@ -12,13 +12,13 @@ with functions (small) instead of covectors (n times larger).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import sympy as sp
+
+from pfaffian.mechanics.lie import Coordinates, TotalDerivative
 
 
 def covector_lie_derivative(
-    omega: sp.MatrixBase, f: sp.MatrixBase, coordinates: Sequence[sp.Symbol]
+    omega: sp.MatrixBase, f: sp.MatrixBase, coordinates: Coordinates
 ) -> sp.Matrix:
     """Lie derivative of a covector field along a vector field, eq. (91).
 
@@ -30,15 +30,15 @@ def covector_lie_derivative(
         Row covector field ω(x), shape 1×n.
     f : sympy.MatrixBase
         Column vector field f(x), shape n×1.
-    coordinates : sequence of sympy.Symbol
-        The coordinates x.
+    coordinates : TotalDerivative or sequence of sympy.Symbol
+        The coordinates x (total derivatives through dependent coordinates).
 
     Returns
     -------
     sympy.Matrix
         The row covector L_f ω.
     """
-    x = sp.Matrix(coordinates)
-    omega = sp.Matrix(omega).reshape(1, len(coordinates))
+    x = TotalDerivative.of(coordinates)
+    omega = sp.Matrix(omega).reshape(1, len(x.coordinates))
     f = sp.Matrix(f)
-    return (omega.T.jacobian(x) * f).T + omega * f.jacobian(x)
+    return (x.jacobian(omega.T) * f).T + omega * x.jacobian(f)

@@ -24,6 +24,7 @@ from pfaffian.analysis.evaluation import (
     CompiledColumns,
     numeric_parameters,
     state_samples,
+    total_derivative,
 )
 from pfaffian.analysis.observability import require_output
 from pfaffian.errors import SingularityError, ValidationError
@@ -62,12 +63,13 @@ def relative_degree(
     """
     h = require_output(reduced)
     points = state_samples(reduced, samples, seed)
-    x = reduced.state
+    x = total_derivative(reduced, reduced.state)
+    n_x = len(x.coordinates)
     values = numeric_parameters(reduced)
     f = reduced.f.xreplace(values)
     G = reduced.G.xreplace(values)
-    G_at = CompiledColumns(list(G), x)(points.moving).real.reshape(points.count, len(x), G.cols)
-    limit = max_order if max_order is not None else len(x)
+    G_at = CompiledColumns(list(G), x)(points.moving).real.reshape(points.count, n_x, G.cols)
+    limit = max_order if max_order is not None else n_x
     degrees: list[int | None] = []
     for hi in h.xreplace(values):
         phi = hi
@@ -157,26 +159,26 @@ def output_acceleration_check(
     """
     h = require_output(reduced)
     points = state_samples(reduced, samples, seed)
-    q = sp.Matrix(reduced.coordinates)
+    q = total_derivative(reduced, reduced.coordinates)  # d/dq, through q_d(q) if implicit
     eta = sp.Matrix(reduced.quasi_velocities)
     mu = sp.Matrix(sp.symbols(f"mu_1:{len(eta) + 1}", real=True))
     N = reduced.N
     qdot = N * eta
-    ydot = h.jacobian(q) * qdot
-    yddot = ydot.jacobian(q) * qdot + ydot.jacobian(eta) * mu
+    ydot = q.jacobian(h) * qdot
+    yddot = q.jacobian(ydot) * qdot + ydot.jacobian(eta) * mu
     eq21 = []
     for i in range(h.rows):
-        hessian = sp.hessian(h[i], q)
-        gradient = h[i : i + 1, :].jacobian(q)
+        hessian = q.hessian(h[i])
+        gradient = q.jacobian(h[i : i + 1, :])
         term = (qdot.T * hessian * qdot)[0, 0]
         term += sum(
-            ((gradient * N.col(j).jacobian(q) * qdot)[0, 0] * eta[j] for j in range(len(eta))),
+            ((gradient * q.jacobian(N.col(j)) * qdot)[0, 0] * eta[j] for j in range(len(eta))),
             sp.S.Zero,
         )
         eq21.append(term)
     predicted = reduced.w + reduced.F * mu
     values = numeric_parameters(reduced)
-    symbols = (*reduced.state, *mu)
+    symbols = total_derivative(reduced, (*reduced.state, *mu))
     expressions = [*yddot, *predicted, *eq21, *reduced.w, *ydot.jacobian(eta), *reduced.F]
     compiled = CompiledColumns([sp.sympify(e).xreplace(values) for e in expressions], symbols)
     rng = np.random.default_rng(seed + 1)

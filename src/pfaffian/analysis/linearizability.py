@@ -35,9 +35,10 @@ from pfaffian.analysis.evaluation import (
     numeric_parameters,
     row_rank,
     state_samples,
+    total_derivative,
 )
 from pfaffian.analysis.reachability import Reachability, reachability
-from pfaffian.mechanics.lie import lie_bracket
+from pfaffian.mechanics.lie import Coordinates, TotalDerivative, lie_bracket
 from pfaffian.mechanics.reduction import ReducedSystem
 
 
@@ -162,7 +163,7 @@ def _ad_label(i: int, j: int) -> str:
 def nested_distributions(
     f: sp.MatrixBase,
     G: sp.MatrixBase,
-    coordinates: tuple[sp.Symbol, ...],
+    coordinates: Coordinates,
     states: np.ndarray,
     max_k: int | None = None,
 ) -> tuple[list[DistributionTest], list[int]]:
@@ -174,8 +175,8 @@ def nested_distributions(
         Drift over ``coordinates`` (parameters substituted).
     G : sympy.MatrixBase
         Input matrix over ``coordinates``.
-    coordinates : tuple of sympy.Symbol
-        The state x.
+    coordinates : TotalDerivative or sequence of sympy.Symbol
+        The state x (brackets by its total derivative).
     states : numpy.ndarray
         Sample states, shape ``(k, len(coordinates))``.
     max_k : int, optional
@@ -187,8 +188,8 @@ def nested_distributions(
         ``(tests, pivot_columns)``: one :class:`DistributionTest` per F_k built (stopping at
         the first failure or at full rank) and the 0-based pivot columns of G.
     """
-    x = tuple(coordinates)
-    n_x = len(x)
+    x = TotalDerivative.of(coordinates)
+    n_x = len(x.coordinates)
     G = sp.Matrix(G)
     G_values = CompiledColumns(list(G), x)(states).real.reshape(len(states), n_x, G.cols)
     pivots = _pivot_columns(G_values)
@@ -252,7 +253,8 @@ def feedback_linearizability(
     f = reduced.f.xreplace(values)
     G = reduced.G.xreplace(values)
     reach = reachability_result or reachability(reduced, samples, seed)
-    tests, pivots = nested_distributions(f, G, tuple(reduced.state), points.moving, max_k)
+    chart = total_derivative(reduced, reduced.state)
+    tests, pivots = nested_distributions(f, G, chart, points.moving, max_k)
     return FeedbackLinearizability(
         reach, tests=tests, pivot_columns=pivots, state_dimension=len(reduced.state)
     )

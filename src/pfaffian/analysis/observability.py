@@ -64,6 +64,7 @@ from pfaffian.analysis.evaluation import (
     row_rank,
     singular_gap,
     state_samples,
+    total_derivative,
 )
 from pfaffian.errors import ValidationError
 from pfaffian.mechanics.lie import lie_derivative
@@ -319,8 +320,8 @@ def observability(
             "construction", f"is {construction!r}", " or ".join(repr(c) for c in CONSTRUCTIONS)
         )
     points = state_samples(reduced, samples, seed)
-    x = reduced.state
-    n_x = len(x)
+    x = total_derivative(reduced, reduced.state)
+    n_x = len(x.coordinates)
     values = numeric_parameters(reduced)
     h = h.xreplace(values)
     f = reduced.f.xreplace(values)
@@ -406,7 +407,7 @@ def observability(
     gaps = [singular_gap(r, k) for r, k in zip(rows_moving, ranks_moving, strict=True)]
     return Observability(
         construction=construction,
-        state=tuple(str(s) for s in x),
+        state=tuple(str(s) for s in x.coordinates),
         words=words,
         kept=kept,
         ranks_moving=ranks_moving,

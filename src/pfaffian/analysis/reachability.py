@@ -28,8 +28,9 @@ from pfaffian.analysis.evaluation import (
     numeric_parameters,
     row_rank,
     state_samples,
+    total_derivative,
 )
-from pfaffian.mechanics.lie import Closure, lie_bracket
+from pfaffian.mechanics.lie import Closure, Coordinates, TotalDerivative, lie_bracket
 from pfaffian.mechanics.reduction import ReducedSystem
 
 
@@ -61,7 +62,7 @@ def _ranks(columns: list[np.ndarray]) -> list[int]:
 def invariant_distribution(
     generators: Sequence[sp.MatrixBase],
     fields: Sequence[sp.MatrixBase],
-    coordinates: Sequence[sp.Symbol],
+    coordinates: Coordinates,
     states: np.ndarray,
     labels: Sequence[str],
     field_labels: Sequence[str],
@@ -75,8 +76,9 @@ def invariant_distribution(
         Column vector fields the distribution must contain.
     fields : sequence of sympy.MatrixBase
         Vector fields it must be invariant under ([v, X] in it for every X in it).
-    coordinates : sequence of sympy.Symbol
-        The coordinates (the fields must have no other free symbols).
+    coordinates : TotalDerivative or sequence of sympy.Symbol
+        The coordinates (the fields must have no other free symbols than them and their
+        dependent coordinates); the brackets take total derivatives along them.
     states : numpy.ndarray
         Sample states, shape ``(k, len(coordinates))``.
     labels : sequence of str
@@ -92,10 +94,11 @@ def invariant_distribution(
         The basis with its labels and ranks at the states (``numeric_ranks``; no
         certification).
     """
-    n = len(coordinates)
+    chart = TotalDerivative.of(coordinates)
+    n = len(chart.coordinates)
     basis = [sp.Matrix(g) for g in generators]
     names = list(labels)
-    values = [CompiledColumns(list(b), coordinates)(states).real for b in basis]
+    values = [CompiledColumns(list(b), chart)(states).real for b in basis]
     ranks = _ranks(values)
     newest = list(range(len(basis)))
     examined: set[tuple[str, str]] = set()
@@ -104,7 +107,7 @@ def invariant_distribution(
         nonlocal ranks
         if candidate.is_zero_matrix:
             return False
-        value = CompiledColumns(list(candidate), coordinates)(states).real
+        value = CompiledColumns(list(candidate), chart)(states).real
         trial = _ranks([*values, value])
         if any(t > r for t, r in zip(trial, ranks, strict=True)):
             basis.append(candidate)
@@ -124,7 +127,7 @@ def invariant_distribution(
                 if key in examined:
                     continue
                 examined.add(key)
-                if consider(lie_bracket(v, basis[j], coordinates), f"[{v_name},{names[j]}]"):
+                if consider(lie_bracket(v, basis[j], chart), f"[{v_name},{names[j]}]"):
                     added.append(len(basis) - 1)
             for i in range(len(basis)):
                 if min(ranks) == n or i == j:
@@ -134,9 +137,7 @@ def invariant_distribution(
                 if key in examined:
                     continue
                 examined.add(key)
-                if consider(
-                    lie_bracket(basis[a], basis[b], coordinates), f"[{names[a]},{names[b]}]"
-                ):
+                if consider(lie_bracket(basis[a], basis[b], chart), f"[{names[a]},{names[b]}]"):
                     added.append(len(basis) - 1)
         if not added or min(ranks) == n:
             break
@@ -214,7 +215,8 @@ def reachability(reduced: ReducedSystem, samples: int = 8, seed: int = 0) -> Rea
     f1 = f1.xreplace(values)
     columns = [G1.col(j) for j in range(G1.cols)]
     names = [f"G1_{j + 1}" for j in range(G1.cols)]
+    chart = total_derivative(reduced, reduced.state)
     distribution = invariant_distribution(
-        columns, [f1, *columns], reduced.state, points.moving, names, ["f1", *names]
+        columns, [f1, *columns], chart, points.moving, names, ["f1", *names]
     )
     return Reachability(distribution, len(reduced.state))

@@ -34,7 +34,6 @@ from pfaffian.analysis.zero_dynamics import (
     zero_dynamics_stability,
 )
 from pfaffian.errors import PfaffianError, ValidationError
-from pfaffian.mechanics.implicit_reduced import ImplicitReducedSystem
 from pfaffian.mechanics.reduction import ReducedSystem
 
 #: What the report says of an output whose decoupling matrix has det F ≡ 0.
@@ -177,6 +176,8 @@ def analyze(
     ----------
     reduced : ReducedSystem
         The system; output-dependent analyses need ``output=`` given to ``reduce_system``.
+        An implicit ι_Q (:class:`~pfaffian.mechanics.implicit_reduced.ImplicitReducedSystem`)
+        is analysed through the total derivative along q (q_d solved by Newton's method).
     samples : int, optional
         Number of random sample states (2 … 200), shared by every rank decision.
     seed : int, optional
@@ -193,19 +194,10 @@ def analyze(
     Raises
     ------
     ValidationError
-        For a wrong ``reduced`` (also an implicit ι_Q, not analysed yet), ``samples`` or
-        ``seed``.
+        For a wrong ``reduced``, ``samples`` or ``seed``.
     """
     if not isinstance(reduced, ReducedSystem):
         raise ValidationError("reduced", f"is a {type(reduced).__name__}", "a ReducedSystem")
-    if isinstance(reduced, ImplicitReducedSystem):  # its terms hold q_d, solved from q
-        raise ValidationError(
-            "reduced",
-            "is an ImplicitReducedSystem: the Section III analysis takes Lie derivatives along "
-            "the explicit coordinates and does not yet follow dependent coordinates solved by "
-            "Newton's method",
-            "a ReducedSystem with an explicit ι_Q (reduce_system)",
-        )
     samples = checks.integer(samples, "samples", minimum=2, maximum=MAX_SAMPLES)
     seed = checks.integer(seed, "seed", minimum=0)
     stage = progress or (lambda _stage: None)

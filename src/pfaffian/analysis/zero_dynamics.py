@@ -51,6 +51,7 @@ from pfaffian.analysis.evaluation import (
     numeric_parameters,
     row_rank,
     substitute_on_Q,
+    total_derivative,
 )
 from pfaffian.analysis.io_linearization import SINGULAR_COND
 from pfaffian.analysis.observability import Observability, require_output
@@ -79,7 +80,11 @@ def _internal_functions(
     if not expressions:
         raise ValidationError("internal", "is empty", "one or more functions of q")
     functions = substitute_on_Q(reduced, [sp.sympify(e) for e in expressions])
-    allowed = set(reduced.coordinates) | set(reduced.system.parameters)
+    allowed = (
+        set(reduced.coordinates)
+        | set(reduced.dependent_coordinates)
+        | set(reduced.system.parameters)
+    )
     for name, function in zip(names, functions, strict=True):
         stray = function.free_symbols - allowed
         if stray:
@@ -119,7 +124,8 @@ def internal_velocity_matrix(reduced: ReducedSystem, internal: Internal) -> sp.M
     """
     _, functions = _internal_functions(reduced, internal)
     z = sp.Matrix(functions)
-    return (z.jacobian(sp.Matrix(reduced.coordinates)) * reduced.N).applyfunc(_simplify)
+    q = reduced.total_derivative(reduced.coordinates)
+    return (q.jacobian(z) * reduced.N).applyfunc(_simplify)
 
 
 @dataclass
@@ -203,7 +209,7 @@ class _ZeroDynamicsModel:
         self, reduced: ReducedSystem, functions: list[sp.Expr], y_dot_ref: np.ndarray
     ) -> None:
         values = numeric_parameters(reduced)
-        q = sp.Matrix(reduced.coordinates)
+        q = total_derivative(reduced, reduced.coordinates)
         z = sp.Matrix(functions).xreplace(values)
         h = require_output(reduced).xreplace(values)
         F = reduced.F.xreplace(values)
@@ -214,7 +220,7 @@ class _ZeroDynamicsModel:
         self.h = CompiledColumns(list(h), q)
         self.F = CompiledColumns(list(F), q)
         self.qdot = CompiledColumns(list(qdot), q)
-        self.omega = CompiledColumns(list(z.jacobian(q) * qdot), q)
+        self.omega = CompiledColumns(list(q.jacobian(z) * qdot), q)
         self.b = h.rows
 
     def linearization(self, q_point: np.ndarray) -> tuple[np.ndarray, float]:
@@ -355,8 +361,8 @@ def straight_reference(
         raise ValidationError("speed", f"is {speed}", "a non-zero finite speed, m/s")
     _, functions = _internal_functions(reduced, internal)
     values = numeric_parameters(reduced)
-    q = sp.Matrix(reduced.coordinates)
-    Nz = (sp.Matrix(functions).jacobian(q) * reduced.N).xreplace(values)
+    q = total_derivative(reduced, reduced.coordinates)
+    Nz = (q.jacobian(sp.Matrix(functions)) * reduced.N).xreplace(values)
     q_ref = np.asarray(q_ref, dtype=float)
     if q_ref.shape != (reduced.n,):
         raise ValidationError("q_ref", f"has shape {q_ref.shape}", f"{reduced.n} numbers")
@@ -413,7 +419,7 @@ def observable_internal_coordinates(
     states = observability_result.states_moving
     n = reduced.n
     values = numeric_parameters(reduced)
-    q = reduced.coordinates
+    q = total_derivative(reduced, reduced.coordinates)
     h_rows = CompiledColumns(list(require_output(reduced).xreplace(values)), q).jacobian(
         states[:, :n]
     )

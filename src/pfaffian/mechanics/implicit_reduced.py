@@ -38,6 +38,7 @@ from pfaffian.mechanics.implicit_inclusion import (
     NEWTON_STEP_TOLERANCE,
     implicit_inclusion_source,
 )
+from pfaffian.mechanics.lie import TotalDerivative
 from pfaffian.mechanics.reduction import IDENTITY_ATOL, Classification, ReducedSystem
 from pfaffian.mechanics.sampling import SamplePoints, max_abs_at
 from pfaffian.mechanics.system import ConstrainedSystem, fingerprint
@@ -142,6 +143,67 @@ class ImplicitReducedSystem(ReducedSystem):
             ("q", self.coordinates),
             Solved("q_dep", "dependent_coordinates(q)", self._dependent),
         )
+
+    def total_derivative(self, coordinates: Sequence[sp.Symbol]) -> TotalDerivative:
+        """The chain rule through q_d(q) along some of x = [q, η] (eq. 5).
+
+        d f/d x_k = ∂f/∂x_k + Σ_d ∂f/∂q_d ∂q_d/∂x_k, with ∂q_d/∂q the dependent rows of
+        :attr:`J` (implicit function theorem) and ∂q_d/∂η = 0; numerically q_d is solved by
+        :meth:`solve_dependent` and ∂q_d/∂q is J's rows evaluated there.
+
+        Parameters
+        ----------
+        coordinates : sequence of sympy.Symbol
+            The variables x; they must contain every coordinate of q.
+
+        Returns
+        -------
+        TotalDerivative
+            With the dependent coordinates, their gradient and the numeric solver.
+
+        Raises
+        ------
+        ValidationError
+            If a coordinate of q is missing from ``coordinates``.
+        """
+        coordinates = tuple(coordinates)
+        missing = [q for q in self.coordinates if q not in coordinates]
+        if missing:
+            raise ValidationError(
+                "coordinates",
+                f"lack {[str(q) for q in missing]}: q_d depends on every coordinate of q",
+                "a selection of the state containing q",
+            )
+        positions = [coordinates.index(q) for q in self.coordinates]
+        gradient = sp.zeros(len(self._dependent), len(coordinates))
+        for column, k in enumerate(positions):
+            gradient[:, k] = self._dependent_gradient[:, column]
+        evaluate = self._dependent_gradient_function
+        width = len(coordinates)
+
+        def solve(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            points = np.atleast_2d(np.asarray(points, dtype=float))
+            unique, inverse = np.unique(points[:, positions], axis=0, return_inverse=True)
+            q_dep = np.array([self.solve_dependent(q) for q in unique]).reshape(len(unique), -1)
+            values = np.zeros((len(unique), len(self._dependent), width))
+            for i, (q, d) in enumerate(zip(unique, q_dep, strict=True)):
+                values[i][:, positions] = evaluate(np.concatenate([q, d]))
+            index = np.asarray(inverse).reshape(-1)
+            return q_dep[index], values[index]
+
+        return TotalDerivative(coordinates, self._dependent, gradient, solve)
+
+    @cached_property
+    def _dependent_gradient(self) -> sp.Matrix:
+        """∂q_d/∂q = −(∂φ/∂q_d)⁻¹ ∂φ/∂q: the dependent rows of J, over (q, q_d)."""
+        rows = [list(self.system.coordinates).index(q) for q in self._dependent]
+        return self.J.extract(rows, list(range(self.J.cols)))
+
+    @cached_property
+    def _dependent_gradient_function(self) -> Callable[[np.ndarray], np.ndarray]:
+        symbols = (*self.coordinates, *self._dependent)
+        points = SamplePoints(tuple(symbols), np.zeros((0, len(symbols))), self.system.parameters)
+        return points.evaluator(self._dependent_gradient)
 
     def inclusion_kernels(self) -> tuple[list[Kernel], str]:
         """φ, ∂φ/∂q_d and Newton's method (:mod:`pfaffian.mechanics.implicit_inclusion`).

@@ -16,8 +16,8 @@ Two independent decisions of the dimension are reported:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 
 import mpmath
 import numpy as np
@@ -29,11 +29,181 @@ from pfaffian.mechanics.sampling import SamplePoints, numeric_rank, rational_poi
 CERTIFY_DIGITS = 60
 
 
-def lie_derivative(phi: sp.Expr, v: sp.MatrixBase, coordinates: Sequence[sp.Symbol]) -> sp.Expr:
-    """Lie derivative of a function along a vector field, L_v φ = Σᵢ (∂φ/∂xᵢ) vᵢ (eq. 20).
+#: q_d and ∂q_d/∂x at points: ``solve(points) -> (q_d, gradient)``, shapes (k, p), (k, p, n).
+DependentSolver = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+@dataclass(frozen=True, eq=False)
+class TotalDerivative:
+    """The derivative along coordinates x of functions f(x, q_d(x)), by the chain rule.
+
+    When the dependent coordinates q_d of an implicit ι_Q (φ(q, q_d) = 0) stay symbols in
+    an expression, its derivative along the coordinates is the total one (eq. 5, implicit
+    function theorem):
+
+        d f/d x_k = ∂f/∂x_k + Σ_d ∂f/∂q_d ∂q_d/∂x_k,   ∂q_d/∂q = −(∂φ/∂q_d)⁻¹ ∂φ/∂q.
+
+    With no dependent coordinates (an explicit ι_Q) every method is the plain partial
+    derivative of sympy, so the analyses give the same expressions either way.
+
+    Parameters
+    ----------
+    coordinates : tuple of sympy.Symbol
+        x, the coordinates derivatives are taken along (q, or the state [q, η]).
+    dependent : tuple of sympy.Symbol, optional
+        q_d, symbols standing for functions of x.
+    gradient : sympy.Matrix, optional
+        ∂q_d/∂x, p×len(x), over (x, q_d).
+    solve : callable, optional
+        ``solve(points) -> (q_d, ∂q_d/∂x)`` at real points over x, shapes (k, p) and
+        (k, p, len(x)): the numeric ι_Q (required when ``dependent`` is not empty).
+    """
+
+    coordinates: tuple[sp.Symbol, ...]
+    dependent: tuple[sp.Symbol, ...] = ()
+    gradient: sp.Matrix = field(default_factory=lambda: sp.zeros(0, 0))
+    solve: DependentSolver | None = None
+
+    def __post_init__(self) -> None:
+        if self.dependent and (
+            self.gradient.shape != (len(self.dependent), len(self.coordinates))
+            or self.solve is None
+        ):
+            raise ValueError("dependent coordinates need a p×n gradient and a solver")
+
+    @staticmethod
+    def of(coordinates: Coordinates) -> TotalDerivative:
+        """The operator itself, or the plain partial derivative along a list of symbols.
+
+        Parameters
+        ----------
+        coordinates : TotalDerivative or sequence of sympy.Symbol
+            What a function of this module accepts as its coordinates.
+
+        Returns
+        -------
+        TotalDerivative
+            ``coordinates`` if it is one, else one without dependent coordinates.
+        """
+        if isinstance(coordinates, TotalDerivative):
+            return coordinates
+        return TotalDerivative(tuple(coordinates))
+
+    @property
+    def symbols(self) -> tuple[sp.Symbol, ...]:
+        """(x, q_d): every symbol an expression over these coordinates may hold."""
+        return (*self.coordinates, *self.dependent)
+
+    def substituted(self, values: dict[sp.Symbol, sp.Expr]) -> TotalDerivative:
+        """The same operator with parameter values substituted in ∂q_d/∂x.
+
+        Parameters
+        ----------
+        values : dict
+            ``{parameter: value}``.
+
+        Returns
+        -------
+        TotalDerivative
+            ``self`` when there is nothing to substitute.
+        """
+        if not self.dependent:
+            return self
+        return replace(self, gradient=self.gradient.xreplace(values))
+
+    def depends(self, free: set[sp.Basic], k: int) -> bool:
+        """Whether an expression with these free symbols can vary along x_k (through q_d too).
+
+        Parameters
+        ----------
+        free : set of sympy.Basic
+            The free symbols of f(x, q_d).
+        k : int
+            Index of the coordinate.
+
+        Returns
+        -------
+        bool
+            ``False`` only if d f/d x_k ≡ 0 by the free symbols.
+        """
+        if self.coordinates[k] in free:
+            return True
+        return any(d in free and self.gradient[i, k] != 0 for i, d in enumerate(self.dependent))
+
+    def diff(self, expression: sp.Expr, k: int) -> sp.Expr:
+        """d f/d x_k = ∂f/∂x_k + Σ_d ∂f/∂q_d ∂q_d/∂x_k.
+
+        Parameters
+        ----------
+        expression : sympy.Expr
+            f(x, q_d).
+        k : int
+            Index of the coordinate.
+
+        Returns
+        -------
+        sympy.Expr
+            The total derivative (``sp.diff`` without dependent coordinates).
+        """
+        result = sp.diff(expression, self.coordinates[k])
+        for i, d in enumerate(self.dependent):
+            if self.gradient[i, k] != 0 and d in expression.free_symbols:
+                result += sp.diff(expression, d) * self.gradient[i, k]
+        return result
+
+    def jacobian(self, matrix: sp.MatrixBase) -> sp.Matrix:
+        """The total Jacobian d X/d x of a column (or row) of functions.
+
+        Parameters
+        ----------
+        matrix : sympy.MatrixBase
+            X(x, q_d), a vector.
+
+        Returns
+        -------
+        sympy.Matrix
+            len(X)×len(x) (``Matrix.jacobian`` without dependent coordinates).
+        """
+        matrix = sp.Matrix(matrix)
+        x = sp.Matrix(self.coordinates)
+        if not self.dependent:
+            return matrix.jacobian(x)
+        return matrix.jacobian(x) + matrix.jacobian(sp.Matrix(self.dependent)) * self.gradient
+
+    def hessian(self, expression: sp.Expr) -> sp.Matrix:
+        """The total second derivatives d²f/dx_i dx_j (``sympy.hessian`` without q_d).
+
+        Parameters
+        ----------
+        expression : sympy.Expr
+            f(x, q_d).
+
+        Returns
+        -------
+        sympy.Matrix
+            Symmetric, len(x)×len(x).
+        """
+        if not self.dependent:
+            return sp.hessian(expression, self.coordinates)
+        n = len(self.coordinates)
+        result = sp.zeros(n, n)
+        for i in range(n):
+            first = self.diff(expression, i)
+            for j in range(i, n):
+                result[i, j] = result[j, i] = self.diff(first, j)
+        return result
+
+
+#: What the functions of this module accept as coordinates: symbols or the total derivative.
+Coordinates = TotalDerivative | Sequence[sp.Symbol]
+
+
+def lie_derivative(phi: sp.Expr, v: sp.MatrixBase, coordinates: Coordinates) -> sp.Expr:
+    """Lie derivative of a function along a vector field, L_v φ = Σᵢ (dφ/dxᵢ) vᵢ (eq. 20).
 
     Terms where vᵢ = 0 or φ does not depend on xᵢ are skipped, which keeps the derivatives of
-    large drifts (the rover's has rows of ~10⁴ operations) cheap.
+    large drifts (the rover's has rows of ~10⁴ operations) cheap. With a
+    :class:`TotalDerivative` the derivatives are total (dependent coordinates follow x).
 
     Parameters
     ----------
@@ -41,7 +211,7 @@ def lie_derivative(phi: sp.Expr, v: sp.MatrixBase, coordinates: Sequence[sp.Symb
         The function φ(x).
     v : sympy.MatrixBase
         Column vector field over ``coordinates``.
-    coordinates : sequence of sympy.Symbol
+    coordinates : TotalDerivative or sequence of sympy.Symbol
         The coordinates x.
 
     Returns
@@ -51,24 +221,26 @@ def lie_derivative(phi: sp.Expr, v: sp.MatrixBase, coordinates: Sequence[sp.Symb
         non-zero).
     """
     phi = sp.sympify(phi)
+    chart = TotalDerivative.of(coordinates)
+    v = sp.Matrix(v)
+    if v.rows != len(chart.coordinates):
+        raise ValueError(f"a field of {v.rows} entries over {len(chart.coordinates)} coordinates")
     free = phi.free_symbols
     terms = [
-        sp.diff(phi, x) * vi
-        for x, vi in zip(coordinates, sp.Matrix(v), strict=True)
-        if vi != 0 and x in free
+        chart.diff(phi, k) * vi for k, vi in enumerate(v) if vi != 0 and chart.depends(free, k)
     ]
     return sp.Add(*terms) if terms else sp.S.Zero
 
 
-def lie_bracket(f: sp.MatrixBase, g: sp.MatrixBase, coordinates: Sequence[sp.Symbol]) -> sp.Matrix:
-    """Lie bracket of two vector fields, eq. (14): [f, g] = (∂g/∂x) f − (∂f/∂x) g.
+def lie_bracket(f: sp.MatrixBase, g: sp.MatrixBase, coordinates: Coordinates) -> sp.Matrix:
+    """Lie bracket of two vector fields, eq. (14): [f, g] = (dg/dx) f − (df/dx) g.
 
     Parameters
     ----------
     f, g : sympy.MatrixBase
         Column vector fields over ``coordinates``.
-    coordinates : sequence of sympy.Symbol
-        The coordinates x.
+    coordinates : TotalDerivative or sequence of sympy.Symbol
+        The coordinates x (total derivatives with dependent coordinates).
 
     Returns
     -------
@@ -76,11 +248,9 @@ def lie_bracket(f: sp.MatrixBase, g: sp.MatrixBase, coordinates: Sequence[sp.Sym
         The bracket, a column vector field.
     """
     f, g = sp.Matrix(f), sp.Matrix(g)
+    chart = TotalDerivative.of(coordinates)
     return sp.Matrix(
-        [
-            lie_derivative(g[i], f, coordinates) - lie_derivative(f[i], g, coordinates)
-            for i in range(f.rows)
-        ]
+        [lie_derivative(g[i], f, chart) - lie_derivative(f[i], g, chart) for i in range(f.rows)]
     )
 
 

@@ -39,7 +39,12 @@ from pfaffian.mechanics.holonomic import (
     solve_inclusion,
 )
 from pfaffian.mechanics.implicit_inclusion import explicit_inclusion_source
-from pfaffian.mechanics.lie import Closure, certified_rank_at_rational_point, involutive_closure
+from pfaffian.mechanics.lie import (
+    Closure,
+    TotalDerivative,
+    certified_rank_at_rational_point,
+    involutive_closure,
+)
 from pfaffian.mechanics.sampling import (
     SamplePoints,
     max_abs_at,
@@ -465,6 +470,24 @@ class ReducedSystem:
             Argument specifications of :class:`~pfaffian.mechanics.codegen.Kernel`.
         """
         return (("q", self.coordinates),)
+
+    def total_derivative(self, coordinates: Sequence[sp.Symbol]) -> TotalDerivative:
+        """The derivative along some of x = [q, η] that every analysis uses (eqs 14, 20, 23).
+
+        For an explicit ι_Q the terms are functions of q and η only, so it is the plain
+        partial derivative; an implicit ι_Q adds the chain rule through q_d(q).
+
+        Parameters
+        ----------
+        coordinates : sequence of sympy.Symbol
+            The variables x (entries of :attr:`state`).
+
+        Returns
+        -------
+        TotalDerivative
+            Without dependent coordinates.
+        """
+        return TotalDerivative(tuple(coordinates))
 
     def inclusion_kernels(self) -> tuple[list[Kernel], str]:
         """Kernels and source of the dependent coordinates (Newton for an implicit ι_Q).
