@@ -388,8 +388,15 @@ class ReducedSystem:
         x = sp.Matrix(system.coordinates)
         exact_forms += [sp.Matrix([h]).jacobian(x) for h in self._given_holonomic]
         if exact_forms:
-            stacked = sp.Matrix.vstack(*exact_forms)
-            independent = max(numeric_rank(v) for v in points.evaluate(stacked))
+            stacked = points.evaluate(sp.Matrix.vstack(*exact_forms))
+            if not np.all(np.isfinite(stacked)):
+                raise ValidationError(
+                    "holonomic",
+                    "has a differential that is not finite at sample points of q̂ (a function "
+                    "not defined on the coordinate ranges)",
+                    "functions of q̂ defined on system.coordinate_ranges",
+                )
+            independent = max(numeric_rank(v) for v in stacked)
         else:
             independent = 0
         closure.certified_upper = system.n_coordinates - independent
