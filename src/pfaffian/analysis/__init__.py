@@ -14,8 +14,12 @@
 - :func:`analyze`, :func:`analysis_report`, :func:`analysis_summary` – all of it for one system.
 
 Rank decisions are numeric at random sample states; see :mod:`pfaffian.analysis.evaluation`.
+Every derivative along q is the total one (:func:`total_derivative`): an implicit ι_Q
+(:class:`~pfaffian.mechanics.implicit_reduced.ImplicitReducedSystem`) is analysed through
+its dependent coordinates q_d(q).
 """
 
+from pfaffian.analysis.evaluation import total_derivative
 from pfaffian.analysis.io_linearization import (
     OutputAccelerationCheck,
     decoupling_determinant,
@@ -63,6 +67,7 @@ __all__ = [
     "reduced_force_target",
     "relative_degree",
     "straight_reference",
+    "total_derivative",
     "tracking_error_zero_dynamics",
     "zero_dynamics_stability",
 ]
