@@ -11,9 +11,10 @@ root beyond (φ is not defined there). The sample points of the reduction have |
 beside its figure-eight, the robot turns hard towards it and its heading passes Θ after
 about 1.2 s (the desired heading stays near 0, so the reference is valid), where the
 compiled loop's Newton iteration for θ meets a non-finite residual and returns
-``Status.INCLUSION``. ``run_case`` must raise the one-line :class:`~pfaffian.errors.ConvergenceError` naming that time, and
-``pfaffian simulate`` must print it as one line with exit status 1 (a run that failed,
-the CLI's convention), never a traceback or NaN results.
+``Status.INCLUSION``. ``run_case`` must raise the one-line
+:class:`~pfaffian.errors.ConvergenceError` naming that time, and ``pfaffian simulate`` must
+print it as one line with exit status 1 (a run that failed, the CLI's convention), never a
+traceback or NaN results.
 """
 
 import os
