@@ -39,7 +39,12 @@ from pfaffian.mechanics.holonomic import (
     solve_inclusion,
 )
 from pfaffian.mechanics.implicit_inclusion import explicit_inclusion_source
-from pfaffian.mechanics.lie import Closure, certified_rank_at_rational_point, involutive_closure
+from pfaffian.mechanics.lie import (
+    Closure,
+    TotalDerivative,
+    certified_rank_at_rational_point,
+    involutive_closure,
+)
 from pfaffian.mechanics.sampling import (
     SamplePoints,
     max_abs_at,
@@ -383,8 +388,15 @@ class ReducedSystem:
         x = sp.Matrix(system.coordinates)
         exact_forms += [sp.Matrix([h]).jacobian(x) for h in self._given_holonomic]
         if exact_forms:
-            stacked = sp.Matrix.vstack(*exact_forms)
-            independent = max(numeric_rank(v) for v in points.evaluate(stacked))
+            stacked = points.evaluate(sp.Matrix.vstack(*exact_forms))
+            if not np.all(np.isfinite(stacked)):
+                raise ValidationError(
+                    "holonomic",
+                    "has a differential that is not finite at sample points of q̂ (a function "
+                    "not defined on the coordinate ranges)",
+                    "functions of q̂ defined on system.coordinate_ranges",
+                )
+            independent = max(numeric_rank(v) for v in stacked)
         else:
             independent = 0
         closure.certified_upper = system.n_coordinates - independent
@@ -465,6 +477,24 @@ class ReducedSystem:
             Argument specifications of :class:`~pfaffian.mechanics.codegen.Kernel`.
         """
         return (("q", self.coordinates),)
+
+    def total_derivative(self, coordinates: Sequence[sp.Symbol]) -> TotalDerivative:
+        """The derivative along some of x = [q, η] that every analysis uses (eqs 14, 20, 23).
+
+        For an explicit ι_Q the terms are functions of q and η only, so it is the plain
+        partial derivative; an implicit ι_Q adds the chain rule through q_d(q).
+
+        Parameters
+        ----------
+        coordinates : sequence of sympy.Symbol
+            The variables x (entries of :attr:`state`).
+
+        Returns
+        -------
+        TotalDerivative
+            Without dependent coordinates.
+        """
+        return TotalDerivative(tuple(coordinates))
 
     def inclusion_kernels(self) -> tuple[list[Kernel], str]:
         """Kernels and source of the dependent coordinates (Newton for an implicit ι_Q).
