@@ -12,10 +12,11 @@ Each least-squares problem argmin ‖W (A x − b)‖ is solved by the normal eq
 (Aᵀ W² A) x = Aᵀ W² b with :func:`~pfaffian.mechanics.solver.solve_in_place` (the project's one
 linear solver and its singularity rule), in the one implementation
 :func:`pfaffian.sim.plant.weighted_least_squares_into`. The scalar code is the template
-``rolling_map.py.tmpl``: :func:`rolling_state_kernel` loads it on a model's kernels; numba
-compiles it once and caches its machine code on disk. :class:`RollingMap` holds the buffers
-and calls the kernel once per measurement (the MuJoCo coordinate map is one, with the wheel
-spins weighted 10⁻³).
+``rolling_map.py.tmpl``: :func:`rolling_map_module` loads it on a model's kernels; numba
+compiles it once and caches its machine code on disk. The compiled slip loop inlines the same
+function (``rolling_state_into``), so its measurement and the reference engine's are one
+code. :class:`RollingMap` holds the buffers and calls the kernel once per measurement (the
+MuJoCo coordinate map is one, with the wheel spins weighted 10⁻³).
 """
 
 from __future__ import annotations
@@ -50,6 +51,25 @@ _FINGERPRINT = "# sources: " + fingerprint(
 ) + "\n"
 
 
+def rolling_map_module(module: ModuleType) -> ModuleType:
+    """The template loaded on the kernels of a generated model module.
+
+    Parameters
+    ----------
+    module : types.ModuleType
+        A model's generated module (``NumericModel.module``; its backend is kept).
+
+    Returns
+    -------
+    types.ModuleType
+        The loaded template: ``rolling_state`` (an entry point, :func:`rolling_state_kernel`)
+        and ``rolling_state_into``, the same function inlined where a compiled caller calls
+        it (the compiled slip loop's measurement).
+    """
+    source = _ON_MODEL.format(module=module.__name__) + _FINGERPRINT + SOURCE
+    return load_module(source, module.BACKEND)
+
+
 def rolling_state_kernel(module: ModuleType) -> Callable[..., int]:
     """The template's ``rolling_state`` on the kernels of a generated model module.
 
@@ -68,8 +88,7 @@ def rolling_state_kernel(module: ModuleType) -> Callable[..., int]:
         ``unit`` b, ``normal`` and ``work`` at least max(n, b) square). Returns :data:`OK`,
         :data:`NOT_FINITE` (a non-finite measurement; nothing computed) or :data:`SINGULAR`.
     """
-    source = _ON_MODEL.format(module=module.__name__) + _FINGERPRINT + SOURCE
-    kernel: Callable[..., int] = load_module(source, module.BACKEND).rolling_state
+    kernel: Callable[..., int] = rolling_map_module(module).rolling_state
     return kernel
 
 

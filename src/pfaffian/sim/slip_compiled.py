@@ -41,6 +41,7 @@ from pfaffian.sim.loop_layout import ReferenceTables, Signal
 from pfaffian.sim.metrics import MetricSpec
 from pfaffian.sim.reference import ReferenceTable
 from pfaffian.sim.result import SimulationResult
+from pfaffian.sim.rolling_map import rolling_map_module
 from pfaffian.sim.simulate import (
     Settings,
     SimulationDivergedError,
@@ -58,7 +59,7 @@ from pfaffian.sim.slip_layout import (
     make_slip_logs,
     make_slip_work,
 )
-from pfaffian.sim.slip_loop import check_reference_table, check_slip_settings, slip_monitors
+from pfaffian.sim.slip_loop import check_reference_table, check_slip_settings
 from pfaffian.sim.slip_plant import DIFFERENCE_STEP, PASSES, SlipPlant
 
 _HERE = Path(__file__).parent
@@ -79,10 +80,10 @@ SLIP_KERNELS = (
     "rolling_rows_into", "wheel_steer_into",
 )  # fmt: skip
 #: Kernels of the rolling model the loop calls (``rolling_NAME`` in the template).
-ROLLING_KERNELS = ("full_coordinates_into", "full_velocities_into")
-#: The rolling model's compiled controller and sampled measurement (``closed_loop.py.tmpl``),
-#: called by the slip loop under their own names.
-ROLLING_CONTROL = ("control_update", "control_terms", "measure")
+ROLLING_KERNELS = ("full_coordinates_into",)
+#: The rolling model's compiled controller, sampled measurement and assumption monitors
+#: (``closed_loop.py.tmpl``), called by the slip loop under their own names.
+ROLLING_CONTROL = ("control_update", "control_terms", "measure", "closed_loop_monitors")
 
 _STOP_TEXT = {
     SlipStatus.DIVERGED: "non-finite state",
@@ -111,15 +112,19 @@ def slip_loop_module(plant: SlipPlant, rolling: NumericModel) -> ModuleType:
     slip = plant.model
     if slip.backend != rolling.backend:
         raise ValidationError("backend", f"{slip.backend} and {rolling.backend}", "one backend")
+    measurement = rolling_map_module(rolling.module)
     lines = [
         f"# sources {_LOOP_FINGERPRINT}",
         "import sys",
         f"_slip = sys.modules[{slip.module.__name__!r}]",
         f"_rolling = sys.modules[{rolling.module.__name__!r}]",
+        f"_map = sys.modules[{measurement.__name__!r}]",
         *(f"slip_{name} = _slip.{name}" for name in SLIP_KERNELS),
         *(f"rolling_{name} = _rolling.{name}" for name in ROLLING_KERNELS),
         *(f"{name} = _rolling.{name}" for name in ROLLING_CONTROL),
         "rolling_dependent_start = _rolling.dependent_start",
+        "rolling_state_into = _map.rolling_state_into",
+        "MAP_OK = _map.OK",
         f"N_SLIP = {slip.n}",
         f"N_WHEELS = {plant.n_wheels}",
         f"N_ROLLING = {rolling.n}",
@@ -229,6 +234,8 @@ def run_slip_compiled(
         steps=int(steps),
         actuators=_actuator_parameters(settings, model.n_inputs),
         sampling=_sampling_parameters(settings, model.n, model.n_eta),
+        slip_index=np.array([full_names.index(n) for n in plant.model.coordinate_names], np.int64),
+        monitor_every=int(settings.log_every),
     )
     history = settings.sampling.delay_steps + 1 if settings.sampling is not None else 1
     work, logs = make_slip_work(sizes, history), make_slip_logs(sizes, steps + 1)
@@ -241,7 +248,7 @@ def run_slip_compiled(
             raise SimulationDivergedError(0.0, _STOP_TEXT[status])
         raise SingularityError(_STOP_TEXT[status], "at t = 0")
     every_step = replace(settings, log_every=1)
-    full = _result(plant, tracker, reference, logs, rows, dt, settings.log_every)
+    full = _result(plant, tracker, reference, logs, rows, dt)
     updates, saturated = (int(v) for v in logs.counts)
     full.attributes.update(
         {**run_attributes(tracker, every_step), "engine": "compiled", "wall_s": wall,
@@ -271,24 +278,14 @@ def _result(
     logs: SlipLogs,
     rows: int,
     dt: float,
-    monitor_every: int,
 ) -> SimulationResult:
-    """The every-step result of the loop's logs, with the monitors every ``monitor_every``."""
+    """The every-step result of the loop's logs (monitors as the loop evaluated them)."""
     model = tracker.model
     index = 2 * np.arange(rows)
-    eta = logs.eta[:rows]
-    eta_dot = np.zeros_like(eta)
-    eta_dot[1:] = (eta[1:] - eta[:-1]) / dt
-    ratio, sigma = np.zeros(rows), np.zeros(rows)
-    u = logs.sample[:rows, Signal.U]
-    for k in range(0, rows, monitor_every):
-        state = (logs.q_s[k], logs.eta_s[k], logs.q[k], eta[k], eta_dot[k])
-        r, s = slip_monitors(plant, tracker, reference, k * dt, 2 * k, state, u[k])
-        ratio[k : k + monitor_every], sigma[k : k + monitor_every] = r, s
     sample = logs.sample[:rows]
     series = {
         "q": logs.q[:rows],
-        "eta": eta,
+        "eta": logs.eta[:rows],
         "q_full": logs.q_full[:rows],
         "q_desired": reference.q[index],
         "q_full_desired": logs.q_full_desired[:rows],
@@ -307,8 +304,8 @@ def _result(
         "traction_utilisation": logs.utilisation[:rows],
         "normal_load": logs.load[:rows],
         "contact_dissipation": logs.dissipation[:rows],
-        "uncertainty_ratio": ratio,
-        "sigma_e_norm": sigma,
+        "uncertainty_ratio": logs.ratio[:rows],
+        "sigma_e_norm": logs.sigma[:rows],
     }
     names = {**component_names(model), "wheel": [w.name for w in plant.contact.wheels]}
     return SimulationResult(np.arange(rows) * dt, series, names, {})

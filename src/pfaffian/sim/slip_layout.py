@@ -19,6 +19,7 @@ from pfaffian.sim.loop_layout import (
     ControlLaw,
     ControlScratch,
     ControlTerms,
+    Monitor,
     ReferenceTables,
     SamplingParameters,
 )
@@ -113,6 +114,12 @@ class SlipInputs(NamedTuple):
         Motor limits (disabled: none).
     sampling : SamplingParameters
         The sampled-data controller (disabled: an update at every step on the measurement).
+    slip_index : numpy.ndarray
+        Index of each slip coordinate in the full coordinates (the rows of the rolling
+        velocity columns that the slip velocities are).
+    monitor_every : int
+        The assumption monitors run every ``monitor_every``-th step (the rows in between
+        repeat the last values).
     """
 
     z0: FloatArray
@@ -127,6 +134,8 @@ class SlipInputs(NamedTuple):
     steps: int
     actuators: ActuatorParameters
     sampling: SamplingParameters
+    slip_index: IndexArray
+    monitor_every: int
 
 
 class SlipWork(NamedTuple):
@@ -179,6 +188,16 @@ class SlipWork(NamedTuple):
         The measured (delayed, noisy) rolling state and its dependent coordinates.
     measured : ControlTerms
         The controller's terms at the measured state.
+    columns : numpy.ndarray
+        The rolling velocity columns J N(q) at the measured q (n̂×b).
+    eta_prev, eta_dot : numpy.ndarray
+        The previous step's measured η and its backward difference (b each, the monitors).
+    dM, X, Finv, Lam : numpy.ndarray
+        The monitors' ΔM_r seen through the columns and their scratch (b×b each).
+    col : numpy.ndarray
+        The monitors' scratch column (b).
+    monitor : numpy.ndarray
+        The last monitored values (:class:`~pfaffian.sim.loop_layout.Monitor`).
     """
 
     q_s: FloatArray
@@ -231,6 +250,15 @@ class SlipWork(NamedTuple):
     eta_m: FloatArray
     q_dep_m: FloatArray
     measured: ControlTerms
+    columns: FloatArray
+    eta_prev: FloatArray
+    eta_dot: FloatArray
+    dM: FloatArray
+    X: FloatArray
+    Finv: FloatArray
+    Lam: FloatArray
+    col: FloatArray
+    monitor: FloatArray
 
 
 class SlipLogs(NamedTuple):
@@ -264,6 +292,8 @@ class SlipLogs(NamedTuple):
         |F|/(μN) per wheel.
     dissipation : numpy.ndarray
         The contact power −fᵀs (W, ≥ 0).
+    ratio, sigma : numpy.ndarray
+        The assumption monitors ‖Λ − I‖_F and ‖σ_e‖ (m/s²) per row.
     """
 
     status: IndexArray
@@ -284,6 +314,8 @@ class SlipLogs(NamedTuple):
     slip_angle: FloatArray
     utilisation: FloatArray
     dissipation: FloatArray
+    ratio: FloatArray
+    sigma: FloatArray
 
 
 class SlipSizes(NamedTuple):
@@ -352,6 +384,8 @@ def make_slip_work(sizes: SlipSizes, history: int = 1) -> SlipWork:
         target=z(nf), normal=z(big, big), solution=z(big), ls_work=z(big, big),
         terms=terms, scratch=scratch, sample=z(sizes.signals, b), tau=z(s), held=z(s),
         history=z(history, n + b), q_m=z(n), eta_m=z(b), q_dep_m=z(nf - n), measured=measured,
+        columns=z(nf, b), eta_prev=z(b), eta_dot=z(b), dM=z(b, b), X=z(b, b), Finv=z(b, b),
+        Lam=z(b, b), col=z(b), monitor=z(len(Monitor)),
     )  # fmt: skip
 
 
@@ -379,5 +413,6 @@ def make_slip_logs(sizes: SlipSizes, rows: int) -> SlipLogs:
         y=np.zeros((rows, b)), sample=np.zeros((rows, sizes.signals, b)),
         tau=np.zeros((rows, s)), force=np.zeros((rows, nw, 2)), load=np.zeros((rows, nw)),
         slip_ratio=np.zeros((rows, nw)), slip_angle=np.zeros((rows, nw)),
-        utilisation=np.zeros((rows, nw)), dissipation=np.zeros(rows),
+        utilisation=np.zeros((rows, nw)), dissipation=np.zeros(rows), ratio=np.zeros(rows),
+        sigma=np.zeros(rows),
     )  # fmt: skip
