@@ -49,10 +49,23 @@ def slip_rolling_rows_into(q: FloatArray, out: FloatArray) -> None: ...
 def slip_wheel_steer_into(q: FloatArray, out: FloatArray) -> None: ...
 def rolling_full_coordinates_into(q: FloatArray, out: FloatArray) -> None: ...
 def rolling_state_into(
-    q_full: FloatArray, q_full_dot: FloatArray, w: FloatArray, restricted: IntArray,
-    step: float, iterations: int, q: FloatArray, eta: FloatArray, columns: FloatArray,
-    jacobian: FloatArray, base: FloatArray, moved: FloatArray, residual: FloatArray,
-    delta: FloatArray, unit: FloatArray, normal: FloatArray, work: FloatArray,
+    q_full: FloatArray,
+    q_full_dot: FloatArray,
+    w: FloatArray,
+    restricted: IntArray,
+    step: float,
+    iterations: int,
+    q: FloatArray,
+    eta: FloatArray,
+    columns: FloatArray,
+    jacobian: FloatArray,
+    base: FloatArray,
+    moved: FloatArray,
+    residual: FloatArray,
+    delta: FloatArray,
+    unit: FloatArray,
+    normal: FloatArray,
+    work: FloatArray,
 ) -> int: ...
 def closed_loop_monitors(
     F: FloatArray,
@@ -70,6 +83,7 @@ def closed_loop_monitors(
     u: FloatArray,
     monitor: FloatArray,
 ) -> None: ...
+
 # control_terms is the rolling module's kernel, declared with the closed loop's
 def control_update(
     law: ControlLaw,

@@ -4,16 +4,18 @@
 that binds the slip model's kernels (its standard, uncertain and contact kernels,
 :func:`pfaffian.mechanics.contact.contact_extension`) and the rolling model's coordinate
 kernels and compiled controller (``control_terms`` and ``control_update`` of
-``closed_loop.py.tmpl``, the one controller of the compiled engine, and its sampled
-``measure``) from the two loaded kernel modules, followed by the
-template ``slip_compiled.py.tmpl``. Its name is the digest of its source, which names both
+``closed_loop.py.tmpl``, the one controller of the compiled engine, its sampled
+``measure`` and its ``closed_loop_monitors``) and the measurement map of
+:func:`pfaffian.sim.rolling_map.rolling_map_module` on the rolling model (the reference
+engine's, inlined) from the loaded kernel modules, followed by the
+template ``slip_compiled.py.tmpl``. Its name is the digest of its source, which names the
 kernel modules by theirs, so numba's disk cache of the loop is that of this exact pair.
 
 :func:`run_slip_compiled` packs a slip case into the records of
 :mod:`pfaffian.sim.slip_layout`, runs the loop over the whole horizon in one call (every
-step logged, as the reference engine logs for its metrics), evaluates the assumption
-monitors on every ``log_every``-th row with the reference engine's own function
-(:func:`pfaffian.sim.slip_loop.slip_monitors`) and computes the metrics and the decimated
+step logged, as the reference engine logs for its metrics, and the assumption monitors
+evaluated inside the loop on every ``log_every``-th step, as
+:func:`pfaffian.sim.slip_loop.slip_monitors` does) and computes the metrics and the decimated
 result with :func:`pfaffian.sim.simulate.finish_run`: the same series, names and metrics as
 the reference engine (``tests/sim/test_slip_compiled.py`` holds them to 1e-9).
 """

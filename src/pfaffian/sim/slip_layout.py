@@ -164,6 +164,8 @@ class SlipWork(NamedTuple):
         reference speeds v_r (n_w) and the secant stiffnesses (2n_w).
     loads, used, steer : numpy.ndarray
         Normal loads, friction used |F|/(μN) and steering angles, per wheel (n_w).
+    cos_steer, sin_steer : numpy.ndarray
+        cos and sin of the steering angles (n_w each, once per step).
     drive, matrix, delta, applied, solve_work : numpy.ndarray
         The step's right-hand side, matrix M + dt WᵀKW, velocity change (n_s), contact forces
         (2n_w) and the solver's scratch.
@@ -222,6 +224,8 @@ class SlipWork(NamedTuple):
     loads: FloatArray
     used: FloatArray
     steer: FloatArray
+    cos_steer: FloatArray
+    sin_steer: FloatArray
     drive: FloatArray
     matrix: FloatArray
     delta: FloatArray
@@ -378,7 +382,8 @@ def make_slip_work(sizes: SlipSizes, history: int = 1) -> SlipWork:
         W=z(2 * nw, ns), pattern=np.zeros((2 * nw, ns), dtype=np.int64),
         counts=np.zeros(2 * nw, dtype=np.int64), R=z(nw, ns), slip=z(2 * nw),
         point=z(2 * nw), v_r=z(nw), K=z(2 * nw),
-        loads=z(nw), used=z(nw), steer=z(nw), drive=z(ns), matrix=z(ns, ns), delta=z(ns),
+        loads=z(nw), used=z(nw), steer=z(nw), cos_steer=z(nw), sin_steer=z(nw), drive=z(ns),
+        matrix=z(ns, ns), delta=z(ns),
         applied=z(2 * nw), solve_work=z(ns, ns), q=z(n), eta=z(b), q_full=z(nf), q_dot=z(nf),
         base=z(nf), probe=z(n), shifted=z(nf), unit=z(b), jacobian=z(nf, big),
         target=z(nf), normal=z(big, big), solution=z(big), ls_work=z(big, big),
