@@ -5,7 +5,8 @@ In one process, on the paper's scenario (rover, Table I, uncertain plant, ORS, E
 (:mod:`pfaffian.sim.compiled`) and the compiled slip loop (:mod:`pfaffian.sim.slip_compiled`,
 ``[contact] model = "slip"``, μ = 0.6), each warmed up once and then run ``REPEATS`` times;
 µs per step of the loop (``Metrics.wall_s``) and of the whole ``run_case`` call (the slip
-run's monitors, metrics and decimation happen in Python after its loop), medians, and their
+loop evaluates its assumption monitors itself; its metrics and decimation happen in numpy
+after the loop, from every step's row), medians, and their
 ratios, with the plain-Python reference engine's µs per step on a short slip run beside
 them. The issue's target is a slip step ≤ 3× an ideal step. The machine may be shared:
 medians, and the load average is recorded. Run alone (``python benchmarks/bench_slip_loop.py``,

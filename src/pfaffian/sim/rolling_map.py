@@ -76,7 +76,7 @@ def rolling_state_kernel(module: ModuleType) -> Callable[..., int]:
     Parameters
     ----------
     module : types.ModuleType
-        A model's generated module (``NumericModel.module``; its backend is kept).
+        The model's generated module, as for :func:`rolling_map_module`.
 
     Returns
     -------
