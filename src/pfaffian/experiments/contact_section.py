@@ -27,7 +27,6 @@ import numpy as np
 
 import pfaffian.schema as schema
 from pfaffian.errors import ValidationError
-from pfaffian.mechanics.contact import contact_extension, slip_reduction
 from pfaffian.mechanics.numeric import NumericModel, compile_reduced_system
 from pfaffian.models.vehicle import Vehicle, vehicle_by_name
 from pfaffian.sim.feasibility import Feasibility, check_reference
@@ -117,6 +116,8 @@ def slip_model(model: str, parameters: tuple[tuple[str, float], ...], variant: s
     NumericModel
         Cached per process and on disk.
     """
+    from pfaffian.mechanics.contact import contact_extension, slip_reduction  # sympy
+
     vehicle = vehicle_by_name(model)
     values = dict(parameters)
     if vehicle.contact is None:

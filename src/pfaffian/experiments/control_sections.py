@@ -40,7 +40,6 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-import sympy as sp
 
 import pfaffian.checks as checks
 import pfaffian.schema as schema
@@ -294,6 +293,8 @@ def _input_matrix(name: str, parameters: tuple[tuple[str, float], ...]) -> tuple
             "pseudo_inverse",
         )
     names = tuple(str(c) for c in system.coordinates)
+    import sympy as sp  # a symbolic matrix: sympy is loaded already
+
     return np.array(sp.matrix2numpy(matrix, dtype=float)), names
 
 

@@ -65,7 +65,7 @@ from pfaffian.experiments.control_sections import (
     check_sampling,
     sampling_fields,
 )
-from pfaffian.models.rover import RoverParameters
+from pfaffian.models.rover_data import RoverParameters
 from pfaffian.models.vehicle import Vehicle, module_search_path, vehicle_by_name
 from pfaffian.schema import Field
 from pfaffian.sim.simulate import INTEGRATORS

@@ -50,7 +50,6 @@ from types import ModuleType
 from typing import TYPE_CHECKING, Any, Generic, TypeVar, overload
 
 import numpy as np
-import sympy as sp
 from numpy.typing import NDArray
 
 from pfaffian.errors import ConvergenceError, ValidationError
@@ -58,24 +57,20 @@ from pfaffian.mechanics.codegen import (
     JointKernel,
     Kernel,
     cached_source,
-    generate_source,
+    fingerprint,
     load_module,
     read_template,
     store_source,
-)
-from pfaffian.mechanics.system import fingerprint
-from pfaffian.mechanics.uncertainty import (
-    ReducedUncertainty,
-    Uncertainty,
-    reduce_uncertainty,
-    uncertain_kernels,
 )
 
 #: Reports a cache miss ("deriving and compiling ...") at level INFO; the command line shows
 #: it, the library itself never prints.
 LOG = logging.getLogger(__name__)
 if TYPE_CHECKING:
+    import sympy as sp
+
     from pfaffian.mechanics.reduction import ReducedSystem
+    from pfaffian.mechanics.uncertainty import ReducedUncertainty, Uncertainty
 
 
 FloatArray = NDArray[np.float64]
@@ -331,6 +326,8 @@ def standard_kernels(reduced: ReducedSystem) -> list[Kernel]:
     list of Kernel
         Kernel descriptions (symbolic work happens here).
     """
+    import sympy as sp
+
     q = reduced.coordinate_arguments()
     eta = ("eta", reduced.quasi_velocities)
     system = reduced.system
@@ -357,7 +354,7 @@ def standard_kernels(reduced: ReducedSystem) -> list[Kernel]:
 
 #: ``build() -> (kernels, constants, metadata, extra_source)`` of :func:`compile_kernels`.
 KernelBuild = Callable[
-    [], tuple[Sequence[Kernel | JointKernel], dict[sp.Symbol, float], dict[str, Any], str]
+    [], tuple[Sequence[Kernel | JointKernel], "dict[sp.Symbol, float]", dict[str, Any], str]
 ]
 
 
@@ -398,6 +395,8 @@ def compile_kernels(
             "(cached afterwards)",
             name,
         )
+        from pfaffian.mechanics.codegen import generate_source  # sympy: only on a miss
+
         kernels, constants, metadata, extra = build()
         metadata = {**metadata, "kernels": [k.name for k in kernels]}
         meta = f"METADATA = json.loads({json.dumps(json.dumps(metadata))})\n"
@@ -450,7 +449,7 @@ def store_alias(alias: str, model: NumericModel) -> None:
 #: What an extension adds to a compiled model: ``build(reduced, uncertainty, terms)`` →
 #: (kernels, metadata, source appended to the module); see :class:`KernelExtension`.
 ExtensionBuild = Callable[
-    ["ReducedSystem", Uncertainty | None, ReducedUncertainty | None],
+    ["ReducedSystem", "Uncertainty | None", "ReducedUncertainty | None"],
     tuple[list[Kernel | JointKernel], dict[str, Any], str],
 ]
 
@@ -528,6 +527,8 @@ def compile_reduced_system(
             metadata["dependent_coordinates"] = [str(s) for s in reduced.dependent_coordinates]
         terms = None
         if uncertainty is not None:
+            from pfaffian.mechanics.uncertainty import reduce_uncertainty, uncertain_kernels
+
             terms = reduce_uncertainty(reduced, uncertainty)
             kernels += uncertain_kernels(reduced, uncertainty, terms)
             metadata.update(uncertainty.metadata)

@@ -10,7 +10,6 @@ d/dt M̂ − 2Ĉ is skew-symmetric) and ĝ = ∂V/∂q̂, and validates the desc
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Mapping, Sequence
 from functools import cached_property
 from typing import ClassVar
@@ -20,6 +19,7 @@ import sympy as sp
 
 import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
+from pfaffian.mechanics.codegen import fingerprint
 from pfaffian.mechanics.sampling import SamplePoints, numeric_rank
 
 
@@ -109,27 +109,6 @@ def christoffel_matrix(
                 sp.S.Zero,
             )
     return C
-
-
-def fingerprint(*parts: object) -> str:
-    """Stable hash of symbolic objects, used as a cache key.
-
-    Parameters
-    ----------
-    *parts : object
-        Sympy objects (hashed through ``srepr``) or plain values (through ``repr``).
-
-    Returns
-    -------
-    str
-        A hexadecimal SHA-256 digest.
-    """
-    digest = hashlib.sha256()
-    for part in parts:
-        text = sp.srepr(part) if isinstance(part, sp.Basic | sp.MatrixBase) else repr(part)
-        digest.update(text.encode())
-        digest.update(b"\x00")
-    return digest.hexdigest()
 
 
 def parameter_values(parameters: Mapping[sp.Symbol, float] | None) -> dict[sp.Symbol, float]:

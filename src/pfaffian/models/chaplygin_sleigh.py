@@ -16,26 +16,16 @@ from collections.abc import Mapping
 import sympy as sp
 
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
-from pfaffian.models.outline import Outline, Wheel, pointed_body
-from pfaffian.models.planar_uncertainty import payload_defaults
+from pfaffian.models.chaplygin_sleigh_data import (  # noqa: F401  (the numbers, re-exported)
+    DEFAULT_PARAMETERS,
+    PAYLOAD_DEFAULTS,
+    outline,
+)
 
 x, y, theta = sp.symbols("x y theta", real=True)
 m, I_c, a, l = sp.symbols("m I_c a l", positive=True)
 #: The body pose (x, y, θ): contact point, m, and heading, rad.
 POSE = (x, y, theta)
-
-#: Default parameters: mass m (kg), inertia I_c about the center of mass (kg·m²), offset a
-#: of the center of mass ahead of the contact point (m), look-ahead distance l of the output
-#: point (m).
-DEFAULT_PARAMETERS: dict[str, float] = {"m": 2.0, "I_c": 0.3, "a": 0.4, "l": 0.5}
-
-
-#: Runtime parameters of the payload-and-drag uncertainty
-#: (:mod:`pfaffian.models.planar_uncertainty`) for a vehicle of this size: no Coulomb
-#: resistance, since a glider or hovercraft has no rolling contact.
-PAYLOAD_DEFAULTS: dict[str, float] = payload_defaults(
-    m_l=0.5, amplitudes=(0.05, 0.03), inertia=(0.01, 0.003), friction=0.0, drag=0.5
-)  # kg, m, kg·m², N, N·s/m
 
 
 def chaplygin_sleigh_system(parameters: Mapping[str, float] | None = None) -> ConstrainedSystem:
@@ -104,21 +94,3 @@ def chaplygin_sleigh(
         null_basis=N,
         output=list(look_ahead_output()) if look_ahead else None,
     )
-
-
-def outline(values: Mapping[str, float]) -> Outline:
-    """Top view of the sleigh (knife-edge contact at the origin), for drawings.
-
-    Parameters
-    ----------
-    values : Mapping[str, float]
-        Parameter values (``a`` is used), m.
-
-    Returns
-    -------
-    Outline
-        A hull around the contact point and the center of mass, and the knife edge.
-    """
-    a_ = float(values["a"])
-    blade = (Wheel(0.0, 0.0, 0.3 * a_, 0.06 * a_),)
-    return Outline(pointed_body(1.6 * a_, -0.6 * a_, 0.45 * a_), blade, 0.3 * a_)

@@ -18,33 +18,16 @@ from collections.abc import Mapping
 import sympy as sp
 
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
-from pfaffian.models.outline import Outline, Wheel, pointed_body
-from pfaffian.models.planar_uncertainty import payload_defaults
+from pfaffian.models.differential_drive_data import (  # noqa: F401  (the numbers, re-exported)
+    DEFAULT_PARAMETERS,
+    PAYLOAD_DEFAULTS,
+    outline,
+)
 
 x, y, theta, phi_L, phi_R = sp.symbols("x y theta phi_L phi_R", real=True)
 R, c, d, m, I_z, I_w, l = sp.symbols("R c d m I_z I_w l", positive=True)
 #: The body pose (x, y, θ): axle midpoint, m, and heading, rad.
 POSE = (x, y, theta)
-
-#: Default parameter values: wheel radius R, half track c and offset d of the center of mass
-#: ahead of the axle (m), mass m (kg), yaw inertia I_z about the center of mass and wheel
-#: spin inertia I_w (kg·m²), look-ahead distance l of the output point (m).
-DEFAULT_PARAMETERS: dict[str, float] = {
-    "R": 0.1,
-    "c": 0.25,
-    "d": 0.05,
-    "m": 10.0,
-    "I_z": 0.5,
-    "I_w": 0.02,
-    "l": 0.3,
-}
-
-
-#: Runtime parameters of the payload-and-friction uncertainty
-#: (:mod:`pfaffian.models.planar_uncertainty`) for a robot of this size.
-PAYLOAD_DEFAULTS: dict[str, float] = payload_defaults(
-    m_l=2.0, amplitudes=(0.05, 0.03), inertia=(0.02, 0.005), friction=2.0, drag=1.0
-)  # kg, m, kg·m², N, N·s/m
 
 
 def differential_drive_system(parameters: Mapping[str, float] | None = None) -> ConstrainedSystem:
@@ -127,22 +110,3 @@ def differential_drive(
         quasi_velocities=[velocity[phi_L], velocity[phi_R]],
         output=list(look_ahead_output()) if look_ahead else None,
     )
-
-
-def outline(values: Mapping[str, float]) -> Outline:
-    """Top view of the robot (axle midpoint at the origin), for drawings.
-
-    Parameters
-    ----------
-    values : Mapping[str, float]
-        Parameter values (``R``, ``c`` are used), m.
-
-    Returns
-    -------
-    Outline
-        A body about the axle and the two driven wheels.
-    """
-    R_, c_ = float(values["R"]), float(values["c"])
-    width = 0.4 * R_
-    wheels = (Wheel(0.0, c_, R_, width), Wheel(0.0, -c_, R_, width))
-    return Outline(pointed_body(c_, -c_, c_ - width), wheels, 0.5 * c_)

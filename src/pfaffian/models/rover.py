@@ -18,16 +18,15 @@ center wheels and ψ_3/ψ_4 the port/starboard rear wheels. The rear wheels skid
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import ClassVar
-
 import sympy as sp
 
 from pfaffian.mechanics import ConstrainedSystem, ReducedSystem, reduce_system
-from pfaffian.models.outline import Outline, Wheel, pointed_body
-from pfaffian.models.parameters import PhysicalParameters
 from pfaffian.models.planar import PlanarBody, heading_vector, rotation
+from pfaffian.models.rover_data import (  # noqa: F401  (the numbers, re-exported)
+    PAPER_PARAMETERS,
+    RoverParameters,
+    outline,
+)
 
 x_b, y_b, theta, psi_s, delta_s = sp.symbols("x_b y_b theta psi_s delta_s", real=True)
 psi_1, psi_2, psi_3, psi_4, psi_p, delta_p = sp.symbols(
@@ -57,71 +56,11 @@ TORQUE_NAMES = (
 )
 
 
-#: Parameter name → symbol (a field of the record shadows the symbol in its class body).
-_SYMBOLS = {
+#: Parameter name → symbol (:meth:`RoverParameters.symbol_values`).
+PARAMETER_SYMBOLS = {
     "L": L, "L0": L0, "c": c, "R_w": R_w, "l": l, "x_cm": x_cm, "y_cm": y_cm,
     "m_r": m_r, "m_w": m_w, "J_r": J_r, "J_wy": J_wy, "J_wz": J_wz,
 }  # fmt: skip
-
-
-@dataclass(frozen=True)
-class RoverParameters(PhysicalParameters):
-    """Kinematic and inertial parameters of the rover (Table I).
-
-    Validated field by field on construction (:class:`PhysicalParameters`); build from a
-    mapping with ``RoverParameters.from_mapping``.
-
-    Parameters
-    ----------
-    L : float
-        Longitudinal distance from the center axle to the front axle, m.
-    L0 : float
-        Longitudinal distance from the center axle to the rear axle, m.
-    c : float
-        Half the lateral distance between the wheels, m.
-    R_w : float
-        Wheel radius, m.
-    l : float
-        Look-ahead distance of the output point ahead of the port front wheel, m (eq. 87).
-    x_cm : float
-        Longitudinal position of the main body's center of mass in the body frame, m.
-    y_cm : float
-        Lateral position of the main body's center of mass in the body frame, m.
-    m_r : float
-        Mass of the main body, kg.
-    m_w : float
-        Mass of one wheel, kg.
-    J_r : float
-        Yaw inertia of the main body about its center of mass, kg·m².
-    J_wy : float
-        Spin inertia of a wheel about its axle, kg·m².
-    J_wz : float
-        Inertia of a wheel about the vertical axis, kg·m².
-    """
-
-    L: float = 1.0
-    L0: float = 0.5
-    c: float = 0.5
-    R_w: float = 0.3
-    l: float = 1.0
-    x_cm: float = 0.25
-    y_cm: float = 0.0
-    m_r: float = 600.0
-    m_w: float = 40.0
-    J_r: float = 450.0
-    J_wy: float = 1.3
-    J_wz: float = 1.0
-
-    UNITS: ClassVar[Mapping[str, str]] = {
-        "m_r": "kg", "m_w": "kg", "J_r": "kg·m²", "J_wy": "kg·m²", "J_wz": "kg·m²",
-    }  # fmt: skip
-    SIGNED: ClassVar[frozenset[str]] = frozenset({"x_cm", "y_cm"})
-    PREFIX: ClassVar[str] = "rover"
-    SYMBOLS: ClassVar[Mapping[str, sp.Symbol]] = _SYMBOLS
-
-
-#: Table I of the paper.
-PAPER_PARAMETERS = RoverParameters()
 
 
 def ackermann(delta: sp.Expr) -> sp.Expr:
@@ -321,29 +260,3 @@ def lunar_rover(params: RoverParameters | None = None) -> ReducedSystem:
         null_basis=quasi_velocity_basis(),
         output=list(look_ahead_output()),
     )
-
-
-def outline(values: Mapping[str, float]) -> Outline:
-    """Top view of the rover (module docstring's wheel positions), for drawings.
-
-    Parameters
-    ----------
-    values : Mapping[str, float]
-        Parameter values (``L``, ``L0``, ``c``, ``R_w`` are used), m.
-
-    Returns
-    -------
-    Outline
-        The body between the wheel rows, six wheels, the front pair steered by δ_p (port)
-        and δ_s (starboard).
-    """
-    L_, L0_, c_, R = (float(values[k]) for k in ("L", "L0", "c", "R_w"))
-    width = 0.5 * R
-    rows = ((L_, "delta_p", "delta_s"), (0.0, None, None), (-L0_, None, None))
-    wheels = tuple(
-        Wheel(x, side * c_, R, width, port if side > 0 else starboard)
-        for x, port, starboard in rows
-        for side in (1, -1)
-    )
-    body = pointed_body(L_ + 0.5 * R, -L0_ - 0.5 * R, c_ - 0.75 * width)
-    return Outline(body, wheels, payload_size_m=0.6 * c_)

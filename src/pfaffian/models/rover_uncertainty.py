@@ -33,33 +33,14 @@ from pfaffian.mechanics import ConstrainedSystem
 from pfaffian.mechanics.uncertainty import Uncertainty
 from pfaffian.models import rover as rv
 from pfaffian.models.multibody import payload_path
+from pfaffian.models.rover_data import (  # noqa: F401  (the numbers, re-exported)
+    PAPER_UNCERTAINTY,
+    UNCERTAINTY_RANGES,
+    VARIANTS,
+    check_uncertainty_values,
+)
 
 t = sp.Symbol("t", real=True)
-
-#: Runtime parameters with their Table I values (units in the names' docs below).
-PAPER_UNCERTAINTY: dict[str, float] = {
-    "m_l": 250.0,  # payload mass, kg
-    "x_l_amplitude": 0.5,  # x_l = -A cos(w t), m
-    "x_l_frequency": 1 / 3,  # rad/s
-    "y_l_amplitude": 0.3,  # y_l = A sin(w t), m
-    "y_l_frequency": 1 / 3,  # rad/s
-    "I_zl_mean": 75.0,  # I_zl = I0 - A cos(w t), kg m^2
-    "I_zl_amplitude": 20.0,
-    "I_zl_frequency": 0.5,  # rad/s
-    "m_u_mean": 0.1,  # m_u = m0 - A cos(w t), kg
-    "m_u_amplitude": 0.025,
-    "m_u_frequency": 5.0,  # rad/s
-    "R_u": 0.3,  # radius of the unbalanced mass, m
-    "friction": 140.0,  # varpi_r, N
-    "g_u": 1.636,  # gravity, m/s^2
-    # printed rates of Table I, used only by the "paper" variant (eq. 99):
-    "x_l_rate_printed": 0.16,  # dx_l/dt = 0.16 sin(t/3) m/s (exact: 0.1667)
-    "y_l_rate_printed": 0.1,  # dy_l/dt = 0.1 cos(t/3) m/s
-    "I_zl_rate_printed": 10.0,  # dI_zl/dt = 10 sin(t/2) kg m^2/s
-    "m_u_rate_printed": 0.125,  # dm_u/dt = 0.125 sin(5t) kg/s
-}
-
-VARIANTS = ("paper", "derived")
 
 P = {name: sp.Symbol(name, real=True) for name in PAPER_UNCERTAINTY}
 
@@ -86,68 +67,6 @@ def time_laws() -> dict[str, sp.Expr]:
         "friction": P["friction"],
         "g_u": P["g_u"],
     }
-
-
-#: Physical ranges of the runtime parameters: (low, high, unit).
-UNCERTAINTY_RANGES: dict[str, tuple[float, float, str]] = {
-    "m_l": (0.0, 1e5, "kg"),
-    "x_l_amplitude": (0.0, 10.0, "m"),
-    "x_l_frequency": (0.0, 1e3, "rad/s"),
-    "y_l_amplitude": (0.0, 10.0, "m"),
-    "y_l_frequency": (0.0, 1e3, "rad/s"),
-    "I_zl_mean": (0.0, 1e5, "kg·m²"),
-    "I_zl_amplitude": (0.0, 1e5, "kg·m²"),
-    "I_zl_frequency": (0.0, 1e3, "rad/s"),
-    "m_u_mean": (0.0, 1e3, "kg"),
-    "m_u_amplitude": (0.0, 1e3, "kg"),
-    "m_u_frequency": (0.0, 1e3, "rad/s"),
-    "R_u": (0.0, 10.0, "m"),
-    "friction": (0.0, 1e6, "N"),
-    "g_u": (0.0, 100.0, "m/s²"),
-    "x_l_rate_printed": (-100.0, 100.0, "m/s"),
-    "y_l_rate_printed": (-100.0, 100.0, "m/s"),
-    "I_zl_rate_printed": (-1e5, 1e5, "kg·m²/s"),
-    "m_u_rate_printed": (-1e3, 1e3, "kg/s"),
-}
-
-
-def check_uncertainty_values(values: Mapping[str, float] | None) -> dict[str, float]:
-    """Complete and validate runtime parameters.
-
-    Parameters
-    ----------
-    values : Mapping[str, float] or None
-        Overrides of :data:`PAPER_UNCERTAINTY`.
-
-    Returns
-    -------
-    dict
-        Every parameter by name.
-
-    Raises
-    ------
-    ValidationError
-        For an unknown name, a negative magnitude, or an amplitude exceeding its mean
-        (m_u(t) or I_zl(t) would become negative).
-    """
-    merged = dict(PAPER_UNCERTAINTY)
-    for key, value in dict(values or {}).items():
-        if key not in merged:
-            raise ValidationError(
-                f"uncertainty.{key}", "is not an uncertainty parameter", ", ".join(merged)
-            )
-        merged[key] = float(value)
-    for key in ("m_l", "R_u", "friction", "g_u"):
-        if merged[key] < 0:
-            raise ValidationError(f"uncertainty.{key}", f"is {merged[key]}", "≥ 0")
-    for mean, amplitude in (("m_u_mean", "m_u_amplitude"), ("I_zl_mean", "I_zl_amplitude")):
-        if merged[mean] < abs(merged[amplitude]):
-            raise ValidationError(
-                f"uncertainty.{amplitude}",
-                f"|{merged[amplitude]}| exceeds {mean} = {merged[mean]}",
-                f"|{amplitude}| ≤ {mean}",
-            )
-    return merged
 
 
 def _parameters(values: Mapping[str, float] | None) -> dict[sp.Symbol, float]:

@@ -17,14 +17,17 @@ from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from pfaffian.errors import ValidationError
-from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
-from pfaffian.mechanics.contact import ContactDescription
-from pfaffian.mechanics.uncertainty import Uncertainty
-from pfaffian.models.multibody import MultibodyDescription
 from pfaffian.models.outline import Outline
 from pfaffian.models.parameters import PhysicalParameters
+
+if TYPE_CHECKING:
+    from pfaffian.mechanics import ConstrainedSystem, ReducedSystem
+    from pfaffian.mechanics.contact import ContactDescription
+    from pfaffian.mechanics.uncertainty import Uncertainty
+    from pfaffian.models.multibody import MultibodyDescription
 
 #: Standard gravity, m/s².
 EARTH_GRAVITY_MPS2 = 9.80665
@@ -206,22 +209,49 @@ def _record_parameters(record: PhysicalParameters) -> dict[str, Parameter]:
     }
 
 
-def _rover() -> Vehicle:
-    from pfaffian.models import rover as rv
-    from pfaffian.models import rover_uncertainty as ru
-    from pfaffian.models.contact_wheels import rover_contact
-    from pfaffian.models.vehicle_bodies import rover_bodies
+def deferred(module: str, name: str) -> Callable[..., Any]:
+    """A function of a symbolic module that imports the module at its first call.
 
+    The shipped vehicles' records are numbers (``*_data`` modules, no sympy); their
+    derivation, uncertainty, contact and multibody descriptions are sympy code, imported
+    only when a run calls them (a cache miss, an external plant): a warm run never does.
+
+    Parameters
+    ----------
+    module : str
+        The module's name (in :mod:`pfaffian.models`, so that a shipped vehicle's cache key
+        still recognizes it, ``experiments.case._shipped_vehicle_key``).
+    name : str
+        The function's name in it.
+
+    Returns
+    -------
+    callable
+        Calls ``module.name`` with the same arguments.
+    """
+
+    def call(*args: Any, **kwargs: Any) -> Any:
+        return getattr(importlib.import_module(module), name)(*args, **kwargs)
+
+    call.__name__ = call.__qualname__ = name
+    call.__doc__ = f"``{module}.{name}``, imported at the first call."
+    return call
+
+
+def _rover() -> Vehicle:
+    from pfaffian.models import rover_data as rd
+
+    rover = deferred("pfaffian.models.rover", "lunar_rover")
     return Vehicle(
         name="rover",
         description="six-wheel type (1,1) lunar rover of the paper (Sec. V, Table I)",
-        parameters=_record_parameters(rv.PAPER_PARAMETERS),
-        reduce=lambda values: rv.lunar_rover(rv.RoverParameters.from_mapping(values)),
-        uncertainty=ru.rover_uncertainty,
-        variants=ru.VARIANTS,
-        uncertainty_defaults=ru.PAPER_UNCERTAINTY,
-        uncertainty_ranges=ru.UNCERTAINTY_RANGES,
-        check_uncertainty=ru.check_uncertainty_values,
+        parameters=_record_parameters(rd.PAPER_PARAMETERS),
+        reduce=lambda values: rover(rd.RoverParameters.from_mapping(values)),
+        uncertainty=deferred("pfaffian.models.rover_uncertainty", "rover_uncertainty"),
+        variants=rd.VARIANTS,
+        uncertainty_defaults=rd.PAPER_UNCERTAINTY,
+        uncertainty_ranges=rd.UNCERTAINTY_RANGES,
+        check_uncertainty=rd.check_uncertainty_values,
         position=("x_b", "y_b"),
         angles=("theta", "delta_p", "delta_s"),
         torque_groups={
@@ -231,10 +261,10 @@ def _rover() -> Vehicle:
             "steering": ("tau_delta_s", "tau_delta_p"),
         },
         steering=("delta_p", "delta_s"),
-        check_parameters=rv.RoverParameters.from_mapping,
-        outline=rv.outline,
-        multibody=rover_bodies,
-        gravity_mps2=ru.PAPER_UNCERTAINTY["g_u"],
+        check_parameters=rd.RoverParameters.from_mapping,
+        outline=rd.outline,
+        multibody=deferred("pfaffian.models.vehicle_bodies", "rover_bodies"),
+        gravity_mps2=rd.PAPER_UNCERTAINTY["g_u"],
         steering_commands=True,
         scaled_uncertainties=(
             *("m_l", "x_l_amplitude", "y_l_amplitude", "I_zl_mean", "I_zl_amplitude"),
@@ -247,15 +277,15 @@ def _rover() -> Vehicle:
             "m_u_rate_printed": ("m_u_amplitude", "m_u_frequency"),
         },
         fixed_uncertainties=("g_u",),
-        contact=rover_contact,
+        contact=deferred("pfaffian.models.contact_wheels", "rover_contact"),
     )
 
 
 def _payload_vehicle(
     name: str,
     description: str,
-    module: object,
-    factory: Callable[..., ReducedSystem],
+    module: str,
+    data: object,
     parameters: Mapping[str, Parameter],
     angles: tuple[str, ...],
     torque_groups: Mapping[str, tuple[str, ...]],
@@ -268,74 +298,78 @@ def _payload_vehicle(
 ) -> Vehicle:
     """A vehicle with :mod:`pfaffian.models.planar_uncertainty`'s payload uncertainty.
 
-    ``module`` provides ``POSE`` (the x, y, θ symbols of the body) and ``PAYLOAD_DEFAULTS``
-    (the payload's runtime parameters for a vehicle of that size) and ``outline`` (its top
-    view).
+    ``module`` names the symbolic module (``pfaffian.models.NAME``: the reduction
+    ``NAME(values)`` and ``POSE``, the x, y, θ symbols of the body), imported when the
+    vehicle is derived; ``data`` is its numbers (``NAME_data``: ``DEFAULT_PARAMETERS``,
+    ``PAYLOAD_DEFAULTS``, the payload's runtime parameters for a vehicle of that size,
+    ``POSE_NAMES`` and ``outline``, its top view).
     """
-    from pfaffian.models import planar_uncertainty as pu
+    from pfaffian.models import payload_data as pd
 
-    pose = module.POSE  # type: ignore[attr-defined]
-    payload = module.PAYLOAD_DEFAULTS  # type: ignore[attr-defined]
+    payload = data.PAYLOAD_DEFAULTS  # type: ignore[attr-defined]
+    position = data.POSE_NAMES[:2]  # type: ignore[attr-defined]
+    derive = deferred(f"pfaffian.models.{module}", module)
 
     def uncertainty(system: ConstrainedSystem, variant: str, values: Mapping[str, float]):
-        if variant not in pu.VARIANTS:
+        from pfaffian.models import planar_uncertainty as pu
+
+        if variant not in pd.VARIANTS:
             raise ValidationError(
-                "uncertainty.variant", f"is {variant!r}", " or ".join(pu.VARIANTS)
+                "uncertainty.variant", f"is {variant!r}", " or ".join(pd.VARIANTS)
             )
+        pose = importlib.import_module(f"pfaffian.models.{module}").POSE
         return pu.payload_uncertainty(system, pose, {**payload, **dict(values)})
 
     return Vehicle(
         name=name,
         description=description,
         parameters=parameters,
-        reduce=factory,
+        reduce=derive,
         uncertainty=uncertainty,
-        variants=pu.VARIANTS,
+        variants=pd.VARIANTS,
         uncertainty_defaults=dict(payload),
-        uncertainty_ranges=pu.PAYLOAD_RANGES,
-        check_uncertainty=pu.check_payload_values,
-        position=(pose[0].name, pose[1].name),
+        uncertainty_ranges=pd.PAYLOAD_RANGES,
+        check_uncertainty=pd.check_payload_values,
+        position=position,
         angles=angles,
         torque_groups=torque_groups,
         steering=steering,
         check_parameters=check_parameters,
         input_units=dict(input_units or {}),
-        outline=module.outline,  # type: ignore[attr-defined]
+        outline=data.outline,  # type: ignore[attr-defined]
         multibody=multibody,
-        scaled_uncertainties=pu.MAGNITUDES,
+        scaled_uncertainties=pd.MAGNITUDES,
         contact=contact,
     )
 
 
 def _car() -> Vehicle:
-    from pfaffian.models import car
-    from pfaffian.models.contact_wheels import car_contact
-    from pfaffian.models.vehicle_bodies import car_bodies
+    from pfaffian.models import car_data
 
     return _payload_vehicle(
         "car",
         "type (1,1) car: Ackermann steering of the front wheels, rear-wheel drive",
-        car,
-        car.car,
-        _record_parameters(car.DEFAULT_PARAMETERS),
+        "car",
+        car_data,
+        _record_parameters(car_data.DEFAULT_PARAMETERS),
         angles=("theta", "delta_L", "delta_R"),
         torque_groups={"rear": ("tau_RL", "tau_RR"), "steering": ("tau_delta_L", "tau_delta_R")},
         steering=("delta_L", "delta_R"),
-        check_parameters=car.CarParameters.from_mapping,
-        multibody=car_bodies,
-        contact=car_contact,
+        check_parameters=car_data.CarParameters.from_mapping,
+        multibody=deferred("pfaffian.models.vehicle_bodies", "car_bodies"),
+        contact=deferred("pfaffian.models.contact_wheels", "car_contact"),
     )
 
 
 def _differential_drive() -> Vehicle:
-    from pfaffian.models import differential_drive as dd
+    from pfaffian.models import differential_drive_data as dd
 
     units = {"m": "kg", "I_z": "kg·m²", "I_w": "kg·m²"}
     return _payload_vehicle(
         "differential-drive",
         "type (2,0) differential-drive robot with wheel spin angles",
+        "differential_drive",
         dd,
-        dd.differential_drive,
         {k: Parameter(v, units.get(k, "m")) for k, v in dd.DEFAULT_PARAMETERS.items()},
         angles=("theta",),
         torque_groups={"wheels": ("tau_L", "tau_R")},
@@ -343,14 +377,14 @@ def _differential_drive() -> Vehicle:
 
 
 def _chaplygin_sleigh() -> Vehicle:
-    from pfaffian.models import chaplygin_sleigh as cs
+    from pfaffian.models import chaplygin_sleigh_data as cs
 
     units = {"m": "kg", "I_c": "kg·m²"}
     return _payload_vehicle(
         "chaplygin-sleigh",
         "knife-edge (no side-slip) planar vehicle: a glider or hovercraft idealization",
+        "chaplygin_sleigh",
         cs,
-        cs.chaplygin_sleigh,
         {k: Parameter(v, units.get(k, "m")) for k, v in cs.DEFAULT_PARAMETERS.items()},
         angles=("theta",),
         torque_groups={"thrust": ("F_thrust",), "yaw": ("M_yaw",)},

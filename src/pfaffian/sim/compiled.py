@@ -20,18 +20,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from pfaffian.control.allocation import PseudoInverseAllocator
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
-from pfaffian.mechanics.codegen import JointKernel, Kernel, read_template
+from pfaffian.mechanics.codegen import JointKernel, Kernel, fingerprint, read_template
 from pfaffian.mechanics.numeric import KernelExtension, NumericModel, compile_reduced_system
-from pfaffian.mechanics.reduction import ReducedSystem
-from pfaffian.mechanics.system import fingerprint
-from pfaffian.mechanics.uncertainty import ReducedUncertainty, Uncertainty
 from pfaffian.sim.loop_layout import (
     CONTROL_TERMS,
     LOOP_TERMS,
@@ -74,6 +71,10 @@ from pfaffian.sim.streaming import (
     logged_steps,
     run_chunks,
 )
+
+if TYPE_CHECKING:  # the symbolic types: a warm run loads its model without sympy
+    from pfaffian.mechanics.reduction import ReducedSystem
+    from pfaffian.mechanics.uncertainty import ReducedUncertainty, Uncertainty
 
 _HERE = Path(__file__).parent
 

@@ -21,11 +21,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from pfaffian.mechanics.contact import ContactDescription
 from pfaffian.sim.tyre import plane_loads
+
+if TYPE_CHECKING:  # symbolic (sympy): a warm run never imports it
+    from pfaffian.mechanics.contact import ContactDescription
 
 #: Below this reference speed the direction of travel is undefined, m/s.
 STANDSTILL_MPS = 1e-3

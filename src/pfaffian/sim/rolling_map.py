@@ -28,9 +28,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pfaffian.errors import SingularityError, ValidationError
-from pfaffian.mechanics.codegen import load_module, read_template
+from pfaffian.mechanics.codegen import fingerprint, load_module, read_template
 from pfaffian.mechanics.numeric import NumericModel
-from pfaffian.mechanics.system import fingerprint
 
 FloatArray = NDArray[np.float64]
 

@@ -29,9 +29,8 @@ import numpy as np
 
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import SingularityError, ValidationError
-from pfaffian.mechanics.codegen import generate_source, load_module, read_template
+from pfaffian.mechanics.codegen import fingerprint, generate_source, load_module, read_template
 from pfaffian.mechanics.numeric import NumericModel
-from pfaffian.mechanics.system import fingerprint
 from pfaffian.sim.compiled import (
     CompiledController,
     _actuator_parameters,

@@ -44,12 +44,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from pfaffian.control.loads import transferred_centre
 from pfaffian.errors import ValidationError
-from pfaffian.mechanics.contact import ContactDescription
 from pfaffian.mechanics.numeric import NumericModel
 from pfaffian.mechanics.solver import solve
 from pfaffian.sim.rolling_map import RollingMap
@@ -61,6 +61,9 @@ from pfaffian.sim.tyre import (
     plane_loads,
     reference_speed,
 )
+
+if TYPE_CHECKING:  # symbolic (sympy): a warm run never imports it
+    from pfaffian.mechanics.contact import ContactDescription
 
 #: Linearizations per step (eq. S2): static loads at the start slip, then Newton passes.
 PASSES = 3
