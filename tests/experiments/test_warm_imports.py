@@ -1,4 +1,4 @@
-"""What a `pfaffian simulate` of a shipped vehicle imports: no plotting, tables or scipy."""
+"""What a `pfaffian simulate` of a shipped vehicle imports: no sympy, plotting, tables or scipy."""
 
 from __future__ import annotations
 
@@ -19,13 +19,42 @@ sys.argv = ["pfaffian", *sys.argv[2:]]
 runpy.run_module("pfaffian.cli", run_name="__main__")
 """
 
-#: Not needed by a run without files: dask and the tables of sweeps, netCDF and plotting,
-#: and the parts of scipy the start used to import (the gains' expm: pfaffian.control.expm;
-#: the TPBVP cross-check and the signal filters are imported where used).
+#: Not needed by a run without files: sympy (the derivation: a run of a cached or shipped
+#: model has the generated source), dask and the tables of sweeps, netCDF and plotting, and
+#: the parts of scipy the start used to import (the gains' expm: pfaffian.control.expm; the
+#: TPBVP cross-check and the signal filters are imported where used).
 NOT_IMPORTED = (
-    "dask", "distributed", "xarray", "matplotlib", "pandas", "pyarrow", "netCDF4",
+    "sympy", "dask", "distributed", "xarray", "matplotlib", "pandas", "pyarrow", "netCDF4",
     "scipy.linalg", "scipy.integrate", "scipy.signal", "scipy.optimize",
 )  # fmt: skip
+
+#: The shipped scenarios of the rolling plant: every vehicle at its default parameters.
+SCENARIOS = sorted(
+    [*(ROOT / "scenarios").glob("paper*.toml"), *(ROOT / "scenarios" / "vehicles").glob("*.toml")]
+)
+
+#: Reads every such scenario and every shipped vehicle's record (parameters, ranges,
+#: variants, outline, input units), builds each scenario's case from a model loaded without
+#: derivation (the shipped source; numba's JIT disabled) and prints which of the symbolic
+#: modules were imported.
+RECORDS = """
+import json, sys
+from pfaffian.experiments.case import build_case
+from pfaffian.experiments.scenario import load_scenario
+from pfaffian.models.vehicle import VEHICLE_NAMES, vehicle_by_name
+for name in VEHICLE_NAMES:
+    vehicle = vehicle_by_name(name)
+    defaults = vehicle.default_parameters()
+    vehicle.check_parameters and vehicle.check_parameters(defaults)
+    vehicle.check_uncertainty(vehicle.uncertainty_defaults)
+    vehicle.outline(defaults)
+    [vehicle.input_unit(k) for k in vehicle.torque_groups]
+scenarios = sys.argv[1:]
+for path in scenarios:
+    build_case(load_scenario(path), "ors")
+print(json.dumps([len(scenarios), sorted(m for m in sys.modules if m.split(".")[0] == "sympy"
+    or m in ("pfaffian.mechanics.system", "pfaffian.mechanics.reduction"))]))
+"""
 
 
 def test_simulate_from_an_empty_cache_imports_only_what_it_needs(tmp_path: Path) -> None:
@@ -54,3 +83,19 @@ def test_simulate_from_an_empty_cache_imports_only_what_it_needs(tmp_path: Path)
     # description-keyed entry (which only a derivation writes)
     stored = sorted(p.name for p in (tmp_path / "cache" / "kernels").glob("source_*"))
     assert len(stored) == 1 and stored[0].startswith("source_alias_"), stored
+
+
+def test_shipped_records_and_cases_import_no_sympy(tmp_path: Path) -> None:
+    # the vehicles' numbers live in sympy-free modules (models/*_data.py, payload_data.py);
+    # their derivation is imported only by a cache miss
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PFAFFIAN_CACHE_DIR": str(tmp_path / "cache")}
+    done = subprocess.run(
+        [sys.executable, "-c", RECORDS, *map(str, SCENARIOS)],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    count, symbolic = json.loads(done.stdout.splitlines()[-1])
+    assert count == len(SCENARIOS) and symbolic == []
+    # nothing was derived: every case came from a shipped source
+    stored = {p.name[:13] for p in (tmp_path / "cache" / "kernels").glob("source_*")}
+    assert stored == {"source_alias_"}, stored

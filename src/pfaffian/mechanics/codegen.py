@@ -48,10 +48,8 @@ from pfaffian.files import atomic_write
 if TYPE_CHECKING:
     import sympy as sp
 
-    from pfaffian.mechanics.kernel_source import (  # noqa: F401  (re-exported lazily)
-        array_function,
-        array_source,
-    )
+    from pfaffian.mechanics.kernel_source import array_function as array_function
+    from pfaffian.mechanics.kernel_source import array_source as array_source
 
 LOG = logging.getLogger(__name__)
 
@@ -416,10 +414,10 @@ def fingerprint(*parts: object) -> str:
         A hexadecimal SHA-256 digest.
     """
     sympy = sys.modules.get("sympy")
-    symbolic = () if sympy is None else (sympy.Basic, sympy.MatrixBase)
     digest = hashlib.sha256()
     for part in parts:
-        text = sympy.srepr(part) if symbolic and isinstance(part, symbolic) else repr(part)
+        symbolic = sympy is not None and isinstance(part, sympy.Basic | sympy.MatrixBase)
+        text = sympy.srepr(part) if sympy is not None and symbolic else repr(part)
         digest.update(text.encode())
         digest.update(b"\x00")
     return digest.hexdigest()

@@ -58,6 +58,7 @@ from pfaffian.mechanics.codegen import (
     Kernel,
     cached_source,
     fingerprint,
+    generate_source,
     load_module,
     read_template,
     store_source,
@@ -395,8 +396,6 @@ def compile_kernels(
             "(cached afterwards)",
             name,
         )
-        from pfaffian.mechanics.codegen import generate_source  # sympy: only on a miss
-
         kernels, constants, metadata, extra = build()
         metadata = {**metadata, "kernels": [k.name for k in kernels]}
         meta = f"METADATA = json.loads({json.dumps(json.dumps(metadata))})\n"

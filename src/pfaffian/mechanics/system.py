@@ -19,7 +19,7 @@ import sympy as sp
 
 import pfaffian.checks as checks
 from pfaffian.errors import ValidationError
-from pfaffian.mechanics.codegen import fingerprint
+from pfaffian.mechanics.codegen import fingerprint as fingerprint  # re-exported
 from pfaffian.mechanics.sampling import SamplePoints, numeric_rank
 
 
