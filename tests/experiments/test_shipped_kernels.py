@@ -10,6 +10,7 @@ from pfaffian.experiments import case, shipped_kernels
 from pfaffian.experiments.scenario import load_scenario
 from pfaffian.experiments.shipped_kernels import (
     KERNEL_DIRECTORY,
+    Configuration,
     generate_kernel_source,
     shipped_configurations,
     shipped_file,
@@ -22,7 +23,7 @@ STALE = "the shipped kernel sources are stale: run `make kernels` and commit the
 
 
 def _alias(name: str, parameters: tuple[tuple[str, float], ...], variant: str) -> str:
-    return case.shipped_vehicle_alias(name, parameters, variant)
+    return case.shipped_vehicle_alias(Configuration(name, parameters, variant))
 
 
 def test_every_shipped_configuration_has_its_current_source() -> None:
@@ -46,11 +47,9 @@ def test_the_shipped_scenarios_use_shipped_sources() -> None:
 
 def test_regeneration_gives_the_same_bytes() -> None:
     # the smallest vehicle (the rover takes a minute); `make kernels` regenerates all
-    name, parameters, variant = next(
-        c for c in shipped_configurations() if c[0] == "chaplygin-sleigh"
-    )
-    source = shipped_kernels._read_source(shipped_file(_alias(name, parameters, variant)))
-    assert source == generate_kernel_source(name, parameters, variant), STALE
+    configuration = next(c for c in shipped_configurations() if c.name == "chaplygin-sleigh")
+    source = shipped_kernels._read_source(shipped_file(_alias(*configuration)))
+    assert source == generate_kernel_source(configuration), STALE
 
 
 def test_a_first_run_loads_the_shipped_source_without_deriving(

@@ -25,11 +25,11 @@ from pfaffian.errors import ValidationError
 from pfaffian.experiments.contact_section import reference_feasibility, slip_plant
 from pfaffian.experiments.control_sections import actuator_limits, allocator_of, sampling_of
 from pfaffian.experiments.scenario import Scenario
-from pfaffian.experiments.shipped_kernels import shipped_model
+from pfaffian.experiments.shipped_kernels import Configuration, derived_model, shipped_model
 from pfaffian.files import dumps_json
 from pfaffian.mechanics.numeric import NumericModel, cached_model, store_alias
 from pfaffian.models.vehicle import Vehicle, vehicle_by_name
-from pfaffian.sim.compiled import CLOSED_LOOP, compile_plant_model, run_compiled, stream_compiled
+from pfaffian.sim.compiled import CLOSED_LOOP, run_compiled, stream_compiled
 from pfaffian.sim.feasibility import Feasibility
 from pfaffian.sim.metrics import Metrics, MetricSpec
 from pfaffian.sim.paths import PATHS, PathReference, start_configuration
@@ -75,7 +75,8 @@ def vehicle_model(
         Nominal and uncertain kernels; the uncertainty parameters are runtime values.
     """
     vehicle = vehicle_by_name(model)
-    alias = _shipped_vehicle_key(vehicle, model, parameters, variant)
+    configuration = Configuration(model, parameters, variant)
+    alias = _shipped_vehicle_key(vehicle, configuration)
     if alias is not None:
         found = cached_model(alias)
         if found is not None:  # a warm start: no symbolic work at all
@@ -86,8 +87,7 @@ def vehicle_model(
             return found
     # said before the symbolic reduction, the first slow step of a first run
     LOG.info("deriving the %s model's reduced equations — first run (cached afterwards)", model)
-    reduced = vehicle.reduce(dict(parameters))
-    numeric = compile_plant_model(reduced, vehicle.uncertainty(reduced.system, variant, {}))
+    numeric = derived_model(vehicle, configuration)
     if alias is not None:
         store_alias(alias, numeric)
     return numeric
@@ -104,38 +104,30 @@ def _code_hash(package: Path) -> str:
 _MODELS_CODE = _code_hash(Path(vehicle_by_name.__code__.co_filename).parent)
 
 
-def _shipped_vehicle_key(
-    vehicle: Vehicle, name: str, parameters: tuple[tuple[str, float], ...], variant: str
-) -> str | None:
+def _shipped_vehicle_key(vehicle: Vehicle, configuration: Configuration) -> str | None:
     """A key that decides a shipped vehicle's compiled model without deriving it: its name,
     parameters, variant and the hash of the code that derives and compiles it (``None`` for
     a user's vehicle, whose code pfaffian does not know)."""
     functions = (vehicle.reduce, vehicle.uncertainty)
     if not all(getattr(f, "__module__", "").startswith("pfaffian.models.") for f in functions):
         return None
-    return shipped_vehicle_alias(name, parameters, variant)
+    return shipped_vehicle_alias(configuration)
 
 
-def shipped_vehicle_alias(
-    name: str, parameters: tuple[tuple[str, float], ...], variant: str
-) -> str:
+def shipped_vehicle_alias(configuration: Configuration) -> str:
     """The cache key of a shipped vehicle's compiled model (see ``_shipped_vehicle_key``).
 
     Parameters
     ----------
-    name : str
-        Vehicle name.
-    parameters : tuple of (str, float)
-        Every vehicle parameter.
-    variant : str
-        Uncertainty variant.
+    configuration : Configuration
+        The vehicle, its parameters and variant.
 
     Returns
     -------
     str
         A SHA-256 of the name, parameters, variant, the models' code and the closed loop's.
     """
-    parts = (name, parameters, variant, _MODELS_CODE, *CLOSED_LOOP.key)
+    parts = (*configuration, _MODELS_CODE, *CLOSED_LOOP.key)
     return hashlib.sha256(repr(parts).encode()).hexdigest()
 
 

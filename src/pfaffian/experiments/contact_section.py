@@ -27,6 +27,7 @@ import numpy as np
 
 import pfaffian.schema as schema
 from pfaffian.errors import ValidationError
+from pfaffian.experiments.shipped_kernels import Configuration
 from pfaffian.mechanics.numeric import NumericModel, compile_reduced_system
 from pfaffian.models.vehicle import Vehicle, vehicle_by_name
 from pfaffian.sim.feasibility import Feasibility, check_reference
@@ -99,17 +100,13 @@ def check_contact(values: Mapping[str, Mapping[str, Any]], vehicle: Vehicle) -> 
 
 
 @lru_cache(maxsize=8)
-def slip_model(model: str, parameters: tuple[tuple[str, float], ...], variant: str) -> NumericModel:
+def slip_model(configuration: Configuration) -> NumericModel:
     """The slip reduction of a vehicle compiled with its uncertainty and contact kernels.
 
     Parameters
     ----------
-    model : str
-        Vehicle name.
-    parameters : tuple of (str, float)
-        Every vehicle parameter.
-    variant : str
-        Uncertainty variant.
+    configuration : Configuration
+        The vehicle, its parameters and variant.
 
     Returns
     -------
@@ -118,6 +115,7 @@ def slip_model(model: str, parameters: tuple[tuple[str, float], ...], variant: s
     """
     from pfaffian.mechanics.contact import contact_extension, slip_reduction  # sympy
 
+    model, parameters, variant = configuration
     vehicle = vehicle_by_name(model)
     values = dict(parameters)
     if vehicle.contact is None:
@@ -158,7 +156,7 @@ def slip_plant(
             "contact.model", f"vehicle {vehicle.name!r} has no contact", "rolling"
         )
     parameters = tuple(sorted(values["vehicle"].items()))
-    model = slip_model(vehicle.name, parameters, values["uncertainty"]["variant"])
+    model = slip_model(Configuration(vehicle.name, parameters, values["uncertainty"]["variant"]))
     contact = vehicle.contact(dict(values["vehicle"]), uncertainty)
     section = values["contact"]
     tyre = TyreParameters(

@@ -21,13 +21,19 @@ from __future__ import annotations
 
 import hashlib
 from pathlib import Path
+from typing import TYPE_CHECKING, NamedTuple
 
 from pfaffian.files import atomic_write
 from pfaffian.mechanics.codegen import DERIVATION_CODE_HASH, store_source
 from pfaffian.mechanics.numeric import NumericModel, cached_model
 
+if TYPE_CHECKING:
+    from pfaffian.models.vehicle import Vehicle
+
 __all__ = [
     "KERNEL_DIRECTORY",
+    "Configuration",
+    "derived_model",
     "generate_kernel_source",
     "shipped_configurations",
     "shipped_file",
@@ -45,14 +51,32 @@ SUFFIX = ".py.txt"
 Parameters = tuple[tuple[str, float], ...]
 
 
-def shipped_configurations() -> list[tuple[str, Parameters, str]]:
-    """(vehicle, parameters, variant) of every shipped source: defaults, every variant.
+class Configuration(NamedTuple):
+    """What decides a vehicle's compiled model: its name, parameters and uncertainty variant.
+
+    Parameters
+    ----------
+    name : str
+        Vehicle name.
+    parameters : tuple of (str, float)
+        Every vehicle parameter (sorted name, value pairs: the hashable form of a scenario's
+        ``[vehicle]`` section).
+    variant : str
+        Uncertainty variant.
+    """
+
+    name: str
+    parameters: Parameters
+    variant: str
+
+
+def shipped_configurations() -> list[Configuration]:
+    """Every shipped source's configuration: each vehicle at its defaults, every variant.
 
     Returns
     -------
-    list of tuple
-        Vehicle name, its default parameters (sorted name, value pairs, as a scenario's
-        ``[vehicle]`` section gives them) and an uncertainty variant.
+    list of Configuration
+        In the order of :data:`~pfaffian.models.vehicle.VEHICLE_NAMES`.
     """
     from pfaffian.models.vehicle import VEHICLE_NAMES, vehicle_by_name
 
@@ -60,7 +84,7 @@ def shipped_configurations() -> list[tuple[str, Parameters, str]]:
     for name in VEHICLE_NAMES:
         vehicle = vehicle_by_name(name)
         parameters = tuple(sorted(vehicle.default_parameters().items()))
-        configurations += [(name, parameters, variant) for variant in vehicle.variants]
+        configurations += [Configuration(name, parameters, v) for v in vehicle.variants]
     return configurations
 
 
@@ -121,30 +145,51 @@ def shipped_model(alias: str, backend: str = "numba") -> NumericModel | None:
     return cached_model(alias, backend)
 
 
-def generate_kernel_source(name: str, parameters: Parameters, variant: str) -> str:
+def derived_model(
+    vehicle: Vehicle, configuration: Configuration, backend: str = "numba", cache: bool = True
+) -> NumericModel:
+    """Derive a vehicle (sympy) and compile its model with its uncertainty and the loop.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle named by ``configuration``.
+    configuration : Configuration
+        Its parameters and variant.
+    backend : {"numba", "python"}
+        Code backend.
+    cache : bool, optional
+        Use the description-keyed disk cache.
+
+    Returns
+    -------
+    NumericModel
+        What :func:`pfaffian.sim.compiled.compile_plant_model` compiles.
+    """
+    from pfaffian.sim.compiled import compile_plant_model
+
+    reduced = vehicle.reduce(dict(configuration.parameters))
+    uncertainty = vehicle.uncertainty(reduced.system, configuration.variant, {})
+    return compile_plant_model(reduced, uncertainty, backend=backend, cache=cache)
+
+
+def generate_kernel_source(configuration: Configuration) -> str:
     """Derive a vehicle and generate its compiled model's source (no JIT, no cache).
 
     Parameters
     ----------
-    name : str
-        Vehicle name.
-    parameters : tuple of (str, float)
-        Every vehicle parameter.
-    variant : str
-        Uncertainty variant.
+    configuration : Configuration
+        The vehicle, its parameters and variant.
 
     Returns
     -------
     str
-        The source that :func:`pfaffian.sim.compiled.compile_plant_model` generates.
+        The source of :func:`derived_model`.
     """
     from pfaffian.models.vehicle import vehicle_by_name
-    from pfaffian.sim.compiled import compile_plant_model
 
-    vehicle = vehicle_by_name(name)
-    reduced = vehicle.reduce(dict(parameters))
-    uncertainty = vehicle.uncertainty(reduced.system, variant, {})
-    return compile_plant_model(reduced, uncertainty, backend="python", cache=False).source
+    vehicle = vehicle_by_name(configuration.name)
+    return derived_model(vehicle, configuration, backend="python", cache=False).source
 
 
 def _write(path: Path, text: str) -> None:
@@ -163,10 +208,10 @@ def write_shipped_kernels() -> list[Path]:
 
     KERNEL_DIRECTORY.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, parameters, variant in shipped_configurations():
-        path = shipped_file(shipped_vehicle_alias(name, parameters, variant))
-        text = _file_text(f"{name}, variant {variant}, default parameters",
-                          generate_kernel_source(name, parameters, variant))  # fmt: skip
+    for configuration in shipped_configurations():
+        path = shipped_file(shipped_vehicle_alias(configuration))
+        title = f"{configuration.name}, variant {configuration.variant}, default parameters"
+        text = _file_text(title, generate_kernel_source(configuration))
         _write(path, text)
         written.append(path)
     for stale in set(KERNEL_DIRECTORY.glob("*" + SUFFIX)) - set(written):
