@@ -6,7 +6,9 @@ process, started from a small launcher so that its peak RSS is its own (see ``ru
 * peak memory and wall time against the horizon (``--duration T --out DIR``: the streamed
   netCDF and CSV files are written), T = 120 s, 1 h and (``PFAFFIAN_BENCH_LONG=1``) 10 h;
 * the first (and only) loop of a process against the steady per-step cost of a warm one;
-* warm process time (median of 5, ``--json``, no files);
+* warm process time (median of 5, ``--json``, no files), its CPU time and, from one
+  ``python -X importtime`` run each, the import time of the heavy packages and whether the
+  run imported sympy (a warm run must not: it has its compiled model);
 * the cold first run with an empty cache, split into derivation + code generation, numba's
   JIT and the rest, and the time to the first line on stderr.
 
@@ -48,8 +50,10 @@ for line in child.stderr:
 code = child.wait()
 elapsed = time.perf_counter() - start
 sys.stderr.write("".join(lines))
+usage = resource.getrusage(resource.RUSAGE_CHILDREN)
 print(json.dumps({"wall_s": elapsed, "first_line_s": first, "code": code,
-      "rss_MB": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024}), file=sys.stderr)
+      "cpu_s": usage.ru_utime + usage.ru_stime, "rss_MB": usage.ru_maxrss / 1024}),
+      file=sys.stderr)
 """.replace("import resource", "import json, resource")
 
 
@@ -59,9 +63,10 @@ class Code:
     def __init__(self, name: str, src: Path, cache: Path) -> None:
         self.name, self.src, self.cache = name, src, cache
 
-    def run(self, *arguments: str, cache: Path | None = None) -> dict:
-        """Run ``pfaffian ARGUMENTS`` in a fresh process; its measurements and stdout."""
-        command = [sys.executable, "-m", "pfaffian.cli", *arguments]
+    def run(self, *arguments: str, cache: Path | None = None, python: tuple = ()) -> dict:
+        """Run ``pfaffian ARGUMENTS`` in a fresh process; its measurements and stdout
+        (``python``: options of the interpreter, e.g. ``("-X", "importtime")``)."""
+        command = [sys.executable, *python, "-m", "pfaffian.cli", *arguments]
         env = {
             **os.environ,
             "PYTHONPATH": str(self.src),
@@ -132,8 +137,39 @@ def warm(codes: list[Code], repeats: int = 5) -> dict:
                 m["wall_s"] / m["steps"] * 1e6 for m in metrics
             ),
             "peak_rss_MB": max(m["rss_MB"] for m in measured),
+            "cpu_s_median": statistics.median(m["cpu_s"] for m in measured),
         }
+    for code in codes:
+        record[code.name]["imports"] = import_profile(code)
     return record
+
+
+#: The packages whose import time a warm run reports (cumulative, s).
+HEAVY_IMPORTS = ("sympy", "numba", "scipy.linalg", "numpy", "pfaffian.experiments.case")
+
+
+def import_profile(code: Code) -> dict:
+    """``python -X importtime`` of one warm run: total and heavy packages' import time, s.
+
+    A package imported inside another's import counts in both (cumulative times); ``total_s``
+    sums the top-level imports only. ``sympy_imported`` says whether the run imported sympy.
+    """
+    measured = code.run(*SCENARIO, "--json", python=("-X", "importtime"))
+    cumulative: dict[str, float] = {}
+    total = 0.0
+    for line in measured["stderr"].splitlines():
+        if not line.startswith("import time:") or "cumulative" in line:
+            continue
+        _, value, name = line.split("|")
+        seconds = int(value) / 1e6
+        cumulative.setdefault(name.strip(), seconds)
+        if len(name) - len(name.lstrip()) == 1:  # a top-level import
+            total += seconds
+    return {
+        "total_s": total,
+        **{f"{name}_s": cumulative.get(name, 0.0) for name in HEAVY_IMPORTS},
+        "sympy_imported": "sympy" in cumulative,
+    }
 
 
 def steady_per_step(repeats: int = 11) -> float:
@@ -210,6 +246,8 @@ def ratios(results: dict, baseline: str) -> dict:
         }
     warm_now, warm_then = results["warm"]["current"], results["warm"][baseline]
     out["warm_process"] = warm_now["process_s_median"] / warm_then["process_s_median"]
+    out["warm_process_cpu"] = warm_now["cpu_s_median"] / warm_then["cpu_s_median"]
+    out["warm_imports"] = warm_now["imports"]["total_s"] / warm_then["imports"]["total_s"]
     out["warm_loop_per_step"] = (
         warm_now["loop_us_per_step_median"] / warm_then["loop_us_per_step_median"]
     )

@@ -75,8 +75,7 @@ def vehicle_model(
         Nominal and uncertain kernels; the uncertainty parameters are runtime values.
     """
     vehicle = vehicle_by_name(model)
-    configuration = Configuration(model, parameters, variant)
-    alias = _shipped_vehicle_key(vehicle, configuration)
+    alias = _shipped_vehicle_key(vehicle, model, parameters, variant)
     if alias is not None:
         found = cached_model(alias)
         if found is not None:  # a warm start: no symbolic work at all
@@ -87,7 +86,7 @@ def vehicle_model(
             return found
     # said before the symbolic reduction, the first slow step of a first run
     LOG.info("deriving the %s model's reduced equations — first run (cached afterwards)", model)
-    numeric = derived_model(vehicle, configuration)
+    numeric = derived_model(vehicle, Configuration(model, parameters, variant))
     if alias is not None:
         store_alias(alias, numeric)
     return numeric
@@ -104,14 +103,16 @@ def _code_hash(package: Path) -> str:
 _MODELS_CODE = _code_hash(Path(vehicle_by_name.__code__.co_filename).parent)
 
 
-def _shipped_vehicle_key(vehicle: Vehicle, configuration: Configuration) -> str | None:
+def _shipped_vehicle_key(
+    vehicle: Vehicle, name: str, parameters: tuple[tuple[str, float], ...], variant: str
+) -> str | None:
     """A key that decides a shipped vehicle's compiled model without deriving it: its name,
     parameters, variant and the hash of the code that derives and compiles it (``None`` for
     a user's vehicle, whose code pfaffian does not know)."""
     functions = (vehicle.reduce, vehicle.uncertainty)
     if not all(getattr(f, "__module__", "").startswith("pfaffian.models.") for f in functions):
         return None
-    return shipped_vehicle_alias(configuration)
+    return shipped_vehicle_alias(Configuration(name, parameters, variant))
 
 
 def shipped_vehicle_alias(configuration: Configuration) -> str:
