@@ -15,6 +15,8 @@ run's files hold what the in-memory result's would.
 from __future__ import annotations
 
 import os
+import queue
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -204,7 +206,8 @@ class SimulationResult:
         return atomic_write(path, lambda tmp: self._write(netcdf=Path(tmp)))
 
     def _write(self, netcdf: Path | None = None, csv: Path | None = None) -> None:
-        with ResultWriter(self.names, self.input_units, netcdf=netcdf, csv=csv) as writer:
+        names, units = self.names, self.input_units
+        with ResultWriter(names, units, netcdf=netcdf, csv=csv, background=False) as writer:
             writer.append(self.time, self.series)
             writer.attributes.update(self.attributes)
 
@@ -271,10 +274,18 @@ class ResultWriter:
 
     The files are those of :meth:`SimulationResult.to_netcdf` (read with xarray: the
     dataset of :meth:`SimulationResult.to_dataset`) and :meth:`SimulationResult.to_csv`
-    (the same text), written in place: give paths inside a folder that is published as a
-    whole (:func:`pfaffian.folders.atomic_directory`) or temporary files. The netCDF
-    file's ``time`` dimension is unlimited; the run attributes (``attributes``, filled in
-    until :meth:`close`) are written when it closes.
+    (the CSV text of :mod:`pfaffian.sim.csv_text`: numbers that read back to the same
+    doubles), written in place: give paths inside a folder that is published as a whole
+    (:func:`pfaffian.folders.atomic_directory`) or temporary files. The netCDF file's
+    ``time`` dimension is unlimited; the run attributes (``attributes``, filled in until
+    :meth:`close`) are written when it closes.
+
+    With ``background`` (the default) a thread writes the chunks while the caller computes
+    the next (the CSV formatting and netCDF's writes run without the GIL, so a run's files
+    cost little beyond the loop on a second core). :meth:`append` copies the chunk and
+    returns once at most :data:`QUEUED_CHUNKS` chunks wait; the thread's first error
+    (a full disk, say) is raised by the next :meth:`append` or by :meth:`close`, which waits
+    for the thread to finish: the thread never outlives the writer and never blocks it.
 
     Parameters
     ----------
@@ -286,6 +297,8 @@ class ResultWriter:
         The netCDF file to write.
     csv : pathlib.Path, optional
         The CSV file to write.
+    background : bool, optional
+        Write in a thread (default) or in the calling one.
     """
 
     def __init__(
@@ -295,20 +308,28 @@ class ResultWriter:
         *,
         netcdf: Path | None = None,
         csv: Path | None = None,
+        background: bool = True,
     ) -> None:
         self.names = {dim: list(components) for dim, components in names.items()}
         self.input_units = input_units
         self.netcdf_path, self.csv_path = netcdf, csv
         self.attributes: dict[str, Any] = {}
         self.rows = 0
-        self._netcdf: Any = None
-        self._csv: Any = None
+        self._files = _ResultFiles(self.names, input_units, netcdf, csv)
+        self._queue: queue.Queue[Any] | None = None
+        self._thread: threading.Thread | None = None
+        self._failure: BaseException | None = None
+        self._closed = False
+        if background and (netcdf is not None or csv is not None):
+            self._queue = queue.Queue(maxsize=QUEUED_CHUNKS)
+            self._thread = threading.Thread(target=self._work, name="ResultWriter", daemon=True)
+            self._thread.start()
 
     def __enter__(self) -> ResultWriter:
         return self
 
     def __exit__(self, kind: object, error: object, trace: object) -> None:
-        self.close()
+        self.close(raise_failure=kind is None)  # an error of the body is the one to report
 
     def append(self, time: np.ndarray, series: dict[str, np.ndarray]) -> None:
         """Append the rows of one chunk (the same series, in the same order, every time).
@@ -319,6 +340,104 @@ class ResultWriter:
             Log times of the chunk, s.
         series : dict of str to numpy.ndarray
             Rows per series (:data:`SIGNALS` with ``(rows, k)``, :data:`SCALARS` ``(rows,)``).
+
+        Raises
+        ------
+        OSError
+            Or any error of the writing thread (of this chunk when written here, of an
+            earlier one in the background).
+        """
+        self._raise_failure()
+        if self._queue is None:
+            self._files.append(time, series)
+        else:  # the caller reuses its arrays: the thread gets copies
+            self._put((np.array(time), {key: np.array(v) for key, v in series.items()}))
+        self.rows += time.size
+
+    def _put(self, item: object) -> None:
+        assert self._queue is not None and self._thread is not None
+        while True:
+            try:
+                self._queue.put(item, timeout=0.05)
+                return
+            except queue.Full:
+                self._raise_failure()
+                if not self._thread.is_alive():  # pragma: no cover - the thread records why
+                    raise RuntimeError("the result writer's thread stopped") from None
+
+    def _work(self) -> None:
+        assert self._queue is not None
+        while (item := self._queue.get()) is not _CLOSE:
+            if self._failure is None:  # after a failure: take the chunks, write nothing
+                try:
+                    self._files.append(*item)
+                except BaseException as failure:  # noqa: BLE001 - handed to the caller
+                    self._failure = failure
+
+    def _raise_failure(self) -> None:
+        if self._failure is not None:
+            raise self._failure
+
+    def close(self, raise_failure: bool = True) -> None:
+        """Wait for the queued chunks, write the run attributes and close the files.
+
+        A second call does nothing.
+
+        Parameters
+        ----------
+        raise_failure : bool, optional
+            Raise the writing thread's error, if any (after closing the files).
+
+        Raises
+        ------
+        OSError
+            Or any error of the writing thread.
+        """
+        if self._closed:
+            return
+        self._closed = True
+        if self._thread is not None:
+            self._put(_CLOSE)
+            self._thread.join()
+        try:
+            self._files.close(self.attributes if self._failure is None else None)
+        finally:
+            if raise_failure:
+                self._raise_failure()
+
+
+#: Chunks a background :class:`ResultWriter` holds at most, waiting to be written.
+QUEUED_CHUNKS = 2
+#: The item that ends a writer thread.
+_CLOSE = object()
+
+
+class _ResultFiles:
+    """The netCDF and CSV files of a :class:`ResultWriter`, written in the calling thread."""
+
+    def __init__(
+        self,
+        names: dict[str, list[str]],
+        input_units: list[str] | None,
+        netcdf: Path | None,
+        csv: Path | None,
+    ) -> None:
+        self.names, self.input_units = names, input_units
+        self.netcdf_path, self.csv_path = netcdf, csv
+        self.rows = 0
+        self._netcdf: Any = None
+        self._csv: Any = None
+        self._text: Any = None
+
+    def append(self, time: np.ndarray, series: dict[str, np.ndarray]) -> None:
+        """Append one chunk's rows to the files (see :meth:`ResultWriter.append`).
+
+        Parameters
+        ----------
+        time : numpy.ndarray
+            Log times of the chunk, s.
+        series : dict of str to numpy.ndarray
+            Rows per series.
         """
         if self.netcdf_path is not None:
             if self._netcdf is None:
@@ -329,14 +448,16 @@ class ResultWriter:
                 self._netcdf[key][rows] = values
         if self.csv_path is not None:
             if self._csv is None:
-                self._csv = self.csv_path.open("w", encoding="utf-8")
-                self._csv.write(",".join(self._csv_columns(series)) + "\n")
+                from pfaffian.sim.csv_text import CsvText
+
+                self._text = CsvText()
+                self._csv = self.csv_path.open("wb")
+                self._csv.write((",".join(self._csv_columns(series)) + "\n").encode())
             table = np.hstack(
                 [time[:, None]] + [v.reshape(v.shape[0], -1) for v in series.values()]
             )
-            np.savetxt(self._csv, table, delimiter=",")
+            self._csv.write(self._text.rows(table))
         self.rows += time.size
-
     def _csv_columns(self, series: dict[str, np.ndarray]) -> list[str]:
         columns = ["time"]
         for key, values in series.items():
@@ -388,15 +509,24 @@ class ResultWriter:
             data.createVariable("input_unit", str, ("input",))[:] = np.array(units, dtype=object)
         return data
 
-    def close(self) -> None:
-        """Write the run attributes and close the files (a second call does nothing)."""
-        if self._netcdf is not None:
-            self._netcdf.setncatts(dataset_attributes(self.attributes))
-            self._netcdf.close()
+    def close(self, attributes: dict[str, Any] | None) -> None:
+        """Write the run attributes (unless ``None``) and close the files.
+
+        Parameters
+        ----------
+        attributes : dict or None
+            The run attributes of the netCDF file.
+        """
+        try:
+            if self._netcdf is not None:
+                if attributes is not None:
+                    self._netcdf.setncatts(dataset_attributes(attributes))
+                self._netcdf.close()
+        finally:
             self._netcdf = None
-        if self._csv is not None:
-            self._csv.close()
-            self._csv = None
+            if self._csv is not None:
+                self._csv.close()
+                self._csv = None
 
 
 def tracking_row(
