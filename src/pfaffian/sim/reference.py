@@ -43,6 +43,23 @@ def smoothstep(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         (S, S′, S″).
     """
     x = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
+    at_end = x >= 1.0
+    inside = ~(at_end | ((x == 0.0) & ~np.signbit(x)))  # all but exactly +0 and 1 (−0 too)
+    if inside.all():
+        return _smoothstep_polynomials(x)
+    # outside the step (most samples of a long run) S and its derivatives are their values
+    # at 0 or 1, by the same formulas: evaluated on the samples inside only, and the same
+    # numbers as evaluating them everywhere
+    ends = _smoothstep_polynomials(np.array([0.0, 1.0]))
+    out = tuple(np.where(at_end, float(end[1]), float(end[0])) for end in ends)
+    if inside.any():
+        for part, values in zip(out, _smoothstep_polynomials(x[inside]), strict=True):
+            part[inside] = values
+    return out
+
+
+def _smoothstep_polynomials(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """S, S′, S″ of :func:`smoothstep` at x in [0, 1]."""
     value = x**3 * (10 - 15 * x + 6 * x**2)
     slope = 30 * x**2 * (1 - x) ** 2
     curvature = 60 * x * (1 - x) * (1 - 2 * x)
