@@ -120,3 +120,56 @@ def test_collector_concatenates_in_order():
     assert times.tolist() == [0, 1, 2, 3, 4, 5]
     assert series["beta"].tolist() == [0, 2, 4, 6, 8, 10]
     assert series["q"].shape == (6, 2)
+
+
+def test_chunked_streamed_files_hold_the_numbers_of_the_savetxt_files(
+    paper_case, tmp_path, monkeypatch
+):
+    """Long-run files (chunks dividing neither the horizon nor the log decimation, written by
+    the background thread) equal the in-memory result's: the netCDF dataset identically, the
+    CSV as numbers (the %.18e text of np.savetxt, as written before, reads to the same bits)."""
+    import pfaffian.sim.compiled as compiled
+
+    result, _ = run_case(paper_case)
+    run_chunks, calls = compiled.run_chunks, []
+
+    def chunked(*args):  # 693 steps a call: 70 logged rows, then 69, ...
+        def on_chunk(*chunk):
+            calls.append(chunk[2])
+            args[6](*chunk)
+
+        return run_chunks(*args[:6], on_chunk, 693, *args[8:])
+
+    monkeypatch.setattr(compiled, "run_chunks", chunked)
+    names, units = result_layout(paper_case)
+    netcdf, csv = tmp_path / "streamed.nc", tmp_path / "streamed.csv"
+    with ResultWriter(names, units, netcdf=netcdf, csv=csv) as writer:
+        _, attributes = stream_case(build_case(paper_case.scenario, "ors"), writer)
+        writer.attributes.update(attributes)
+        assert writer._thread is not None  # written in the background
+    assert len(calls) == 5 and sum(calls) == 301
+    expected = result.to_dataset()
+    expected.attrs.pop("wall_s")
+    with xr.open_dataset(netcdf) as got:
+        got.attrs.pop("wall_s")
+        assert got.identical(expected)
+    table = np.hstack(
+        [result.time[:, None]] + [v.reshape(v.shape[0], -1) for v in result.series.values()]
+    )
+    before = tmp_path / "before.csv"
+    header = csv.read_text().splitlines()[0]
+    np.savetxt(before, table, delimiter=",", header=header, comments="")
+    assert before.read_text().splitlines()[0] == header
+    old, new = (np.loadtxt(p, delimiter=",", skiprows=1) for p in (before, csv))
+    assert old.shape == new.shape == (301, table.shape[1])
+    assert np.array_equal(old.view(np.int64), new.view(np.int64))
+
+
+def test_smoothstep_is_its_polynomials_everywhere():
+    from pfaffian.sim.reference import _smoothstep_polynomials, smoothstep
+
+    x = np.concatenate([np.linspace(-1.0, 2.0, 3001), [0.0, -0.0, 1.0, 5e-324, 1 - 1e-16]])
+    for part in (x, x[x > 1.0], x[x < 0.0], x[(x > 0.0) & (x < 1.0)]):
+        everywhere = _smoothstep_polynomials(np.clip(part, 0.0, 1.0))
+        for got, want in zip(smoothstep(part), everywhere, strict=True):
+            assert np.array_equal(got.view(np.int64), want.view(np.int64))
