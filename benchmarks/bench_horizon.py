@@ -48,8 +48,10 @@ for line in child.stderr:
 code = child.wait()
 elapsed = time.perf_counter() - start
 sys.stderr.write("".join(lines))
+usage = resource.getrusage(resource.RUSAGE_CHILDREN)
 print(json.dumps({"wall_s": elapsed, "first_line_s": first, "code": code,
-      "rss_MB": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024}), file=sys.stderr)
+      "cpu_s": usage.ru_utime + usage.ru_stime, "rss_MB": usage.ru_maxrss / 1024}),
+      file=sys.stderr)
 """.replace("import resource", "import json, resource")
 
 
@@ -96,7 +98,8 @@ SCENARIO = ("simulate", "scenarios/paper.toml", "--controller", "ors")
 
 
 def horizon(codes: list[Code], work: Path) -> dict:
-    """Peak memory and wall time of a run that writes its files, against the horizon."""
+    """Peak memory, wall and CPU time (user + sys: less sensitive to the machine's load) of a
+    run that writes its files, against the horizon."""
     table: dict = {}
     for duration in HORIZONS_S:
         for code in codes:
@@ -106,11 +109,13 @@ def horizon(codes: list[Code], work: Path) -> dict:
             sizes = {p.name: p.stat().st_size for p in out.iterdir() if p.suffix in (".nc", ".csv")}
             table.setdefault(f"{duration}s", {})[code.name] = {
                 "wall_s": measured["wall_s"],
+                "cpu_s": measured["cpu_s"],
                 "peak_rss_MB": measured["rss_MB"],
                 "file_bytes": sizes,
             }
-            print(f"horizon {duration} s, {code.name}: {measured['wall_s']:.1f} s, "
-                  f"{measured['rss_MB']:.0f} MB", flush=True)  # fmt: skip
+            print(f"horizon {duration} s, {code.name}: {measured['wall_s']:.1f} s "
+                  f"(CPU {measured['cpu_s']:.1f} s), {measured['rss_MB']:.0f} MB",
+                  flush=True)  # fmt: skip
     return table
 
 
@@ -206,6 +211,7 @@ def ratios(results: dict, baseline: str) -> dict:
         now, then = runs["current"], runs[baseline]
         out[f"horizon_{duration}"] = {
             "wall": now["wall_s"] / then["wall_s"],
+            "cpu": now["cpu_s"] / then["cpu_s"],
             "peak_rss": now["peak_rss_MB"] / then["peak_rss_MB"],
         }
     warm_now, warm_then = results["warm"]["current"], results["warm"][baseline]

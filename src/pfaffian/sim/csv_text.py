@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 from functools import cache
-from typing import Any
 
 import numba
 import numpy as np
@@ -69,7 +68,7 @@ def _split(a: float) -> tuple[float, float]:
 def _digits(x: float, hi: np.ndarray, lo: np.ndarray) -> tuple[int, int]:
     """(D, e) with 10^16 ≤ D < 10^17 and D·10^(e−16) the 17-digit decimal of x > 0."""
     _, binary = math.frexp(x)  # x in [2^(binary−1), 2^binary)
-    e = int(math.floor((binary - 1) * 0.30102999566398120))  # log10 2: e or one less
+    e = math.floor((binary - 1) * 0.30102999566398120)  # log10 2: e or one less
     for _ in range(3):  # log10 may be one off near a power of ten
         big, small = hi[16 - e + POWER_OFFSET], lo[16 - e + POWER_OFFSET]
         p = x * big
@@ -82,7 +81,7 @@ def _digits(x: float, hi: np.ndarray, lo: np.ndarray) -> tuple[int, int]:
         elif digits < 10000000000000000:
             e -= 1
         else:
-            return digits, e
+            return int(digits), e
     return -1, e  # not reached for magnitudes in [SMALLEST, LARGEST]
 
 
@@ -206,4 +205,4 @@ class CsvText:
         if written < 0:  # a magnitude beyond the compiled range: Python's shortest repr
             text = "".join(",".join(map(float.__repr__, row)) + "\n" for row in table.tolist())
             return memoryview(text.encode("ascii"))
-        return memoryview(self.buffer)[:written]
+        return self.buffer[:written].data

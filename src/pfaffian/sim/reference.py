@@ -51,11 +51,11 @@ def smoothstep(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     # at 0 or 1, by the same formulas: evaluated on the samples inside only, and the same
     # numbers as evaluating them everywhere
     ends = _smoothstep_polynomials(np.array([0.0, 1.0]))
-    out = tuple(np.where(at_end, float(end[1]), float(end[0])) for end in ends)
+    out = [np.where(at_end, float(end[1]), float(end[0])) for end in ends]
     if inside.any():
         for part, values in zip(out, _smoothstep_polynomials(x[inside]), strict=True):
             part[inside] = values
-    return out
+    return out[0], out[1], out[2]
 
 
 def _smoothstep_polynomials(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

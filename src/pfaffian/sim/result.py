@@ -371,7 +371,7 @@ class ResultWriter:
             if self._failure is None:  # after a failure: take the chunks, write nothing
                 try:
                     self._files.append(*item)
-                except BaseException as failure:  # noqa: BLE001 - handed to the caller
+                except BaseException as failure:  # handed to the caller
                     self._failure = failure
 
     def _raise_failure(self) -> None:
@@ -458,6 +458,7 @@ class _ResultFiles:
             )
             self._csv.write(self._text.rows(table))
         self.rows += time.size
+
     def _csv_columns(self, series: dict[str, np.ndarray]) -> list[str]:
         columns = ["time"]
         for key, values in series.items():
