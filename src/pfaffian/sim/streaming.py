@@ -7,7 +7,8 @@
 one call over the whole horizon: the same trajectory at the logged steps and the same
 metrics, bit for bit. Each chunk reads one window of the reference (a
 :class:`~pfaffian.sim.reference.ReferenceSource` produces it on demand; the RK4 midpoints
-only when RK4 runs) and hands its logged rows to a callback that streams them on (to files,
+only when RK4 runs; the next chunk's window is produced in a thread while the loop runs, which
+overlaps them where the kernels release the GIL) and hands its logged rows to a callback that streams them on (to files,
 :class:`pfaffian.sim.result.ResultWriter`) or keeps them (:class:`SeriesCollector`). The
 buffers are allocated once and reused, so the loop never touches fresh memory after the
 first chunk.
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any, NamedTuple, Protocol
 
 import numpy as np
@@ -212,22 +214,33 @@ def run_chunks(
     logs = make_logs(sizes, max(logged_steps(c, every).size for c in plan))
     wall = 0.0
     status = Status.FINISHED
-    for number, chunk in enumerate(plan):
-        last_sample = 2 * min(chunk.stop, steps)
-        window = reference.window(2 * chunk.first, last_sample, 2 // ref_step)
-        call = inputs._replace(
-            reference=ReferenceTables(window.y, window.y_dot, window.y_ddot), ref_q=window.q,
-            first_step=chunk.first, stop_step=chunk.stop, ref_step=ref_step,
-        )  # fmt: skip
-        if number == 0:  # compile or load the machine code outside the timed run
-            closed_loop(call._replace(steps=0), ws, logs, metrics.copy())
-        start = time.perf_counter()
-        status = Status(closed_loop(call, ws, logs, metrics))
-        wall += time.perf_counter() - start
-        if status != Status.FINISHED:
-            break
-        if on_chunk is not None:
-            on_chunk(chunk, logs, logged_steps(chunk, every).size, window, ref_step)
-        if progress is not None:
-            progress(chunk.last, steps)
+
+    def produce(chunk: Chunk) -> ReferenceTable:
+        return reference.window(2 * chunk.first, 2 * min(chunk.stop, steps), 2 // ref_step)
+
+    # the next chunk's window is produced in a thread while the loop runs this one: in
+    # order and by one thread, so the same windows as produced one after the other
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="reference") as pool:
+        pending = pool.submit(produce, plan[0])
+        for number, chunk in enumerate(plan):
+            window = pending.result()  # a window's error (a path's singular F) is raised here
+            if number + 1 < len(plan):
+                pending = pool.submit(produce, plan[number + 1])
+            call = inputs._replace(
+                reference=ReferenceTables(window.y, window.y_dot, window.y_ddot),
+                ref_q=window.q, first_step=chunk.first, stop_step=chunk.stop,
+                ref_step=ref_step,
+            )  # fmt: skip
+            if number == 0:  # compile or load the machine code outside the timed run
+                closed_loop(call._replace(steps=0), ws, logs, metrics.copy())
+            start = time.perf_counter()
+            status = Status(closed_loop(call, ws, logs, metrics))
+            wall += time.perf_counter() - start
+            if status != Status.FINISHED:
+                pending.cancel()
+                break
+            if on_chunk is not None:
+                on_chunk(chunk, logs, logged_steps(chunk, every).size, window, ref_step)
+            if progress is not None:
+                progress(chunk.last, steps)
     return status, wall
