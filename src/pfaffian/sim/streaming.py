@@ -7,8 +7,9 @@
 one call over the whole horizon: the same trajectory at the logged steps and the same
 metrics, bit for bit. Each chunk reads one window of the reference (a
 :class:`~pfaffian.sim.reference.ReferenceSource` produces it on demand; the RK4 midpoints
-only when RK4 runs; the next chunk's window is produced in a thread while the loop runs, which
-overlaps them where the kernels release the GIL) and hands its logged rows to a callback that streams them on (to files,
+only when RK4 runs; the next chunk's window is produced in a thread while the loop runs,
+which overlaps them where the kernels release the GIL) and hands its logged rows to a
+callback that streams them on (to files,
 :class:`pfaffian.sim.result.ResultWriter`) or keeps them (:class:`SeriesCollector`). The
 buffers are allocated once and reused, so the loop never touches fresh memory after the
 first chunk.
