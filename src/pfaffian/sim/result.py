@@ -430,15 +430,7 @@ class _ResultFiles:
         self._text: Any = None
 
     def append(self, time: np.ndarray, series: dict[str, np.ndarray]) -> None:
-        """Append one chunk's rows to the files (see :meth:`ResultWriter.append`).
-
-        Parameters
-        ----------
-        time : numpy.ndarray
-            Log times of the chunk, s.
-        series : dict of str to numpy.ndarray
-            Rows per series.
-        """
+        """Append one chunk's rows (``time``, ``series``: as :meth:`ResultWriter.append`)."""
         if self.netcdf_path is not None:
             if self._netcdf is None:
                 self._netcdf = self._create_netcdf(series)
