@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 
 #: Runs the command line and writes the names in sys.modules at exit (after everything ran).
@@ -57,7 +59,10 @@ print(json.dumps([len(scenarios), sorted(m for m in sys.modules if m.split(".")[
 """
 
 
-def test_simulate_from_an_empty_cache_imports_only_what_it_needs(tmp_path: Path) -> None:
+@pytest.mark.parametrize("output", ["--json", "table"])
+def test_simulate_from_an_empty_cache_imports_only_what_it_needs(
+    tmp_path: Path, output: str
+) -> None:
     # a short paper scenario; numba's JIT disabled (the same imports, minus numba's own
     # target initialisation, which loads scipy.linalg.cython_blas for np.dot: the only
     # scipy.linalg a compiled run imports); an empty cache: the shipped source is used
@@ -69,13 +74,20 @@ def test_simulate_from_an_empty_cache_imports_only_what_it_needs(tmp_path: Path)
     hook, modules = tmp_path / "hook.py", tmp_path / "modules.json"
     hook.write_text(HOOK)
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PFAFFIAN_CACHE_DIR": str(tmp_path / "cache")}
-    command = ["simulate", str(scenario), "--controller", "ors", "--json"]
+    # the metrics as JSON, or as the markdown table (pfaffian.plotting.tables: the plotting
+    # package's figures, and matplotlib, are imported only when first read)
+    command = ["simulate", str(scenario), "--controller", "ors"]
+    command += ["--json"] if output == "--json" else []
     done = subprocess.run(
         [sys.executable, str(hook), str(modules), *command],
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout)["steps"] == 200
+    if output == "--json":
+        assert json.loads(done.stdout)["steps"] == 200
+    else:
+        header = done.stdout.splitlines()[0]
+        assert header.startswith("|") and "ORS" in header  # the metrics table's first row
     loaded = set(json.loads(modules.read_text()))
     assert "pfaffian.experiments.case" in loaded and "numba" in loaded  # the hook saw the run
     assert sorted(loaded & set(NOT_IMPORTED)) == []
