@@ -195,7 +195,11 @@ def control_law(tracker: OutputTracker) -> ControlLaw:
         raise ValidationError("switching.kappa", "the compiled loop needs a boundary layer", "> 0")
     else:
         switching = SwitchingParameters(True, law.eps1, law.eps2, law.beta0, law.kappa)
-    return ControlLaw(manifold.K_I, manifold.K_p, manifold.K_d, switching)
+    # writable C-contiguous copies: the compiled code is specialised to one array layout
+    K_I, K_p, K_d = (
+        np.array(K, dtype=np.float64, order="C") for K in (manifold.K_I, manifold.K_p, manifold.K_d)
+    )
+    return ControlLaw(K_I, K_p, K_d, switching)
 
 
 def _check_tracker(tracker: OutputTracker) -> NumericModel:
@@ -398,6 +402,7 @@ def _loop_inputs(
         actuators=_actuator_parameters(settings, model.n_inputs),
         sampling=_sampling_parameters(settings, model.n, model.n_eta),
     )
+
 
 def _actuator_parameters(settings: Settings, inputs: int) -> ActuatorParameters:
     """The settings' motor limits as the loop reads them (disabled without limits)."""
