@@ -16,7 +16,8 @@ f150f61) are measured alternately in the same minutes, under the same load:
     A cold first run per tree (empty ``PFAFFIAN_CACHE_DIR`` and ``NUMBA_CACHE_DIR``):
     wall time of the scenario build and of the first ``run_case``, numba's compile events
     (``numba.core.event``, inclusive and exclusive time per compiled function and
-    signature) and the time spent deriving and generating code (the case build minus JIT).
+    signature) and the time spent deriving and generating code (the case build minus JIT);
+    ``--clock cpu`` takes every time stamp from the thread's CPU time.
 
 A TREE is a folder with ``src/pfaffian`` (``git worktree add /tmp/f150 f150f61``, or
 ``git archive REF src | tar -x -C DIR``); ``.`` is this checkout. Results are printed as
@@ -59,6 +60,8 @@ print(json.dumps({"first_us": first / steps * 1e6,
 #: Runs in a cold process: the compile events of the first run.
 _JIT = """
 import json, sys, time
+if sys.argv[2] == "cpu":  # every time stamp (numba's events too) is the thread's CPU time
+    time.perf_counter = time.thread_time
 start = time.perf_counter()
 from numba.core import event
 from pfaffian.experiments.case import build_case, run_case
@@ -123,7 +126,7 @@ def steps(trees: list[Path], rounds: int, repeats: int, work: Path, clock: str) 
     """Median first-loop and steady µs/step per tree, the trees alternating per round."""
     caches = {tree: work / f"cache{i}" for i, tree in enumerate(trees)}
     for tree in trees:  # fill each tree's cache (compile outside the timed rounds)
-        _child(_STEPS, _env(tree, caches[tree]), "0", _scenario(tree), clock)
+        _child(_STEPS, _env(tree, caches[tree]), "1", _scenario(tree), clock)
     runs: dict[Path, list[dict]] = {tree: [] for tree in trees}
     for number in range(rounds):
         order = trees if number % 2 == 0 else trees[::-1]
@@ -140,13 +143,15 @@ def steps(trees: list[Path], rounds: int, repeats: int, work: Path, clock: str) 
     return table
 
 
-def jit(trees: list[Path], rounds: int, work: Path) -> dict:
+def jit(trees: list[Path], rounds: int, work: Path, clock: str) -> dict:
     """Cold first runs (fresh kernel and numba caches), the trees alternating per round."""
     runs: dict[Path, list[dict]] = {tree: [] for tree in trees}
     for number in range(rounds):
         for i, tree in enumerate(trees if number % 2 == 0 else trees[::-1]):
             cache = work / f"cold{number}_{i}"
-            runs[tree].append(_child(_JIT, _env(tree, cache, cache / "numba"), _scenario(tree)))
+            runs[tree].append(
+                _child(_JIT, _env(tree, cache, cache / "numba"), _scenario(tree), clock)
+            )
     table = {}
     for tree, measured in runs.items():
         keys = ("imports_s", "build_case_s", "first_run_case_s", "jit_s", "derivation_codegen_s")
@@ -166,7 +171,7 @@ def main(argv: list[str] | None = None) -> dict:
         "--clock",
         choices=("wall", "cpu"),
         default="wall",
-        help="time the loop by the wall clock or by its thread's CPU time (steps)",
+        help="time by the wall clock or by the measured thread's CPU time",
     )
     options = parser.parse_args(argv)
     trees = [tree.resolve() for tree in options.trees]
@@ -174,7 +179,7 @@ def main(argv: list[str] | None = None) -> dict:
         if options.what == "steps":
             result = steps(trees, options.rounds or 7, options.repeats, Path(folder), options.clock)
         else:
-            result = jit(trees, options.rounds or 1, Path(folder))
+            result = jit(trees, options.rounds or 1, Path(folder), options.clock)
     text = json.dumps(result, indent=1)
     if options.out:
         options.out.write_text(text + "\n")
