@@ -61,7 +61,7 @@ print(json.dumps({"first_us": first / steps * 1e6,
 _JIT = """
 import json, sys, time
 if sys.argv[2] == "cpu":  # every time stamp (numba's events too) is the thread's CPU time
-    time.perf_counter = time.thread_time
+    time.perf_counter = time.time = time.thread_time
 start = time.perf_counter()
 from numba.core import event
 from pfaffian.experiments.case import build_case, run_case
