@@ -8,10 +8,12 @@ scalar ``math`` code, and each kernel comes in two forms::
     NAME_into(arg1, arg2, ..., out)   # writes into a preallocated array, no allocation
     NAME(arg1, arg2, ...)             # allocates and returns the array (or a float)
 
-With the ``"numba"`` backend every function is decorated with ``numba.njit(cache=True)``,
-so the kernels can be called from other compiled code (the closed loop) and their machine
-code is cached on disk; a :class:`JointKernel` is also inlined into the compiled code that
-calls it. The ``"python"`` backend runs the same source as plain Python.
+With the ``"numba"`` backend every function is decorated with
+``numba.njit(cache=True, nogil=True)``, so the kernels can be called from other compiled code
+(the closed loop), their machine code is cached on disk, and they release the GIL (a long
+run's reference thread and writer thread overlap the loop, :mod:`pfaffian.sim.streaming`);
+a :class:`JointKernel` is also inlined into the compiled code that calls it. The ``"python"``
+backend runs the same source as plain Python.
 
 :func:`load_module` keeps generated modules in a cache directory keyed by a hash of the
 source, so a second process imports the module (and numba's cached machine code) instead of
@@ -236,8 +238,10 @@ def generate_source(
         "",
         "if BACKEND == 'numba':",
         "    import numba",
-        "    jit = numba.njit(cache=True, error_model='numpy')",
-        "    jit_inline = numba.njit(cache=True, error_model='numpy', inline='always')",
+        "    jit = numba.njit(cache=True, error_model='numpy', nogil=True)",
+        "    jit_inline = numba.njit(",
+        "        cache=True, error_model='numpy', inline='always', nogil=True",
+        "    )",
         "else:",
         "    def jit(function):",
         "        return function",
