@@ -44,7 +44,8 @@ import numpy as np
 import pfaffian.checks as check
 from pfaffian.control.allocation import Allocator, min_norm_solution
 from pfaffian.control.loads import plane_loads, transferred_centre
-from pfaffian.errors import ValidationError
+from pfaffian.errors import SingularityError, ValidationError
+from pfaffian.mechanics import solver
 
 __all__ = [
     "ALLOCATION_METHODS",
@@ -230,12 +231,16 @@ def _subproblem(
     kkt[:nf, nf:] = -E[:, free].T
     kkt[nf:, :nf] = E[:, free]
     rhs = np.concatenate([g[free] - H[np.ix_(free, fixed)] @ v[fixed], d - E[:, fixed] @ v[fixed]])
-    try:  # regular unless the fixed inputs pin an equality row (then least squares)
-        solution = np.linalg.solve(kkt, rhs)
+    solution = rhs
+    if nf + rows:
+        # regular unless the fixed inputs pin an equality row (then least squares); the
+        # singularity rule is the solver's (pfaffian.mechanics.solver), as in the compiled twin
+        try:
+            solution = solver.solve(kkt, rhs, "the working set's KKT matrix", "")
+        except SingularityError:
+            solution = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
         if not np.all(np.isfinite(solution)):
-            raise np.linalg.LinAlgError
-    except np.linalg.LinAlgError:
-        solution = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+            solution = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
     x[free] = solution[:nf]
     return x, solution[nf:]
 
