@@ -398,8 +398,8 @@ ENGINES = ("compiled", "reference")
 
 
 def case_engine(case: Case) -> str:
-    """The fastest engine that runs a case: a compiled loop (rolling or slip plant), or the
-    reference engine for what they do not cover (a load-weighted or traction allocation).
+    """The fastest engine that runs a case: a compiled loop (rolling or slip plant; both run
+    every allocation method, issue 13).
 
     Parameters
     ----------
@@ -411,8 +411,8 @@ def case_engine(case: Case) -> str:
     str
         ``"compiled"`` or ``"reference"``.
     """
-    compiled = case.scenario.values["allocation"]["method"] == "pseudo_inverse"
-    return "compiled" if compiled else "reference"
+    del case  # every case has a compiled engine
+    return "compiled"
 
 
 def run_case(
@@ -444,8 +444,6 @@ def run_case(
     if engine not in ENGINES:
         raise ValidationError("engine", f"is {engine!r}", " or ".join(ENGINES))
     parts = (case.tracker, case.reference, case.q0, case.eta0, case.settings)
-    if engine == "compiled":
-        _check_compiled_allocation(case)
     if engine == "compiled" and isinstance(case.plant, SlipPlant):
         result, metrics = run_slip_compiled(case.plant, *parts, case.spec)
     elif engine == "compiled":
@@ -465,7 +463,6 @@ def run_case(
 
 def _rolling_plant(case: Case) -> UncertainPlant:
     """The case's plant for the streamed compiled loop, which runs the rolling plant only."""
-    _check_compiled_allocation(case)
     if not isinstance(case.plant, UncertainPlant):
         raise ValidationError(
             "contact.model",
@@ -473,17 +470,6 @@ def _rolling_plant(case: Case) -> UncertainPlant:
             "rolling, or run_case (the compiled slip loop, in memory)",
         )
     return case.plant
-
-
-def _check_compiled_allocation(case: Case) -> None:
-    """Refuse an allocation the compiled loops do not implement (they run the pseudo-inverse)."""
-    method = case.scenario.values["allocation"]["method"]
-    if method != "pseudo_inverse":
-        raise ValidationError(
-            "allocation.method",
-            f"is {method!r}: the compiled loop implements the pseudo-inverse allocation only",
-            "pseudo_inverse, or the reference engine (--engine reference)",
-        )
 
 
 def stream_case(

@@ -24,7 +24,6 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from pfaffian.control.allocation import PseudoInverseAllocator
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
 from pfaffian.mechanics.codegen import JointKernel, Kernel, read_template
@@ -32,6 +31,7 @@ from pfaffian.mechanics.numeric import KernelExtension, NumericModel, compile_re
 from pfaffian.mechanics.reduction import ReducedSystem
 from pfaffian.mechanics.system import fingerprint
 from pfaffian.mechanics.uncertainty import ReducedUncertainty, Uncertainty
+from pfaffian.sim import traction_compiled
 from pfaffian.sim.loop_layout import (
     CONTROL_TERMS,
     LOOP_TERMS,
@@ -74,6 +74,7 @@ from pfaffian.sim.streaming import (
     logged_steps,
     run_chunks,
 )
+from pfaffian.sim.traction_layout import wheel_allocation
 
 _HERE = Path(__file__).parent
 
@@ -81,7 +82,8 @@ _HERE = Path(__file__).parent
 #: model), the layout both sides read and the loop itself (without its stub header). They
 #: are part of the cache key and of the generated text, so editing one recompiles.
 _BUILD_SOURCES = tuple((_HERE / name).read_text() for name in ("compiled.py", "loop_layout.py"))
-LOOP_SOURCE = read_template(_HERE / "closed_loop.py.tmpl")
+_BUILD_SOURCES += (traction_compiled.SOURCE, *traction_compiled.SOURCES)  # issue 13: allocation
+LOOP_SOURCE = traction_compiled.SOURCE + "\n\n" + read_template(_HERE / "closed_loop.py.tmpl")
 
 _STATUS_TEXT = {
     Status.DIVERGED: "non-finite state",
@@ -195,19 +197,14 @@ def control_law(tracker: OutputTracker) -> ControlLaw:
         raise ValidationError("switching.kappa", "the compiled loop needs a boundary layer", "> 0")
     else:
         switching = SwitchingParameters(True, law.eps1, law.eps2, law.beta0, law.kappa)
-    return ControlLaw(manifold.K_I, manifold.K_p, manifold.K_d, switching)
+    allocation = wheel_allocation(tracker.allocator, tracker.model.n_inputs, tracker.model.n_eta)
+    return ControlLaw(manifold.K_I, manifold.K_p, manifold.K_d, switching, allocation)
 
 
 def _check_tracker(tracker: OutputTracker) -> NumericModel:
     """The tracker's model, if the compiled controller implements the tracker."""
     model = tracker.model
-    if type(tracker.allocator) is not PseudoInverseAllocator:
-        raise ValidationError(
-            "tracker.allocator",
-            f"is {type(tracker.allocator).__name__}; the compiled loop implements the "
-            "minimum-norm allocation only",
-            "PseudoInverseAllocator, or run the reference engine",
-        )
+    wheel_allocation(tracker.allocator, model.n_inputs, model.n_eta)  # refuses other allocators
     if not model.metadata.get("closed_loop"):
         raise ValidationError(
             "model", "was not compiled with the closed loop (compile_plant_model)"
@@ -346,7 +343,8 @@ def stream_compiled(
     steps, every = settings.steps, settings.log_every
     limited = settings.actuators is not None
     return (
-        _metrics(metrics, blocks, spec, model, steps, wall, settings.dt_s, every, limited),
+        _metrics(metrics, blocks, spec, model, steps, wall, settings.dt_s, every, limited,
+                 tracker.allocator.bounded),
         attributes,
     )
 
@@ -464,6 +462,7 @@ def _metrics(
     dt: float,
     log_every: int,
     limited: bool,
+    bounded: bool = False,
 ) -> Metrics:
     count = acc[Slot.STEADY_COUNT]
     logged = steps // log_every + 1
@@ -516,6 +515,11 @@ def _metrics(
         steps=steps,
         saturated_fraction=(
             float(acc[Slot.SATURATED_COUNT] / acc[Slot.UPDATE_COUNT]) if limited else None
+        ),
+        allocation_infeasible_fraction=(
+            float(acc[Slot.INFEASIBLE_COUNT] / acc[Slot.ALLOCATION_COUNT])
+            if bounded and acc[Slot.ALLOCATION_COUNT]
+            else None
         ),
         units=spec.metric_units(inputs),
     )

@@ -20,6 +20,8 @@ from typing import Annotated, Any, NamedTuple, get_type_hints
 import numpy as np
 from numpy.typing import NDArray
 
+from pfaffian.sim.traction_layout import WheelAllocation
+
 FloatArray = NDArray[np.float64]
 IndexArray = NDArray[np.int64]
 
@@ -54,6 +56,8 @@ class Slot(IntEnum):
     CHATTER_COUNT = 15  #: steady-state steps outside the chattering exclusions
     UPDATE_COUNT = 16  #: control updates (stage-0 evaluations or sampled updates)
     SATURATED_COUNT = 17  #: control updates with a motor at its torque or rate limit
+    ALLOCATION_COUNT = 18  #: control updates by a traction-aware allocation (issue 13)
+    INFEASIBLE_COUNT = 19  #: … of them whose demand the box of eq. (A2) could not meet
 
 
 #: Values the accumulators start from (0 for the slots not listed).
@@ -107,7 +111,7 @@ def metric_blocks(n_angles: int, n_inputs: int) -> MetricBlocks:
     Examples
     --------
     >>> metric_blocks(3, 8)
-    MetricBlocks(angles=18, peaks=21, hp_sumsq=29, hp_peak=37, size=45)
+    MetricBlocks(angles=20, peaks=23, hp_sumsq=31, hp_peak=39, size=47)
     """
     angles = len(Slot)
     peaks = angles + n_angles
@@ -227,12 +231,15 @@ class ControlLaw(NamedTuple):
         Gains of the sliding manifold (eqs 55, 58), b×b.
     switching : SwitchingParameters
         The switching law (disabled for OPID).
+    allocation : WheelAllocation
+        The allocation method, its wheels and work arrays (:mod:`pfaffian.sim.traction_layout`).
     """
 
     K_I: FloatArray
     K_p: FloatArray
     K_d: FloatArray
     switching: SwitchingParameters
+    allocation: WheelAllocation
 
 
 class ReferenceTables(NamedTuple):

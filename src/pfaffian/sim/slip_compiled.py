@@ -242,10 +242,11 @@ def run_slip_compiled(
         raise SingularityError(_STOP_TEXT[status], "at t = 0")
     every_step = replace(settings, log_every=1)
     full = _result(plant, tracker, reference, logs, rows, dt, settings.log_every)
-    updates, saturated = (int(v) for v in logs.counts)
+    updates, saturated, infeasible = (int(v) for v in logs.counts)
     full.attributes.update(
         {**run_attributes(tracker, every_step), "engine": "compiled", "wall_s": wall,
-         "contact": "slip", "control_updates": updates, "saturated": saturated}
+         "contact": "slip", "control_updates": updates, "saturated": saturated,
+         "allocation_infeasible": infeasible}
     )  # fmt: skip
     if status != SlipStatus.FINISHED:
         full.attributes.update(
@@ -253,8 +254,8 @@ def run_slip_compiled(
              + _STOP_TEXT[status]}
         )  # fmt: skip
     if spec is not None:
-        return finish_run(full, spec, settings)
-    for count in ("control_updates", "saturated"):
+        return finish_run(full, spec, settings, tracker.allocator.bounded)
+    for count in ("control_updates", "saturated", "allocation_infeasible"):
         full.attributes.pop(count)
     every = settings.log_every
     decimated = SimulationResult(

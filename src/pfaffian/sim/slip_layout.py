@@ -241,7 +241,8 @@ class SlipLogs(NamedTuple):
     status : numpy.ndarray
         (:class:`SlipStatus`, rows written, the stopping step).
     counts : numpy.ndarray
-        (control updates, updates with a limited motor).
+        (control updates, updates with a limited motor, updates whose traction-aware
+        allocation could not meet the demand).
     q_s, eta_s : numpy.ndarray
         The slip state per row.
     q, eta : numpy.ndarray
@@ -372,7 +373,7 @@ def make_slip_logs(sizes: SlipSizes, rows: int) -> SlipLogs:
     """
     ns, nw, n, b, s, nf = sizes.n_s, sizes.n_w, sizes.n, sizes.b, sizes.s, sizes.nfull
     return SlipLogs(
-        status=np.zeros(3, dtype=np.int64), counts=np.zeros(2, dtype=np.int64),
+        status=np.zeros(3, dtype=np.int64), counts=np.zeros(3, dtype=np.int64),
         q_s=np.zeros((rows, ns)), eta_s=np.zeros((rows, ns)),
         q=np.zeros((rows, n)), eta=np.zeros((rows, b)), q_full=np.zeros((rows, nf)),
         q_full_dot=np.zeros((rows, nf)), q_full_desired=np.zeros((rows, nf)),

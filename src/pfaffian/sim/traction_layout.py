@@ -243,7 +243,8 @@ def wheel_allocation(allocator: Allocator, s: int, k: int) -> WheelAllocation:
         if isinstance(allocator, LoadWeightedAllocator)
         else AllocationMethod.TRACTION
     )
-    nominal = traction.traction_torques(np.full(len(traction.loads()), traction.weight / len(traction.loads())))
+    wheels = traction.drive.shape[0]
+    nominal = traction.traction_torques(np.full(wheels, traction.weight / wheels))
     parameters = AllocationParameters(
         method=int(method),
         drive=np.ascontiguousarray(traction.drive, dtype=float),
