@@ -97,7 +97,9 @@ class Allocator(ABC):
         """
 
 
-    def allocate_checked(self, B_r: object, b: object) -> tuple[np.ndarray, bool]:
+    def allocate_checked(
+        self, B_r: object, b: object, lateral_mps2: float = 0.0
+    ) -> tuple[np.ndarray, bool]:
         """Torques and whether the demand was met within the allocator's bounds.
 
         An allocator without bounds always meets it (``True``); a traction-aware one
@@ -110,6 +112,9 @@ class Allocator(ABC):
             Reduced input matrix of eq. (8).
         b : array_like, shape (k,)
             Required reduced generalized force (eq. 11).
+        lateral_mps2 : float, optional
+            Lateral acceleration of the reference, m/s² (used by the traction-aware
+            allocators, eq. A3–A4; ignored without bounds).
 
         Returns
         -------

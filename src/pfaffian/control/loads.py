@@ -18,9 +18,14 @@ loads is the plant's law (with the controller's estimate of the acceleration).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["plane_loads", "transferred_centre"]
+__all__ = ["lateral_acceleration", "plane_loads", "transferred_centre"]
+
+#: Below this speed (m/s) a path has no direction and :func:`lateral_acceleration` is 0.
+STANDSTILL_MPS = 1e-6
 
 
 def plane_loads(positions: np.ndarray, weight: float, centre: tuple[float, float]) -> np.ndarray:
@@ -80,3 +85,36 @@ def transferred_centre(
     """
     x_c, y_c, h = centre
     return x_c - a_x * h / gravity, y_c - a_y * h / gravity
+
+
+def lateral_acceleration(v_x: float, v_y: float, a_x: float, a_y: float) -> float:
+    """The signed acceleration across a planar path (left of the direction of travel > 0).
+
+        a_n = (v_x a_y − v_y a_x) / |v|                                         (A3)
+
+    of a point moving with velocity v and acceleration a (world frame): v²/ρ of the path's
+    curvature 1/ρ, positive in a left turn. For a vehicle driving forward it is the
+    body-frame lateral acceleration of a steady turn. Plain scalar code (the compiled
+    allocation inlines it); 0 below :data:`STANDSTILL_MPS`.
+
+    Parameters
+    ----------
+    v_x, v_y : float
+        Velocity, m/s.
+    a_x, a_y : float
+        Acceleration, m/s².
+
+    Returns
+    -------
+    float
+        a_n, m/s².
+
+    Examples
+    --------
+    >>> lateral_acceleration(2.0, 0.0, 0.0, 0.5)  # 2 m/s on a left circle of 8 m
+    0.5
+    """
+    speed = math.sqrt(v_x * v_x + v_y * v_y)
+    if speed <= STANDSTILL_MPS:
+        return 0.0
+    return (v_x * a_y - v_y * a_x) / speed

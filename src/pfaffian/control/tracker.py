@@ -29,6 +29,7 @@ from typing import Literal
 import numpy as np
 
 from pfaffian.control.allocation import Allocator, PseudoInverseAllocator
+from pfaffian.control.loads import lateral_acceleration
 from pfaffian.control.sliding_manifold import OptimalSlidingManifold
 from pfaffian.control.switching import SwitchingLaw
 from pfaffian.errors import ValidationError
@@ -221,5 +222,6 @@ class OutputTracker:
         u = y_ddot_d + v_eq + v_s
         mu = solve(F, u - m.w(q, eta), "decoupling matrix F", f"at q = {q.tolist()}")
         generalized_force = m.bias(q, eta) + m.M_r(q) @ mu
-        tau, met = self.allocator.allocate_checked(m.B_r(q), generalized_force)
+        a_n = lateral_acceleration(*y_dot_d[:2], *y_ddot_d[:2]) if self.b == 2 else 0.0
+        tau, met = self.allocator.allocate_checked(m.B_r(q), generalized_force, a_n)
         return ControlSample(tau, e, e_dot, s, v_eq, v_s, beta, u, met)

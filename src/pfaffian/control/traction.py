@@ -2,11 +2,17 @@
 
 The paper's allocation (Remark 8) takes the minimum-norm solution of B_r τ = b and lets a
 lightly loaded wheel ask for as much torque as a heavily loaded one. A wheel i can transmit a
-longitudinal force |F_i| ≤ μ N_i (its friction circle, :mod:`pfaffian.sim.tyre`); an input j
-that drives wheels with F_i = D_ij τ_j (D_ij = B̂[ψ_i, j]/R_i, the input matrix row of the
-wheel's spin over its radius, 1/m) can therefore use at most the *traction torque*
+force |F_i| ≤ μ N_i (its friction circle, :mod:`pfaffian.sim.tyre`). In a turn with lateral
+acceleration a_n (eq. A3, :func:`pfaffian.control.loads.lateral_acceleration` of the reference
+output) the wheels with lateral friction carry m a_n in proportion to their loads,
+F_y,i = N_i m |a_n| / Σ_lat N, and the longitudinal budget is what the circle leaves,
 
-    c_j = min_i μ N_i / |D_ij|          (over the wheels i that input j drives)      (A1)
+    F̄_i = √((μ N_i)² − F_y,i²)          (0 where the lateral share takes all of it)    (A4)
+
+An input j that drives wheels with F_i = D_ij τ_j (D_ij = B̂[ψ_i, j]/R_i, the input matrix
+row of the wheel's spin over its radius, 1/m) can therefore use at most the *traction torque*
+
+    c_j = min_i F̄_i / |D_ij|            (over the wheels i that input j drives)      (A1)
 
 and its motor at most the limit τ̄_j (``[actuators] torque_limit_Nm``), so the box is
 |τ_j| ≤ u_j = min(τ̄_j, c_j) (u_j = τ̄_j for an input that drives no wheel, e.g. steering).
@@ -25,12 +31,13 @@ and its motor at most the limit τ̄_j (``[actuators] torque_limit_Nm``), so the
   B_r τ₁ (the best least-squares fit, with the least weighted effort).
 
 The loads are the plant's law (:func:`pfaffian.control.loads.plane_loads`, eq. T5–T6) with the
-acceleration the allocated forces cause: the first pass takes the static loads, the second the
-loads transferred by a_x = Σ_i F_i / m of the first pass's wheel forces (a Picard pass, as the
-slip plant's step does). Only the longitudinal transfer is estimated: the lateral forces are
-constraint forces that the rolling model does not resolve, and the longitudinal budget is the
-whole friction circle (the lateral demand is not subtracted). Nothing here knows a vehicle: the
-wheel geometry comes in a :class:`WheelTraction` built from the vehicle's contact description.
+acceleration the allocated forces cause and the lateral acceleration a_n: the first pass takes
+the loads under a_n alone (the static loads on a straight), the second the loads transferred by
+a_x = Σ_i F_i / m of the first pass's wheel forces and a_n (a Picard pass, as the slip plant's
+step does). The lateral forces are constraint forces the rolling model does not resolve: a_n is
+the reference's (feed-forward, eq. A3), shared in proportion to the loads (eq. A4). Nothing
+here knows a vehicle: the wheel geometry comes in a :class:`WheelTraction` built from the
+vehicle's contact description.
 """
 
 from __future__ import annotations
@@ -89,6 +96,9 @@ class WheelTraction:
         μ.
     torque_limits : numpy.ndarray
         (s,) motor limits τ̄_j (``inf``: unlimited), N·m.
+    lateral : numpy.ndarray, optional
+        (n_w,) whether each wheel has lateral friction (carries the lateral force of eq. A4;
+        default: every wheel).
 
     Raises
     ------
@@ -103,6 +113,7 @@ class WheelTraction:
     gravity_mps2: float
     friction_coefficient: float
     torque_limits: np.ndarray
+    lateral: np.ndarray | None = None
     #: The static loads (:meth:`loads` without torques), set once.
     _static: np.ndarray = field(init=False, repr=False, compare=False)
     #: The traction torques at equal loads: the unit of :meth:`weights`, set once.
@@ -127,6 +138,13 @@ class WheelTraction:
         object.__setattr__(self, "drive", drive)
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "torque_limits", limits)
+        lateral = np.ones(drive.shape[0]) if self.lateral is None else self.lateral
+        lateral = np.asarray(lateral, dtype=bool).astype(float)
+        if lateral.shape != (drive.shape[0],):
+            raise ValidationError(
+                "allocation.lateral", f"has shape {lateral.shape}", f"({drive.shape[0]},)"
+            )
+        object.__setattr__(self, "lateral", lateral)
         static = plane_loads(positions, self.weight, self.centre[:2])
         mean = np.full(len(static), self.weight / len(static))
         object.__setattr__(self, "_static", static)  # cached: the same every update
@@ -142,32 +160,61 @@ class WheelTraction:
         """Number of inputs s."""
         return int(self.drive.shape[1])
 
-    def loads(self, tau: np.ndarray | None = None) -> np.ndarray:
-        """Normal loads (eqs T5–T6) under the acceleration that the torques' wheel forces cause.
+    def loads(self, tau: np.ndarray | None = None, lateral_mps2: float = 0.0) -> np.ndarray:
+        """Normal loads (eqs T5–T6) under the torques' wheel forces and a lateral acceleration.
 
         Parameters
         ----------
         tau : numpy.ndarray, optional
-            Inputs (``None``: the static loads).
+            Inputs (``None``: no longitudinal force).
+        lateral_mps2 : float, optional
+            Body-frame lateral acceleration a_n (left > 0), m/s².
 
         Returns
         -------
         numpy.ndarray
-            N_i, N.
+            N_i, N (the static loads without either).
         """
-        if tau is None:
+        if tau is None and lateral_mps2 == 0.0:
             return self._static
-        a_x = float(np.sum(self.drive @ tau)) / self.mass
-        centre = transferred_centre(self.centre, a_x, 0.0, self.gravity_mps2)
+        a_x = 0.0 if tau is None else float(np.sum(self.drive @ tau)) / self.mass
+        centre = transferred_centre(self.centre, a_x, lateral_mps2, self.gravity_mps2)
         return plane_loads(self.positions, self.weight, centre)
 
-    def traction_torques(self, loads: np.ndarray) -> np.ndarray:
+    def budgets(self, loads: np.ndarray, lateral_mps2: float = 0.0) -> np.ndarray:
+        """F̄_i of eq. (A4): the friction circle less the wheel's share of m |a_n|.
+
+        Parameters
+        ----------
+        loads : numpy.ndarray
+            Normal loads N_i, N.
+        lateral_mps2 : float, optional
+            Lateral acceleration a_n, m/s².
+
+        Returns
+        -------
+        numpy.ndarray
+            The longitudinal force budget per wheel, N (μ N_i on a straight).
+        """
+        circle: np.ndarray = self.friction_coefficient * loads
+        if lateral_mps2 == 0.0:
+            return circle
+        assert self.lateral is not None  # set in __post_init__
+        carried = float(np.sum(loads * self.lateral))
+        share = self.mass * abs(lateral_mps2) / carried if carried > 0 else 0.0
+        side = loads * share * self.lateral
+        result: np.ndarray = np.sqrt(np.maximum(circle * circle - side * side, 0.0))
+        return result
+
+    def traction_torques(self, loads: np.ndarray, lateral_mps2: float = 0.0) -> np.ndarray:
         """c_j of eq. (A1) per input.
 
         Parameters
         ----------
         loads : numpy.ndarray
             Normal loads N_i, N.
+        lateral_mps2 : float, optional
+            Lateral acceleration a_n (eq. A4), m/s².
 
         Returns
         -------
@@ -175,19 +222,20 @@ class WheelTraction:
             c_j (``inf`` for an input that drives no wheel), N·m.
         """
         magnitude = np.abs(self.drive)
-        capacity = (
-            self.friction_coefficient * loads[:, None] / np.where(magnitude > 0, magnitude, 1)
-        )
+        budgets = self.budgets(loads, lateral_mps2)
+        capacity = budgets[:, None] / np.where(magnitude > 0, magnitude, 1)
         result: np.ndarray = np.min(np.where(magnitude > 0, capacity, np.inf), axis=0)
         return result
 
-    def weights(self, loads: np.ndarray) -> np.ndarray:
+    def weights(self, loads: np.ndarray, lateral_mps2: float = 0.0) -> np.ndarray:
         """W_jj of the load-weighted norm (module docstring).
 
         Parameters
         ----------
         loads : numpy.ndarray
             Normal loads N_i, N.
+        lateral_mps2 : float, optional
+            Lateral acceleration a_n (eq. A4), m/s².
 
         Returns
         -------
@@ -195,27 +243,30 @@ class WheelTraction:
             The diagonal of W (1 at equal loads, 1 for an input that drives no wheel).
         """
         nominal = self._nominal
-        actual = self.traction_torques(loads)
+        actual = self.traction_torques(loads, lateral_mps2)
         driven = np.isfinite(nominal)
         ratio = np.full(len(nominal), math.inf)
         np.divide(nominal, actual, out=ratio, where=driven & (actual > 0))
         result: np.ndarray = np.where(driven, np.minimum(ratio**2, MAX_WEIGHT), 1.0)
         return result
 
-    def bounds(self, loads: np.ndarray) -> np.ndarray:
+    def bounds(self, loads: np.ndarray, lateral_mps2: float = 0.0) -> np.ndarray:
         """The box of eq. (A2), u_j = min(τ̄_j, c_j).
 
         Parameters
         ----------
         loads : numpy.ndarray
             Normal loads N_i, N.
+        lateral_mps2 : float, optional
+            Lateral acceleration a_n (eq. A4), m/s².
 
         Returns
         -------
         numpy.ndarray
             u_j, N·m.
         """
-        result: np.ndarray = np.minimum(self.torque_limits, self.traction_torques(loads))
+        limits = self.traction_torques(loads, lateral_mps2)
+        result: np.ndarray = np.minimum(self.torque_limits, limits)
         return result
 
 
@@ -351,7 +402,9 @@ class _WheelAllocator(Allocator):
         self.traction = traction
 
     @abstractmethod
-    def allocate_checked(self, B_r: object, b: object) -> tuple[np.ndarray, bool]:
+    def allocate_checked(
+        self, B_r: object, b: object, lateral_mps2: float = 0.0
+    ) -> tuple[np.ndarray, bool]:
         """Torques and whether they meet the demand within the box (eq. A2).
 
         Parameters
@@ -360,6 +413,8 @@ class _WheelAllocator(Allocator):
             Reduced input matrix (eq. 8).
         b : array_like, shape (k,)
             Required reduced generalized force (eq. 11), N·m.
+        lateral_mps2 : float, optional
+            Lateral acceleration a_n of the reference (eq. A3), m/s².
 
         Returns
         -------
@@ -395,7 +450,9 @@ class LoadWeightedAllocator(_WheelAllocator):
     """
 
 
-    def allocate_checked(self, B_r: object, b: object) -> tuple[np.ndarray, bool]:
+    def allocate_checked(
+        self, B_r: object, b: object, lateral_mps2: float = 0.0
+    ) -> tuple[np.ndarray, bool]:
         """Torques and whether they stay within the traction/torque box (eq. A2).
 
         Parameters
@@ -404,6 +461,8 @@ class LoadWeightedAllocator(_WheelAllocator):
             Reduced input matrix (eq. 8).
         b : array_like, shape (k,)
             Required reduced generalized force (eq. 11), N·m.
+        lateral_mps2 : float, optional
+            Lateral acceleration a_n of the reference (eq. A3), m/s².
 
         Returns
         -------
@@ -413,13 +472,14 @@ class LoadWeightedAllocator(_WheelAllocator):
         B = check.matrix(B_r, "B_r")
         rhs = check.vector(b, "b", B.shape[0])
         tau = np.zeros(self.traction.n_inputs)
-        loads = self.traction.loads(None)
+        a_n = float(lateral_mps2)
+        loads = self.traction.loads(None, a_n)
         for _ in range(LOAD_PASSES):
-            weights = self.traction.weights(loads)
+            weights = self.traction.weights(loads, a_n)
             root = np.sqrt(weights)  # W diagonal: τ = W^-1/2 (B W^-1/2)⁺ b
             tau = min_norm_solution(B / root, rhs, "B_r W^-1 B_r^T") / root
-            loads = self.traction.loads(tau)
-        upper = self.traction.bounds(loads)
+            loads = self.traction.loads(tau, a_n)
+        upper = self.traction.bounds(loads, a_n)
         return tau, bool(np.all(np.abs(tau) <= upper * (1 + 1e-12)))
 
 
@@ -465,7 +525,9 @@ class TractionAllocator(_WheelAllocator):
         target = b if feasible else B @ fit
         return box_qp(W, np.zeros(B.shape[1]), B, target, upper, fit), feasible
 
-    def allocate_checked(self, B_r: object, b: object) -> tuple[np.ndarray, bool]:
+    def allocate_checked(
+        self, B_r: object, b: object, lateral_mps2: float = 0.0
+    ) -> tuple[np.ndarray, bool]:
         """Torques and whether the demand was met within the box (eq. A2).
 
         Parameters
@@ -474,6 +536,8 @@ class TractionAllocator(_WheelAllocator):
             Reduced input matrix (eq. 8).
         b : array_like, shape (k,)
             Required reduced generalized force (eq. 11), N·m.
+        lateral_mps2 : float, optional
+            Lateral acceleration a_n of the reference (eq. A3), m/s².
 
         Returns
         -------
@@ -492,11 +556,12 @@ class TractionAllocator(_WheelAllocator):
             raise ValidationError(
                 "B_r", f"has {B.shape[1]} columns", f"{self.traction.n_inputs} inputs"
             )
-        loads = self.traction.loads(None)
+        a_n = float(lateral_mps2)
+        loads = self.traction.loads(None, a_n)
         tau, feasible = np.zeros(B.shape[1]), True
         for _ in range(LOAD_PASSES):
             tau, feasible = self.solve(
-                B, rhs, self.traction.weights(loads), self.traction.bounds(loads)
+                B, rhs, self.traction.weights(loads, a_n), self.traction.bounds(loads, a_n)
             )
-            loads = self.traction.loads(tau)
+            loads = self.traction.loads(tau, a_n)
         return tau, feasible

@@ -335,6 +335,7 @@ def wheel_traction(
     return WheelTraction(
         drive, np.array([w.position for w in contact.wheels]), contact.mass, contact.centre,
         section["gravity_mps2"], section["friction_coefficient"], torque,
+        np.array(contact.has_lateral),
     )  # fmt: skip
 
 

@@ -13,5 +13,6 @@ from pfaffian.sim.traction_layout import WheelAllocation
 FloatArray = NDArray[np.float64]
 
 def allocate_wheels(
-    allocation: WheelAllocation, B: FloatArray, b: FloatArray, tau: FloatArray
+    allocation: WheelAllocation, B: FloatArray, b: FloatArray, tau: FloatArray, a_n: float
 ) -> bool: ...
+def reference_lateral(y_dot: FloatArray, y_ddot: FloatArray, index: int) -> float: ...

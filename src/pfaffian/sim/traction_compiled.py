@@ -36,6 +36,7 @@ SOURCES = (
     (_HERE / "traction_layout.py").read_text(),
     (_HERE.parent / "mechanics" / "solver.py").read_text(),
     (_HERE.parent / "control" / "traction.py").read_text(),
+    (_HERE.parent / "control" / "loads.py").read_text(),
 )
 
 
@@ -59,7 +60,7 @@ def allocation_module(backend: str = "numba") -> ModuleType:
 
 
 def compiled_allocate(
-    record: WheelAllocation, B: np.ndarray, b: np.ndarray
+    record: WheelAllocation, B: np.ndarray, b: np.ndarray, lateral_mps2: float = 0.0
 ) -> tuple[np.ndarray, bool] | None:
     """One compiled allocation (``allocate_wheels``) of B τ = b.
 
@@ -71,6 +72,8 @@ def compiled_allocate(
         (k, s) B_r.
     b : numpy.ndarray
         (k,) demand.
+    lateral_mps2 : float, optional
+        The lateral acceleration a_n (eqs A3–A4), m/s².
 
     Returns
     -------
@@ -80,7 +83,8 @@ def compiled_allocate(
     """
     tau = np.zeros(B.shape[1])
     B = np.ascontiguousarray(B, dtype=float)
-    if not allocation_module().allocate_wheels(record, B, np.asarray(b, dtype=float), tau):
+    demand = np.asarray(b, dtype=float)
+    if not allocation_module().allocate_wheels(record, B, demand, tau, float(lateral_mps2)):
         return None
     return tau, not bool(record.work.status[AllocationStatus.INFEASIBLE])
 

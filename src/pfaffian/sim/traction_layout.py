@@ -79,6 +79,8 @@ class AllocationParameters(NamedTuple):
         (s,) traction torques at the mean load (``inf``: drives no wheel), N·m.
     torque_limits : numpy.ndarray
         (s,) motor limits (``inf``: none), N·m.
+    lateral : numpy.ndarray
+        (n_w,) 1 for a wheel with lateral friction (eq. A4), else 0.
     mass, weight : float
         m (kg) and mg (N).
     centre : numpy.ndarray
@@ -97,6 +99,7 @@ class AllocationParameters(NamedTuple):
     static: FloatArray
     nominal: FloatArray
     torque_limits: FloatArray
+    lateral: FloatArray
     mass: float
     weight: float
     centre: FloatArray
@@ -222,7 +225,7 @@ def wheel_allocation(allocator: Allocator, s: int, k: int) -> WheelAllocation:
         nothing = np.zeros((1, s))
         parameters = AllocationParameters(
             int(AllocationMethod.PSEUDO_INVERSE), nothing, np.zeros((1, 2)), np.zeros(1),
-            np.zeros(s), np.full(s, np.inf), 1.0, 1.0, np.zeros(3), 1.0, 1.0,
+            np.zeros(s), np.full(s, np.inf), np.zeros(1), 1.0, 1.0, np.zeros(3), 1.0, 1.0,
             FIT_REGULARIZATION, FEASIBLE_RTOL, MAX_WEIGHT, LOAD_PASSES,
         )  # fmt: skip
         return WheelAllocation(parameters, _work(s, k, 1))
@@ -252,6 +255,7 @@ def wheel_allocation(allocator: Allocator, s: int, k: int) -> WheelAllocation:
         static=np.array(traction.loads(), dtype=float),
         nominal=np.asarray(nominal, dtype=float),
         torque_limits=np.asarray(traction.torque_limits, dtype=float),
+        lateral=np.asarray(traction.lateral, dtype=float),
         mass=float(traction.mass),
         weight=float(traction.weight),
         centre=np.array(traction.centre, dtype=float),
