@@ -159,3 +159,48 @@ def test_wheel_traction_rejects_bad_numbers():
         WheelTraction(np.eye(4), SQUARE, 400.0, (0, 0, 0), 1.6, 0.0, np.full(4, np.inf))
     with pytest.raises(ValidationError, match=r"actuators\.torque_limit_Nm"):
         WheelTraction(np.eye(4), SQUARE, 400.0, (0, 0, 0), 1.6, 0.5, np.full(3, np.inf))
+
+
+SIX = np.array([[1.2, 0.9], [1.2, -0.9], [0.0, 0.9], [0.0, -0.9], [-1.2, 0.9], [-1.2, -0.9]])
+
+
+def test_a_steady_turn_moves_load_outward_and_takes_its_share_of_the_friction_circle():
+    # m = 500 kg at (0.1, 0, 0.6) m, lunar g, μ = 0.6, a left turn at a_n = 0.5 m/s²; the
+    # rear pair has no lateral friction (as the rover's): eqs T5–T6, A3–A4 in closed form
+    m, g, h, a_n, mu = 500.0, 1.636, 0.6, 0.5, 0.6
+    drive = np.zeros((6, 7))
+    drive[np.arange(6), np.arange(6)] = 1 / 0.3
+    lateral = np.array([1, 1, 1, 1, 0, 0], dtype=bool)
+    traction = WheelTraction(drive, SIX, m, (0.1, 0.0, h), g, mu, np.full(7, np.inf), lateral)
+    loads = traction.loads(None, a_n)
+    assert loads.sum() == pytest.approx(m * g, rel=1e-12)  # vertical balance
+    # roll moment: Σ N y = m g y_c − m a_n h; pitch: Σ N x = m g x_c (no a_x)
+    assert loads @ SIX[:, 1] == pytest.approx(-m * a_n * h, rel=1e-12)
+    assert loads @ SIX[:, 0] == pytest.approx(m * g * 0.1, rel=1e-12)
+    # the plane through 3 rows × 2 sides: each right (outer) wheel gains m a_n h / (6 · 0.9)
+    static = traction.loads()
+    np.testing.assert_allclose(loads - static, np.tile([-1, 1], 3) * m * a_n * h / (6 * 0.9))
+    # the lateral force m a_n on the four front wheels in proportion to their loads (A4)
+    budgets = traction.budgets(loads, a_n)
+    side = np.where(lateral, loads * m * a_n / loads[lateral].sum(), 0.0)
+    assert side.sum() == pytest.approx(m * a_n, rel=1e-12)
+    np.testing.assert_allclose(budgets**2 + side**2, (mu * loads) ** 2, rtol=1e-12)
+    np.testing.assert_allclose(budgets[~lateral], mu * loads[~lateral], rtol=1e-15)
+    # the box of eq. (A2) shrinks accordingly; on a straight (a_n = 0) it is μ N R
+    np.testing.assert_allclose(traction.bounds(loads, a_n)[:6], budgets * 0.3, rtol=1e-12)
+    np.testing.assert_allclose(traction.bounds(static)[:6], mu * static * 0.3, rtol=1e-12)
+    # beyond the grip (m a_n > μ Σ_lat N) the lateral wheels have no longitudinal budget
+    hard = traction.budgets(traction.loads(None, 1.2), 1.2)
+    assert np.all(hard[lateral] == 0.0) and np.all(hard[~lateral] > 0.0)
+
+
+def test_the_tracker_passes_the_reference_lateral_acceleration():
+    from pfaffian.control.loads import lateral_acceleration
+
+    # a circle of radius 8 m at 2 m/s, counterclockwise: a_n = v²/ρ = 0.5 m/s² (left)
+    angle = 0.7
+    v = 2.0 * np.array([-np.sin(angle), np.cos(angle)])
+    a = -0.5 * np.array([np.cos(angle), np.sin(angle)])
+    assert lateral_acceleration(*v, *a) == pytest.approx(0.5, rel=1e-12)
+    assert lateral_acceleration(*-v, *a) == pytest.approx(-0.5, rel=1e-12)  # clockwise
+    assert lateral_acceleration(0.0, 0.0, 1.0, 1.0) == 0.0  # at rest: no direction
