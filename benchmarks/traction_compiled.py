@@ -53,7 +53,31 @@ def _demand(case):  # type: ignore[no-untyped-def]
 @numba.njit(cache=False)
 def _repeat(allocate, record, B, b, tau, calls):  # type: ignore[no-untyped-def]
     for _ in range(calls):
-        allocate(record, B, b, tau)
+        allocate(record, B, b, tau, 0.0)
+
+
+def _time(allocator, allocate, B: np.ndarray, b: np.ndarray) -> dict[str, float | bool]:  # type: ignore[no-untyped-def]
+    """Median µs per call of one allocator: Python, compiled in a loop, compiled from Python."""
+    record = wheel_allocation(allocator, B.shape[1], B.shape[0])
+    tau = np.zeros(B.shape[1])
+    _repeat(allocate, record, B, b, tau, 1)  # compile
+    python = timeit.repeat(lambda: allocator.allocate_checked(B, b), number=20, repeat=REPEATS)
+    inner = timeit.repeat(
+        lambda: _repeat(allocate, record, B, b, tau, CALLS), number=1, repeat=REPEATS
+    )  # fmt: skip
+    outer = timeit.repeat(lambda: compiled_allocate(record, B, b), number=CALLS, repeat=REPEATS)
+    expected, met = allocator.allocate_checked(B, b)
+    result = compiled_allocate(record, B, b)
+    assert result is not None
+    row: dict[str, float | bool] = {
+        "python_us": statistics.median(python) / 20 * 1e6,
+        "compiled_us": statistics.median(inner) / CALLS * 1e6,
+        "compiled_from_python_us": statistics.median(outer) / CALLS * 1e6,
+        "max_difference": float(np.max(np.abs(result[0] - expected))),
+        "feasible": bool(met),
+    }
+    row["speedup"] = float(row["python_us"]) / float(row["compiled_us"])
+    return row
 
 
 def per_call(mu: float, base: Scenario) -> dict[str, float | bool]:
@@ -64,24 +88,8 @@ def per_call(mu: float, base: Scenario) -> dict[str, float | bool]:
     allocate = allocation_module().allocate_wheels
     row: dict[str, float | bool] = {}
     for name, kind in (("load_weighted", LoadWeightedAllocator), ("traction", TractionAllocator)):
-        allocator = kind(traction)
-        record = wheel_allocation(allocator, B.shape[1], B.shape[0])
-        tau = np.zeros(B.shape[1])
-        _repeat(allocate, record, B, b, tau, 1)  # compile
-        python = timeit.repeat(lambda: allocator.allocate_checked(B, b), number=20, repeat=REPEATS)
-        inner = timeit.repeat(
-            lambda: _repeat(allocate, record, B, b, tau, CALLS), number=1, repeat=REPEATS
-        )  # fmt: skip
-        outer = timeit.repeat(lambda: compiled_allocate(record, B, b), number=CALLS, repeat=REPEATS)
-        expected, met = allocator.allocate_checked(B, b)
-        result = compiled_allocate(record, B, b)
-        assert result is not None
-        row[f"{name}_python_us"] = statistics.median(python) / 20 * 1e6
-        row[f"{name}_compiled_us"] = statistics.median(inner) / CALLS * 1e6
-        row[f"{name}_compiled_from_python_us"] = statistics.median(outer) / CALLS * 1e6
-        row[f"{name}_speedup"] = row[f"{name}_python_us"] / row[f"{name}_compiled_us"]
-        row[f"{name}_max_difference"] = float(np.max(np.abs(result[0] - expected)))
-        row[f"{name}_feasible"] = bool(met)
+        for key, value in _time(kind(traction), allocate, B, b).items():
+            row[f"{name}_{key}"] = value
     return row
 
 

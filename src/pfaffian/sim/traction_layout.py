@@ -189,7 +189,10 @@ def _work(s: int, k: int, wheels: int) -> AllocationWork:
     """Zeroed work arrays for s inputs, k rows and a number of wheels."""
     m = s + k
     f = np.zeros
-    i = lambda size: np.zeros(size, dtype=np.int64)  # noqa: E731
+
+    def i(size: int) -> IndexArray:
+        return np.zeros(size, dtype=np.int64)
+
     return AllocationWork(
         loads=f(wheels), capacity=f(wheels), weights=f(s), upper=f(s), fit=f(s), x=f(s),
         target=f(s), step=f(s), v=f(s), gradient=f(s), scaled=f(s), rhs_k=f(k), lam=f(k),
