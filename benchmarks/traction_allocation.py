@@ -27,6 +27,18 @@ from pfaffian.experiments.scenario import Scenario, load_scenario
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def first_demand(case) -> tuple[np.ndarray, np.ndarray]:  # type: ignore[no-untyped-def]
+    """B_r and the required force b (eq. 11) of the case's first update."""
+    model, tracker = case.model, case.tracker
+    q, eta = case.q0, case.eta0
+    y_d, y_dot_d, y_ddot_d = case.reference.table().at(0)
+    int_e, int2_e = tracker.initial_integral_states(q, eta, y_d, y_dot_d)
+    sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
+    B = np.ascontiguousarray(model.B_r(q))
+    b = model.bias(q, eta) + model.M_r(q) @ np.linalg.solve(model.F(q), sample.u - model.w(q, eta))
+    return B, b
+
+
 def timings(mu: float, base: Scenario) -> dict[str, float | bool]:
     """Best time per call of each allocator on the first demand of the case at μ, µs."""
     case = build_case(
@@ -35,13 +47,8 @@ def timings(mu: float, base: Scenario) -> dict[str, float | bool]:
         ),
         "ors",
     )
-    model, tracker = case.model, case.tracker
-    q, eta = case.q0, case.eta0
-    y_d, y_dot_d, y_ddot_d = case.reference.table().at(0)
-    int_e, int2_e = tracker.initial_integral_states(q, eta, y_d, y_dot_d)
-    sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
-    B = model.B_r(q)
-    b = model.bias(q, eta) + model.M_r(q) @ np.linalg.solve(model.F(q), sample.u - model.w(q, eta))
+    tracker = case.tracker
+    B, b = first_demand(case)
     traction = tracker.allocator.traction
     upper = traction.bounds(traction.loads())
     plain, weighted = PseudoInverseAllocator(), LoadWeightedAllocator(traction)

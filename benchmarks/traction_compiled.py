@@ -32,22 +32,11 @@ from pfaffian.experiments.case import build_case, run_case
 from pfaffian.experiments.scenario import Scenario, load_scenario
 from pfaffian.sim.traction_compiled import allocation_module, compiled_allocate
 from pfaffian.sim.traction_layout import wheel_allocation
+from traction_allocation import first_demand  # the benchmarks' folder (run as a script)
 
 ROOT = Path(__file__).resolve().parents[1]
 REPEATS = 7
 CALLS = 200
-
-
-def _demand(case):  # type: ignore[no-untyped-def]
-    """B_r and the required force b (eq. 11) of the case's first update."""
-    model, tracker = case.model, case.tracker
-    q, eta = case.q0, case.eta0
-    y_d, y_dot_d, y_ddot_d = case.reference.table().at(0)
-    int_e, int2_e = tracker.initial_integral_states(q, eta, y_d, y_dot_d)
-    sample = tracker.evaluate(q, eta, int_e, int2_e, y_d, y_dot_d, y_ddot_d)
-    B = model.B_r(q)
-    b = model.bias(q, eta) + model.M_r(q) @ np.linalg.solve(model.F(q), sample.u - model.w(q, eta))
-    return np.ascontiguousarray(B), b
 
 
 @numba.njit(cache=False)
@@ -84,7 +73,7 @@ def per_call(mu: float, base: Scenario) -> dict[str, float | bool]:
     """Median µs per call, Python and compiled, of both allocators at μ."""
     case = build_case(base.with_changes({"contact": {"friction_coefficient": mu}}), "ors")
     traction = case.tracker.allocator.traction
-    B, b = _demand(case)
+    B, b = first_demand(case)
     allocate = allocation_module().allocate_wheels
     row: dict[str, float | bool] = {}
     for name, kind in (("load_weighted", LoadWeightedAllocator), ("traction", TractionAllocator)):
