@@ -87,7 +87,7 @@ def test_the_cli_runs_a_traction_allocation_compiled(tmp_path, capsys):
         ["simulate", str(scenario), "--controller", "ors", "--out", str(tmp_path / "o")]
     )
     assert status == 0
-    metrics = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    metrics = json.loads((tmp_path / "o" / "ors_metrics.json").read_text())
     assert metrics["allocation_infeasible_fraction"] == 0.0  # μ = 1: the demand fits
 
 
