@@ -69,8 +69,8 @@ def test_compiled_loops_equal_the_reference_engine(path, method, contact):
         else:
             assert got == pytest.approx(want, rel=1e-9, abs=1e-12), name
     assert metrics.allocation_infeasible_fraction is not None
-    if method == "traction":
-        assert metrics.allocation_infeasible_fraction > 0.5  # the box binds
+    if method == "traction" and path == PAPER:  # lunar g: the box binds (the car's g does not)
+        assert metrics.allocation_infeasible_fraction > 0.5
 
 
 def test_the_default_allocation_is_unchanged_in_the_compiled_loop():
