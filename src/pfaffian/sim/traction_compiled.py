@@ -15,8 +15,7 @@ from types import ModuleType
 import numpy as np
 
 from pfaffian.control.allocation import PseudoInverseAllocator
-from pfaffian.mechanics.codegen import generate_source, load_module, read_template
-from pfaffian.mechanics.system import fingerprint
+from pfaffian.mechanics.codegen import fingerprint, generate_source, load_module, read_template
 from pfaffian.sim.traction_layout import (
     AllocationStatus,
     AllocationWork,
