@@ -31,6 +31,7 @@ TEMPLATES := $(wildcard src/pfaffian/*/*.py.tmpl)
 
 lint: $(STAMP)
 	$(PY) -m ruff check src tests benchmarks examples
+	$(PY) -m ruff format --check src tests benchmarks examples
 	$(PY) -m mypy
 	for t in $(TEMPLATES); do $(PY) -m mypy $$t || exit 1; done
 

@@ -62,7 +62,8 @@ def main() -> None:
         if key in records:
             continue
         changes: dict[str, dict[str, object]] = {
-            "contact": {"model": model}, "allocation": {"method": method}
+            "contact": {"model": model},
+            "allocation": {"method": method},
         }
         if mu is not None:
             changes["contact"]["friction_coefficient"] = mu

@@ -56,7 +56,11 @@ def test_simulate_json_keys_and_files(tmp_path, short):
     for key in ("max_position_error_m", "rms_output_error_m", "chattering_rms"):
         assert 0 < record[key] < 1, key
     assert {p.name for p in out.iterdir()} == {
-        "ors.nc", "ors.csv", "ors_metrics.json", "COMPLETE", folders.MANIFEST
+        "ors.nc",
+        "ors.csv",
+        "ors_metrics.json",
+        "COMPLETE",
+        folders.MANIFEST,
     }
 
 

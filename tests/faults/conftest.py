@@ -7,7 +7,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 #: A sleigh whose output is the contact point itself: F = [[cos θ, 0], [sin θ, 0]], det F ≡ 0.
-SINGULAR_VEHICLE = '''
+SINGULAR_VEHICLE = """
 import dataclasses
 
 import sympy as sp
@@ -26,15 +26,15 @@ def _reduce(values):
 vehicle = dataclasses.replace(
     vehicle_by_name("chaplygin-sleigh"), name="contact-point-sleigh", reduce=_reduce
 )
-'''
+"""
 
 #: A working vehicle module of a user's.
-GLIDER = '''
+GLIDER = """
 import dataclasses
 from pfaffian.models.vehicle import vehicle_by_name
 
 vehicle = dataclasses.replace(vehicle_by_name("chaplygin-sleigh"), name="faults-glider")
-'''
+"""
 
 SHORT_RUN = "[simulation]\nduration_s = 2.0\n[metrics]\nsteady_state_start_s = 1.0\n"
 

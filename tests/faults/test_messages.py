@@ -72,8 +72,14 @@ def test_a_scenario_that_is_not_utf8(tmp_path, capsys):
 
 @pytest.mark.parametrize(
     "argv",
-    [[], ["simulate"], ["simulate", "x.toml"], ["simulate", "x.toml", "--controller", "pid"],
-     ["gains", "--kv", "one"], ["nonsense"]],
+    [
+        [],
+        ["simulate"],
+        ["simulate", "x.toml"],
+        ["simulate", "x.toml", "--controller", "pid"],
+        ["gains", "--kv", "one"],
+        ["nonsense"],
+    ],
 )
 def test_argument_errors_take_two_lines(argv, capsys):
     assert cli.main(argv) == 2

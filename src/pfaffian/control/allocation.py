@@ -96,7 +96,6 @@ class Allocator(ABC):
             Actuator torques :math:`\\tau`, e.g. N·m.
         """
 
-
     def allocate_checked(
         self, B_r: object, b: object, lateral_mps2: float = 0.0
     ) -> tuple[np.ndarray, bool]:

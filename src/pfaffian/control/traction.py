@@ -449,7 +449,6 @@ class LoadWeightedAllocator(_WheelAllocator):
         The wheels (drive matrix, geometry, μ, g, limits).
     """
 
-
     def allocate_checked(
         self, B_r: object, b: object, lateral_mps2: float = 0.0
     ) -> tuple[np.ndarray, bool]:
@@ -491,7 +490,6 @@ class TractionAllocator(_WheelAllocator):
     traction : WheelTraction
         The wheels (drive matrix, geometry, μ, g, limits).
     """
-
 
     def solve(
         self, B: np.ndarray, b: np.ndarray, weights: np.ndarray, upper: np.ndarray

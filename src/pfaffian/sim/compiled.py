@@ -348,8 +348,18 @@ def stream_compiled(
     steps, every = settings.steps, settings.log_every
     limited = settings.actuators is not None
     return (
-        _metrics(metrics, blocks, spec, model, steps, wall, settings.dt_s, every, limited,
-                 tracker.allocator.bounded),
+        _metrics(
+            metrics,
+            blocks,
+            spec,
+            model,
+            steps,
+            wall,
+            settings.dt_s,
+            every,
+            limited,
+            tracker.allocator.bounded,
+        ),
         attributes,
     )
 

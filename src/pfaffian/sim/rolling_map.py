@@ -43,11 +43,15 @@ OK, NOT_FINITE, SINGULAR = 0, 1, 2
 _ON_MODEL = "from {module} import full_coordinates_into, full_velocities_into, jit, jit_inline\n"
 #: The sources the machine code depends on besides the template (numba's cache does not follow
 #: calls into other files): part of the generated text, so editing one recompiles.
-_FINGERPRINT = "# sources: " + fingerprint(
-    SOURCE,
-    Path(__file__).with_name("plant.py").read_text(),
-    (Path(__file__).parents[1] / "mechanics" / "solver.py").read_text(),
-) + "\n"
+_FINGERPRINT = (
+    "# sources: "
+    + fingerprint(
+        SOURCE,
+        Path(__file__).with_name("plant.py").read_text(),
+        (Path(__file__).parents[1] / "mechanics" / "solver.py").read_text(),
+    )
+    + "\n"
+)
 
 
 def rolling_map_module(module: ModuleType) -> ModuleType:
