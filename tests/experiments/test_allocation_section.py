@@ -64,7 +64,7 @@ def test_the_case_gets_the_allocator_of_its_method():
     for method, kind in kinds.items():
         case = build_case(paper(method, actuators={"input_limit": 30.0}), "ors")
         assert type(case.tracker.allocator) is kind
-        assert case_engine(case) == "compiled"  # both compiled loops run every method
+        assert case_engine(case) == ("compiled" if method == "pseudo_inverse" else "reference")
     traction = case.tracker.allocator.traction
     # the rover: six wheels, each driven by its own spin input (1/R), steering drives none
     assert traction.drive.shape == (6, 8)
@@ -73,7 +73,11 @@ def test_the_case_gets_the_allocator_of_its_method():
     assert np.all(traction.torque_limits == 30.0)
 
 
-def test_the_cli_runs_a_traction_allocation_compiled(tmp_path, capsys):
+def test_compiled_engine_refuses_a_traction_allocation_in_one_line(tmp_path, capsys):
+    case = build_case(paper("traction"), "ors")
+    with pytest.raises(ValidationError) as info:
+        run_case(case, "compiled")
+    assert info.value.field == "allocation.method"
     scenario = tmp_path / "traction.toml"
     text = (ROOT / "scenarios" / "paper.toml").read_text()
     for key, value in (("duration_s", 0.1), ("steady_state_start_s", 0.0),
@@ -86,9 +90,9 @@ def test_the_cli_runs_a_traction_allocation_compiled(tmp_path, capsys):
     status = cli.main(
         ["simulate", str(scenario), "--controller", "ors", "--out", str(tmp_path / "o")]
     )
-    assert status == 0
-    metrics = json.loads((tmp_path / "o" / "ors_metrics.json").read_text())
-    assert metrics["allocation_infeasible_fraction"] == 0.0  # μ = 1: the demand fits
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2
+    assert err[-1].startswith("pfaffian: error: allocation.method") and "reference" in err[-1]
 
 
 def test_reference_engine_counts_infeasible_updates():

@@ -131,7 +131,7 @@ def test_compiled_loop_refuses_other_allocators(ors_case):
         c.tracker.switching,
         WeightedPseudoInverseAllocator(np.eye(8) * 2),
     )
-    with pytest.raises(ValidationError, match="load-weighted and traction allocations") as info:
+    with pytest.raises(ValidationError, match="minimum-norm allocation only") as info:
         run_compiled(c.plant, weighted, c.reference, c.q0, c.eta0, c.settings, c.spec)
     assert info.value.field == "tracker.allocator"
 

@@ -391,8 +391,8 @@ ENGINES = ("compiled", "reference")
 
 
 def case_engine(case: Case) -> str:
-    """The fastest engine that runs a case: a compiled loop (rolling or slip plant; both run
-    every allocation method, issue 13).
+    """The fastest engine that runs a case: a compiled loop (rolling or slip plant) for the
+    pseudo-inverse allocation, the reference engine for the traction-aware ones (issue 13).
 
     Parameters
     ----------
@@ -404,8 +404,8 @@ def case_engine(case: Case) -> str:
     str
         ``"compiled"`` or ``"reference"``.
     """
-    del case  # every case has a compiled engine
-    return "compiled"
+    compiled = case.scenario.values["allocation"]["method"] == "pseudo_inverse"
+    return "compiled" if compiled else "reference"
 
 
 def run_case(
@@ -437,6 +437,8 @@ def run_case(
     if engine not in ENGINES:
         raise ValidationError("engine", f"is {engine!r}", " or ".join(ENGINES))
     parts = (case.tracker, case.reference, case.q0, case.eta0, case.settings)
+    if engine == "compiled":
+        _check_compiled_allocation(case)
     if engine == "compiled" and isinstance(case.plant, SlipPlant):
         result, metrics = run_slip_compiled(case.plant, *parts, case.spec)
     elif engine == "compiled":
@@ -456,6 +458,7 @@ def run_case(
 
 def _rolling_plant(case: Case) -> UncertainPlant:
     """The case's plant for the streamed compiled loop, which runs the rolling plant only."""
+    _check_compiled_allocation(case)
     if not isinstance(case.plant, UncertainPlant):
         raise ValidationError(
             "contact.model",
@@ -463,6 +466,17 @@ def _rolling_plant(case: Case) -> UncertainPlant:
             "rolling, or run_case (the compiled slip loop, in memory)",
         )
     return case.plant
+
+
+def _check_compiled_allocation(case: Case) -> None:
+    """Refuse an allocation the compiled loops do not run (they run the pseudo-inverse)."""
+    method = case.scenario.values["allocation"]["method"]
+    if method != "pseudo_inverse":
+        raise ValidationError(
+            "allocation.method",
+            f"is {method!r}: the compiled loop implements the pseudo-inverse allocation only",
+            "pseudo_inverse, or the reference engine (--engine reference)",
+        )
 
 
 def stream_case(

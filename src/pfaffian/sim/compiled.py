@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from pfaffian.control.allocation import PseudoInverseAllocator
 from pfaffian.control.tracker import OutputTracker
 from pfaffian.errors import ConvergenceError, SingularityError, ValidationError
 from pfaffian.mechanics.codegen import JointKernel, Kernel, fingerprint, read_template
@@ -209,7 +210,16 @@ def control_law(tracker: OutputTracker) -> ControlLaw:
 def _check_tracker(tracker: OutputTracker) -> NumericModel:
     """The tracker's model, if the compiled controller implements the tracker."""
     model = tracker.model
-    wheel_allocation(tracker.allocator, model.n_inputs, model.n_eta)  # refuses other allocators
+    if type(tracker.allocator) is not PseudoInverseAllocator:
+        # the compiled traction allocation (sim/traction_allocation.py.tmpl) is not called
+        # from the loops: numba compiles every callee of the loop with it, and its box QP
+        # tripled a first run's JIT for every case (docs/performance.md, issue 13)
+        raise ValidationError(
+            "tracker.allocator",
+            f"is {type(tracker.allocator).__name__}; the compiled loop implements the "
+            "minimum-norm allocation only",
+            "PseudoInverseAllocator, or run the reference engine",
+        )
     if not model.metadata.get("closed_loop"):
         raise ValidationError(
             "model", "was not compiled with the closed loop (compile_plant_model)"
